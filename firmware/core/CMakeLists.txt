@@ -1,0 +1,10 @@
+# The OS-free core, one folder per module:
+#   model/     kinematics and dynamics, one source in double / float32 / fixed point
+#   control/   control laws and trajectories
+#   safety/    supervisor state machine and the final limit check
+#   actuator/  bus master and actuator manager (talks to a bus seam, not to an OS)
+foreach(d model control safety actuator)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt)
+    add_subdirectory(${d})
+  endif()
+endforeach()

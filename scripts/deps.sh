@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Installs what the project needs on Debian 12, and nothing twice:
+# Debian packages (apt-get, only the missing ones) and a Python venv in .venv
+# (Debian's matplotlib/numpy plus PyPI's lcm, which Debian does not package).
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+
+PKGS=(
+  build-essential cmake ninja-build pkg-config git
+  libgtest-dev
+  libeigen3-dev                    # host-side math, reference models
+  libode-dev                       # simulation (double precision)
+  liburdfdom-dev                   # robot description for the simulator
+  liblcm-dev liblcm-bin liblcm-java libjchart2d-java default-jdk-headless  # telemetry, lcm-spy
+  libosmesa6-dev libglu1-mesa-dev libpng-dev   # headless rendering
+  libinih-dev                      # configuration files
+  clang-14 libclang-rt-14-dev llvm-14          # libFuzzer, sanitizers
+  gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi qemu-system-arm  # Cortex-M proof
+  python3 python3-venv python3-matplotlib python3-numpy   # plotting
+)
+
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "deps: installing ${missing[*]}"
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO=sudo
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# Python: Debian's matplotlib, PyPI's lcm (1.5.x reads logs of Debian's LCM 1.3).
+if [ ! -x "$here/.venv/bin/python" ] || ! "$here/.venv/bin/python" -c 'import lcm, matplotlib' 2>/dev/null; then
+  python3 -m venv --system-site-packages "$here/.venv"
+  "$here/.venv/bin/pip" install -q 'lcm==1.5.*'
+fi

@@ -1,0 +1,6 @@
+# Command-line tools, one small program per file (can-utils style).
+foreach(d rs485 model fw plot)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt)
+    add_subdirectory(${d})
+  endif()
+endforeach()
