@@ -3,7 +3,8 @@
 #   control/   control laws and trajectories
 #   safety/    supervisor state machine and the final limit check
 #   actuator/  bus master and actuator manager (talks to a bus seam, not to an OS)
-foreach(d model control safety actuator)
+#   runtime/   one 2 ms cycle: read the actuators, compute, check limits, command them
+foreach(d model control safety actuator runtime)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt)
     add_subdirectory(${d})
   endif()
