@@ -38,6 +38,7 @@ if(_c_sources)
       COMMAND sh -c "${Java_JAVAC_EXECUTABLE} -nowarn -cp /usr/share/java/lcm.jar -d ${_gen}/java_classes $(find ${_gen}/java -name '*.java')"
       COMMAND ${Java_JAR_EXECUTABLE} cf ${CMAKE_BINARY_DIR}/lib/jaco_lcmtypes.jar -C ${_gen}/java_classes .
       DEPENDS ${_c_sources}
-      COMMENT "jaco_lcmtypes.jar for lcm-spy")
+      COMMENT "jaco_lcmtypes.jar for lcm-spy"
+      VERBATIM)
   endif()
 endif()

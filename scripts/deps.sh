@@ -12,8 +12,10 @@ PKGS=(
   libode-dev                       # simulation (double precision)
   liburdfdom-dev                   # robot description for the simulator
   liblcm-dev liblcm-bin liblcm-java libjchart2d-java default-jdk-headless  # telemetry, lcm-spy
+  libglib2.0-dev                   # lcm.pc requires glib-2.0.pc (pkg-config lcm)
   libosmesa6-dev libglu1-mesa-dev libpng-dev   # headless rendering
   libinih-dev                      # configuration files
+  nlohmann-json3-dev               # JSON lines of the jaco-model tool
   clang-14 libclang-rt-14-dev llvm-14          # libFuzzer, sanitizers
   gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi qemu-system-arm  # Cortex-M proof
   python3 python3-venv python3-matplotlib python3-numpy   # plotting
@@ -33,6 +35,11 @@ fi
 
 # Python: Debian's matplotlib, PyPI's lcm (1.5.x reads logs of Debian's LCM 1.3).
 if [ ! -x "$here/.venv/bin/python" ] || ! "$here/.venv/bin/python" -c 'import lcm, matplotlib' 2>/dev/null; then
-  python3 -m venv --system-site-packages "$here/.venv"
+  # Debian's interpreter: its site-packages hold python3-matplotlib (a python3
+  # earlier on PATH, e.g. pyenv, would not see them).
+  py=/usr/bin/python3
+  [ -x "$py" ] || py=python3
+  rm -rf "$here/.venv"
+  "$py" -m venv --system-site-packages "$here/.venv"
   "$here/.venv/bin/pip" install -q 'lcm==1.5.*'
 fi

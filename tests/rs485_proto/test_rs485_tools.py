@@ -1,0 +1,209 @@
+#!/usr/bin/env python3
+"""Runs the built rs485-* tools on small hand-written captures.
+
+Checks decoded JSON fields against values derived by hand, encode/decode
+round trips in both framings and both capture formats, bad lines, and that
+bad arguments exit 2 naming the option. Exits non-zero on the first failure.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+
+FAILURES = []
+
+
+def check(cond, what):
+    if not cond:
+        FAILURES.append(what)
+        print("FAIL:", what)
+    return cond
+
+
+def run(tool, args, stdin=b""):
+    p = subprocess.run([os.path.join(BIN, tool)] + args, input=stdin,
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=60)
+    return p.returncode, p.stdout, p.stderr.decode(errors="replace")
+
+
+def near(a, b, tol=1e-6):
+    return a is not None and abs(a - b) <= tol * max(1.0, abs(b))
+
+
+def test_decode_json():
+    cap = open(os.path.join(CAPS, "torque_cycle.hex"), "rb").read()
+    rc, out, err = run("rs485-decode", ["--input", "hex", "--json"], cap)
+    check(rc == 0, "decode exit 0 (got %d: %s)" % (rc, err))
+    lines = [json.loads(l) for l in out.decode().splitlines() if l.strip()]
+    msgs = [l for l in lines if "summary" not in l]
+    summ = [l["summary"] for l in lines if "summary" in l]
+    if not check(len(msgs) == 5, "5 messages decoded (got %d)" % len(msgs)):
+        return
+    m14, m15, m16, m30, m204 = msgs
+    check(m14["cmd"] == 0x14 and m14["name"] == "GET_POSITION_COMMAND_ALL_VALUES", "0x14 cmd/name")
+    check(m14["src"] == 0 and m14["dst"] == 0x10, "0x14 addresses")
+    check(m14["position_deg"] == 90 and m14["torque_Nm"] == 1.5, "0x14 position/torque")
+    check(m14["torque_kp"] == 1750 and m14["control_mode"] == 1 and m14["damping"] == 0,
+          "0x14 kp/mode/damping")
+    check(m15["cmd"] == 0x15 and m15["src"] == 0x12 and m15["dst"] == 0, "0x15 header")
+    check(m15["current_A"] == 0.5 and m15["position_deg"] == -45.25, "0x15 current/position")
+    check(m15["velocity_degps"] == 10 and m15["torque_Nm"] == -2, "0x15 velocity/torque")
+    check(m16["optical_position_deg"] == 180 and m16["accel_y_raw"] == -1000, "0x16 fields")
+    check(near(m16["temperature_degC"], 35.5, 1e-5), "0x16 temperature_degC")
+    check(m30["error_type"] == 9 and m30["error_name"] == "TORQUE", "0x30 error fields")
+    check(m204["value"] == 257 and m204["state"] == "torque", "0x204 state")
+    check(len(summ) == 1 and summ[0]["skipped"] == 3 and summ[0]["messages"] == 5,
+          "summary counts 3 skipped bytes (got %s)" % summ)
+
+
+def test_decode_text_and_reencode():
+    cap = open(os.path.join(CAPS, "torque_cycle.hex"), "rb").read()
+    rc, out, _ = run("rs485-decode", [], cap)
+    check(rc == 0, "text decode exit 0")
+    text = out.decode()
+    check("0014 00>10  00 00 b4 42" in text, "text syntax line for 0x14")
+    check("position_deg=90 torque_Nm=1.5 torque_kp=1750" in text, "text decoded fields")
+    check("# summary: bytes 103 messages 5 skipped 3" in text, "text summary")
+    # The decoder's text output is valid encoder input: the bytes come back.
+    rc, hexout, err = run("rs485-encode", [], out)
+    check(rc == 0, "re-encode decoded text (%s)" % err)
+    want = bytes.fromhex("".join(l.split("#")[0] for l in cap.decode().splitlines()))[3:]
+    check(bytes.fromhex(hexout.decode()) == want, "decode -> encode reproduces the capture bytes")
+
+
+def test_encode_golden():
+    src = open(os.path.join(CAPS, "handshake.txt"), "rb").read()
+    want = open(os.path.join(CAPS, "handshake.expected.hex")).read().split("\n")
+    want = [w for w in want if w.strip()]
+    rc, out, err = run("rs485-encode", [], src)
+    check(rc == 0, "encode exit 0 (%s)" % err)
+    got = out.decode().splitlines()
+    check(got == want, "encode output equals the hand-written bytes:\n%s\nvs\n%s" % (got, want))
+
+
+def test_roundtrip_framings():
+    src = open(os.path.join(CAPS, "handshake.txt"), "rb").read()
+    for framing in ("raw", "framed"):
+        for fmt in ("hex", "bin"):
+            rc, cap, err = run("rs485-encode", ["--framing", framing, "--output", fmt], src)
+            check(rc == 0, "encode %s/%s (%s)" % (framing, fmt, err))
+            size = 20 if framing == "raw" else 25
+            nbytes = len(cap) if fmt == "bin" else len(bytes.fromhex(cap.decode()))
+            check(nbytes == 8 * size, "%s/%s: 8 frames of %d bytes" % (framing, fmt, size))
+            rc, out, err = run("rs485-decode", ["--framing", framing, "--input", fmt, "--json", "--strict"], cap)
+            check(rc == 0, "decode %s/%s strict (%s)" % (framing, fmt, err))
+            msgs = [json.loads(l) for l in out.decode().splitlines() if "summary" not in l]
+            check([m["cmd"] for m in msgs] == [0x208, 0x3F, 0x14, 0x201, 0x202, 0x203, 0x204, 0x16],
+                  "%s/%s: command sequence" % (framing, fmt))
+            if framing == "framed" and fmt == "bin":
+                # One flipped bit in frame 3: CRC catches it, the rest survive.
+                bad = bytearray(cap)
+                bad[2 * 25 + 10] ^= 0x04
+                rc, out, _ = run("rs485-decode", ["--framing", "framed", "--input", "bin", "--json"], bytes(bad))
+                lines = [json.loads(l) for l in out.decode().splitlines()]
+                check(len([l for l in lines if "summary" not in l]) == 7, "framed bit flip drops one frame")
+                check(lines[-1]["summary"]["crc_failures"] >= 1, "framed bit flip counted as CRC failure")
+                rc, _, _ = run("rs485-decode", ["--framing", "framed", "--input", "bin", "--strict"], bytes(bad))
+                check(rc == 1, "--strict exits 1 on skipped bytes")
+
+
+def test_nonfinite_json():
+    # 0x15 with current NaN (7fc00000) and torque +inf (7f800000).
+    cap = b"15 00 10 00 00 00 c0 7f 00 00 80 3f 00 00 00 00 00 00 80 7f"
+    rc, out, _ = run("rs485-decode", ["--json"], cap)
+    m = json.loads(out.decode().splitlines()[0])
+    check(rc == 0 and m["current_A"] is None and m["torque_Nm"] is None, "non-finite floats print as null")
+    check(m["nonfinite_words"] == [0, 3], "nonfinite_words lists words 0 and 3")
+    check(m["position_deg"] == 1.0, "finite neighbours intact")
+
+
+def test_bad_lines():
+    cases = [
+        (b"0014 00>10 f:1\nzz 00>10\n", "line 2"),
+        (b"0014 0010\n", "line 1"),
+        (b"0014 00>10 " + b"00 " * 17 + b"\n", "line 1"),
+        (b"0014 00>10 f:abc\n", "line 1"),
+        (b"# ok\n\n0014 00>10 h:40000\n", "line 3"),
+        (b"0014 00>00\n", "implausible"),  # host to host
+        (b"0015 10>00 f:1e40\n", "out of float32 range"),
+        (b"0015 10>00 u:-1\n", "not a uint32"),
+        (b"0015 10>00 u:4294967296\n", "not a uint32"),
+        (b"NOT_A_COMMAND 10>00\n", "neither"),
+        (b"0015 100>00\n", "bad address pair"),
+    ]
+    for data, want in cases:
+        rc, _, err = run("rs485-encode", [], data)
+        check(rc == 1 and want in err, "bad line -> exit 1 with '%s' (rc %d, %s)" % (want, rc, err.strip()))
+    rc, out, _ = run("rs485-encode", [], b"0015 10>00 f:inf f:-inf f:nan u:4294967295\n")
+    check(rc == 0 and out.decode().split() == "15 00 10 00 00 00 80 7f 00 00 80 ff 00 00 c0 7f ff ff ff ff".split(),
+          "f:inf / f:-inf / f:nan / u:max encode exactly (%r)" % out)
+    rc, out, _ = run("rs485-encode", ["--allow-implausible"], b"0014 00>00\n")
+    check(rc == 0 and out.decode().startswith("14 00 00 00"), "--allow-implausible writes it")
+    rc, _, err = run("rs485-decode", [], b"14 00 0")
+    check(rc == 1 and "odd" in err, "odd hex digits -> exit 1")
+    rc, _, err = run("rs485-decode", [], b"14 00\n00 zz")
+    check(rc == 1 and "line 2" in err, "non-hex character -> exit 1 with line number")
+
+
+def test_bad_args():
+    for tool, args, opt in [
+        ("rs485-decode", ["--framing", "weird"], "--framing"),
+        ("rs485-decode", ["--input"], "--input"),
+        ("rs485-decode", ["--bogus"], "--bogus"),
+        ("rs485-encode", ["--output", "txt"], "--output"),
+        ("rs485-encode", ["--framing"], "--framing"),
+        ("rs485-budget", ["--baud", "fast"], "--baud"),
+        ("rs485-budget", ["--baud", "1000000", "--replies", "4"], "--replies"),
+        ("rs485-budget", ["--baud", "1000000", "--format", "7N1"], "--format"),
+        ("rs485-budget", [], "--baud"),
+        ("rs485-roundtrip", ["--cycles", "0"], "--cycles"),
+        ("rs485-roundtrip", ["-x"], "-x"),
+    ]:
+        rc, _, err = run(tool, args)
+        check(rc == 2 and opt in err, "%s %s -> exit 2 naming %s (rc %d, %s)" % (tool, args, opt, rc, err.strip()))
+    for tool in ("rs485-decode", "rs485-encode", "rs485-budget", "rs485-roundtrip"):
+        rc, out, _ = run(tool, ["--help"])
+        check(rc == 0 and b"usage:" in out, "%s --help" % tool)
+
+
+def test_budget():
+    rc, out, _ = run("rs485-budget", ["--baud", "3000000"])
+    text = out.decode()
+    check(rc == 0 and "bytes/cycle: 480" in text and "fits: yes" in text, "budget 3 Mbaud fits, 480 bytes")
+    check("min baud for this margin: 3000000" in text, "budget min baud 3 M")
+    rc, out, _ = run("rs485-budget", ["--baud", "2000000"])
+    check(rc == 1 and "fits: no" in out.decode(), "budget 2 Mbaud does not fit -> exit 1")
+    rc, out, _ = run("rs485-budget", ["--baud", "4000000", "--framing", "framed", "--format", "8E1",
+                                      "--replies", "2"])
+    check(rc == 0 and "bytes/cycle: 450" in out.decode() and "bits/cycle: 4950" in out.decode(),
+          "budget framed 8E1 2 replies: 450 bytes, 4950 bits")
+
+
+def test_roundtrip_tool():
+    rc, out, err = run("rs485-roundtrip", ["--cycles", "20"])
+    text = out.decode()
+    check(rc == 0, "roundtrip exit 0 (%s)" % err)
+    check(text.count("all identical") == 2, "roundtrip both framings identical")
+    check("3 replies raw     480 B/cycle: 3000000 baud (8N1)" in text, "roundtrip min baud line")
+
+
+def main():
+    global BIN, CAPS
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bin", required=True)
+    ap.add_argument("--captures", required=True)
+    a = ap.parse_args()
+    BIN, CAPS = a.bin, a.captures
+    for t in (test_decode_json, test_decode_text_and_reencode, test_encode_golden, test_roundtrip_framings,
+              test_nonfinite_json, test_bad_lines, test_bad_args, test_budget, test_roundtrip_tool):
+        t()
+    if FAILURES:
+        print("%d check(s) failed" % len(FAILURES))
+        return 1
+    print("all tool checks passed")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

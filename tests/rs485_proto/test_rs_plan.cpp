@@ -1,0 +1,181 @@
+// rs_plan: the cycle plan and its bus budget, against hand arithmetic.
+#include <gtest/gtest.h>
+
+#include "rs_test_util.h"
+
+namespace {
+rs_budget_params_t params(uint32_t baud) {
+  rs_budget_params_t p;
+  rs_budget_params_default(&p);
+  p.baud = baud;
+  return p;
+}
+}  // namespace
+
+TEST(RsPlan, TorquePlanThreeReplies) {
+  rs_plan_t plan;
+  ASSERT_EQ(rs_plan_torque(&plan, 3), RS_OK);
+  ASSERT_EQ(plan.n_entries, 6u);
+  for (size_t i = 0; i < 6; ++i) {
+    EXPECT_EQ(plan.entry[i].addr, 0x10 + i);
+    EXPECT_EQ(plan.entry[i].cmd, 0x14);
+    ASSERT_EQ(plan.entry[i].n_replies, 3);
+    EXPECT_EQ(plan.entry[i].reply_cmd[0], 0x15);
+    EXPECT_EQ(plan.entry[i].reply_cmd[1], 0x16);
+    EXPECT_EQ(plan.entry[i].reply_cmd[2], 0x17);
+  }
+  EXPECT_EQ(rs_plan_msg_count(&plan), 24u);
+  EXPECT_EQ(rs_plan_find(&plan, 0x13), 3);
+  EXPECT_EQ(rs_plan_find(&plan, 0x16), -1);
+  unsigned slot = 9;
+  EXPECT_TRUE(rs_plan_expects(&plan, 0x12, 0x17, &slot));
+  EXPECT_EQ(slot, 2u);
+  EXPECT_TRUE(rs_plan_expects(&plan, 0x10, 0x15, nullptr));
+  EXPECT_FALSE(rs_plan_expects(&plan, 0x12, 0x02, &slot));  // not planned
+  EXPECT_FALSE(rs_plan_expects(&plan, 0x16, 0x15, &slot));  // finger not in plan
+  ASSERT_EQ(rs_plan_torque(&plan, 2), RS_OK);
+  EXPECT_FALSE(rs_plan_expects(&plan, 0x12, 0x17, &slot));
+  EXPECT_FALSE(rs_plan_expects(nullptr, 0x12, 0x15, &slot));
+}
+
+TEST(RsPlan, BudgetThreeReplies8N1) {
+  // 24 messages x 20 bytes = 480 bytes x 10 bits = 4800 bits per cycle.
+  // At 3 Mbaud: 4800 / 3e6 = 1.6 ms; period 2 ms, 20 % margin -> 1.6 ms
+  // allowed: fits exactly, headroom 0, load 800 permille. 2.4 Mbit/s payload.
+  rs_plan_t plan;
+  ASSERT_EQ(rs_plan_torque(&plan, 3), RS_OK);
+  rs_budget_t b;
+  auto p = params(3000000);
+  ASSERT_EQ(rs_budget_compute(&plan, &p, &b), RS_OK);
+  EXPECT_EQ(b.msgs_per_cycle, 24u);
+  EXPECT_EQ(b.bytes_per_cycle, 480u);
+  EXPECT_EQ(b.bits_per_cycle, 4800u);
+  EXPECT_EQ(b.bus_time_ns, 1600000u);
+  EXPECT_EQ(b.period_ns, 2000000u);
+  EXPECT_EQ(b.allowed_ns, 1600000u);
+  EXPECT_EQ(b.headroom_ns, 0);
+  EXPECT_TRUE(b.fits);
+  EXPECT_EQ(b.load_permille, 800u);
+  EXPECT_EQ(b.bits_per_s, 2400000u);
+  EXPECT_EQ(b.min_baud, 3000000u);  // 4800 bits / 1.6 ms
+
+  // 2 Mbaud: 2.4 ms > 2 ms period; headroom 1.6 - 2.4 = -0.8 ms.
+  p = params(2000000);
+  ASSERT_EQ(rs_budget_compute(&plan, &p, &b), RS_OK);
+  EXPECT_EQ(b.bus_time_ns, 2400000u);
+  EXPECT_FALSE(b.fits);
+  EXPECT_EQ(b.headroom_ns, -800000);
+  EXPECT_EQ(b.load_permille, 1200u);
+
+  // 4 Mbaud: 1.2 ms, headroom 0.4 ms.
+  p = params(4000000);
+  ASSERT_EQ(rs_budget_compute(&plan, &p, &b), RS_OK);
+  EXPECT_EQ(b.bus_time_ns, 1200000u);
+  EXPECT_EQ(b.headroom_ns, 400000);
+  EXPECT_TRUE(b.fits);
+}
+
+TEST(RsPlan, BudgetVariants) {
+  rs_plan_t plan;
+  rs_budget_t b;
+  // Two replies: 18 x 20 x 10 = 3600 bits; min baud 3600 / 1.6 ms = 2.25 M.
+  ASSERT_EQ(rs_plan_torque(&plan, 2), RS_OK);
+  auto p = params(3000000);
+  ASSERT_EQ(rs_budget_compute(&plan, &p, &b), RS_OK);
+  EXPECT_EQ(b.bits_per_cycle, 3600u);
+  EXPECT_EQ(b.min_baud, 2250000u);
+  EXPECT_EQ(b.bus_time_ns, 1200000u);
+
+  // Framed, three replies: 24 x 25 x 10 = 6000 bits; min 3.75 M.
+  ASSERT_EQ(rs_plan_torque(&plan, 3), RS_OK);
+  p.framing = RS_FRAMING_FRAMED;
+  ASSERT_EQ(rs_budget_compute(&plan, &p, &b), RS_OK);
+  EXPECT_EQ(b.bytes_per_cycle, 600u);
+  EXPECT_EQ(b.min_baud, 3750000u);
+  EXPECT_FALSE(b.fits);  // 2.0 ms at 3 Mbaud
+
+  // 8E1 and 8N2: 11 bits per byte: 480 x 11 = 5280 bits; min 3.3 M.
+  for (rs_uart_format_t f : {RS_UART_8E1, RS_UART_8N2}) {
+    p = params(3000000);
+    p.format = f;
+    ASSERT_EQ(rs_budget_compute(&plan, &p, &b), RS_OK);
+    EXPECT_EQ(b.bits_per_cycle, 5280u);
+    EXPECT_EQ(b.min_baud, 3300000u);
+    EXPECT_EQ(b.bus_time_ns, 1760000u);
+  }
+
+  // 10 us gap per message: 240 us of gaps; allowed for bits 1.36 ms ->
+  // 4800 / 1.36e-3 = 3529411.76 -> 3529412 (rounded up).
+  p = params(4000000);
+  p.gap_ns_per_msg = 10000;
+  ASSERT_EQ(rs_budget_compute(&plan, &p, &b), RS_OK);
+  EXPECT_EQ(b.bus_time_ns, 1200000u + 240000u);
+  EXPECT_EQ(b.min_baud, 3529412u);
+  // Gaps alone over the allowed time: no baud fits.
+  p.gap_ns_per_msg = 100000;
+  ASSERT_EQ(rs_budget_compute(&plan, &p, &b), RS_OK);
+  EXPECT_EQ(b.min_baud, 0u);
+  EXPECT_FALSE(b.fits);
+
+  // 1 kHz, 0 % margin at 3 Mbaud: 1.6 ms > 1 ms.
+  p = params(3000000);
+  p.rate_Hz = 1000;
+  p.margin_permille = 0;
+  ASSERT_EQ(rs_budget_compute(&plan, &p, &b), RS_OK);
+  EXPECT_EQ(b.period_ns, 1000000u);
+  EXPECT_EQ(b.min_baud, 4800000u);
+  EXPECT_FALSE(b.fits);
+}
+
+TEST(RsPlan, BudgetRejectsBadParams) {
+  rs_plan_t plan;
+  ASSERT_EQ(rs_plan_torque(&plan, 3), RS_OK);
+  rs_budget_t b;
+  auto p = params(0);
+  EXPECT_EQ(rs_budget_compute(&plan, &p, &b), RS_ERR_ARG);
+  p = params(1000000);
+  p.rate_Hz = 0;
+  EXPECT_EQ(rs_budget_compute(&plan, &p, &b), RS_ERR_ARG);
+  p = params(1000000);
+  p.margin_permille = 1000;
+  EXPECT_EQ(rs_budget_compute(&plan, &p, &b), RS_ERR_ARG);
+  p = params(1000000);
+  p.format = static_cast<rs_uart_format_t>(9);
+  EXPECT_EQ(rs_budget_compute(&plan, &p, &b), RS_ERR_ARG);
+  p = params(1000000);
+  p.framing = static_cast<rs_framing_t>(9);
+  EXPECT_EQ(rs_budget_compute(&plan, &p, &b), RS_ERR_ARG);
+  EXPECT_EQ(rs_budget_compute(nullptr, &p, &b), RS_ERR_NULL);
+}
+
+TEST(RsPlan, AddChecks) {
+  rs_plan_t plan;
+  ASSERT_EQ(rs_plan_init(&plan), RS_OK);
+  const uint16_t rep[] = {0x15, 0x16};
+  const uint16_t bad_rep[] = {0x14};
+  const uint16_t ack[] = {0x3F};
+  EXPECT_EQ(rs_plan_add(&plan, 0x00, 0x14, rep, 2), RS_ERR_ADDR_DST);
+  EXPECT_EQ(rs_plan_add(&plan, 0x10, 0x15, rep, 2), RS_ERR_DIRECTION);  // a reply as command
+  EXPECT_EQ(rs_plan_add(&plan, 0x10, 0x14, bad_rep, 1), RS_ERR_DIRECTION);
+  EXPECT_EQ(rs_plan_add(&plan, 0x10, 0x12, rep, 2), RS_ERR_CMD_UNKNOWN);
+  EXPECT_EQ(rs_plan_add(&plan, 0x10, 0x14, rep, 5), RS_ERR_ARG);
+  EXPECT_EQ(rs_plan_add(&plan, 0x10, 0x14, nullptr, 2), RS_ERR_NULL);
+  ASSERT_EQ(rs_plan_add(&plan, 0x10, 0x14, rep, 2), RS_OK);
+  EXPECT_EQ(rs_plan_add(&plan, 0x10, 0x14, rep, 2), RS_ERR_ARG);  // duplicate address
+  for (uint8_t a = 0x11; a <= 0x18; ++a) ASSERT_EQ(rs_plan_add(&plan, a, 0x208, ack, 1), RS_OK);
+  EXPECT_EQ(plan.n_entries, 9u);
+  EXPECT_EQ(rs_plan_add(&plan, 0x11, 0x14, rep, 2), RS_ERR_FULL);
+  EXPECT_EQ(rs_plan_msg_count(&plan), 3u + 8u * 2u);
+  EXPECT_EQ(rs_plan_torque(&plan, 4), RS_ERR_ARG);
+  EXPECT_EQ(rs_plan_torque(&plan, 1), RS_ERR_ARG);
+}
+
+TEST(RsPlan, UartNames) {
+  rs_uart_format_t f;
+  ASSERT_EQ(rs_uart_format_from_name("8E1", &f), RS_OK);
+  EXPECT_EQ(f, RS_UART_8E1);
+  EXPECT_EQ(rs_uart_bits_per_byte(f), 11u);
+  EXPECT_EQ(rs_uart_bits_per_byte(RS_UART_8N1), 10u);
+  EXPECT_EQ(rs_uart_format_from_name("8O1", &f), RS_ERR_PARSE);
+  EXPECT_STREQ(rs_uart_format_name(RS_UART_8N2), "8N2");
+}
