@@ -1,0 +1,43 @@
+/*
+ * Cortex-M start-up for the QEMU MPS2 boards: vector table, reset handler (FPU on, .data
+ * copied, .bss zeroed, semihosting opened) and fault handlers that end the program with exit
+ * code 1 through semihosting, so a crash fails the test instead of hanging QEMU.
+ */
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
+extern void initialise_monitor_handles(void);
+extern int main(void);
+
+void Reset_Handler(void);
+void Fault_Handler(void);
+void _init(void);
+void _fini(void);
+
+/* newlib's exit() calls these; nothing to construct here. */
+void _init(void) {}
+void _fini(void) {}
+
+void Fault_Handler(void) { exit(1); }
+
+void Reset_Handler(void) {
+  /* CPACR: full access to CP10/CP11 (the FPU), then wait for it to take effect. */
+  volatile uint32_t *cpacr = (volatile uint32_t *)0xE000ED88u;
+  *cpacr |= 0xFu << 20;
+  __asm volatile("dsb\n\tisb" ::: "memory");
+  uint32_t *src = &_sidata, *dst = &_sdata;
+  while (dst < &_edata) *dst++ = *src++;
+  for (dst = &_sbss; dst < &_ebss;) *dst++ = 0;
+  initialise_monitor_handles();
+  exit(main());
+}
+
+typedef void (*vector_t)(void);
+
+/* Initial SP, reset, then NMI, HardFault, MemManage, BusFault, UsageFault. */
+__attribute__((section(".isr_vector"), used)) static const vector_t k_vectors[16] = {
+    (vector_t)(uintptr_t)&_estack, Reset_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
+    Fault_Handler, Fault_Handler, 0, 0, 0, 0, Fault_Handler, Fault_Handler, 0, Fault_Handler,
+    Fault_Handler};
