@@ -1,0 +1,161 @@
+// bench_hostsim: measured speed of the simulator (not a test).
+//  1. physics only: Arm::step at 2 kHz, real-time factor
+//  2. lockstep in-process (no pty): 6 x 0x14 in, 18 replies out per 2 ms cycle
+//  3. lockstep over the pty with a client thread, the way the firmware drives it (target
+//     >= 50x real time)
+//  4. OSMesa render time per frame and PNG write time
+// Usage: bench_hostsim [simulated_seconds (default 10)]
+#include <time.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <thread>
+
+#include "../../tests/hostsim/client.hpp"
+#include "hostsim/render.hpp"
+
+using namespace hstest;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double secs(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+// Process CPU time (all threads): meaningful when the machine is shared.
+double cpu_s() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+std::vector<rs_msg_t> round14() {
+  std::vector<rs_msg_t> v;
+  for (uint8_t a = RS_ADDR_JOINT_FIRST; a <= RS_ADDR_JOINT_LAST; ++a) v.push_back(pos_torque(a, 0.0f, 0.0f));
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const double sim_s = argc > 1 ? std::atof(argv[1]) : 10.0;
+  if (!(sim_s > 0)) {
+    std::fprintf(stderr, "usage: bench_hostsim [simulated_seconds > 0]\n");
+    return 2;
+  }
+  const int cycles = static_cast<int>(sim_s / 0.002);
+  std::printf("bench_hostsim: %.1f simulated s (%d cycles of 2 ms, 4 ODE steps each)\n", sim_s, cycles);
+
+  {  // 1. physics only
+    hostsim::ArmConfig c;
+    c.urdf_path = model_path();
+    hostsim::Arm arm;
+    std::string err;
+    if (arm.load(c, &err) != hostsim::ArmStatus::kOk) {
+      std::fprintf(stderr, "%s\n", err.c_str());
+      return 1;
+    }
+    arm.set_state({4.8, 1.3, 2.6, 4.2, -1.7, 2.9}, {});
+    const hostsim::Vec6 tau = arm.gravity_hold_Nm();
+    const int steps = cycles * 4;
+    const auto t0 = Clock::now();
+    const double c0 = cpu_s();
+    for (int k = 0; k < steps; ++k) arm.step(tau);
+    const double w = secs(t0, Clock::now()), cpu = cpu_s() - c0;
+    std::printf("physics only        : %8.2f us per dWorldStep, real-time factor %7.1fx wall, %7.1fx cpu\n",
+                1e6 * w / steps, sim_s / w, sim_s / cpu);
+    hostsim::ArmConfig b = c;
+    b.friction = false;
+    b.armature = false;
+    hostsim::Arm bare;
+    bare.load(b, &err);
+    bare.set_state({4.8, 1.3, 2.6, 4.2, -1.7, 2.9}, {});
+    const auto t1 = Clock::now();
+    const double c1 = cpu_s();
+    for (int k = 0; k < steps; ++k) bare.step(tau);
+    const double w1 = secs(t1, Clock::now()), cpu1 = cpu_s() - c1;
+    std::printf("physics, rigid only : %8.2f us per dWorldStep, real-time factor %7.1fx wall, %7.1fx cpu"
+                " (no friction, no rotor rows)\n", 1e6 * w1 / steps, sim_s / w1, sim_s / cpu1);
+  }
+  {  // 2. in-process lockstep
+    hostsim::SimOptions o;
+    o.no_link = true;
+    o.mode = hostsim::SimMode::kLockstep;
+    o.model_path = model_path();
+    hostsim::Sim sim;
+    std::string err;
+    if (!sim.init(o, &err)) {
+      std::fprintf(stderr, "%s\n", err.c_str());
+      return 1;
+    }
+    std::vector<uint8_t> bytes;
+    for (const rs_msg_t& m : round14()) {
+      uint8_t b[RS_FRAME_MAX];
+      size_t n = 0;
+      rs_frame_encode(RS_FRAMING_RAW, &m, b, sizeof b, &n);
+      bytes.insert(bytes.end(), b, b + n);
+    }
+    size_t rx = 0;
+    const auto t0 = Clock::now();
+    const double c0 = cpu_s();
+    for (int k = 0; k < cycles; ++k) {
+      sim.feed_rx(bytes.data(), bytes.size());
+      rx += sim.take_tx().size();
+    }
+    const double w = secs(t0, Clock::now()), cpu = cpu_s() - c0;
+    std::printf("lockstep in-process : %8.2f us per cycle,     real-time factor %7.1fx wall, %7.1fx cpu (%zu reply bytes)\n",
+                1e6 * w / cycles, sim_s / w, sim_s / cpu, rx);
+  }
+  {  // 3. lockstep over the pty
+    hostsim::SimOptions o;
+    o.mode = hostsim::SimMode::kLockstep;
+    SimRunner run(o);
+    std::string err;
+    if (!run.start(&err)) {
+      std::fprintf(stderr, "%s\n", err.c_str());
+      return 1;
+    }
+    Client c;
+    if (!c.open(run.link(), RS_FRAMING_RAW)) {
+      std::fprintf(stderr, "cannot open %s\n", run.link().c_str());
+      return 1;
+    }
+    const std::vector<rs_msg_t> v = round14();
+    size_t got = 0;
+    const auto t0 = Clock::now();
+    const double c0 = cpu_s();
+    for (int k = 0; k < cycles; ++k) {
+      c.send_all(v);
+      got += c.recv(18, 1.0).size();
+    }
+    const double w = secs(t0, Clock::now()), cpu = cpu_s() - c0;
+    std::printf("lockstep over pty   : %8.2f us per cycle,     real-time factor %7.1fx wall, %7.1fx cpu"
+                " (sim + client threads; %zu/%d replies)\n", 1e6 * w / cycles, sim_s / w, sim_s / cpu, got, 18 * cycles);
+    c.close_port();
+    run.stop();
+  }
+  {  // 4. rendering
+    hostsim::ArmConfig c;
+    c.urdf_path = model_path();
+    hostsim::Arm arm;
+    std::string err;
+    arm.load(c, &err);
+    arm.set_state({4.8, 1.3, 2.6, 4.2, -1.7, 2.9}, {});
+    hostsim::Renderer r;
+    if (!r.init(640, 480, &err)) {
+      std::fprintf(stderr, "%s\n", err.c_str());
+      return 1;
+    }
+    const int n = 50;
+    double render_ms = 0;
+    for (int k = 0; k < n; ++k) render_ms += r.render(arm, {0, 1, 0, 1, 0, 2});
+    const std::string png = tmp_path("bench.png");
+    const auto t0 = Clock::now();
+    for (int k = 0; k < 10; ++k) r.write_png(png, &err);
+    const double png_ms = 1e3 * secs(t0, Clock::now()) / 10;
+    std::remove(png.c_str());
+    std::printf("render 640x480      : %8.2f ms per frame, PNG write %.2f ms\n", render_ms / n, png_ms);
+  }
+  return 0;
+}

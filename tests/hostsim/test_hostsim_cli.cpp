@@ -1,0 +1,263 @@
+// The jaco-hostsim executable: --help, bad arguments (exit 2), SIGTERM removes the symlink,
+// a lockstep run that ends when the client closes and leaves its outputs (command
+// record, LCM truth log, snapshot and frames).
+#include <gtest/gtest.h>
+
+#include <dirent.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include <lcm/eventlog.h>
+
+#include "client.hpp"
+
+extern "C" {
+#include "jaco_sim_truth_t.h"
+}
+
+extern char** environ;
+
+using namespace hstest;
+
+namespace {
+
+struct Proc {
+  pid_t pid = -1;
+  std::string out, err;
+};
+
+Proc spawn(const std::vector<std::string>& args) {
+  Proc p;
+  static int n = 0;
+  p.out = tmp_path("cli_out" + std::to_string(n));
+  p.err = tmp_path("cli_err" + std::to_string(n++));
+  std::vector<char*> argv;
+  std::vector<std::string> all = {JACO_HOSTSIM_EXE};
+  all.insert(all.end(), args.begin(), args.end());
+  for (std::string& s : all) argv.push_back(&s[0]);
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, p.out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, p.err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  EXPECT_EQ(posix_spawn(&p.pid, argv[0], &fa, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  return p;
+}
+
+int wait_exit(const Proc& p, double timeout_s = 10.0) {
+  const auto t0 = std::chrono::steady_clock::now();
+  int st = 0;
+  while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < timeout_s) {
+    const pid_t r = waitpid(p.pid, &st, WNOHANG);
+    if (r == p.pid) return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  kill(p.pid, SIGKILL);
+  waitpid(p.pid, &st, 0);
+  return -1;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+bool exists(const std::string& path) {
+  struct stat st;
+  return lstat(path.c_str(), &st) == 0;
+}
+
+int run(const std::vector<std::string>& args, std::string* out, std::string* err) {
+  Proc p = spawn(args);
+  const int rc = wait_exit(p);
+  *out = slurp(p.out);
+  *err = slurp(p.err);
+  std::remove(p.out.c_str());
+  std::remove(p.err.c_str());
+  return rc;
+}
+
+TEST(HostsimCli, HelpListsTheOptionsAndBadArgumentsExitTwo) {
+  std::string out, err;
+  EXPECT_EQ(run({"--help"}, &out, &err), 0);
+  for (const char* opt : {"--link", "--framing", "--baud", "--mode", "--model", "--payload", "--initial-angles",
+                          "--duration", "--lcm-url", "--fault drop:rate=", "--snapshot", "--frames", "--record"})
+    EXPECT_NE(out.find(opt), std::string::npos) << opt;
+  const std::vector<std::vector<std::string>> bad = {
+      {},
+      {"--link"},
+      {"--link", "/tmp/x", "--mode", "fast"},
+      {"--link", "/tmp/x", "--framing", "hdlc"},
+      {"--link", "/tmp/x", "--baud", "12x"},
+      {"--link", "/tmp/x", "--fault", "melt:joint=1"},
+      {"--link", "/tmp/x", "--initial-angles", "1,2,3"},
+      {"--link", "/tmp/x", "--payload", "-1"},
+      {"--link", "/tmp/x", "--frobnicate"},
+  };
+  for (const auto& args : bad) {
+    EXPECT_EQ(run(args, &out, &err), 2) << (args.empty() ? "(none)" : args.back());
+    EXPECT_NE(err.find("jaco-hostsim:"), std::string::npos);
+  }
+  // A missing model is not a usage error but a set-up failure: exit 1 with the reason.
+  EXPECT_EQ(run({"--link", tmp_path("nomodel"), "--model", "/nonexistent.urdf"}, &out, &err), 1);
+  EXPECT_NE(err.find("nonexistent"), std::string::npos);
+}
+
+TEST(HostsimCli, SigtermExitsCleanlyAndRemovesTheSymlink) {
+  const std::string link = tmp_path("cli_link");
+  Proc p = spawn({"--link", link});
+  for (int k = 0; k < 2000 && !exists(link); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_TRUE(exists(link));
+  char target[256] = {0};
+  ASSERT_GT(readlink(link.c_str(), target, sizeof target - 1), 0);
+  EXPECT_EQ(std::strncmp(target, "/dev/pts/", 9), 0) << target;
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  kill(p.pid, SIGTERM);
+  EXPECT_EQ(wait_exit(p), 0);
+  EXPECT_FALSE(exists(link));
+  EXPECT_NE(slurp(p.out).find(target), std::string::npos) << "prints the pty path";
+  std::remove(p.out.c_str());
+  std::remove(p.err.c_str());
+}
+
+TEST(HostsimCli, LockstepRunEndsWithTheClientAndLeavesItsOutputs) {
+  const std::string link = tmp_path("cli_ls"), rec = tmp_path("cli_rec.jsonl"), png = tmp_path("cli_snap.png"),
+                    log = tmp_path("cli_truth.lcmlog"), frames = tmp_path("cli_frames");
+  Proc p = spawn({"--link", link, "--mode", "lockstep", "--record", rec, "--snapshot", png, "--lcm-url",
+                  "file://" + log + "?mode=w", "--frames", frames, "--fps", "50", "--image", "160x120"});
+  Client c;
+  ASSERT_TRUE(c.open(link, RS_FRAMING_RAW, 10.0));
+  for (int k = 0; k < 50; ++k) {
+    std::vector<rs_msg_t> v;
+    for (uint8_t a = RS_ADDR_JOINT_FIRST; a <= RS_ADDR_JOINT_LAST; ++a) v.push_back(pos_torque(a, 0.0f, 0.0f));
+    ASSERT_TRUE(c.send_all(v));
+    ASSERT_EQ(c.recv(18, 3.0).size(), 18u) << "cycle " << k;
+  }
+  c.close_port();
+  EXPECT_EQ(wait_exit(p), 0) << slurp(p.err);
+  EXPECT_FALSE(exists(link));
+
+  // Command record: one JSON line per received command.
+  const std::string r = slurp(rec);
+  EXPECT_EQ(std::count(r.begin(), r.end(), '\n'), 300);
+  EXPECT_NE(r.find("\"cmd\":\"0x14\""), std::string::npos);
+  EXPECT_NE(r.find("\"torque_Nm\":0"), std::string::npos);
+
+  // Truth log: one message per 2 ms cycle, plus one at exit (the state after the last
+  // commands, which need not close a cycle); the last at 100 ms.
+  lcm_eventlog_t* el = lcm_eventlog_create(log.c_str(), "r");
+  ASSERT_NE(el, nullptr);
+  int n = 0;
+  jaco_sim_truth_t last{};
+  for (lcm_eventlog_event_t* ev = lcm_eventlog_read_next_event(el); ev; ev = lcm_eventlog_read_next_event(el)) {
+    if (std::string(ev->channel) == "JACO_SIM_TRUTH") {
+      ++n;
+      jaco_sim_truth_t_decode_cleanup(&last);
+      EXPECT_GE(jaco_sim_truth_t_decode(ev->data, 0, static_cast<int>(ev->datalen), &last), 0);
+    }
+    lcm_eventlog_free_event(ev);
+  }
+  lcm_eventlog_destroy(el);
+  EXPECT_EQ(n, 51);
+  EXPECT_EQ(last.utime, 100000);
+  EXPECT_EQ(last.cycles, 50);
+  EXPECT_EQ(last.msgs_rx, 300);
+  EXPECT_EQ(last.mode[0], 0);
+  jaco_sim_truth_t_decode_cleanup(&last);
+
+  // Snapshot and frames: PNG files (0.1 s at 50 fps: frames at 0, 20, ..., 80 ms and 100 ms).
+  const std::string s = slurp(png);
+  ASSERT_GT(s.size(), 8u);
+  EXPECT_EQ(s.substr(1, 3), "PNG");
+  int nframes = 0;
+  if (DIR* d = opendir(frames.c_str())) {
+    while (dirent* e = readdir(d))
+      if (std::strstr(e->d_name, ".png")) {
+        ++nframes;
+        std::remove((frames + "/" + e->d_name).c_str());
+      }
+    closedir(d);
+  }
+  EXPECT_GE(nframes, 5);
+  EXPECT_LE(nframes, 6);
+  rmdir(frames.c_str());
+  for (const std::string& f : {rec, png, log, p.out, p.err}) std::remove(f.c_str());
+}
+
+// Two runs of the executable in lockstep with the same seed, noise and faults: the bytes the
+// client receives and the truth payloads are identical (LCM event timestamps are wall time
+// and are not compared).
+struct ExeRun {
+  std::vector<uint8_t> rx;
+  std::vector<std::vector<uint8_t>> truth;
+};
+
+ExeRun run_exe(const std::string& tag, const std::string& seed) {
+  const std::string link = tmp_path("det_link_" + tag), log = tmp_path("det_" + tag + ".lcmlog");
+  Proc p = spawn({"--link", link, "--mode", "lockstep", "--seed", seed, "--perturb", "5", "--fault", "drop:rate=0.05,joint=2,t=0.01",
+                  "--fault", "late:joint=3,us=2500,t=0.05", "--lcm-url", "file://" + log + "?mode=w"});
+  ExeRun out;
+  Client c;
+  EXPECT_TRUE(c.open(link, RS_FRAMING_RAW, 10.0));
+  std::array<float, 6> pos{}, tau{};
+  std::vector<rs_msg_t> v;
+  for (uint8_t a = RS_ADDR_JOINT_FIRST; a <= RS_ADDR_JOINT_LAST; ++a) v.push_back(req(RS_CMD_GET_ACTUALPOSITION, a));
+  c.send_all(v);
+  for (const rs_msg_t& m : c.recv(6, 3.0)) {
+    pos[m.src - RS_ADDR_JOINT_FIRST] = f32(m, 1);
+    tau[m.src - RS_ADDR_JOINT_FIRST] = f32(m, 3);
+  }
+  for (int k = 0; k < 100; ++k) {
+    v.clear();
+    for (uint8_t a = RS_ADDR_JOINT_FIRST; a <= RS_ADDR_JOINT_LAST; ++a)
+      v.push_back(pos_torque(a, pos[a - RS_ADDR_JOINT_FIRST], tau[a - RS_ADDR_JOINT_FIRST]));
+    v.push_back(req(RS_CMD_GET_ACTUALPOSITION, RS_ADDR_FINGER_FIRST));  // marker: end of the cycle
+    c.send_all(v);
+    for (bool done = false; !done;) {
+      const std::vector<rs_msg_t> r = c.recv(1, 3.0);  // everything that has arrived, >= 1
+      if (r.empty()) break;
+      for (const rs_msg_t& m : r) {
+        uint8_t b[RS_FRAME_MAX];
+        size_t n = 0;
+        rs_frame_encode(RS_FRAMING_RAW, &m, b, sizeof b, &n);
+        out.rx.insert(out.rx.end(), b, b + n);
+        done = done || m.src == RS_ADDR_FINGER_FIRST;
+      }
+    }
+  }
+  c.close_port();
+  EXPECT_EQ(wait_exit(p), 0);
+  lcm_eventlog_t* el = lcm_eventlog_create(log.c_str(), "r");
+  EXPECT_NE(el, nullptr);
+  if (el) {
+    for (lcm_eventlog_event_t* ev = lcm_eventlog_read_next_event(el); ev; ev = lcm_eventlog_read_next_event(el)) {
+      const uint8_t* d = static_cast<const uint8_t*>(ev->data);
+      out.truth.emplace_back(d, d + ev->datalen);
+      lcm_eventlog_free_event(ev);
+    }
+    lcm_eventlog_destroy(el);
+  }
+  for (const std::string& f : {log, p.out, p.err}) std::remove(f.c_str());
+  return out;
+}
+
+TEST(HostsimCli, LockstepRunsOfTheExecutableAreIdentical) {
+  const ExeRun a = run_exe("a", "5"), b = run_exe("b", "5"), c = run_exe("c", "6");
+  EXPECT_GT(a.rx.size(), 100u * 18u * 20u * 9u / 10u);
+  EXPECT_GE(a.truth.size(), 100u);
+  EXPECT_EQ(a.rx, b.rx);
+  EXPECT_EQ(a.truth, b.truth);
+  EXPECT_NE(a.rx, c.rx) << "another seed differs";
+}
+
+}  // namespace

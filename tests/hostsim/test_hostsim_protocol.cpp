@@ -1,0 +1,405 @@
+// Protocol conformance of jaco-hostsim, driven over the pty as a firmware would: discovery,
+// the torque-mode handshake (accepted and refused), the watchdog fallback and its report,
+// error reports and clearing, calibration messages, position commands, framing and pacing.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "client.hpp"
+
+using namespace hstest;
+
+namespace {
+
+constexpr uint8_t kJ0 = RS_ADDR_JOINT_FIRST;
+
+class Protocol : public ::testing::Test {
+ protected:
+  void start(hostsim::SimOptions o = {}) {
+    o.mode = hostsim::SimMode::kLockstep;
+    runner_.reset(new SimRunner(o));
+    std::string err;
+    ASSERT_TRUE(runner_->start(&err)) << err;
+    ASSERT_TRUE(client_.open(runner_->link(), static_cast<rs_framing_t>(o.framing)));
+  }
+  void TearDown() override {
+    client_.close_port();
+    if (runner_) runner_->stop();
+  }
+  // One lockstep cycle of 0x01 to all joints; returns every reply (errors included).
+  std::vector<rs_msg_t> cycle01() {
+    std::vector<rs_msg_t> v;
+    for (uint8_t a = kJ0; a < kJ0 + 6; ++a) v.push_back(req(RS_CMD_GET_ACTUALPOSITION, a));
+    return round(v);
+  }
+  // One cycle of 0x14 with the given torques (robot sign) at the given positions.
+  std::vector<rs_msg_t> cycle14(const std::array<float, 6>& pos, const std::array<float, 6>& tau) {
+    std::vector<rs_msg_t> v;
+    for (size_t j = 0; j < 6; ++j) v.push_back(pos_torque(static_cast<uint8_t>(kJ0 + j), pos[j], tau[j]));
+    return round(v);
+  }
+  // Sends the commands plus a finger 0x01 as a marker: the finger is outside the cycle set,
+  // so its reply comes right after everything the cycle produced (the pty keeps order).
+  // Returns the replies before the marker.
+  std::vector<rs_msg_t> round(std::vector<rs_msg_t> v) {
+    v.push_back(req(RS_CMD_GET_ACTUALPOSITION, RS_ADDR_FINGER_FIRST));
+    EXPECT_TRUE(client_.send_all(v));
+    std::vector<rs_msg_t> out;
+    const auto t0 = std::chrono::steady_clock::now();
+    while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 3.0) {
+      for (const rs_msg_t& m : client_.recv(1, 0.05)) {
+        if (m.src == RS_ADDR_FINGER_FIRST) return out;
+        out.push_back(m);
+      }
+    }
+    ADD_FAILURE() << "no marker reply";
+    return out;
+  }
+  rs_msg_t one(const rs_msg_t& m) {
+    EXPECT_TRUE(client_.send(m));
+    std::vector<rs_msg_t> r = client_.recv(1, 2.0);
+    EXPECT_EQ(r.size(), 1u);
+    return r.empty() ? rs_msg_t{} : r[0];
+  }
+  std::array<float, 6> positions(const std::vector<rs_msg_t>& replies, uint16_t cmd) {
+    std::array<float, 6> p{};
+    for (const rs_msg_t& m : of_cmd(replies, cmd)) p[m.src - kJ0] = f32(m, 1);
+    return p;
+  }
+  std::array<float, 6> torques(const std::vector<rs_msg_t>& replies, uint16_t cmd) {
+    std::array<float, 6> p{};
+    for (const rs_msg_t& m : of_cmd(replies, cmd)) p[m.src - kJ0] = f32(m, 3);
+    return p;
+  }
+  // Torque mode on every joint with the measured torques as test torques (averaged).
+  void enter_torque_mode(std::array<float, 6>* pos, std::array<float, 6>* tau) {
+    std::array<double, 6> sum{};
+    std::vector<rs_msg_t> r;
+    for (int k = 0; k < 20; ++k) {
+      r = cycle01();
+      const std::array<float, 6> t = torques(r, RS_CMD_SEND_ACTUALPOSITION);
+      for (size_t j = 0; j < 6; ++j) sum[j] += t[j];
+    }
+    *pos = positions(r, RS_CMD_SEND_ACTUALPOSITION);
+    for (size_t j = 0; j < 6; ++j) (*tau)[j] = static_cast<float>(sum[j] / 20.0);
+    for (uint8_t a = kJ0; a < kJ0 + 6; ++a) {
+      rs_msg_t m;
+      rs_torque_safety_t s{a < kJ0 + 3 ? 30.5f : 6.8f, 1.0f, 0};
+      ASSERT_EQ(rs_enc_torque_safety(&m, a, &s), RS_OK);
+      const rs_msg_t ack = one(m);
+      ASSERT_EQ(ack.cmd, RS_CMD_ACK);
+      EXPECT_EQ(u32(ack, 0), RS_CMD_SEND_TORQUE_CONFIG_SAFETY);
+    }
+    cycle14(*pos, *tau);
+    for (uint8_t a = kJ0; a < kJ0 + 6; ++a) {
+      rs_msg_t m;
+      rs_enc_torque_validation_request(&m, a);
+      const rs_msg_t v = one(m);
+      ASSERT_EQ(v.cmd, RS_CMD_SEND_TORQUE_VALIDATION);
+      ASSERT_EQ(u32(v, 0), RS_TORQUE_VALID) << "joint " << int(a - kJ0 + 1);
+      rs_enc_switch_mode_request(&m, a, RS_CTRL_MODE_TORQUE);
+      const rs_msg_t s = one(m);
+      ASSERT_EQ(s.cmd, RS_CMD_SWITCH_CONTROL_MODE_REPLY);
+      ASSERT_EQ(u32(s, 0), RS_MODE_REPLY_TORQUE);
+    }
+  }
+
+  std::unique_ptr<SimRunner> runner_;
+  Client client_;
+};
+
+TEST_F(Protocol, DiscoveryAnswersEveryJointAtTheInitialAngles) {
+  hostsim::SimOptions o;
+  o.initial_robot_deg = {275.0, 167.5, 57.5, 600.25, 82.7, -395.5};  // beyond +-360 on purpose
+  start(o);
+  const std::vector<rs_msg_t> r = cycle01();
+  const std::vector<rs_msg_t> p = of_cmd(r, RS_CMD_SEND_ACTUALPOSITION);
+  ASSERT_EQ(p.size(), 6u);
+  for (size_t j = 0; j < 6; ++j) {
+    EXPECT_EQ(p[j].src, kJ0 + j) << "replies come in command order";
+    EXPECT_EQ(p[j].dst, RS_ADDR_HOST);
+    EXPECT_NEAR(f32(p[j], 1), o.initial_robot_deg[j], 2e-3) << "joint " << j + 1;
+    EXPECT_TRUE(std::isfinite(f32(p[j], 3)));
+  }
+  // Fingers answer as position-controlled actuators, outside the cycle.
+  const rs_msg_t f = one(req(RS_CMD_GET_ACTUALPOSITION, RS_ADDR_FINGER_FIRST));
+  EXPECT_EQ(f.cmd, RS_CMD_SEND_ACTUALPOSITION);
+  EXPECT_EQ(f.src, RS_ADDR_FINGER_FIRST);
+}
+
+TEST_F(Protocol, AllValuesRepliesComeInOrderAndTheArmHoldsInPositionMode) {
+  start();
+  const std::array<float, 6> p0 = positions(cycle01(), RS_CMD_SEND_ACTUALPOSITION);
+  std::vector<rs_msg_t> r;
+  for (int k = 0; k < 250; ++k) r = cycle14(p0, {0, 0, 0, 0, 0, 0});  // 0.5 s
+  ASSERT_EQ(r.size(), 18u) << "no error report expected";
+  for (size_t j = 0; j < 6; ++j) {
+    EXPECT_EQ(r[3 * j].cmd, RS_CMD_SEND_ALL_VALUES_1);
+    EXPECT_EQ(r[3 * j + 1].cmd, RS_CMD_SEND_ALL_VALUES_2);
+    EXPECT_EQ(r[3 * j + 2].cmd, RS_CMD_SEND_ALL_VALUES_3);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(r[3 * j + static_cast<size_t>(k)].src, kJ0 + j);
+    // Position mode holds the arm against gravity (torque word ignored in position mode).
+    EXPECT_NEAR(f32(r[3 * j], 1), p0[j], 0.05) << "joint " << j + 1;
+    rs_all_values_2_t v2;
+    ASSERT_EQ(rs_dec_all_values_2(&r[3 * j + 1], &v2), RS_OK);
+    EXPECT_NEAR(v2.temperature_degC, 23.0, 1.0);
+    const float g = std::sqrt(v2.accel_scaled[0] * v2.accel_scaled[0] + v2.accel_scaled[1] * v2.accel_scaled[1] +
+                              v2.accel_scaled[2] * v2.accel_scaled[2]);
+    EXPECT_NEAR(g, 1.0, 0.01) << "accelerometer at rest reads 1 g";
+    EXPECT_EQ(u32(r[3 * j + 2], 3) & 1u, 0u) << "0x17 status: position mode";
+  }
+}
+
+TEST_F(Protocol, TorqueModeHandshakeAcceptsMatchingTorquesAndRefusesOthers) {
+  start();
+  // Refused first: joint 2 is told a torque 5 Nm away from what holds it.
+  std::array<float, 6> pos{}, tau{};
+  std::vector<rs_msg_t> r = cycle01();
+  pos = positions(r, RS_CMD_SEND_ACTUALPOSITION);
+  tau = torques(r, RS_CMD_SEND_ACTUALPOSITION);
+  std::array<float, 6> wrong = tau;
+  wrong[1] += 5.0f;
+  cycle14(pos, wrong);
+  rs_msg_t m;
+  rs_enc_torque_validation_request(&m, kJ0 + 1);
+  rs_msg_t v = one(m);
+  ASSERT_EQ(v.cmd, RS_CMD_SEND_TORQUE_VALIDATION);
+  EXPECT_EQ(u32(v, 0), 0u);
+  rs_enc_switch_mode_request(&m, kJ0 + 1, RS_CTRL_MODE_TORQUE);
+  v = one(m);
+  ASSERT_EQ(v.cmd, RS_CMD_SWITCH_CONTROL_MODE_REPLY);
+  EXPECT_EQ(u32(v, 0), RS_MODE_REPLY_POSITION) << "refused switch stays in position mode";
+  r = cycle14(pos, tau);
+  EXPECT_EQ(u32(of_cmd(r, RS_CMD_SEND_ALL_VALUES_3, kJ0 + 1)[0], 3) & 1u, 0u) << "0x17: still position mode";
+
+  // Accepted on every joint with the measured torques.
+  enter_torque_mode(&pos, &tau);
+  // In torque mode with the holding torques the arm stays put for 0.4 s (drift from
+  // sensor noise only); 0x17 reports torque mode.
+  for (int k = 0; k < 200; ++k) {
+    r = cycle14(pos, tau);
+    ASSERT_GE(r.size(), 18u);
+  }
+  const std::array<float, 6> p1 = positions(r, RS_CMD_SEND_ALL_VALUES_1);
+  for (size_t j = 0; j < 6; ++j) {
+    EXPECT_NEAR(p1[j], pos[j], 3.0) << "joint " << j + 1;
+    EXPECT_EQ(u32(of_cmd(r, RS_CMD_SEND_ALL_VALUES_3, kJ0 + static_cast<int>(j))[0], 3) & 1u, 1u);
+  }
+  EXPECT_TRUE(of_cmd(r, RS_CMD_REPORT_ERROR).empty());
+  // Back to position mode on request.
+  rs_enc_switch_mode_request(&m, kJ0 + 4, RS_CTRL_MODE_POSITION);
+  v = one(m);
+  EXPECT_EQ(u32(v, 0), RS_MODE_REPLY_POSITION);
+}
+
+TEST_F(Protocol, WatchdogFallsBackReportsCommandErrorAndClears) {
+  start();
+  std::array<float, 6> pos{}, tau{};
+  enter_torque_mode(&pos, &tau);
+  // 0x214 sets joint 6's inactivity time to 50 ms; the others keep 200 ms.
+  rs_msg_t m;
+  rs_torque_params1_t p1{0, 0, 50.0f, 0, 0};
+  ASSERT_EQ(rs_enc_torque_params1(&m, kJ0 + 5, &p1), RS_OK);
+  EXPECT_EQ(one(m).cmd, RS_CMD_ACK);
+  cycle14(pos, tau);  // feeds every watchdog once
+  // Now only 0x01 cycles (they advance time but do not feed the torque watchdog).
+  int first_j6 = -1, first_j1 = -1;
+  for (int k = 1; k <= 130 && first_j1 < 0; ++k) {
+    const std::vector<rs_msg_t> r = cycle01();
+    for (const rs_msg_t& e : of_cmd(r, RS_CMD_REPORT_ERROR)) {
+      EXPECT_EQ(u32(e, 1), static_cast<uint32_t>(RS_ERROR_COMMAND));
+      if (e.src == kJ0 + 5 && first_j6 < 0) first_j6 = k;
+      if (e.src == kJ0 && first_j1 < 0) first_j1 = k;
+    }
+  }
+  // 2 ms per cycle: 50 ms -> cycle 25..27, 200 ms -> cycle 100..102.
+  EXPECT_GE(first_j6, 25);
+  EXPECT_LE(first_j6, 27);
+  EXPECT_GE(first_j1, 100);
+  EXPECT_LE(first_j1, 102);
+  // The report repeats on every reply burst until cleared with 0x33.
+  std::vector<rs_msg_t> r = cycle01();
+  EXPECT_EQ(of_cmd(r, RS_CMD_REPORT_ERROR, kJ0 + 5).size(), 1u);
+  rs_enc_clear_fault(&m, kJ0 + 5, RS_ERROR_COMMAND);
+  rs_msg_t ack = one(m);
+  EXPECT_EQ(ack.cmd, RS_CMD_ACK);
+  EXPECT_EQ(u32(ack, 0), RS_CMD_CLEAR_FAULT_FLAG);
+  r = cycle01();
+  EXPECT_TRUE(of_cmd(r, RS_CMD_REPORT_ERROR, kJ0 + 5).empty());
+  EXPECT_EQ(of_cmd(r, RS_CMD_REPORT_ERROR, kJ0).size(), 1u) << "clearing one joint leaves the others";
+  // After the fallback the joint holds: a later 0x14 torque word does not move it.
+  r = cycle14(positions(r, RS_CMD_SEND_ACTUALPOSITION), {0, 0, 0, 0, 0, 3.0f});
+  EXPECT_EQ(u32(of_cmd(r, RS_CMD_SEND_ALL_VALUES_3, kJ0 + 5)[0], 3) & 1u, 0u);
+}
+
+TEST_F(Protocol, TorqueBeyondTheSafetyLimitIsClampedAndReported) {
+  start();
+  std::array<float, 6> pos{}, tau{};
+  enter_torque_mode(&pos, &tau);
+  rs_msg_t m;
+  rs_torque_safety_t s{1.0f, 1.0f, 0};
+  ASSERT_EQ(rs_enc_torque_safety(&m, kJ0 + 5, &s), RS_OK);
+  EXPECT_EQ(one(m).cmd, RS_CMD_ACK);
+  std::array<float, 6> t2 = tau;
+  t2[5] = 2.5f;
+  std::vector<rs_msg_t> r = cycle14(pos, t2);
+  const std::vector<rs_msg_t> e = of_cmd(r, RS_CMD_REPORT_ERROR, kJ0 + 5);
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(u32(e[0], 1), static_cast<uint32_t>(RS_ERROR_TORQUE));
+  // The motor current (0x15 word 0 = torque / 7.8 Nm/A) settles at the 1 Nm limit.
+  for (int k = 0; k < 10; ++k) r = cycle14(pos, t2);
+  const float i_A = f32(of_cmd(r, RS_CMD_SEND_ALL_VALUES_1, kJ0 + 5)[0], 0);
+  EXPECT_NEAR(i_A, 1.0 / 7.8, 1e-3);
+  // A non-finite safety limit is refused with NACK.
+  rs_torque_safety_t bad{std::nanf(""), 1.0f, 0};
+  ASSERT_EQ(rs_enc_torque_safety(&m, kJ0 + 4, &bad), RS_OK);
+  EXPECT_EQ(one(m).cmd, RS_CMD_NACK);
+}
+
+TEST_F(Protocol, CalibrationZeroesTheTorqueSensorAndProgramsTheJointZero) {
+  start();
+  auto mean_torque = [&](size_t j) {
+    double s = 0;
+    for (int k = 0; k < 50; ++k) s += torques(cycle01(), RS_CMD_SEND_ACTUALPOSITION)[j];
+    return s / 50.0;
+  };
+  const double before = mean_torque(1);
+  EXPECT_GT(std::fabs(before), 1.0) << "joint 2 carries the arm at HOME";
+  rs_msg_t m;
+  rs_raw_payload_t zero{};
+  ASSERT_EQ(rs_enc_set_zero_torque_sensor(&m, kJ0 + 1, &zero), RS_OK);
+  rs_msg_t ack = one(m);
+  EXPECT_EQ(ack.cmd, RS_CMD_ACK);
+  EXPECT_EQ(u32(ack, 0), RS_CMD_SET_ZERO_TORQUESENSOR);
+  EXPECT_NEAR(mean_torque(1), 0.0, 0.06);
+
+  rs_raw_payload_t p{};
+  p.word_raw[0] = rs_f32_to_bits(10.0f);
+  ASSERT_EQ(rs_enc_program_joint_zero(&m, kJ0 + 2, &p), RS_OK);
+  ack = one(m);
+  EXPECT_EQ(ack.cmd, RS_CMD_ACK);
+  const std::array<float, 6> pos = positions(cycle01(), RS_CMD_SEND_ACTUALPOSITION);
+  EXPECT_NEAR(pos[2], 10.0, 0.01);
+  // Position commands now use the new zero: 12 deg is 2 deg away and is reached.
+  std::vector<rs_msg_t> r;
+  for (int k = 0; k < 300; ++k) {
+    std::vector<rs_msg_t> v;
+    for (size_t j = 0; j < 6; ++j) v.push_back(position_cmd(static_cast<uint8_t>(kJ0 + j), j == 2 ? 12.0f : pos[j]));
+    r = round(v);
+  }
+  const std::vector<rs_msg_t> pc = of_cmd(r, RS_CMD_SEND_POSITION_CURRENT, kJ0 + 2);
+  ASSERT_EQ(pc.size(), 1u);
+  EXPECT_NEAR(f32(pc[0], 0), 12.0, 0.1);
+}
+
+TEST_F(Protocol, PositionCommandMovesTheWristOnATrapezoidAtTheNoLoadSpeed) {
+  start();
+  const std::array<float, 6> p0 = positions(cycle01(), RS_CMD_SEND_ACTUALPOSITION);
+  std::array<float, 6> target = p0;
+  target[3] += 60.0f;
+  std::vector<rs_msg_t> r;
+  float after_100ms = 0, vmax = 0;
+  for (int k = 1; k <= 600; ++k) {
+    std::vector<rs_msg_t> v;
+    for (size_t j = 0; j < 6; ++j) v.push_back(position_cmd(static_cast<uint8_t>(kJ0 + j), target[j]));
+    r = round(v);
+    const rs_msg_t m = of_cmd(r, RS_CMD_SEND_POSITION_CURRENT, kJ0 + 3)[0];
+    if (k == 50) after_100ms = f32(m, 0);
+    vmax = std::max(vmax, std::fabs(f32(m, 2)));
+  }
+  // K-58: 20.3 rpm = 121.8 deg/s reached in 0.25 s (4 x v_max / s): 0.1 s covers
+  // 0.5 * 487 deg/s^2 * 0.01 s^2 = 2.4 deg; 60 deg takes 0.74 s.
+  EXPECT_NEAR(after_100ms - p0[3], 2.4, 0.8);
+  EXPECT_GT(vmax, 110.0f);
+  EXPECT_LT(vmax, 130.0f);
+  EXPECT_NEAR(f32(of_cmd(r, RS_CMD_SEND_POSITION_CURRENT, kJ0 + 3)[0], 0), target[3], 0.1);
+  EXPECT_TRUE(of_cmd(r, RS_CMD_REPORT_ERROR).empty());
+}
+
+TEST_F(Protocol, FramedLinkAndTwoReplyFlag) {
+  hostsim::SimOptions o;
+  o.framing = RS_FRAMING_FRAMED;
+  o.reply_flag_word = 1;
+  start(o);
+  rs_codec_cfg_t cfg;
+  rs_codec_cfg_default(&cfg);
+  cfg.reply_flag_word = 1;
+  std::vector<rs_msg_t> v;
+  for (uint8_t a = kJ0; a < kJ0 + 6; ++a) {
+    rs_msg_t m;
+    rs_pos_torque_cmd_t c{};
+    c.extended_reply = false;  // flag 0: two replies
+    ASSERT_EQ(rs_enc_pos_torque_cmd(&m, RS_CMD_GET_POSITION_COMMAND_ALL_VALUES, a, &c, &cfg), RS_OK);
+    v.push_back(m);
+  }
+  const std::vector<rs_msg_t> r = round(v);
+  EXPECT_EQ(r.size(), 12u);
+  EXPECT_TRUE(of_cmd(r, RS_CMD_SEND_ALL_VALUES_3).empty());
+  EXPECT_EQ(client_.raw_bytes, 13u * RS_FRAMED_SIZE) << "12 replies and the marker";
+  EXPECT_EQ(client_.rx_stats().crc_failures, 0u);
+}
+
+TEST(ProtocolRealtime, RepliesArePacedAtTheConfiguredBaud) {
+  hostsim::SimOptions o;
+  o.mode = hostsim::SimMode::kRealtime;
+  o.baud = 115200;  // 20 bytes = 1.736 ms
+  SimRunner run(o);
+  std::string err;
+  ASSERT_TRUE(run.start(&err)) << err;
+  Client c;
+  ASSERT_TRUE(c.open(run.link(), RS_FRAMING_RAW));
+  std::vector<rs_msg_t> v;
+  for (uint8_t a = kJ0; a < kJ0 + 6; ++a) v.push_back(req(RS_CMD_GET_ACTUALPOSITION, a));
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(c.send_all(v));
+  const std::vector<rs_msg_t> r = c.recv(6, 2.0);
+  const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_EQ(r.size(), 6u);
+  // 120 bytes in + 120 bytes out at 11520 bytes/s: the last reply cannot be complete before
+  // the last command has arrived (10.4 ms) plus its own 20 bytes (1.7 ms).
+  EXPECT_GE(dt, 0.0120);
+  EXPECT_LT(dt, 0.5);
+  run.stop();
+  EXPECT_GT(run.sim().time_s(), 0.01) << "realtime physics follows the wall clock";
+}
+
+TEST(ProtocolRealtime, WatchdogFiresOnTheWallClock) {
+  hostsim::SimOptions o;
+  o.mode = hostsim::SimMode::kRealtime;
+  SimRunner run(o);
+  std::string err;
+  ASSERT_TRUE(run.start(&err)) << err;
+  Client c;
+  ASSERT_TRUE(c.open(run.link(), RS_FRAMING_RAW));
+  const uint8_t a = kJ0 + 5;
+  ASSERT_TRUE(c.send(req(RS_CMD_GET_ACTUALPOSITION, a)));
+  std::vector<rs_msg_t> r = c.recv(1, 2.0);
+  ASSERT_EQ(r.size(), 1u);
+  ASSERT_TRUE(c.send(pos_torque(a, f32(r[0], 1), f32(r[0], 3))));
+  ASSERT_EQ(c.recv(3, 2.0).size(), 3u);
+  rs_msg_t m;
+  rs_enc_torque_validation_request(&m, a);
+  ASSERT_TRUE(c.send(m));
+  r = c.recv(1, 2.0);
+  ASSERT_EQ(r.size(), 1u);
+  ASSERT_EQ(u32(r[0], 0), RS_TORQUE_VALID);
+  rs_enc_switch_mode_request(&m, a, RS_CTRL_MODE_TORQUE);
+  ASSERT_TRUE(c.send(m));
+  r = c.recv(1, 2.0);
+  ASSERT_EQ(r.size(), 1u);
+  ASSERT_EQ(u32(r[0], 0), RS_MODE_REPLY_TORQUE);
+  // From here only 0x01 every ~2 ms: the 200 ms watchdog must fire on wall time.
+  const auto t0 = std::chrono::steady_clock::now();
+  double fired = -1;
+  while (fired < 0) {
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (t > 2.0) break;
+    ASSERT_TRUE(c.send(req(RS_CMD_GET_ACTUALPOSITION, a)));
+    for (const rs_msg_t& x : c.recv(2, 0.002))
+      if (x.cmd == RS_CMD_REPORT_ERROR && u32(x, 1) == RS_ERROR_COMMAND) fired = t;
+  }
+  EXPECT_GT(fired, 0.19);
+  EXPECT_LT(fired, 0.6);
+}
+
+}  // namespace
