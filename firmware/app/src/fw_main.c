@@ -1,0 +1,435 @@
+/* jaco-fw: the JACO2 controller on a real-time Linux PC.
+ *
+ * parse options -> validate with the core (nothing opened yet) -> LCM and the
+ * telemetry thread -> real-time set-up (refused loudly unless --allow-non-rt)
+ * -> open the bus -> start-up into torque mode -> 2 ms cycles until the
+ * duration, a signal or a fault -> controlled stop -> summary and exit code.
+ */
+#define _GNU_SOURCE
+#include <errno.h>
+#include <inttypes.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/prctl.h>
+
+#include "fw_options.h"
+#include "fw_stats.h"
+#include "fw_telemetry.h"
+#include "jaco/port/clock.h"
+#include "jaco/port/rt.h"
+#include "jaco/port/serial.h"
+#include "jaco/port/signals.h"
+#include "jaco/port/telem.h"
+#include "jaco/runtime.h"
+
+/* Thread names: the cycle thread is called this from the end of start-up to
+ * the end of the stop (ps -L, top -H; the allocation test keys on it too). */
+#define FW_THREAD_CYCLE "jaco-fw-cycle"
+#define FW_THREAD_MAIN "jaco-fw"
+
+/* The bus seam over the port's serial line. */
+typedef struct fw_bus {
+  port_serial_t ser;
+  int64_t write_timeout_ns;
+  uint64_t write_errors;
+  uint64_t read_errors;
+  port_status_t last_error;
+} fw_bus;
+
+static int32_t bus_write(void *ctx, const uint8_t *buf, size_t len)
+{
+  fw_bus *b = (fw_bus *)ctx;
+  size_t n = 0;
+  port_status_t st = port_serial_write_until(&b->ser, buf, len, port_clock_now_ns() + b->write_timeout_ns, &n);
+  if (st != PORT_OK || n != len) {
+    b->write_errors++;
+    b->last_error = st;
+    return -1;
+  }
+  return (int32_t)len;
+}
+
+static int32_t bus_read(void *ctx, uint8_t *buf, size_t cap, int64_t deadline_ns)
+{
+  fw_bus *b = (fw_bus *)ctx;
+  size_t got = 0;
+  if (cap > INT32_MAX) {
+    cap = INT32_MAX;
+  }
+  port_status_t st = port_serial_read_until(&b->ser, buf, cap, 1, deadline_ns, &got);
+  if (st == PORT_OK || st == PORT_ERR_TIMEOUT) {
+    return (int32_t)got;
+  }
+  b->read_errors++;
+  b->last_error = st;
+  return -1;
+}
+
+static int64_t clock_now(void *ctx)
+{
+  (void)ctx;
+  return port_clock_now_ns();
+}
+
+/* Everything big is static: sized at build time, no allocation after start-up. */
+static jc_runtime g_rt;
+static fw_stats g_stats;
+static fw_bus g_bus;
+static fw_telem_rec g_ring_buf[FW_TELEM_RING_LEN];
+static fw_telem_rec g_scratch;
+static fw_telem_sink g_sink;
+static port_ring_t g_ring;
+static port_telem_t g_telem;
+/* The flight recorder as it was when the fault latched: the stop sequence that
+ * follows keeps recording and would push the cycles before the fault out. */
+static jc_recorder g_fault_snapshot;
+static bool g_have_snapshot;
+
+typedef struct fw_loop {
+  uint32_t events_sent;
+  int64_t deadline_misses;
+} fw_loop;
+
+/* Cycle thread: hand new supervisor transitions to the publisher. */
+static void push_events(fw_loop *L)
+{
+  const jc_supervisor *sv = jc_runtime_supervisor(&g_rt);
+  while (L->events_sent < sv->n_transitions) {
+    fw_telem_rec r;
+    r.kind = FW_REC_EVENT;
+    r.ev_t_ns = port_clock_now_ns();
+    if (jc_supervisor_transition(sv, L->events_sent, &r.ev)) {
+      (void)port_ring_push(&g_ring, &r);
+    }
+    L->events_sent++;
+  }
+}
+
+static void push_cycle(fw_loop *L, const jc_cycle_record *rec)
+{
+  fw_telem_rec r;
+  r.kind = FW_REC_CYCLE;
+  r.deadline_misses = L->deadline_misses;
+  r.drops = port_ring_dropped(&g_ring);
+  r.cyc = *rec;
+  (void)port_ring_push(&g_ring, &r);
+}
+
+static void dump_recorder(const char *path)
+{
+  const jc_recorder *rec = g_have_snapshot ? &g_fault_snapshot : jc_runtime_recorder(&g_rt);
+  size_t n = jc_recorder_count(rec);
+  FILE *f = NULL;
+  if (path && path[0]) {
+    f = fopen(path, "w");
+    if (!f) {
+      fprintf(stderr, "jaco-fw: cannot write the flight recorder to %s: %s\n", path, strerror(errno));
+    }
+  }
+  if (f) {
+    fprintf(f, "cycle,t_ns,period_ns,compute_ns,state,fault,replied_mask,stale_mask,limit_flags,"
+               "missing,late,corrupt,errors");
+    const char *groups[] = {"q_rad", "qd_rad_s", "q_ref_rad", "tau_meas_Nm", "tau_ctrl_Nm", "tau_cmd_Nm"};
+    for (int g = 0; g < 6; g++) {
+      for (int j = 1; j <= 6; j++) {
+        fprintf(f, ",%s%d", groups[g], j);
+      }
+    }
+    fputc('\n', f);
+    for (size_t i = 0; i < n; i++) {
+      const jc_cycle_record *c = jc_recorder_at(rec, i);
+      fprintf(f, "%" PRIu64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%u,%u,%u,%u,%u,%u,%u,%u,%u", c->cycle,
+              c->t_ns, c->period_ns, c->compute_ns, c->state, c->fault, c->replied_mask, c->stale_mask,
+              c->limit_flags, c->missing_total, c->late_total, c->corrupt_total, c->error_total);
+      const double *v[] = {c->q_rad, c->qd_rad_s, c->q_ref_rad, c->tau_meas_Nm, c->tau_ctrl_Nm, c->tau_cmd_Nm};
+      for (int g = 0; g < 6; g++) {
+        for (int j = 0; j < 6; j++) {
+          fprintf(f, ",%.9g", v[g][j]);
+        }
+      }
+      fputc('\n', f);
+    }
+    fclose(f);
+    fprintf(stderr, "jaco-fw: flight recorder (%zu cycles up to the fault) written to %s\n", n, path);
+    return;
+  }
+  /* No file: the last few cycles on stderr. */
+  size_t first = n > 8 ? n - 8 : 0;
+  fprintf(stderr, "jaco-fw: flight recorder, last %zu of %zu cycles (--fault-dump FILE for all):\n", n - first, n);
+  for (size_t i = first; i < n; i++) {
+    const jc_cycle_record *c = jc_recorder_at(rec, i);
+    fprintf(stderr, "  cycle %" PRIu64 " %s replied 0x%02x stale 0x%02x limits 0x%x miss %u corrupt %u err %u tau_cmd",
+            c->cycle, jc_state_name((jc_state)c->state), c->replied_mask, c->stale_mask, c->limit_flags,
+            c->missing_total, c->corrupt_total, c->error_total);
+    for (int j = 0; j < 6; j++) {
+      fprintf(stderr, " %.3f", c->tau_cmd_Nm[j]);
+    }
+    fputc('\n', stderr);
+  }
+}
+
+static void print_bus_summary(FILE *f)
+{
+  const jc_bus_master *bm = jc_runtime_bus(&g_rt);
+  fprintf(f, "bus per joint          exchanges  missing  late  corrupt  errors  nonfinite\n");
+  for (unsigned j = 0; j < 6; j++) {
+    const jc_act_counters *c = jc_runtime_counters(&g_rt, j);
+    fprintf(f, "  joint %u              %9u  %7u  %4u  %7u  %6u  %9u\n", j + 1, c->exchanges, c->missing,
+            c->late, c->corrupt, c->errors, c->nonfinite);
+  }
+  fprintf(f, "bus totals             corrupt bytes %u, unattributed %u, seam errors %u, writes %u\n",
+          jc_bm_corrupt_bytes(bm), bm->unattributed, bm->io_errors, bm->writes);
+  fprintf(f, "serial                 tx %" PRIu64 " B, rx %" PRIu64 " B, read timeouts %" PRIu64 ", io errors %" PRIu64 "\n",
+          g_bus.ser.counters.bytes_tx, g_bus.ser.counters.bytes_rx, g_bus.ser.counters.read_timeouts,
+          g_bus.ser.counters.io_errors);
+}
+
+static void shutdown_telemetry(lcm_t *lcm)
+{
+  port_telem_stop(&g_telem);
+  if (lcm) {
+    lcm_destroy(lcm);
+  }
+}
+
+int main(int argc, char **argv)
+{
+  static fw_options o;
+  char err[1024];
+  fw_options_default(&o);
+  if (fw_options_parse(&o, argc, argv, err, sizeof err) != 0) {
+    fprintf(stderr, "jaco-fw: %s\n(jaco-fw --help lists every option)\n", err);
+    return FW_EXIT_USAGE;
+  }
+  if (o.help) {
+    fw_options_print_help(stdout);
+    return FW_EXIT_OK;
+  }
+  static jc_config cfg;
+  if (fw_options_to_core(&o, &cfg, err, sizeof err) != 0) {
+    fprintf(stderr, "jaco-fw: %s\n", err);
+    return FW_EXIT_USAGE;
+  }
+  if (o.print_config) {
+    fw_options_print_ini(&o, stdout);
+    return FW_EXIT_OK;
+  }
+
+  /* The core validates everything before anything is opened. */
+  g_bus.ser.fd = -1;
+  g_bus.write_timeout_ns = cfg.reply_timeout_ns;
+  jc_bus bus = {&g_bus, bus_write, bus_read};
+  jc_clock clk = {NULL, clock_now};
+  jc_rt_status rs = jc_runtime_init(&g_rt, &cfg, &bus, &clk);
+  if (rs != JC_RT_OK) {
+    fprintf(stderr, "jaco-fw: configuration rejected by the runtime: %s (%s)\n", g_rt.config_error,
+            jc_rt_status_name(rs));
+    return FW_EXIT_USAGE;
+  }
+  const bool realtime = (o.clock == FW_CLOCK_REALTIME);
+
+  /* Telemetry: LCM and the publisher thread (SCHED_OTHER) before real time. */
+  lcm_t *lcm = NULL;
+  if (strcmp(o.lcm_url, "none") != 0) {
+    lcm = lcm_create(o.lcm_url);
+    if (!lcm) {
+      fprintf(stderr, "jaco-fw: cannot create LCM on '%s' (option --lcm-url)\n", o.lcm_url);
+      return FW_EXIT_SETUP;
+    }
+  }
+  g_sink.lcm = lcm;
+  g_sink.print_events = true;
+  if (port_ring_init(&g_ring, g_ring_buf, sizeof g_ring_buf[0], FW_TELEM_RING_LEN) != PORT_OK ||
+      port_telem_start(&g_telem, &g_ring, fw_telem_sink_fn, &g_sink, &g_scratch, (long)cfg.period_ns) != PORT_OK) {
+    fprintf(stderr, "jaco-fw: cannot start the telemetry thread\n");
+    if (lcm) {
+      lcm_destroy(lcm);
+    }
+    return FW_EXIT_SETUP;
+  }
+  if (port_signal_install() != PORT_OK) {
+    fprintf(stderr, "jaco-fw: cannot install the SIGINT/SIGTERM handlers\n");
+    shutdown_telemetry(lcm);
+    return FW_EXIT_SETUP;
+  }
+
+  /* Real time for this (the cycle) thread. */
+  port_rt_request_t req = {o.rt_priority, o.rt_cpu, o.rt_lock_memory};
+  port_rt_report_t rep;
+  port_rt_setup(&req, &rep);
+  char line[1024];
+  port_rt_describe(&req, &rep, line, sizeof line);
+  fprintf(stderr, "%s\n", line);
+  bool rt_ok = port_rt_ok(&req, &rep) && o.rt_priority > 0 && o.rt_lock_memory;
+  if (!rt_ok && !o.allow_non_rt) {
+    fprintf(stderr,
+            "jaco-fw: *** REFUSING TO RUN TORQUE CONTROL WITHOUT REAL-TIME SCHEDULING ***\n"
+            "jaco-fw: a late cycle in torque mode moves the arm unpredictably. Fix the set-up\n"
+            "jaco-fw: (docs/realtime-setup.md: rtprio/memlock limits, PREEMPT_RT) or, for a\n"
+            "jaco-fw: simulator only, pass --allow-non-rt.\n");
+    shutdown_telemetry(lcm);
+    return FW_EXIT_SETUP;
+  }
+  if (!rt_ok) {
+    fprintf(stderr, "jaco-fw: *** WARNING: torque control WITHOUT real-time guarantees (--allow-non-rt) ***\n");
+  }
+
+  port_status_t ps = port_serial_open(&g_bus.ser, o.device, o.baud);
+  if (ps != PORT_OK) {
+    fprintf(stderr, "jaco-fw: cannot open %s (option --device): %s: %s\n", o.device, port_status_str(ps),
+            strerror(g_bus.ser.last_errno));
+    shutdown_telemetry(lcm);
+    return FW_EXIT_SETUP;
+  }
+  port_serial_describe(&g_bus.ser, line, sizeof line);
+  fprintf(stderr, "jaco-fw: %s: %s\n", o.device, line);
+  if (!g_bus.ser.info.is_pty && !g_bus.ser.info.low_latency) {
+    fprintf(stderr, "jaco-fw: WARNING: low-latency mode not set on %s: replies may arrive in 16 ms bursts\n", o.device);
+  }
+  fprintf(stderr, "jaco-fw: %s clock, controller %s, trajectory %s, duration %g s\n",
+          realtime ? "realtime" : "lockstep", cfg.controller, cfg.trajectory, o.duration_s);
+
+  fw_stats_reset(&g_stats);
+  fw_loop L = {0, 0};
+  const int64_t period = cfg.period_ns;
+  int64_t slot = port_clock_now_ns();
+  int exit_code = FW_EXIT_OK;
+
+  /* Start-up: one exchange per period (each blocks at most startup_timeout). */
+  jc_step st;
+  uint64_t steps = 0;
+  bool stop_sent = false;
+  while ((st = jc_runtime_step_startup(&g_rt)) == JC_STEP_BUSY) {
+    push_events(&L);
+    if (port_signal_stop_requested() && !stop_sent) {
+      jc_runtime_request_stop(&g_rt);
+      stop_sent = true;
+    }
+    if (++steps > 100000u) {
+      /* The core bounds every start-up exchange; this is the last guard. */
+      fprintf(stderr, "jaco-fw: start-up did not finish in %" PRIu64 " steps: stopping\n", steps);
+      jc_runtime_request_stop(&g_rt);
+      stop_sent = true;
+      break;
+    }
+    if (realtime) {
+      slot += period;
+      int64_t now = port_clock_now_ns();
+      if (slot < now) {
+        slot = now;
+      }
+      port_clock_sleep_until_ns(slot);
+    }
+  }
+  push_events(&L);
+  if (st == JC_STEP_READY) {
+    fprintf(stderr, "jaco-fw: torque mode on all joints after %" PRIu64 " start-up steps\n", steps + 1);
+  }
+
+  /* Cycles: from here to the end of the stop nothing allocates or prints. */
+  prctl(PR_SET_NAME, FW_THREAD_CYCLE, 0, 0, 0);
+  const uint64_t dur_cycles = o.duration_s > 0 ? (uint64_t)(o.duration_s * 1e9 / (double)period + 0.5) : 0;
+  /* Stop sequence bound: brake, ramp, the switch attempts and a margin. */
+  const uint64_t stop_bound_cycles =
+      (uint64_t)((cfg.stop_ramp_ns + cfg.stop_brake_ns) / period) + 50u * (uint64_t)cfg.stop_switch_attempts + 5000u;
+  uint64_t running = 0, stop_cycles = 0;
+  bool stop_requested = stop_sent;
+  bool stop_incomplete = false;
+  const char *stop_cause = stop_sent ? "signal" : "-";
+  jc_cycle_record rec;
+  memset(&rec, 0, sizeof rec);
+  uint64_t last_cycle = UINT64_MAX;
+  slot = port_clock_now_ns();
+  for (;;) {
+    if (realtime) {
+      slot += period;
+      int64_t now = port_clock_now_ns();
+      if (now > slot + period) {
+        slot = now; /* more than a whole period behind: re-phase, do not burst */
+      }
+      port_clock_sleep_until_ns(slot);
+      fw_hist_add(&g_stats.wake_late, port_clock_now_ns() - slot);
+    }
+    st = jc_runtime_cycle(&g_rt, &rec);
+    if (realtime) {
+      int64_t end = port_clock_now_ns();
+      fw_hist_add(&g_stats.cycle_busy, end - slot);
+      if (end > slot + period) {
+        L.deadline_misses++;
+        g_stats.deadline_misses++;
+      }
+    }
+    /* DONE hands back the last cycle's record again: count it once. */
+    if (rec.cycle != last_cycle) {
+      fw_stats_add_record(&g_stats, &rec);
+      push_cycle(&L, &rec);
+      last_cycle = rec.cycle;
+    }
+    push_events(&L);
+    if (st == JC_STEP_DONE) {
+      break;
+    }
+    if (rec.state == JC_STATE_RUNNING) {
+      running++;
+    }
+    if (!stop_requested && (port_signal_stop_requested() || (dur_cycles && running >= dur_cycles))) {
+      jc_runtime_request_stop(&g_rt);
+      stop_requested = true;
+      stop_cause = port_signal_stop_requested() ? "signal" : "duration";
+    }
+    if (!stop_requested && rec.state == JC_STATE_FAULT) {
+      stop_cause = "fault";
+    }
+    if (rec.state == JC_STATE_FAULT && !g_have_snapshot) {
+      /* A copy into static storage (~180 kB): no allocation, no system call. */
+      g_fault_snapshot = *jc_runtime_recorder(&g_rt);
+      g_have_snapshot = true;
+    }
+    /* Anything but RUNNING (the stop, a fault, a start-up that never reached
+     * torque mode) must end by itself within the bound. */
+    if (stop_requested || rec.state != JC_STATE_RUNNING) {
+      if (++stop_cycles > stop_bound_cycles) {
+        stop_incomplete = true;
+        break;
+      }
+    }
+  }
+  prctl(PR_SET_NAME, FW_THREAD_MAIN, 0, 0, 0);
+  port_serial_close(&g_bus.ser);
+  shutdown_telemetry(lcm);
+
+  jc_state final = jc_runtime_state(&g_rt);
+  jc_reason fault = jc_runtime_fault(&g_rt);
+  if (stop_incomplete) {
+    fprintf(stderr, "jaco-fw: the runtime did not release the bus within %" PRIu64 " cycles after leaving RUNNING\n",
+            stop_bound_cycles);
+  }
+  if (final == JC_STATE_FAULT || fault != JC_REASON_NONE) {
+    uint8_t fj = jc_runtime_fault_joint(&g_rt);
+    fprintf(stderr, "jaco-fw: FAULT %s%s", jc_reason_name(fault), fj != 0xFF ? " on joint " : "");
+    if (fj != 0xFF) {
+      fprintf(stderr, "%u", (unsigned)fj + 1u);
+    }
+    fputc('\n', stderr);
+    dump_recorder(o.fault_dump);
+    exit_code = FW_EXIT_FAULT;
+  }
+  if (stop_incomplete || final != JC_STATE_SAFE) {
+    exit_code = FW_EXIT_FAULT;
+  }
+
+  printf("=== jaco-fw summary ===\n");
+  fw_stats_print(&g_stats, realtime, stdout);
+  print_bus_summary(stdout);
+  printf("telemetry              published %" PRIu64 ", dropped %" PRIu64 ", publish errors %" PRIu64 "\n",
+         (uint64_t)g_telem.published, port_ring_dropped(&g_ring), g_sink.publish_errors);
+  printf("final state            %s\n", jc_state_name(final));
+  printf("fault                  %s\n", jc_reason_name(fault));
+  if (!stop_requested && jc_runtime_fault(&g_rt) != JC_REASON_NONE) {
+    stop_cause = "fault";
+  }
+  printf("stop                   %s\n", stop_cause);
+  printf("exit code              %d\n", exit_code);
+  return exit_code;
+}

@@ -1,0 +1,204 @@
+/* Bus master, joint map and the seams to the OS (prefix jc_).
+ *
+ * Freestanding C11: no allocation, no globals, no OS. The port provides the bus
+ * (bytes in, bytes out) and a clock; the core owns the protocol (rs485_proto:
+ * message codecs and the streaming decoder). Everything here is driven by
+ * explicit calls: nothing blocks except jc_bus.read, up to its deadline.
+ *
+ * Cycle tagging. The protocol has no sequence number, so a reply is tied to the
+ * exchange that asked for it by time and by plan:
+ *  1. jc_bm_drain() right before every write: every byte already received is
+ *     decoded and each message counted as LATE for its source (its exchange's
+ *     window has closed), never used as data. 0x30 and 0x204 seen there still
+ *     raise their flags: an error report is never dropped.
+ *  2. A message counts for the open exchange only if it arrives after
+ *     write time + min_reply_latency_ns (a reply cannot be faster than its
+ *     request takes on the wire), and only from a source in the plan, with the
+ *     next command ID that source's expected reply list allows (in order).
+ *     Anything else is counted (late / corrupt) and ignored.
+ *  3. Two copies of one reply type from one actuator in a window: one answers an
+ *     older request. An actuator's replies are serialised on the bus in time
+ *     order, so the later copy wins and the earlier counts as LATE. Before the
+ *     window closes, everything already received is read (without waiting).
+ *  4. jc_bm_collect() closes the window at its deadline: incomplete reply sets
+ *     count as MISSING for that actuator.
+ * Residual ambiguity: a reply more than a whole period late that lands between
+ * the drain and the write, AND the fresh reply missing at the next collect:
+ * then the stale one (one period old, right actuator, right type) is used.
+ * Arrival time is the time of the read, so min_reply_latency_ns only helps
+ * where reads follow the write directly (the start-up exchanges).
+ */
+#ifndef JACO_ACTUATOR_H
+#define JACO_ACTUATOR_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "jaco/model.h"
+#include "rs485/rs485.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define JC_ACT_NJ 6
+#define JC_ACT_MAX_REPLIES 3
+
+typedef enum jc_act_status {
+  JC_ACT_OK = 0,
+  JC_ACT_ERR_NULL,     /* a required pointer was NULL */
+  JC_ACT_ERR_CONFIG,   /* invalid configuration (sign not +-1, NaN offset, ...) */
+  JC_ACT_ERR_ENCODE,   /* rs485_proto refused to encode (implausible message) */
+  JC_ACT_ERR_IO,       /* the bus seam returned an error or wrote short */
+  JC_ACT_ERR_STATE     /* call out of order (collect without an exchange) */
+} jc_act_status;
+
+const char *jc_act_status_name(jc_act_status s);
+
+/* ---------------------------------------------------------------- seams */
+
+/* The bus, as the port provides it. Both calls are the only way the core
+ * touches the OS. The time base of deadline_ns is jc_clock.now_ns. */
+typedef struct jc_bus {
+  void *ctx;
+  /* Write len bytes. Returns len on success, < 0 on error (short writes are
+   * errors: the port finishes or fails). */
+  int32_t (*write)(void *ctx, const uint8_t *buf, size_t len);
+  /* Wait for input until the absolute deadline_ns; return as soon as at least
+   * one byte is available with the bytes read (<= cap), 0 on timeout (also
+   * immediately when the deadline has passed and nothing is pending), < 0 on
+   * error. */
+  int32_t (*read)(void *ctx, uint8_t *buf, size_t cap, int64_t deadline_ns);
+} jc_bus;
+
+/* Monotonic clock in ns (CLOCK_MONOTONIC on Linux; any origin). */
+typedef struct jc_clock {
+  void *ctx;
+  int64_t (*now_ns)(void *ctx);
+} jc_clock;
+
+/* ---------------------------------------------------------------- joint map */
+
+/* Explicit per-joint mapping between what an actuator reports and the model:
+ *   robot_deg = sign * actuator_deg + zero_offset_deg
+ *   q_dh_rad  = Table 3.4 (robot_deg)  (the model's conversion, kept unwrapped:
+ *               the actuators do not wrap, e.g. 440.8 deg, and neither do we)
+ *   tau_dh    = sign * sigma * torque_meas_sign * actuator_torque   (measured)
+ *   actuator_torque_cmd = sign * sigma * tau_dh                    (command)
+ * sigma = d q_dh / d robot (+1, or -1 for joint 1 per Table 3.4), derived from
+ * the model at init so the two cannot disagree. torque_meas_sign flips the
+ * measured torque only (abr_jaco2 found joint 2's reading flipped at one time). */
+typedef struct jc_joint_map_cfg {
+  int8_t sign[JC_ACT_NJ];             /* +1 or -1 */
+  double zero_offset_deg[JC_ACT_NJ];  /* finite */
+  int8_t torque_meas_sign[JC_ACT_NJ]; /* +1 or -1 */
+} jc_joint_map_cfg;
+
+/* Identity: sign +1, offset 0, torque_meas_sign +1. */
+void jc_joint_map_cfg_default(jc_joint_map_cfg *cfg);
+
+typedef struct jc_joint_map {
+  double pos_scale_rad_per_deg[JC_ACT_NJ]; /* sign * sigma * pi/180 */
+  double pos_offset_rad[JC_ACT_NJ];        /* q_dh at actuator_deg = 0 */
+  double tau_cmd_scale[JC_ACT_NJ];         /* DH Nm -> actuator Nm (sign * sigma) */
+  double tau_meas_scale[JC_ACT_NJ];        /* actuator Nm -> DH Nm */
+  double sigma[JC_ACT_NJ];                 /* Table 3.4: d q_dh / d robot (+-1) */
+  double robot0_rad[JC_ACT_NJ];            /* Table 3.4: q_dh at robot angle 0 */
+} jc_joint_map;
+
+/* d is scratch for the model's Table 3.4 conversion. */
+jc_act_status jc_joint_map_init(jc_joint_map *jm, const jc_joint_map_cfg *cfg,
+                                jc_model_data_t *d);
+double jc_joint_map_q_rad(const jc_joint_map *jm, unsigned j, double actuator_deg);
+double jc_joint_map_actuator_deg(const jc_joint_map *jm, unsigned j, double q_rad);
+double jc_joint_map_qd_rad_s(const jc_joint_map *jm, unsigned j, double actuator_deg_s);
+double jc_joint_map_tau_meas_Nm(const jc_joint_map *jm, unsigned j, double actuator_Nm);
+double jc_joint_map_tau_cmd_actuator_Nm(const jc_joint_map *jm, unsigned j, double tau_dh_Nm);
+/* Robot degrees (the user's unit for limits) -> DH rad, unwrapped. */
+double jc_joint_map_robot_deg_to_q_rad(const jc_joint_map *jm, unsigned j, double robot_deg);
+
+/* ---------------------------------------------------------------- bus master */
+
+/* Per-actuator counters (never reset after init). */
+typedef struct jc_act_counters {
+  uint32_t exchanges;        /* exchanges that expected a reply from it */
+  uint32_t missing;          /* exchanges whose reply set was incomplete at the deadline */
+  uint32_t consecutive_missing;
+  uint32_t late;             /* messages from it outside an open window (drain, too early, surplus) */
+  uint32_t corrupt;          /* messages from it of a type no exchange of the core asks for
+                                (a reply type of another exchange counts as late)
+                                (garbage bytes carry no trustworthy source: they are counted
+                                by the decoder, jc_bm_corrupt_bytes) */
+  uint32_t errors;           /* 0x30 error reports */
+  uint32_t nonfinite;        /* replies carrying NaN/inf in a float word */
+} jc_act_counters;
+
+/* What one actuator answered in the current exchange. */
+typedef struct jc_reply_set {
+  uint8_t n_expected;
+  uint8_t n_got;                  /* replies matched, in plan order */
+  bool complete;                  /* n_got == n_expected */
+  rs_msg_t msg[JC_ACT_MAX_REPLIES]; /* the matched replies, plan order */
+} jc_reply_set;
+
+typedef struct jc_bus_master {
+  jc_bus bus;
+  jc_clock clock;
+  rs_framing_t framing;
+  rs_codec_cfg_t codec;
+  int64_t min_reply_latency_ns;   /* 0: off (a pty has no wire time) */
+  rs_stream_t rx;                 /* the streaming decoder */
+  rs_plan_t plan;                 /* the open exchange: who answers what */
+  bool window_open;
+  int64_t write_ns;               /* clock when the open exchange was written */
+  jc_reply_set reply[JC_ACT_NJ];
+  jc_act_counters act[JC_ACT_NJ];
+  /* Flags since the last jc_bm_clear_events (bit j = joint j). */
+  uint8_t error_mask;             /* 0x30 received */
+  uint32_t error_type[JC_ACT_NJ]; /* last 0x30 error type */
+  uint8_t mode_report_mask;       /* unsolicited 0x204 received */
+  uint32_t mode_report[JC_ACT_NJ];/* its value (257 torque, 1 position) */
+  /* Bus-level counters. */
+  uint32_t unattributed;          /* valid messages from a source not in the joints */
+  uint32_t io_errors;             /* seam errors */
+  uint32_t writes;
+  uint8_t tx[RS_PLAN_MAX_ENTRIES * RS_FRAME_MAX];
+  uint8_t rxbuf[256];
+} jc_bus_master;
+
+jc_act_status jc_bm_init(jc_bus_master *bm, const jc_bus *bus, const jc_clock *clock,
+                         rs_framing_t framing, const rs_codec_cfg_t *codec,
+                         int64_t min_reply_latency_ns);
+
+/* Reads without waiting until nothing is pending: everything is LATE. */
+jc_act_status jc_bm_drain(jc_bus_master *bm);
+
+/* Drains, then writes msgs[j] for every joint j in send_mask (one write), opens
+ * a window in which joint j is expected to answer with expect_cmd[0..n_expect-1]
+ * in order. */
+jc_act_status jc_bm_exchange(jc_bus_master *bm, const rs_msg_t msgs[JC_ACT_NJ],
+                             uint8_t send_mask, const uint16_t *expect_cmd,
+                             uint8_t n_expect);
+
+/* Reads until every expected reply set is complete or deadline_ns passes,
+ * then closes the window and counts the missing. Returns the mask of joints
+ * whose reply set is complete. Safe to call with the deadline in the past (one
+ * non-blocking pass). */
+uint8_t jc_bm_collect(jc_bus_master *bm, int64_t deadline_ns, jc_act_status *st);
+
+/* The matched reply of `cmd` from joint (0..5) in the last exchange, or NULL. */
+const rs_msg_t *jc_bm_reply(const jc_bus_master *bm, unsigned joint, uint16_t cmd);
+
+void jc_bm_clear_events(jc_bus_master *bm);
+
+/* Sums over the joints, for telemetry. */
+void jc_bm_totals(const jc_bus_master *bm, uint32_t *missing, uint32_t *late,
+                  uint32_t *corrupt, uint32_t *errors);
+/* Bytes the decoder skipped (garbage, CRC failures, implausible candidates). */
+uint32_t jc_bm_corrupt_bytes(const jc_bus_master *bm);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* JACO_ACTUATOR_H */

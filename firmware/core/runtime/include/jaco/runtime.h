@@ -1,0 +1,272 @@
+/* The 2 ms runtime: start-up, the control cycle and the controlled stop (prefix jc_).
+ *
+ * Freestanding C11, no allocation, no globals, no OS: the port hands over a bus
+ * and a clock (jaco/actuator.h) at init and then calls, from its own loop:
+ *
+ *   jc_runtime_init(rt, &cfg, &bus, &clock);             // validates cfg, sends nothing
+ *   while ((r = jc_runtime_step_startup(rt)) == JC_STEP_BUSY) {
+ *     wait for the next period (realtime) or nothing (lockstep);
+ *   }
+ *   for (;;) {                                            // also after JC_STEP_FAILED:
+ *     jc_runtime_cycle(rt, &rec) ... port copies rec     // the stop sequence runs here
+ *     if (returned JC_STEP_DONE) break;                  // bus released, SAFE or FAULT
+ *     if (signal or duration) jc_runtime_request_stop(rt);
+ *     wait for the next period (realtime) or nothing (lockstep);
+ *   }
+ *
+ * Cycle order (collect the previous exchange, then send): one cycle is
+ *   collect replies to the commands written one period ago (deadline =
+ *   write time + reply_timeout_ns) -> estimate state -> controller -> the final
+ *   limit check -> drain (late bytes) -> encode -> write.
+ * Why: the 0x14 command is what makes an actuator measure and answer, so with
+ * either order the measurement a command is computed from is one period old.
+ * Collect-then-send gives the actuators and the bus the whole period (minus
+ * compute, ~10 us) to answer instead of a fixed slice after the write, sends
+ * every command at the same phase of the period (low jitter at the actuator),
+ * and computes each command from the freshest complete reply set. In lockstep
+ * (hostsim) cycle() simply returns as soon as the replies are in.
+ * Budget at 500 Hz: 6 x 0x14 + 18 replies = 480 bytes = 4,800 bits (8N1), i.e.
+ * >= 3 Mbaud for a 20 % margin; with 2 replies 360 bytes (2.25 Mbaud).
+ *
+ * All timing comes from jc_clock; all blocking is jc_bus.read up to a deadline.
+ */
+#ifndef JACO_RUNTIME_H
+#define JACO_RUNTIME_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "jaco/actuator.h"
+#include "jaco/control.h"
+#include "jaco/model.h"
+#include "jaco/safety.h"
+#include "rs485/rs485.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum jc_rt_status {
+  JC_RT_OK = 0,
+  JC_RT_ERR_NULL,         /* a required pointer was NULL */
+  JC_RT_ERR_CONFIG,       /* configuration invalid: see jc_runtime.config_error */
+  JC_RT_ERR_STATE         /* call not allowed in the current state */
+} jc_rt_status;
+
+const char *jc_rt_status_name(jc_rt_status s);
+
+/* Where the velocity estimate comes from. */
+typedef enum jc_vel_source {
+  JC_VEL_ACTUATOR = 0,    /* 0x15 velocity word */
+  JC_VEL_FINITE_DIFF = 1  /* eq 3.15 with the hold of eq 3.16 */
+} jc_vel_source;
+
+/* Everything the runtime needs; every field has a default (jc_config_default). */
+typedef struct jc_config {
+  /* link and plan */
+  rs_framing_t framing;              /* raw (default) or framed */
+  rs_codec_cfg_t codec;              /* where the 0x14 reply-count flag goes */
+  uint8_t replies_per_cmd;           /* 2 (0x15, 0x16) or 3 (+0x17, default) */
+  uint16_t torque_kp;                /* 0x14 word 3 fields (units not public) */
+  uint8_t control_mode;
+  uint8_t damping;
+  /* timing (ns, the port's clock) */
+  int64_t period_ns;                 /* 2,000,000 (500 Hz); used for finite differences */
+  int64_t reply_timeout_ns;          /* write -> collect deadline in the cycle (default
+                                        1,800,000; lockstep: raise it, e.g. 100 ms) */
+  int64_t min_reply_latency_ns;      /* replies faster than this are stale (0 = off) */
+  int64_t startup_timeout_ns;        /* per start-up / stop exchange (default 50 ms) */
+  /* start-up */
+  uint32_t gravity_cycles;           /* 0x14 with g(q) before 0x201: at least this many (default
+                                        50 = 100 ms) and until the rate-limited command equals
+                                        g(q); more than 4x -> GRAVITY_LIMIT */
+  uint32_t gravity_max_misses;       /* missing reply sets tolerated there (default 5) */
+  bool gravity_from_measured;        /* gravity phase converges on the measured torque
+                                        (filtered, what holds the arm in position mode, the
+                                        value 0x201 validates against) instead of the model's
+                                        g(q) (default true: an unmodelled payload would be
+                                        refused); each joint within gravity_meas_max_dev_Nm of
+                                        g(q), else GRAVITY_MISMATCH. gravity_max_misses then
+                                        counts consecutive missing sets. */
+  double gravity_meas_max_dev_Nm[JC_NJ]; /* default 6 Nm joints 1-3, 2 Nm joints 4-6 */
+  bool estimate_payload;             /* at the switch to RUN, fit the payload mass (at
+                                        payload.com_flange_m) to the entry torques: one least-
+                                        squares parameter over the six joints, clamped to
+                                        0..2.6 kg, skipped at poses where a payload makes no
+                                        torque; the model then carries it (default false) */
+  int64_t entry_blend_ns;            /* RUN: what is left between the entry torque and the
+                                        model's g(q) fades out linearly over this. Default 0:
+                                        the controller takes over at once (rate-limited); the
+                                        difference includes the torque sensors' bias (hostsim:
+                                        up to 0.3 Nm), which a soft wrist turns into motion */
+  float torque_safety_max_Nm[JC_NJ]; /* 0x208 word 0 (default: the limits' tau_max) */
+  float torque_safety_factor;        /* 0x208 word 1 (1.0 = off, default) */
+  float torque_inactivity_ms;        /* 0x214 word 2, inactivity time; 0 = do not send 0x214
+                                        (default). 0x214 also sets three more fields whose
+                                        vendor values are not public: they are sent as given
+                                        below, so set them from a known-good arm first. The
+                                        reply assumed is 0x3F, as for 0x208. */
+  float torque_params1_velocity_limit_filter; /* 0x214 word 0 */
+  float torque_params1_feedforward_filter;    /* 0x214 word 1 */
+  float torque_params1_error_resend_ms;       /* 0x214 word 3 */
+  bool check_start_pose;             /* start pose within start_pose_tol of start_pose */
+  double start_pose_robot_deg[JC_NJ];
+  double start_pose_tol_deg;
+  double gravity_check_tol_Nm;       /* |tau_meas - g(q)| bound at start; 0 = off (default) */
+  /* joints */
+  jc_joint_map_cfg joint_map;
+  /* safety */
+  jc_limits_cfg limits;              /* DH frame (jc_config_set_position_limits_robot_deg
+                                        converts robot degrees) */
+  uint32_t max_consecutive_misses;   /* N: stop after N missing reply sets in a row (5) */
+  /* Mode fallback is seen from an unsolicited 0x204 != 257 and, if configured, from a
+   * status bit in 0x17 (its content is not public for the real arm; hostsim documents
+   * word 3 bit 0 = torque mode). Off by default (-1); needs replies_per_cmd = 3. */
+  int8_t mode_status_word_0x17;      /* -1 off, or the data word 0..3 */
+  uint8_t mode_status_torque_bit;    /* bit of that word set while in torque mode */
+  int64_t stop_ramp_ns;              /* torque ramp to g(q) in the stop (default 500 ms) */
+  /* The stop brakes first: the hold law (ct_joint_pd around the pose at the stop, qd_ref
+   * = 0, damping active) until every |qd| < stop_rest_rad_s or stop_brake_ns passed; then
+   * the torque ramps from the hold law to g(q) over stop_ramp_ns; then 0x203(0). */
+  int64_t stop_brake_ns;             /* default 1 s */
+  double stop_rest_rad_s;            /* default 0.035 rad/s (2 deg/s) */
+  uint32_t stop_switch_attempts;     /* 0x203(0) sends per actuator (default 3) */
+  /* state estimate */
+  jc_vel_source vel_source;          /* default JC_VEL_ACTUATOR */
+  double fd_hold_eps_rad;            /* eq 3.16: |q_k - q_k-1| below it holds qd (1e-7) */
+  /* control */
+  char controller[JC_NAME_LEN];      /* "ct_joint_pd" (default) or "hold" */
+  char trajectory[JC_NAME_LEN];      /* "hold" (default) or "sinusoid" */
+  jc_ctrl_gains gains;               /* Table 5.3 */
+  jc_traj_params traj;               /* A = 20 deg, T = 8 s, phi = -pi/2 */
+  jcm_payload_t payload;             /* what the model assumes at the flange. Computed
+                                        torque makes the stiffness M(q) Kp, tiny at the wrist:
+                                        with Table 5.3 gains an unmodelled 0.5 kg costs tens of
+                                        degrees at joint 5 (tests/core); configure it. */
+} jc_config;
+
+void jc_config_default(jc_config *cfg);
+
+/* Soft position limits in robot degrees (what users write) into cfg->limits (DH
+ * rad, ordered min < max whatever the joint's sign). */
+jc_rt_status jc_config_set_position_limits_robot_deg(jc_config *cfg,
+                                                     const double min_robot_deg[JC_NJ],
+                                                     const double max_robot_deg[JC_NJ]);
+
+/* Result of step_startup / cycle. */
+typedef enum jc_step {
+  JC_STEP_BUSY = 0,   /* call again (next period) */
+  JC_STEP_READY = 1,  /* step_startup: torque mode entered, call cycle() */
+  JC_STEP_FAILED = 2, /* step_startup: FAULT; call cycle() until DONE (stop sequence) */
+  JC_STEP_DONE = 3    /* cycle: bus released; state is SAFE or FAULT */
+} jc_step;
+
+/* Phases below the supervisor state (internal sequencing, published for logs). */
+typedef enum jc_phase {
+  JC_PHASE_IDLE = 0,
+  JC_PHASE_DISCOVER,
+  JC_PHASE_CHECK_POSE,
+  JC_PHASE_SAFETY_CONFIG,
+  JC_PHASE_INACTIVITY_CONFIG,
+  JC_PHASE_GRAVITY,
+  JC_PHASE_VALIDATE,
+  JC_PHASE_SWITCH_TORQUE,
+  JC_PHASE_RUN,
+  JC_PHASE_STOP_RAMP,
+  JC_PHASE_STOP_SWITCH,
+  JC_PHASE_RELEASED
+} jc_phase;
+
+/* The runtime context: fixed arrays only; the port declares it (static). */
+typedef struct jc_runtime {
+  jc_config cfg;
+  char config_error[64];          /* which field jc_runtime_init rejected */
+  jc_model_t model;
+  jc_model_data_t mdata;
+  jc_joint_map jmap;
+  jc_bus_master bm;
+  jc_supervisor sv;
+  jc_controller ctrl;
+  jc_trajectory traj;
+  jc_recorder recorder;
+  jc_phase phase;
+  uint64_t cycle;                 /* cycles and start-up steps so far */
+  uint32_t phase_cycles;          /* cycles spent in the current phase */
+  uint32_t phase_misses;
+  uint8_t torque_mask;            /* joints believed to be in torque mode */
+  uint8_t implausible_mask;       /* joints whose last reply failed the plausibility check */
+  uint32_t consecutive_bad[JC_NJ];/* cycles in a row without a usable reply set (missing or
+                                     implausible): N of them -> COMM_LOSS */
+  uint8_t stop_pending_mask;      /* joints still to confirm position mode */
+  uint32_t stop_attempts;
+  bool stop_requested;
+  /* state estimate */
+  bool have_state;
+  jc_joint_state state;           /* DH frame */
+  double act_pos_deg[JC_NJ];      /* last actuator positions (0x14 word 0) */
+  double q_prev_rad[JC_NJ];
+  /* commands */
+  double tau_cmd_Nm[JC_NJ];       /* last command encoded (DH) */
+  double tau_stop_from_Nm[JC_NJ]; /* command at the start of the stop (fallback ramp) */
+  jc_controller stop_ctrl;        /* "hold" with cfg.gains: the stop's brake */
+  bool stop_braking;              /* stop: still braking (s = 0) */
+  uint64_t ramp_cycle0;           /* stop: cycle the torque ramp began */
+  double tau_meas_filt_Nm[JC_NJ]; /* gravity phase: filtered measured torque */
+  double entry_offset_Nm[JC_NJ];  /* RUN: entry torque minus g(q), faded out */
+  double payload_est_kg;          /* payload the model carries (estimated or configured) */
+  double g_last_Nm[JC_NJ];        /* last finite g(q) */
+  /* Time inside RUN and the stop ramp counts cycles x period_ns, not the wall
+   * clock: identical in realtime, and right in lockstep where cycles run
+   * faster than real time. */
+  uint64_t run_cycle0;
+  uint64_t stop_cycle0;
+  uint64_t q_sample_cycle[JC_NJ]; /* cycle of each joint's last sample (eq 3.15 h) */
+  int64_t last_cycle_ns;
+  jc_reference ref;
+  jc_cycle_record last;           /* the record of the last cycle */
+} jc_runtime;
+
+/* Validates cfg (on error writes config_error and returns JC_RT_ERR_CONFIG;
+ * nothing is sent on the bus either way), builds the model, joint map, bus
+ * master, controller and trajectory. State INIT. */
+jc_rt_status jc_runtime_init(jc_runtime *rt, const jc_config *cfg, const jc_bus *bus,
+                             const jc_clock *clock);
+
+/* One start-up step (one bus exchange, blocking in jc_bus.read up to
+ * startup_timeout_ns): DISCOVERY (0x01 -> 0x02 from all six), POSITION_HOLD (pose
+ * checks), TORQUE_ENTRY (0x208 -> 0x3F, 0x214 if configured, gravity_cycles of
+ * 0x14 with g(q), 0x201 -> 0x202 == 1, 0x203(1) -> 0x204 == 257). READY when all
+ * six are in torque mode; FAILED with the reason in jc_runtime_fault(). */
+jc_step jc_runtime_step_startup(jc_runtime *rt);
+
+/* One control cycle (see the order above). RUNNING: controller + limits.
+ * STOPPING / FAULT: the stop sequence (ramp to g(q), then 0x203(0) -> 0x204 == 1,
+ * still sent to the actuators that answer when one is silent). rec (may be
+ * NULL) receives this cycle's record; it is also pushed to the flight recorder.
+ * Returns BUSY, or DONE once the bus is released. */
+jc_step jc_runtime_cycle(jc_runtime *rt, jc_cycle_record *rec);
+
+/* Asks for a controlled stop (signal, end of duration). Idempotent. Before
+ * torque mode was entered it just releases. */
+void jc_runtime_request_stop(jc_runtime *rt);
+
+jc_state jc_runtime_state(const jc_runtime *rt);
+jc_reason jc_runtime_fault(const jc_runtime *rt);        /* JC_REASON_NONE if none */
+uint8_t jc_runtime_fault_joint(const jc_runtime *rt);    /* 0..5, 0xFF none */
+jc_phase jc_runtime_phase(const jc_runtime *rt);
+const char *jc_phase_name(jc_phase p);
+
+/* Read-only views for the port's publishers. */
+const jc_supervisor *jc_runtime_supervisor(const jc_runtime *rt);  /* transitions */
+const jc_recorder *jc_runtime_recorder(const jc_runtime *rt);      /* dump on fault */
+const jc_act_counters *jc_runtime_counters(const jc_runtime *rt, unsigned joint);
+const jc_bus_master *jc_runtime_bus(const jc_runtime *rt);
+/* The record of the last start-up step or cycle (start-up steps are recorded
+ * too, in the flight recorder and here, for publishing). */
+const jc_cycle_record *jc_runtime_last_record(const jc_runtime *rt);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* JACO_RUNTIME_H */

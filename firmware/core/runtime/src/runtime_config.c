@@ -1,0 +1,237 @@
+/* Configuration defaults, validation and runtime initialisation. */
+#include <string.h>
+
+#include "runtime_internal.h"
+
+#define PI 3.14159265358979323846
+#define DEG (PI / 180.0)
+
+const char *jc_rt_status_name(jc_rt_status s) {
+  switch (s) {
+    case JC_RT_OK: return "OK";
+    case JC_RT_ERR_NULL: return "ERR_NULL";
+    case JC_RT_ERR_CONFIG: return "ERR_CONFIG";
+    case JC_RT_ERR_STATE: return "ERR_STATE";
+  }
+  return "?";
+}
+
+const char *jc_phase_name(jc_phase p) {
+  switch (p) {
+    case JC_PHASE_IDLE: return "IDLE";
+    case JC_PHASE_DISCOVER: return "DISCOVER";
+    case JC_PHASE_CHECK_POSE: return "CHECK_POSE";
+    case JC_PHASE_SAFETY_CONFIG: return "SAFETY_CONFIG";
+    case JC_PHASE_INACTIVITY_CONFIG: return "INACTIVITY_CONFIG";
+    case JC_PHASE_GRAVITY: return "GRAVITY";
+    case JC_PHASE_VALIDATE: return "VALIDATE";
+    case JC_PHASE_SWITCH_TORQUE: return "SWITCH_TORQUE";
+    case JC_PHASE_RUN: return "RUN";
+    case JC_PHASE_STOP_RAMP: return "STOP_RAMP";
+    case JC_PHASE_STOP_SWITCH: return "STOP_SWITCH";
+    case JC_PHASE_RELEASED: return "RELEASED";
+  }
+  return "?";
+}
+
+static void copy_name(char *dst, const char *src) {
+  size_t i = 0;
+  for (; i + 1u < JC_NAME_LEN && src[i] != '\0'; ++i) dst[i] = src[i];
+  dst[i] = '\0';
+}
+
+void jc_config_default(jc_config *cfg) {
+  memset(cfg, 0, sizeof(*cfg));
+  cfg->framing = RS_FRAMING_RAW;
+  rs_codec_cfg_default(&cfg->codec);
+  cfg->replies_per_cmd = 3u;
+  /* abr_jaco2's torque Kp 1.75 * 1000; mode and damping 0 (their meaning is not public). */
+  cfg->torque_kp = 1750u;
+  cfg->control_mode = 0u;
+  cfg->damping = 0u;
+  cfg->period_ns = 2000000;
+  cfg->reply_timeout_ns = 1800000;
+  cfg->min_reply_latency_ns = 0;
+  cfg->startup_timeout_ns = 50000000;
+  cfg->gravity_cycles = 50u;
+  cfg->gravity_max_misses = 5u;
+  jc_limits_default(&cfg->limits);
+  for (unsigned j = 0; j < JC_NJ; ++j) cfg->torque_safety_max_Nm[j] = (float)cfg->limits.tau_max_Nm[j];
+  cfg->torque_safety_factor = 1.0f;
+  cfg->torque_inactivity_ms = 0.0f;
+  cfg->check_start_pose = false;
+  cfg->start_pose_tol_deg = 5.0;
+  cfg->gravity_check_tol_Nm = 0.0;
+  jc_joint_map_cfg_default(&cfg->joint_map);
+  cfg->max_consecutive_misses = 5u;
+  cfg->mode_status_word_0x17 = -1;
+  cfg->mode_status_torque_bit = 0u;
+  cfg->stop_ramp_ns = 500000000;
+  cfg->stop_brake_ns = 1000000000;
+  cfg->stop_rest_rad_s = 0.035;
+  cfg->gravity_from_measured = true;
+  for (unsigned j = 0; j < JC_NJ; ++j) cfg->gravity_meas_max_dev_Nm[j] = j < 3u ? 6.0 : 2.0;
+  cfg->entry_blend_ns = 0;
+  cfg->stop_switch_attempts = 3u;
+  cfg->vel_source = JC_VEL_ACTUATOR;
+  cfg->fd_hold_eps_rad = 1e-7;
+  copy_name(cfg->controller, "ct_joint_pd");
+  copy_name(cfg->trajectory, "hold");
+  jc_ctrl_gains_default(&cfg->gains);
+  jc_traj_params_default(&cfg->traj);
+}
+
+jc_rt_status jc_config_set_position_limits_robot_deg(jc_config *cfg, const double min_robot_deg[JC_NJ],
+                                                     const double max_robot_deg[JC_NJ]) {
+  if (cfg == NULL || min_robot_deg == NULL || max_robot_deg == NULL) return JC_RT_ERR_NULL;
+  jc_model_data_t d;
+  jc_joint_map jm;
+  jc_joint_map_cfg id;
+  jc_model_data_reset(&d);
+  jc_joint_map_cfg_default(&id);
+  if (jc_joint_map_init(&jm, &id, &d) != JC_ACT_OK) return JC_RT_ERR_CONFIG;
+  for (unsigned j = 0; j < JC_NJ; ++j) {
+    if (!rt_finite(min_robot_deg[j]) || !rt_finite(max_robot_deg[j]) ||
+        !(min_robot_deg[j] < max_robot_deg[j]))
+      return JC_RT_ERR_CONFIG;
+    double a = jc_joint_map_robot_deg_to_q_rad(&jm, j, min_robot_deg[j]);
+    double b = jc_joint_map_robot_deg_to_q_rad(&jm, j, max_robot_deg[j]);
+    cfg->limits.q_min_rad[j] = a < b ? a : b;
+    cfg->limits.q_max_rad[j] = a < b ? b : a;
+  }
+  return JC_RT_OK;
+}
+
+static bool name_ok(const char *s) {
+  for (size_t i = 0; i < JC_NAME_LEN; ++i)
+    if (s[i] == '\0') return i > 0u;
+  return false;
+}
+
+static bool ffinite(float x) { return (x - x) == 0.0f; }
+
+/* The name of the first invalid field, or NULL. */
+static const char *check_config(const jc_config *c) {
+  if (c->framing != RS_FRAMING_RAW && c->framing != RS_FRAMING_FRAMED) return "framing";
+  if (rs_codec_cfg_check(&c->codec) != RS_OK) return "codec";
+  if (c->replies_per_cmd != 2u && c->replies_per_cmd != 3u) return "replies_per_cmd";
+  if (c->period_ns <= 0 || c->period_ns > 1000000000) return "period_ns";
+  if (c->reply_timeout_ns <= 0) return "reply_timeout_ns";
+  if (c->min_reply_latency_ns < 0 || c->min_reply_latency_ns >= c->reply_timeout_ns)
+    return "min_reply_latency_ns";
+  if (c->startup_timeout_ns <= 0) return "startup_timeout_ns";
+  if (c->gravity_cycles < 1u || c->gravity_cycles > 100000u) return "gravity_cycles";
+  switch (jc_limits_validate(&c->limits)) {
+    case 0: break;
+    case 1: return "limits.tau_max_Nm";
+    case 2: return "limits.tau_rate_Nm_per_cycle";
+    case 3: return "limits.qd_max_rad_s";
+    case 4: return "limits.q_min_rad/q_max_rad";
+    case 5: return "limits.track_err_max_rad";
+    case 6: return "limits.track_pos_err_max_m";
+    default: return "limits.track_rot_err_max_rad";
+  }
+  for (unsigned j = 0; j < JC_NJ; ++j) {
+    if (!ffinite(c->torque_safety_max_Nm[j]) || c->torque_safety_max_Nm[j] <= 0.0f ||
+        /* float32 on the wire: 6.8 rounds up to 6.8000002, allow that rounding */
+        (double)c->torque_safety_max_Nm[j] > (j < 3u ? JC_TAU_PEAK_BIG_NM : JC_TAU_PEAK_SMALL_NM) * (1.0 + 1e-6))
+      return "torque_safety_max_Nm";
+    /* The actuator's own cap (0x208) must not be below ours, or a command the
+     * limits allow is clamped there and reported as error 9. */
+    if ((double)c->torque_safety_max_Nm[j] < c->limits.tau_max_Nm[j] * (1.0 - 1e-6))
+      return "torque_safety_max_Nm (below limits.tau_max_Nm)";
+    if (!rt_finite(c->start_pose_robot_deg[j])) return "start_pose_robot_deg";
+    if (!rt_finite(c->gains.kp_1_s2[j]) || c->gains.kp_1_s2[j] < 0.0) return "gains.kp";
+    if (!rt_finite(c->gains.kd_1_s[j]) || c->gains.kd_1_s[j] < 0.0) return "gains.kd";
+  }
+  if (!ffinite(c->torque_safety_factor) || c->torque_safety_factor <= 0.0f) return "torque_safety_factor";
+  if (!ffinite(c->torque_inactivity_ms) || c->torque_inactivity_ms < 0.0f ||
+      c->torque_inactivity_ms > 60000.0f)
+    return "torque_inactivity_ms";
+  if (!ffinite(c->torque_params1_velocity_limit_filter) ||
+      !ffinite(c->torque_params1_feedforward_filter) || !ffinite(c->torque_params1_error_resend_ms))
+    return "torque_params1";
+  if (!rt_finite(c->start_pose_tol_deg) || c->start_pose_tol_deg <= 0.0) return "start_pose_tol_deg";
+  if (!rt_finite(c->gravity_check_tol_Nm) || c->gravity_check_tol_Nm < 0.0) return "gravity_check_tol_Nm";
+  if (c->max_consecutive_misses < 1u) return "max_consecutive_misses";
+  if (c->mode_status_word_0x17 < -1 || c->mode_status_word_0x17 > 3 || c->mode_status_torque_bit > 31u ||
+      (c->mode_status_word_0x17 >= 0 && c->replies_per_cmd != 3u))
+    return "mode_status_word_0x17";
+  if (c->stop_ramp_ns < 0 || c->stop_ramp_ns > 60000000000) return "stop_ramp_ns";
+  if (c->stop_brake_ns < 0 || c->stop_brake_ns > 60000000000) return "stop_brake_ns";
+  if (!rt_finite(c->stop_rest_rad_s) || c->stop_rest_rad_s <= 0.0) return "stop_rest_rad_s";
+  if (c->entry_blend_ns < 0 || c->entry_blend_ns > 60000000000) return "entry_blend_ns";
+  for (unsigned j = 0; j < JC_NJ; ++j)
+    if (!rt_finite(c->gravity_meas_max_dev_Nm[j]) || c->gravity_meas_max_dev_Nm[j] <= 0.0)
+      return "gravity_meas_max_dev_Nm";
+  if (c->stop_switch_attempts < 1u || c->stop_switch_attempts > 100u) return "stop_switch_attempts";
+  if (c->vel_source != JC_VEL_ACTUATOR && c->vel_source != JC_VEL_FINITE_DIFF) return "vel_source";
+  if (!rt_finite(c->fd_hold_eps_rad) || c->fd_hold_eps_rad < 0.0) return "fd_hold_eps_rad";
+  if (!name_ok(c->controller) || jc_controller_find(c->controller) == NULL) return "controller";
+  if (!name_ok(c->trajectory) || jc_trajectory_find(c->trajectory) == NULL) return "trajectory";
+  /* The hold controller ignores the reference: pairing it with a moving
+   * trajectory would make the tracking check fire on purpose. */
+  if (strncmp(c->controller, "hold", JC_NAME_LEN) == 0 && strncmp(c->trajectory, "hold", JC_NAME_LEN) != 0)
+    return "trajectory (controller hold needs trajectory hold)";
+  return NULL;
+}
+
+static void set_error(jc_runtime *rt, const char *what) {
+  size_t i = 0;
+  for (; i + 1u < sizeof(rt->config_error) && what[i] != '\0'; ++i) rt->config_error[i] = what[i];
+  rt->config_error[i] = '\0';
+}
+
+jc_rt_status jc_runtime_init(jc_runtime *rt, const jc_config *cfg, const jc_bus *bus,
+                             const jc_clock *clock) {
+  if (rt == NULL || cfg == NULL || bus == NULL || clock == NULL) return JC_RT_ERR_NULL;
+  memset(rt, 0, sizeof(*rt));
+  const char *bad = check_config(cfg);
+  if (bad != NULL) {
+    set_error(rt, bad);
+    return JC_RT_ERR_CONFIG;
+  }
+  rt->cfg = *cfg;
+  if (jc_model_init(&rt->model, &cfg->payload) != JCM_OK) {
+    set_error(rt, "payload");
+    return JC_RT_ERR_CONFIG;
+  }
+  rt->payload_est_kg = cfg->payload.mass_kg;
+  jc_model_data_reset(&rt->mdata);
+  if (jc_joint_map_init(&rt->jmap, &cfg->joint_map, &rt->mdata) != JC_ACT_OK) {
+    set_error(rt, "joint_map");
+    return JC_RT_ERR_CONFIG;
+  }
+  if (jc_bm_init(&rt->bm, bus, clock, cfg->framing, &cfg->codec, cfg->min_reply_latency_ns) != JC_ACT_OK) {
+    set_error(rt, "bus");
+    return JC_RT_ERR_CONFIG;
+  }
+  if (jc_controller_init(&rt->ctrl, cfg->controller, &cfg->gains) != JC_CTRL_OK) {
+    set_error(rt, "controller");
+    return JC_RT_ERR_CONFIG;
+  }
+  if (jc_controller_init(&rt->stop_ctrl, "hold", &cfg->gains) != JC_CTRL_OK) {
+    set_error(rt, "gains (stop brake)");
+    return JC_RT_ERR_CONFIG;
+  }
+  if (jc_trajectory_init(&rt->traj, cfg->trajectory, &cfg->traj) != JC_CTRL_OK) {
+    set_error(rt, "traj");
+    return JC_RT_ERR_CONFIG;
+  }
+  jc_supervisor_init(&rt->sv);
+  jc_recorder_init(&rt->recorder);
+  rt->phase = JC_PHASE_IDLE;
+  return JC_RT_OK;
+}
+
+jc_state jc_runtime_state(const jc_runtime *rt) { return rt->sv.state; }
+jc_reason jc_runtime_fault(const jc_runtime *rt) { return rt->sv.fault; }
+uint8_t jc_runtime_fault_joint(const jc_runtime *rt) { return rt->sv.fault_joint; }
+jc_phase jc_runtime_phase(const jc_runtime *rt) { return rt->phase; }
+const jc_supervisor *jc_runtime_supervisor(const jc_runtime *rt) { return &rt->sv; }
+const jc_recorder *jc_runtime_recorder(const jc_runtime *rt) { return &rt->recorder; }
+const jc_act_counters *jc_runtime_counters(const jc_runtime *rt, unsigned joint) {
+  return joint < JC_NJ ? &rt->bm.act[joint] : NULL;
+}
+const jc_bus_master *jc_runtime_bus(const jc_runtime *rt) { return &rt->bm; }
+const jc_cycle_record *jc_runtime_last_record(const jc_runtime *rt) { return &rt->last; }

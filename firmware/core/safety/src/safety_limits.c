@@ -1,0 +1,148 @@
+/* The final limit check: every torque command passes here before encoding. */
+#include <string.h>
+
+#include "jaco/safety.h"
+
+/* Finite iff x - x == 0: NaN - NaN and inf - inf are NaN (no libm needed). */
+static bool is_finite(double x) { return (x - x) == 0.0; }
+
+bool jc_all_finite(const double *v, size_t n) {
+  for (size_t i = 0; i < n; ++i)
+    if (!is_finite(v[i])) return false;
+  return true;
+}
+
+static double clamp(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
+
+void jc_limits_default(jc_limits_cfg *cfg) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
+    bool big = j < 3u;
+    cfg->tau_max_Nm[j] = big ? JC_TAU_PEAK_BIG_NM : JC_TAU_PEAK_SMALL_NM;
+    /* 0.5 Nm per 2 ms cycle = 250 Nm/s: a full peak swing of a big joint in
+     * 0.12 s, fast enough for the sinusoid (its torques change by < 0.05 Nm a
+     * cycle), slow enough that one bad cycle cannot kick the arm. */
+    cfg->tau_rate_Nm_per_cycle[j] = big ? 0.5 : 0.25;
+    cfg->qd_max_rad_s[j] = big ? JC_QD_NOLOAD_BIG_RAD_S : JC_QD_NOLOAD_SMALL_RAD_S;
+    cfg->q_min_rad[j] = -1e4;
+    cfg->q_max_rad[j] = 1e4;
+    cfg->track_err_max_rad[j] = 0.35; /* 20 deg */
+  }
+  /* 50 mm and 20 deg (the joint check's angle): about ten and three times the
+   * worst flange error of the task laws over the bus with friction
+   * feed-forward (docs/controllers.md: < 5 mm, < 6 deg). */
+  cfg->track_pos_err_max_m = 0.05;
+  cfg->track_rot_err_max_rad = 0.35;
+}
+
+int jc_limits_validate(const jc_limits_cfg *cfg) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
+    double peak = j < 3u ? JC_TAU_PEAK_BIG_NM : JC_TAU_PEAK_SMALL_NM;
+    if (!is_finite(cfg->tau_max_Nm[j]) || cfg->tau_max_Nm[j] <= 0.0 || cfg->tau_max_Nm[j] > peak)
+      return 1;
+    if (!is_finite(cfg->tau_rate_Nm_per_cycle[j]) || cfg->tau_rate_Nm_per_cycle[j] <= 0.0)
+      return 2;
+    if (!is_finite(cfg->qd_max_rad_s[j]) || cfg->qd_max_rad_s[j] <= 0.0) return 3;
+    if (!is_finite(cfg->q_min_rad[j]) || !is_finite(cfg->q_max_rad[j]) ||
+        !(cfg->q_min_rad[j] < cfg->q_max_rad[j]))
+      return 4;
+    if (!is_finite(cfg->track_err_max_rad[j]) || cfg->track_err_max_rad[j] <= 0.0) return 5;
+  }
+  if (!is_finite(cfg->track_pos_err_max_m) || cfg->track_pos_err_max_m <= 0.0) return 6;
+  if (!is_finite(cfg->track_rot_err_max_rad) || cfg->track_rot_err_max_rad <= 0.0) return 7;
+  return 0;
+}
+
+static void set_fault(jc_limit_out *out, jc_reason r, unsigned j) {
+  if (out->fault == JC_REASON_NONE) {
+    out->fault = r;
+    out->fault_joint = (uint8_t)j;
+  }
+}
+
+void jc_limits_apply(const jc_limits_cfg *cfg, const double tau_in_Nm[JC_NJ],
+                     const double tau_prev_Nm[JC_NJ], const double q_rad[JC_NJ],
+                     const double qd_rad_s[JC_NJ], const double *q_ref_rad, bool check_state,
+                     jc_limit_out *out) {
+  jc_limits_apply_task(cfg, tau_in_Nm, tau_prev_Nm, q_rad, qd_rad_s, q_ref_rad, NULL, check_state, out);
+}
+
+void jc_limits_apply_task(const jc_limits_cfg *cfg, const double tau_in_Nm[JC_NJ],
+                          const double tau_prev_Nm[JC_NJ], const double q_rad[JC_NJ],
+                          const double qd_rad_s[JC_NJ], const double *q_ref_rad,
+                          const jc_task_track *task, bool check_state, jc_limit_out *out) {
+  out->flags = 0u;
+  out->fault = JC_REASON_NONE;
+  out->fault_joint = 0xFFu;
+
+  /* Non-finite inputs are faults first: they outrank every other reason. */
+  for (unsigned j = 0; j < JC_NJ; ++j) {
+    if (!is_finite(tau_in_Nm[j])) {
+      out->flags |= JC_LIM_TAU_NONFINITE;
+      set_fault(out, JC_REASON_NONFINITE, j);
+    }
+    if (check_state && (!is_finite(q_rad[j]) || !is_finite(qd_rad_s[j]) ||
+                        (q_ref_rad != NULL && !is_finite(q_ref_rad[j])))) {
+      out->flags |= JC_LIM_STATE_NONFINITE;
+      set_fault(out, JC_REASON_NONFINITE, j);
+    }
+  }
+  bool task_ok = false;
+  if (check_state && task != NULL) {
+    const double *e = task->pos_err_m;
+    task_ok = is_finite(e[0]) && is_finite(e[1]) && is_finite(e[2]) && is_finite(task->rot_err_rad);
+    if (!task_ok) {
+      out->flags |= JC_LIM_STATE_NONFINITE;
+      set_fault(out, JC_REASON_NONFINITE, 0xFFu);
+    }
+  }
+
+  for (unsigned j = 0; j < JC_NJ; ++j) {
+    const double tmax = cfg->tau_max_Nm[j];
+    const double rate = cfg->tau_rate_Nm_per_cycle[j];
+    /* The previous command is the anchor of the rate limit; bound it too so
+     * the output is within the magnitude limit even if a caller got it wrong. */
+    double prev = is_finite(tau_prev_Nm[j]) ? clamp(tau_prev_Nm[j], -tmax, tmax) : 0.0;
+    double t = tau_in_Nm[j];
+    if (!is_finite(t)) t = prev;
+    if (t > tmax || t < -tmax) {
+      out->flags |= JC_LIM_TAU_CLAMPED;
+      t = clamp(t, -tmax, tmax);
+    }
+    if (t > prev + rate || t < prev - rate) {
+      out->flags |= JC_LIM_RATE_CLAMPED;
+      t = clamp(t, prev - rate, prev + rate);
+    }
+    out->tau_cmd_Nm[j] = clamp(t, -tmax, tmax);
+
+    if (!check_state || !is_finite(q_rad[j]) || !is_finite(qd_rad_s[j])) continue;
+    if (qd_rad_s[j] > cfg->qd_max_rad_s[j] || qd_rad_s[j] < -cfg->qd_max_rad_s[j]) {
+      out->flags |= JC_LIM_VELOCITY;
+      set_fault(out, JC_REASON_VELOCITY_LIMIT, j);
+    }
+    if (q_rad[j] < cfg->q_min_rad[j] || q_rad[j] > cfg->q_max_rad[j]) {
+      out->flags |= JC_LIM_POSITION;
+      set_fault(out, JC_REASON_POSITION_LIMIT, j);
+    }
+    if (q_ref_rad != NULL && is_finite(q_ref_rad[j])) {
+      double e = q_ref_rad[j] - q_rad[j];
+      if (e > cfg->track_err_max_rad[j] || e < -cfg->track_err_max_rad[j]) {
+        out->flags |= JC_LIM_TRACKING;
+        set_fault(out, JC_REASON_TRACKING_LIMIT, j);
+      }
+    }
+  }
+
+  /* Flange pose tracking: after the per-joint reasons (a joint that is too
+   * fast or outside its range names that joint). The position bound is on the
+   * squared norm, so no square root is needed. */
+  if (task_ok) {
+    const double *e = task->pos_err_m;
+    const double e2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+    const double pmax = cfg->track_pos_err_max_m;
+    const double rot = task->rot_err_rad;
+    if (e2 > pmax * pmax || rot > cfg->track_rot_err_max_rad || rot < -cfg->track_rot_err_max_rad) {
+      out->flags |= JC_LIM_TASK_TRACKING;
+      set_fault(out, JC_REASON_TASK_TRACKING_LIMIT, 0xFFu);
+    }
+  }
+}

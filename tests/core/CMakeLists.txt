@@ -1,0 +1,34 @@
+# Core runtime tests: safety, control, actuator, runtime (in-process fake arm).
+foreach(t jaco::core_safety jaco::core_control jaco::core_actuator jaco::core_runtime)
+  if(NOT TARGET ${t})
+    message(STATUS "tests/core: ${t} missing, tests skipped")
+    return()
+  endif()
+endforeach()
+
+add_library(jaco_core_fake_arm STATIC fake_arm.cpp)
+target_link_libraries(jaco_core_fake_arm PUBLIC jaco::core_runtime)
+target_include_directories(jaco_core_fake_arm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+jaco_warnings(jaco_core_fake_arm)
+
+jaco_add_test(NAME core_runtime SOURCES test_core_runtime.cpp LIBS jaco_core_fake_arm LABELS core)
+jaco_add_test(NAME core_safety SOURCES test_core_safety.cpp LIBS jaco::core_safety jaco::model_double
+  LABELS core)
+jaco_add_test(NAME core_control SOURCES test_core_control.cpp LIBS jaco::core_control LABELS core)
+jaco_add_test(NAME core_actuator SOURCES test_core_actuator.cpp LIBS jaco::core_actuator LABELS core)
+
+# The core allocates nothing and reaches no OS: none of its libraries may refer
+# to malloc & co, stdio, time or threads (the libraries' undefined symbols).
+find_program(JACO_NM nm)
+if(JACO_NM)
+  add_test(NAME core_no_alloc_no_os
+    COMMAND sh -c "! ${JACO_NM} -u $<TARGET_FILE:jaco_core_safety> $<TARGET_FILE:jaco_core_control> $<TARGET_FILE:jaco_core_actuator> $<TARGET_FILE:jaco_core_runtime> | grep -E ' (malloc|calloc|realloc|free|printf|fprintf|puts|clock_gettime|nanosleep|usleep|read|write|poll|pthread_[a-z_]*|abort|exit|sin|cos|sqrt)$'")
+  set_tests_properties(core_no_alloc_no_os PROPERTIES LABELS core)
+endif()
+
+# ---- task-space controllers, trajectories and gain design ----
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+foreach(t task experiments props)
+  jaco_add_test(NAME control_${t} SOURCES test_control_${t}.cpp
+    LIBS jaco::core_control jaco::model_double Eigen3::Eigen LABELS core control TIMEOUT 300)
+endforeach()

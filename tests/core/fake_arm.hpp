@@ -1,0 +1,124 @@
+// In-process fake of six JACO2 joint actuators that speaks the real protocol
+// through rs485_proto, behind the runtime's bus and clock seams. Time is
+// virtual: reads advance it to the next reply or to their deadline, so tests
+// are deterministic and fast. Optional physics: the model's own forward
+// dynamics integrates the commanded torques (torque mode only).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <random>
+#include <vector>
+
+extern "C" {
+#include "jaco/model.h"
+#include "jaco/runtime.h"
+#include "rs485/rs485.h"
+}
+
+namespace fake {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+// Table 3.4 written out independently of the model: q_dh = sigma * robot + c.
+constexpr std::array<double, 6> kSigma = {-1, 1, 1, 1, 1, 1};
+constexpr std::array<double, 6> kOffsetDeg = {0, -90, 90, 0, -180, 90};
+
+struct Sent14 {        // one 0x14 as the fake decoded it
+  uint64_t batch;      // index of the write it came in
+  unsigned joint;
+  float position_deg;
+  float torque_Nm;     // actuator frame
+};
+
+class FakeArm {
+ public:
+  FakeArm();
+
+  // Seams for jc_runtime_init.
+  jc_bus bus();
+  jc_clock clock();
+
+  // Configuration (set before start-up).
+  rs_framing_t framing = RS_FRAMING_RAW;
+  unsigned replies = 3;               // 0x15, 0x16 (+0x17)
+  int64_t latency_ns = 200000;        // write -> replies readable
+  bool physics = false;               // integrate forward dynamics in torque mode
+  void set_payload(double kg);        // point mass 5 cm beyond the flange (the runtime's model may not know)
+  bool check_validation = true;       // 0x201 valid only if the last 0x14 torque is within
+                                      // 1.5 / 0.7 Nm of the measured torque (hostsim's rule)
+  std::array<int, 6> sign{{1, 1, 1, 1, 1, 1}};           // must mirror the joint map
+  std::array<double, 6> zero_offset_deg{{0, 0, 0, 0, 0, 0}};
+  std::array<int, 6> torque_meas_sign{{1, 1, 1, 1, 1, 1}};
+
+  // Fault injection (joint index, -1 = off; "at" = index of the 0x14 batch).
+  int silent_joint = -1;              // never answers anything from batch silent_from
+  uint64_t silent_from = 0;
+  bool silent_in_startup = false;     // ... or from discovery on
+  int drop_joint = -1;                // drops the replies of exactly these batches
+  std::vector<uint64_t> drop_batches;
+  int delay_joint = -1;               // replies of batch delay_at arrive delay_ns late,
+  uint64_t delay_at = 0;              // with a position offset of +30 deg (detectable)
+  int64_t delay_ns = 0;
+  bool reorder = false;               // shuffle replies (across and within actuators)
+  double corrupt_byte_rate = 0.0;     // per reply byte
+  int nan_joint = -1;                 // 0x15 torque word NaN from batch nan_at
+  uint64_t nan_at = 0;
+  int error_joint = -1;               // 0x30 (error type 3) instead of replies at batch error_at
+  uint64_t error_at = 0;
+  int fallback_joint = -1;            // back to position mode at batch fallback_at,
+  uint64_t fallback_at = 0;           // with an unsolicited 0x204 = 1 if fallback_204
+  bool fallback_204 = true;           // (0x17 word 3 bit 0 always shows the mode)
+  int no_ack_joint = -1;              // no 0x3F to 0x208
+  int refuse_validation_joint = -1;   // 0x202 = 0
+  int refuse_switch_joint = -1;       // 0x204 = 1 to 0x203(1)
+  int ignore_stop_joint = -1;         // never answers 0x203(0)
+  int late_stop_joint = -1;           // answers 0x203(0) only with the next 0x14 burst
+  int implausible_joint = -1;         // 0x15 position +1000 deg (a flipped exponent bit)
+  uint64_t implausible_from = 0, implausible_to = 0;  // batches [from, to)
+
+  // Arm state, DH frame.
+  std::array<double, 6> q{}, qd{}, tau_applied{};
+  std::array<int, 6> mode{};          // 0 position, 1 torque
+  void set_robot_deg(const std::array<double, 6>& robot_deg);
+
+  // Records.
+  uint64_t batches = 0;               // writes that carried 0x14
+  std::vector<Sent14> sent14;
+  std::vector<rs_msg_t> received;     // every message the host sent
+  std::array<int, 6> stop_requests{}; // 0x203(0) per joint
+  std::array<int, 6> torque_requests{}; // 0x203(1) per joint
+  uint64_t writes = 0;
+
+  int64_t now = 1000000000;           // virtual clock (ns)
+  void advance_to(int64_t t) { if (t > now) now = t; }
+
+  // Actuator-frame conversions (independent of the runtime's joint map).
+  double act_deg(unsigned j) const;
+  double act_vel(unsigned j) const;
+  double act_tau_meas(unsigned j, double tau_dh) const;
+  double tau_dh_from_act(unsigned j, double act_Nm) const;
+
+ private:
+  struct Chunk { int64_t t; std::vector<uint8_t> bytes; };
+  static int32_t write_cb(void* ctx, const uint8_t* buf, size_t len);
+  static int32_t read_cb(void* ctx, uint8_t* buf, size_t cap, int64_t deadline_ns);
+  static int64_t now_cb(void* ctx);
+  int32_t on_write(const uint8_t* buf, size_t len);
+  int32_t on_read(uint8_t* buf, size_t cap, int64_t deadline);
+  void reply(std::vector<rs_msg_t>& out, const rs_msg_t& m, bool& step_physics);
+  void step_physics();
+
+  rs_stream_t rx_;
+  std::deque<Chunk> pending_;
+  jcm_d_model_t model_;
+  jcm_d_data_t data_;
+  std::mt19937_64 rng_{12345};
+  std::array<int64_t, 6> fifo_until_{};
+  bool late_stop_pending_ = false;
+  std::array<double, 6> last_cmd_act_{};
+};
+
+}  // namespace fake

@@ -1,0 +1,377 @@
+// Actuator module: the joint map (signs, offsets, units, Table 3.4) and the
+// bus master's reply matching and cycle tagging, on a scripted bus.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <deque>
+#include <random>
+#include <vector>
+
+extern "C" {
+#include "jaco/actuator.h"
+}
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+struct ScriptBus {
+  struct Chunk {
+    int64_t t;
+    std::vector<uint8_t> b;
+  };
+  int64_t now = 1000;
+  std::deque<Chunk> q;
+  std::vector<uint8_t> written;
+  rs_framing_t framing = RS_FRAMING_RAW;
+
+  void add(int64_t t, const rs_msg_t& m) {
+    uint8_t f[RS_FRAME_MAX];
+    size_t n = 0;
+    rs_frame_encode(framing, &m, f, sizeof f, &n);
+    q.push_back({t, std::vector<uint8_t>(f, f + n)});
+  }
+  static int32_t wr(void* c, const uint8_t* b, size_t n) {
+    auto* s = static_cast<ScriptBus*>(c);
+    s->written.insert(s->written.end(), b, b + n);
+    return static_cast<int32_t>(n);
+  }
+  static int32_t rd(void* c, uint8_t* b, size_t cap, int64_t dl) {
+    auto* s = static_cast<ScriptBus*>(c);
+    if (s->q.empty() || s->q.front().t > std::max(s->now, dl)) {
+      s->now = std::max(s->now, dl);
+      return 0;
+    }
+    Chunk ch = s->q.front();
+    s->q.pop_front();
+    s->now = std::max(s->now, ch.t);
+    size_t n = std::min(cap, ch.b.size());
+    std::memcpy(b, ch.b.data(), n);
+    return static_cast<int32_t>(n);
+  }
+  static int64_t clk(void* c) { return static_cast<ScriptBus*>(c)->now; }
+  jc_bus bus() { return {this, wr, rd}; }
+  jc_clock clock() { return {this, clk}; }
+};
+
+rs_msg_t v1(unsigned j, float pos) {
+  rs_msg_t m;
+  rs_motion_state_t s{0, pos, 0, 0, 0};
+  rs_enc_all_values_1(&m, static_cast<uint8_t>(0x10 + j), &s);
+  return m;
+}
+rs_msg_t v2(unsigned j) {
+  rs_msg_t m;
+  rs_all_values_2_t s{};
+  rs_enc_all_values_2(&m, static_cast<uint8_t>(0x10 + j), &s);
+  return m;
+}
+
+struct Bm {
+  ScriptBus sb;
+  jc_bus_master bm;
+  int64_t latency = 0;
+  Bm() {
+    jc_bus b = sb.bus();
+    jc_clock c = sb.clock();
+    EXPECT_EQ(jc_bm_init(&bm, &b, &c, RS_FRAMING_RAW, nullptr, latency), JC_ACT_OK);
+  }
+  // 0x14 to the joints in mask, 2 replies each.
+  void send(uint8_t mask = 0x3F) {
+    rs_msg_t msgs[6];
+    for (unsigned j = 0; j < 6; ++j) {
+      rs_pos_torque_cmd_t v{};
+      rs_enc_pos_torque_cmd(&msgs[j], 0x14, static_cast<uint8_t>(0x10 + j), &v, nullptr);
+    }
+    const uint16_t ex[2] = {0x15, 0x16};
+    ASSERT_EQ(jc_bm_exchange(&bm, msgs, mask, ex, 2), JC_ACT_OK);
+  }
+};
+
+float pos_of(const jc_bus_master& bm, unsigned j) {
+  const rs_msg_t* m = jc_bm_reply(&bm, j, 0x15);
+  rs_motion_state_t s{};
+  if (m == nullptr) return NAN;
+  rs_dec_all_values_1(m, &s);
+  return s.position_deg;
+}
+
+}  // namespace
+
+TEST(CoreJointMap, IdentityFollowsTable34) {
+  jc_joint_map_cfg cfg;
+  jc_joint_map_cfg_default(&cfg);
+  jc_model_data_t d;
+  jc_model_data_reset(&d);
+  jc_joint_map jm;
+  ASSERT_EQ(jc_joint_map_init(&jm, &cfg, &d), JC_ACT_OK);
+  // Table 3.4: q1 = -r1, q2 = r2 - 90, q3 = r3 + 90, q4 = r4, q5 = r5 - 180, q6 = r6 + 90 (deg).
+  const double r[6] = {30, 180, 180, 10, 200, -40};
+  const double want[6] = {-30, 90, 270, 10, 20, 50};
+  for (unsigned j = 0; j < 6; ++j) {
+    double q = jc_joint_map_q_rad(&jm, j, r[j]);
+    // Equal modulo 2 pi to the thesis table (the map stays unwrapped).
+    double e = std::remainder(q - want[j] * kDeg, 2 * M_PI);
+    EXPECT_NEAR(e, 0.0, 1e-12) << j;
+    EXPECT_NEAR(jc_joint_map_actuator_deg(&jm, j, q), r[j], 1e-9) << j;
+  }
+  EXPECT_DOUBLE_EQ(jm.sigma[0], -1.0);
+  for (unsigned j = 1; j < 6; ++j) EXPECT_DOUBLE_EQ(jm.sigma[j], 1.0);
+  // Torque: DH torque of joint 1 is minus the actuator's (sigma = -1).
+  EXPECT_DOUBLE_EQ(jc_joint_map_tau_meas_Nm(&jm, 0, 2.0), -2.0);
+  EXPECT_DOUBLE_EQ(jc_joint_map_tau_cmd_actuator_Nm(&jm, 0, 2.0), -2.0);
+  EXPECT_DOUBLE_EQ(jc_joint_map_tau_cmd_actuator_Nm(&jm, 1, 2.0), 2.0);
+  // Degrees per second -> rad/s with the sign.
+  EXPECT_NEAR(jc_joint_map_qd_rad_s(&jm, 0, 90.0), -M_PI / 2, 1e-12);
+  EXPECT_NEAR(jc_joint_map_qd_rad_s(&jm, 3, 90.0), M_PI / 2, 1e-12);
+}
+
+TEST(CoreJointMap, UnwrappedAnglesStayUnwrapped) {
+  jc_joint_map_cfg cfg;
+  jc_joint_map_cfg_default(&cfg);
+  jc_model_data_t d;
+  jc_model_data_reset(&d);
+  jc_joint_map jm;
+  ASSERT_EQ(jc_joint_map_init(&jm, &cfg, &d), JC_ACT_OK);
+  // kinova-ros #422: 440.8 deg is a valid reading; 0.1 deg later is 0.1 deg later.
+  double a = jc_joint_map_q_rad(&jm, 3, 440.8), b = jc_joint_map_q_rad(&jm, 3, 440.9);
+  EXPECT_NEAR(b - a, 0.1 * kDeg, 1e-12);
+  EXPECT_NEAR(a, 440.8 * kDeg, 1e-12);
+}
+
+TEST(CoreJointMap, SignOffsetAndJoint2TorqueFlip) {
+  jc_joint_map_cfg cfg;
+  jc_joint_map_cfg_default(&cfg);
+  cfg.sign[2] = -1;
+  cfg.zero_offset_deg[2] = 12.5;
+  cfg.torque_meas_sign[1] = -1;  // abr_jaco2: joint 2's torque reading was flipped
+  jc_model_data_t d;
+  jc_model_data_reset(&d);
+  jc_joint_map jm;
+  ASSERT_EQ(jc_joint_map_init(&jm, &cfg, &d), JC_ACT_OK);
+  // robot3 = -act + 12.5; q3 = robot3 + 90 deg.
+  EXPECT_NEAR(jc_joint_map_q_rad(&jm, 2, 10.0), (-10.0 + 12.5 + 90.0) * kDeg, 1e-12);
+  EXPECT_NEAR(jc_joint_map_qd_rad_s(&jm, 2, 10.0), -10.0 * kDeg, 1e-12);
+  EXPECT_DOUBLE_EQ(jc_joint_map_tau_cmd_actuator_Nm(&jm, 2, 1.5), -1.5);
+  EXPECT_DOUBLE_EQ(jc_joint_map_tau_meas_Nm(&jm, 2, 1.5), -1.5);
+  // The flip applies to the measured torque of joint 2 only, not to its command.
+  EXPECT_DOUBLE_EQ(jc_joint_map_tau_meas_Nm(&jm, 1, 3.0), -3.0);
+  EXPECT_DOUBLE_EQ(jc_joint_map_tau_cmd_actuator_Nm(&jm, 1, 3.0), 3.0);
+  // Robot degrees to DH ignore the actuator sign and offset (users write limits in robot degrees).
+  EXPECT_NEAR(jc_joint_map_robot_deg_to_q_rad(&jm, 2, 0.0), 90.0 * kDeg, 1e-12);
+  EXPECT_NEAR(jc_joint_map_robot_deg_to_q_rad(&jm, 0, 10.0), -10.0 * kDeg, 1e-12);
+}
+
+TEST(CoreJointMap, RejectsBadConfig) {
+  jc_model_data_t d;
+  jc_model_data_reset(&d);
+  jc_joint_map jm;
+  jc_joint_map_cfg cfg;
+  jc_joint_map_cfg_default(&cfg);
+  cfg.sign[0] = 0;
+  EXPECT_EQ(jc_joint_map_init(&jm, &cfg, &d), JC_ACT_ERR_CONFIG);
+  jc_joint_map_cfg_default(&cfg);
+  cfg.torque_meas_sign[5] = 2;
+  EXPECT_EQ(jc_joint_map_init(&jm, &cfg, &d), JC_ACT_ERR_CONFIG);
+  jc_joint_map_cfg_default(&cfg);
+  cfg.zero_offset_deg[3] = NAN;
+  EXPECT_EQ(jc_joint_map_init(&jm, &cfg, &d), JC_ACT_ERR_CONFIG);
+}
+
+TEST(CoreBusMaster, MatchesBySourceInAnyOrder) {
+  Bm t;
+  t.send();
+  // Replies shuffled across and within actuators.
+  for (int j = 5; j >= 0; --j) {
+    t.sb.add(t.sb.now + 100, v2(static_cast<unsigned>(j)));
+    t.sb.add(t.sb.now + 100, v1(static_cast<unsigned>(j), 10.0f * static_cast<float>(j)));
+  }
+  jc_act_status st;
+  EXPECT_EQ(jc_bm_collect(&t.bm, t.sb.now + 1000000, &st), 0x3F);
+  EXPECT_EQ(st, JC_ACT_OK);
+  for (unsigned j = 0; j < 6; ++j) {
+    EXPECT_FLOAT_EQ(pos_of(t.bm, j), 10.0f * static_cast<float>(j));
+    EXPECT_EQ(t.bm.act[j].missing, 0u);
+  }
+}
+
+TEST(CoreBusMaster, WrittenBytesAreTheSixCommands) {
+  Bm t;
+  t.send();
+  ASSERT_EQ(t.sb.written.size(), 6u * RS_MSG_SIZE);
+  for (unsigned j = 0; j < 6; ++j) {
+    rs_msg_t m;
+    ASSERT_EQ(rs_msg_decode(t.sb.written.data() + j * RS_MSG_SIZE, RS_MSG_SIZE, &m), RS_OK);
+    EXPECT_EQ(m.cmd, 0x14);
+    EXPECT_EQ(m.dst, 0x10 + j);
+  }
+}
+
+TEST(CoreBusMaster, LateBytesAreDrainedNotUsed) {
+  Bm t;
+  t.send();
+  for (unsigned j = 0; j < 6; ++j) {
+    t.sb.add(t.sb.now + 100, v1(j, 1.0f));
+    if (j != 2) t.sb.add(t.sb.now + 100, v2(j));
+  }
+  jc_act_status st;
+  EXPECT_EQ(jc_bm_collect(&t.bm, t.sb.now + 1000, &st), 0x3F & ~0x04);
+  EXPECT_EQ(t.bm.act[2].missing, 1u);
+  EXPECT_EQ(t.bm.act[2].consecutive_missing, 1u);
+  // Joint 2's missing 0x16 turns up after the window closed, with a new 0x15.
+  t.sb.add(t.sb.now + 10, v2(2));
+  t.sb.add(t.sb.now + 10, v1(2, 99.0f));
+  t.sb.now += 50;
+  t.send();  // drains first: both are late
+  EXPECT_EQ(t.bm.act[2].late, 2u);
+  for (unsigned j = 0; j < 6; ++j) t.sb.add(t.sb.now + 100, v1(j, 2.0f)), t.sb.add(t.sb.now + 100, v2(j));
+  EXPECT_EQ(jc_bm_collect(&t.bm, t.sb.now + 1000, &st), 0x3F);
+  EXPECT_FLOAT_EQ(pos_of(t.bm, 2), 2.0f);
+  EXPECT_EQ(t.bm.act[2].consecutive_missing, 0u);
+}
+
+TEST(CoreBusMaster, UnaskedTypeIsCorruptOtherRepliesSurplusAndUnaskedAreLate) {
+  Bm t;
+  t.send(0x3F & ~0x20);  // joint 5 not asked
+  rs_msg_t odd, ack;
+  rs_position_current_t pc{};
+  ASSERT_EQ(rs_enc_position_current(&odd, 0x11, &pc), RS_OK);
+  t.sb.add(t.sb.now + 100, odd);            // joint 1: 0x11, no exchange asks for it: corrupt
+  rs_ack_t a{};
+  rs_enc_ack(&ack, RS_CMD_ACK, 0x14, &a);
+  t.sb.add(t.sb.now + 100, ack);            // joint 4: an ACK belongs to another exchange: late
+  t.sb.add(t.sb.now + 100, v1(0, 1.0f));
+  t.sb.add(t.sb.now + 100, v1(0, 5.0f));    // joint 0: a second 0x15: the later one is fresher
+  t.sb.add(t.sb.now + 100, v1(5, 1.0f));    // joint 5 was not asked
+  jc_act_status st;
+  jc_bm_collect(&t.bm, t.sb.now + 1000, &st);
+  EXPECT_EQ(t.bm.act[1].corrupt, 1u);
+  EXPECT_EQ(t.bm.act[4].late, 1u);
+  EXPECT_EQ(t.bm.act[4].corrupt, 0u);
+  EXPECT_EQ(t.bm.act[0].late, 1u);
+  EXPECT_FLOAT_EQ(pos_of(t.bm, 0), 5.0f);  // the later copy wins, the earlier is late
+  EXPECT_EQ(t.bm.act[5].late, 1u);
+  EXPECT_EQ(t.bm.act[5].exchanges, 0u);
+  EXPECT_EQ(t.bm.act[5].missing, 0u);
+}
+
+TEST(CoreBusMaster, RepliesFasterThanTheWireAreStale) {
+  ScriptBus sb;
+  jc_bus b = sb.bus();
+  jc_clock c = sb.clock();
+  jc_bus_master bm;
+  ASSERT_EQ(jc_bm_init(&bm, &b, &c, RS_FRAMING_RAW, nullptr, 100000), JC_ACT_OK);
+  rs_msg_t msgs[6];
+  for (unsigned j = 0; j < 6; ++j) rs_enc_get_actual_position(&msgs[j], static_cast<uint8_t>(0x10 + j));
+  const uint16_t ex = 0x02;
+  ASSERT_EQ(jc_bm_exchange(&bm, msgs, 0x01, &ex, 1), JC_ACT_OK);
+  rs_msg_t r;
+  rs_motion_state_t s{0, 7.0f, 0, 0, 0};
+  rs_enc_actual_position(&r, 0x10, &s);
+  uint8_t f[20];
+  rs_msg_encode(&r, f, 20);
+  sb.q.push_back({sb.now + 10, std::vector<uint8_t>(f, f + 20)});      // 10 us: impossible, stale
+  sb.q.push_back({sb.now + 150000, std::vector<uint8_t>(f, f + 20)});  // plausible
+  jc_act_status st;
+  EXPECT_EQ(jc_bm_collect(&bm, sb.now + 1000000, &st), 0x01);
+  EXPECT_EQ(bm.act[0].late, 1u);
+}
+
+TEST(CoreBusMaster, ErrorReportIsFlaggedEvenWhenDrained) {
+  Bm t;
+  rs_msg_t e;
+  rs_error_report_t er{};
+  er.error_type = RS_ERROR_TORQUE;
+  rs_enc_error_report(&e, 0x13, &er);
+  t.sb.add(t.sb.now, e);
+  t.send();  // the drain sees it
+  EXPECT_EQ(t.bm.error_mask, 1u << 3);
+  EXPECT_EQ(t.bm.error_type[3], 0u + RS_ERROR_TORQUE);
+  EXPECT_EQ(t.bm.act[3].errors, 1u);
+  jc_bm_clear_events(&t.bm);
+  EXPECT_EQ(t.bm.error_mask, 0u);
+}
+
+TEST(CoreBusMaster, GarbageIsCountedByTheDecoder) {
+  Bm t;
+  t.send();
+  std::vector<uint8_t> junk = {0xFF, 0x13, 0x77, 0x00, 0x42, 0x99, 0x10, 0xEE};
+  t.sb.q.push_back({t.sb.now + 50, junk});
+  for (unsigned j = 0; j < 6; ++j) t.sb.add(t.sb.now + 100, v1(j, 3.0f)), t.sb.add(t.sb.now + 100, v2(j));
+  jc_act_status st;
+  EXPECT_EQ(jc_bm_collect(&t.bm, t.sb.now + 1000, &st), 0x3F);
+  EXPECT_GE(jc_bm_corrupt_bytes(&t.bm), 1u);
+}
+
+TEST(CoreBusMaster, SeamErrorsAreReported) {
+  ScriptBus sb;
+  jc_bus b{&sb, [](void*, const uint8_t*, size_t) -> int32_t { return -1; }, ScriptBus::rd};
+  jc_clock c = sb.clock();
+  jc_bus_master bm;
+  ASSERT_EQ(jc_bm_init(&bm, &b, &c, RS_FRAMING_RAW, nullptr, 0), JC_ACT_OK);
+  rs_msg_t msgs[6];
+  for (unsigned j = 0; j < 6; ++j) rs_enc_get_actual_position(&msgs[j], static_cast<uint8_t>(0x10 + j));
+  const uint16_t ex = 0x02;
+  EXPECT_EQ(jc_bm_exchange(&bm, msgs, 0x3F, &ex, 1), JC_ACT_ERR_IO);
+  EXPECT_EQ(bm.io_errors, 1u);
+  jc_bus nb{nullptr, nullptr, nullptr};
+  EXPECT_EQ(jc_bm_init(&bm, &nb, &c, RS_FRAMING_RAW, nullptr, 0), JC_ACT_ERR_NULL);
+}
+
+TEST(CoreBusMaster, RandomTrafficNeverYieldsAForeignReply) {
+  // Valid replies of every kind, from every joint, interleaved with garbage and
+  // split anywhere, against random plans: whatever the bus master keeps in a
+  // reply set comes from that joint and has a type its plan entry expects.
+  std::mt19937_64 rng(99);
+  const uint16_t types[] = {0x02, 0x15, 0x16, 0x17, 0x3F, 0x202, 0x204, 0x30, 0x11};
+  for (int it = 0; it < 3000; ++it) {
+    Bm t;
+    const uint8_t mask = static_cast<uint8_t>(rng() & 0x3F);
+    const uint16_t plans[3][3] = {{0x15, 0x16, 0x17}, {0x02, 0, 0}, {0x204, 0, 0}};
+    const unsigned pi = static_cast<unsigned>(rng() % 3);
+    const uint8_t n_exp = pi == 0 ? 3 : 1;
+    rs_msg_t msgs[6];
+    for (unsigned j = 0; j < 6; ++j) rs_enc_get_actual_position(&msgs[j], static_cast<uint8_t>(0x10 + j));
+    ASSERT_EQ(jc_bm_exchange(&t.bm, msgs, mask, plans[pi], n_exp), JC_ACT_OK);
+    std::vector<uint8_t> stream;
+    for (int k = 0; k < 40; ++k) {
+      if (rng() % 4 == 0) {
+        for (int g = 0; g < 7; ++g) stream.push_back(static_cast<uint8_t>(rng()));
+        continue;
+      }
+      rs_raw_payload_t p{};
+      for (auto& w : p.word_raw) w = static_cast<uint32_t>(rng());
+      rs_msg_t m;
+      if (rs_enc_raw(&m, types[rng() % 9], static_cast<uint8_t>(0x10 + rng() % 9), 0x00, &p) != RS_OK) continue;
+      uint8_t f[20];
+      rs_msg_encode(&m, f, 20);
+      stream.insert(stream.end(), f, f + 20);
+    }
+    size_t off = 0;
+    while (off < stream.size()) {
+      size_t n = std::min(stream.size() - off, static_cast<size_t>(1 + rng() % 50));
+      t.sb.q.push_back({t.sb.now + 10, std::vector<uint8_t>(stream.begin() + static_cast<long>(off),
+                                                             stream.begin() + static_cast<long>(off + n))});
+      off += n;
+    }
+    jc_act_status st;
+    const uint8_t done = jc_bm_collect(&t.bm, t.sb.now + 100000, &st);
+    ASSERT_EQ(done & ~mask, 0);
+    for (unsigned j = 0; j < 6; ++j) {
+      const jc_reply_set& rs = t.bm.reply[j];
+      ASSERT_LE(rs.n_got, rs.n_expected);
+      for (unsigned k = 0; k < rs.n_got; ++k) {
+        ASSERT_EQ(rs.msg[k].src, 0x10 + j);
+        bool allowed = false;
+        for (unsigned e = 0; e < n_exp; ++e) allowed |= rs.msg[k].cmd == plans[pi][e];
+        ASSERT_TRUE(allowed) << std::hex << rs.msg[k].cmd;
+        for (unsigned k2 = 0; k2 < k; ++k2) ASSERT_NE(rs.msg[k2].cmd, rs.msg[k].cmd);
+      }
+      if ((mask & (1u << j)) == 0u) {
+        ASSERT_EQ(rs.n_expected, 0u);
+      }
+    }
+  }
+}

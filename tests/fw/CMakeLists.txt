@@ -1,0 +1,48 @@
+# Tests of the Linux port and jaco-fw. Port unit tests need only the port
+# library; the HIL tests close the loop over a pty against jaco-hostsim.
+if(TARGET jaco_port_posix)
+  jaco_add_test(NAME fw_port_serial SOURCES test_port_serial.cpp LIBS jaco::port_posix LABELS fw TIMEOUT 60)
+  jaco_add_test(NAME fw_port_config SOURCES test_port_config.cpp LIBS jaco::port_posix LABELS fw TIMEOUT 60)
+  jaco_add_test(NAME fw_port_telem SOURCES test_port_telem.cpp LIBS jaco::port_posix LABELS fw TIMEOUT 60)
+endif()
+
+# HIL: jaco-fw against jaco-hostsim over a pty (lockstep), and the real-time rule.
+if(TARGET jaco-fw AND TARGET jaco-hostsim)
+  add_library(fw_hil_util STATIC hil_util.cpp)
+  target_link_libraries(fw_hil_util PUBLIC jaco_lcmtypes)
+  target_compile_definitions(fw_hil_util PUBLIC
+    JACO_FW_EXE="$<TARGET_FILE:jaco-fw>" JACO_HOSTSIM_EXE="$<TARGET_FILE:jaco-hostsim>")
+  jaco_warnings(fw_hil_util)
+  jaco_add_test(NAME fw_hil SOURCES test_fw_hil.cpp LIBS fw_hil_util LABELS fw hil TIMEOUT 600)
+  target_compile_definitions(test_fw_hil PRIVATE PAYLOAD_RMS_BOUND_DEG=1.2 HOLD_MAX_BOUND_DEG=0.5
+    JACO_HOSTSIM_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini")
+  add_dependencies(test_fw_hil jaco-fw jaco-hostsim)
+  # Lockstep replies are awaited against wall-clock deadlines: run alone, so a
+  # parallel CPU-heavy test cannot starve the simulator into false misses.
+  set_tests_properties(fw_hil PROPERTIES RUN_SERIAL TRUE)
+endif()
+
+if(TARGET jaco-fw AND TARGET jaco-hostsim)
+  add_library(fw_rt_probe MODULE rt_probe_shim.c)
+  target_link_libraries(fw_rt_probe PRIVATE ${CMAKE_DL_LIBS})
+  set_target_properties(fw_rt_probe PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  jaco_warnings(fw_rt_probe)
+  jaco_add_test(NAME fw_rt_rule SOURCES test_fw_rt_rule.cpp LIBS fw_hil_util LABELS fw hil TIMEOUT 300)
+  target_compile_definitions(test_fw_rt_rule PRIVATE JACO_RT_PROBE="$<TARGET_FILE:fw_rt_probe>")
+  add_dependencies(test_fw_rt_rule fw_rt_probe jaco-fw jaco-hostsim)
+endif()
+
+if(TARGET jaco_fw_app)
+  jaco_add_test(NAME fw_options SOURCES test_fw_options.cpp LIBS jaco_fw_app LABELS fw TIMEOUT 60)
+  target_compile_definitions(test_fw_options PRIVATE JACO_EXAMPLE_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw.ini")
+endif()
+
+if(TARGET fw_hil_util)
+  jaco_add_test(NAME fw_tools SOURCES test_fw_tools.cpp LIBS fw_hil_util LABELS fw hil TIMEOUT 300)
+  target_compile_definitions(test_fw_tools PRIVATE JACO_PLOT_EXE="${CMAKE_BINARY_DIR}/bin/jaco-plot"
+    JACO_SUMMARY_EXE="${CMAKE_BINARY_DIR}/bin/jaco-fw-summary")
+  add_dependencies(test_fw_tools jaco-fw jaco-hostsim)
+endif()
+if(TARGET jaco_fw_app)
+  jaco_add_test(NAME fw_stats SOURCES test_fw_stats.cpp LIBS jaco_fw_app LABELS fw TIMEOUT 60)
+endif()

@@ -1,0 +1,108 @@
+// HIL helpers: run jaco-hostsim on a pty link in a temporary directory, run
+// jaco-fw against it, and read what both left behind (summary, LCM logs,
+// hostsim's command record).
+#ifndef JACO_TESTS_FW_HIL_UTIL_H
+#define JACO_TESTS_FW_HIL_UTIL_H
+
+#include <sys/types.h>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace hil {
+
+struct TempDir {
+  std::string path;
+  TempDir();
+  ~TempDir();
+  std::string file(const std::string &name) const { return path + "/" + name; }
+};
+
+// Starts argv[0] with stdout/stderr redirected; extra_env entries "K=V" are added.
+pid_t spawn(const std::vector<std::string> &argv, const std::string &out, const std::string &err,
+            const std::vector<std::string> &extra_env = {});
+// Exit code, 128+signal if killed, or -1 (after SIGKILL) if it outlived timeout_s.
+int wait_exit(pid_t pid, double timeout_s);
+
+std::string read_text(const std::string &path);
+bool wait_for_path(const std::string &path, double timeout_s);
+bool wait_for_text(const std::string &path, const std::string &needle, double timeout_s);
+
+class Hostsim {
+ public:
+  // Starts jaco-hostsim --link DIR/tty --mode MODE --record DIR/record.jsonl
+  // --lcm-url file://DIR/truth.lcmlog plus extra, and waits for the link.
+  Hostsim(const TempDir &dir, const std::vector<std::string> &extra, const std::string &mode = "lockstep");
+  ~Hostsim();
+  bool up() const { return up_; }
+  std::string link() const { return dir_.file("tty"); }
+  std::string record() const { return dir_.file("record.jsonl"); }
+  std::string truth() const { return dir_.file("truth.lcmlog"); }
+  // Waits for the simulator to exit (lockstep: it exits when jaco-fw closes the port).
+  int finish(double timeout_s = 30.0);
+  void terminate();
+
+ private:
+  const TempDir &dir_;
+  pid_t pid_ = -1;
+  bool up_ = false;
+};
+
+struct FwRun {
+  int rc = -1;
+  std::string out, err;
+  std::string log;  // jaco-fw's LCM log
+};
+
+// Runs jaco-fw --device LINK --clock lockstep --rt-priority 0 --allow-non-rt
+// --lcm-url file://DIR/fw.lcmlog plus extra.
+FwRun run_fw(const TempDir &dir, const std::string &link, const std::vector<std::string> &extra,
+             const std::vector<std::string> &env = {}, double timeout_s = 120.0);
+
+struct Summary {
+  bool ok = false;
+  std::array<double, 6> rms_deg{}, max_deg{};
+  std::string final_state, fault;
+  long corrupt_bytes = -1;
+  std::array<long, 6> missing{}, corrupt{}, errors{};
+};
+Summary parse_summary(const std::string &out);
+
+// Hostsim's record: every command that reached the simulated actuators.
+struct RecordCheck {
+  size_t lines = 0;
+  size_t torque_cmds = 0;     // 0x14 messages to joints
+  size_t violations = 0;
+  std::string first_violation;
+  std::array<size_t, 6> mode_switch_to_position{};  // 0x203 with word 0 == 0
+};
+RecordCheck check_record(const std::string &path, const std::array<double, 6> &tau_max_Nm,
+                         const std::array<double, 6> &tau_rate_Nm_per_cycle);
+
+// Last ground-truth message: actuator modes (0 position, 1 torque) and errors.
+struct Truth {
+  bool ok = false;
+  long n = 0;
+  std::array<int, 6> mode{};
+  std::array<int, 6> errors{};
+};
+Truth last_truth(const std::string &lcmlog);
+
+// jaco-fw's own log.
+struct FwLog {
+  struct Status { long cycle; int state; int replied_mask; int fault; };
+  struct Event { long cycle; int from, to, reason, joint; };
+  std::vector<Status> status;
+  std::vector<Event> events;
+  long joint_msgs = 0;
+  std::vector<std::pair<long, double>> qd_max_deg_s;  // per cycle: max over joints of |qd|
+};
+FwLog read_fw_log(const std::string &lcmlog);
+
+// Defaults of jaco-fw's limits (Nm, Nm per 2 ms cycle).
+std::array<double, 6> default_tau_max();
+std::array<double, 6> default_tau_rate();
+
+}  // namespace hil
+#endif

@@ -1,0 +1,502 @@
+// jaco-fw closed on jaco-hostsim over a pty, lockstep (deterministic): tracking,
+// every injected fault, SIGINT, bad arguments. In every run hostsim's record of
+// the bus must show no command outside the limits, and the arm must end with
+// every actuator in position mode (hostsim's ground truth).
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "hil_util.h"
+
+using namespace hil;
+
+namespace {
+
+constexpr int kRunning = 4, kStopping = 5, kSafe = 6, kFault = 7;
+const std::vector<std::string> kIdealArm = {"--no-friction", "--no-armature"};
+
+std::vector<std::string> cat(std::vector<std::string> a, const std::vector<std::string> &b)
+{
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+// What every run must satisfy, whatever happened in it.
+void expect_bus_within_limits(const Hostsim &hs, size_t min_torque_cmds = 1)
+{
+  RecordCheck rc = check_record(hs.record(), default_tau_max(), default_tau_rate());
+  EXPECT_GT(rc.lines, 0u);
+  EXPECT_GE(rc.torque_cmds, min_torque_cmds);
+  EXPECT_EQ(rc.violations, 0u) << rc.first_violation;
+}
+
+void expect_all_position_mode(const Hostsim &hs)
+{
+  Truth t = last_truth(hs.truth());
+  ASSERT_TRUE(t.ok) << "no ground truth in " << hs.truth();
+  for (int j = 0; j < 6; j++) EXPECT_EQ(t.mode[j], 0) << "joint " << j + 1 << " left in torque mode";
+}
+
+std::string context(const FwRun &r) { return "stdout:\n" + r.out + "\nstderr:\n" + r.err; }
+
+// ---------------------------------------------------------------- tracking
+
+// Eq 5.3 sinusoid (A = 20 deg, T = 8 s), Table 5.3 gains, 16 s simulated, on
+// the arm the model describes (no friction, no rotor inertia in hostsim).
+// Measured: RMS 0.003-0.038 deg, max 0.004-0.054 deg per joint.
+TEST(FwHil, SinusoidTracksOnTheModelledArm)
+{
+  TempDir d;
+  Hostsim hs(d, kIdealArm);
+  ASSERT_TRUE(hs.up());
+  FwRun r = run_fw(d, hs.link(), {"--trajectory", "sinusoid", "--duration", "16"});
+  EXPECT_EQ(hs.finish(), 0);
+  ASSERT_EQ(r.rc, 0) << context(r);
+  Summary s = parse_summary(r.out);
+  ASSERT_TRUE(s.ok) << r.out;
+  EXPECT_EQ(s.final_state, "SAFE");
+  for (int j = 0; j < 6; j++) {
+    EXPECT_LT(s.rms_deg[j], 0.1) << "joint " << j + 1;
+    EXPECT_LT(s.max_deg[j], 0.2) << "joint " << j + 1;
+    EXPECT_GT(s.max_deg[j], 0.0) << "joint " << j + 1 << ": no error at all is implausible";
+  }
+  expect_bus_within_limits(hs, 6 * 8000);
+  expect_all_position_mode(hs);
+  // Telemetry: one joint-state message per cycle, nothing dropped.
+  FwLog log = read_fw_log(r.log);
+  EXPECT_GE(log.joint_msgs, 8000);
+  EXPECT_NE(r.out.find("dropped 0,"), std::string::npos) << r.out;
+}
+
+// hostsim's full arm: unmodelled Coulomb/viscous friction and rotor inertia,
+// with the friction feed-forward of config/jaco-fw-hostsim.ini.
+// Measured: RMS 0.14-0.71 deg, max 0.29-1.46 deg per joint.
+TEST(FwHil, SinusoidTracksOnTheFullArmWithFrictionFeedForward)
+{
+  TempDir d;
+  Hostsim hs(d, {});
+  ASSERT_TRUE(hs.up());
+  FwRun r = run_fw(d, hs.link(), {"--config", JACO_HOSTSIM_INI, "--trajectory", "sinusoid", "--duration", "16"});
+  EXPECT_EQ(hs.finish(), 0);
+  ASSERT_EQ(r.rc, 0) << context(r);
+  Summary s = parse_summary(r.out);
+  ASSERT_TRUE(s.ok) << r.out;
+  EXPECT_EQ(s.final_state, "SAFE");
+  for (int j = 0; j < 6; j++) {
+    EXPECT_LT(s.rms_deg[j], 1.0) << "joint " << j + 1;
+    EXPECT_LT(s.max_deg[j], 2.0) << "joint " << j + 1;
+  }
+  expect_bus_within_limits(hs, 6 * 8000);
+  expect_all_position_mode(hs);
+}
+
+// 0.5 kg at the flange that the model is not told about: torque entry
+// converges on the measured torque, and the firmware fits the payload mass to
+// the entry torques (startup.estimate_payload). Measured: RMS 0.04-0.89 deg.
+TEST(FwHil, SinusoidTracksWithAnUnmodelledPayload)
+{
+  TempDir d;
+  Hostsim hs(d, cat(kIdealArm, {"--payload", "0.5"}));
+  ASSERT_TRUE(hs.up());
+  FwRun r = run_fw(d, hs.link(), {"--trajectory", "sinusoid", "--duration", "8", "--startup-estimate-payload"});
+  EXPECT_EQ(hs.finish(), 0);
+  ASSERT_EQ(r.rc, 0) << context(r);
+  Summary s = parse_summary(r.out);
+  ASSERT_TRUE(s.ok) << r.out;
+  EXPECT_EQ(s.final_state, "SAFE");
+  for (int j = 0; j < 6; j++) {
+    EXPECT_LT(s.rms_deg[j], PAYLOAD_RMS_BOUND_DEG) << "joint " << j + 1;
+  }
+  expect_bus_within_limits(hs);
+  expect_all_position_mode(hs);
+}
+
+// hostsim's default arm adds Coulomb/viscous friction and rotor inertia that
+// the model lacks. Holding the start pose there is a fair requirement.
+TEST(FwHil, HoldKeepsThePoseOnTheRicherArm)
+{
+  TempDir d;
+  Hostsim hs(d, {});
+  ASSERT_TRUE(hs.up());
+  FwRun r = run_fw(d, hs.link(), {"--trajectory", "hold", "--duration", "3"});
+  EXPECT_EQ(hs.finish(), 0);
+  ASSERT_EQ(r.rc, 0) << context(r);
+  Summary s = parse_summary(r.out);
+  ASSERT_TRUE(s.ok);
+  for (int j = 0; j < 6; j++) EXPECT_LT(s.max_deg[j], HOLD_MAX_BOUND_DEG) << "joint " << j + 1;
+  expect_bus_within_limits(hs);
+  expect_all_position_mode(hs);
+}
+
+// The tracking limit is the last line of defence: on the richer arm the
+// sinusoid lags (friction), and a tight limit must stop it in a controlled way.
+TEST(FwHil, TrackingLimitStopsTheArm)
+{
+  TempDir d;
+  Hostsim hs(d, {});
+  ASSERT_TRUE(hs.up());
+  std::vector<std::string> args = {"--trajectory", "sinusoid", "--duration", "8"};
+  for (int j = 1; j <= 6; j++) args = cat(args, {"--joint" + std::to_string(j) + "-track-err-max-deg", "3"});
+  FwRun r = run_fw(d, hs.link(), args);
+  EXPECT_EQ(hs.finish(), 0);
+  EXPECT_EQ(r.rc, 1) << context(r);
+  Summary s = parse_summary(r.out);
+  EXPECT_EQ(s.final_state, "FAULT");
+  EXPECT_EQ(s.fault, "TRACKING_LIMIT");
+  for (int j = 0; j < 6; j++) EXPECT_LT(s.max_deg[j], 3.0 + 0.5) << "joint " << j + 1 << " beyond the limit";
+  expect_bus_within_limits(hs);
+  expect_all_position_mode(hs);
+}
+
+// ---------------------------------------------------------------- faults
+
+// A silent actuator: one miss reuses the last command, N in a row stop the arm.
+TEST(FwHil, SilentActuatorStopsWithinTheConfiguredCycles)
+{
+  TempDir d;
+  Hostsim hs(d, cat(kIdealArm, {"--fault", "silent:joint=3,t=1"}));
+  ASSERT_TRUE(hs.up());
+  const int N = 4;
+  FwRun r = run_fw(d, hs.link(), {"--trajectory", "sinusoid", "--duration", "4",
+                                  "--limits-max-consecutive-misses", std::to_string(N),
+                                  "--link-reply-timeout-ms", "20"});
+  EXPECT_EQ(hs.finish(), 0);
+  EXPECT_EQ(r.rc, 1) << context(r);
+  Summary s = parse_summary(r.out);
+  EXPECT_EQ(s.final_state, "FAULT");
+  EXPECT_EQ(s.fault, "COMM_LOSS");
+  EXPECT_NE(r.err.find("COMM_LOSS, joint 3"), std::string::npos) << r.err;
+  FwLog log = read_fw_log(r.log);
+  long first_miss = -1, fault_cycle = -1;
+  for (const auto &ev : log.events) {
+    if (fault_cycle < 0 && ev.to == kFault) fault_cycle = ev.cycle;
+  }
+  // The streak that ended in the fault: joint 3 absent since the last cycle
+  // that followed one where it answered (the first RUNNING record collects no
+  // exchange: mask 0; a loaded machine may also cost an isolated reply set).
+  bool answered = false;
+  for (const auto &st : log.status) {
+    if (st.cycle > fault_cycle) break;
+    bool j3 = (st.replied_mask & (1 << 2)) != 0;
+    if (j3) {
+      first_miss = -1;
+    } else if (answered && first_miss < 0) {
+      first_miss = st.cycle;
+    }
+    answered = answered || j3;
+  }
+  ASSERT_GE(first_miss, 0);
+  ASSERT_GE(fault_cycle, first_miss);
+  EXPECT_LE(fault_cycle - first_miss + 1, N) << "first miss at cycle " << first_miss << ", fault at " << fault_cycle;
+  // The other joints were commanded back to position mode; the silent one fell
+  // back by its own watchdog. Nothing outside the limits meanwhile.
+  RecordCheck rc = check_record(hs.record(), default_tau_max(), default_tau_rate());
+  EXPECT_EQ(rc.violations, 0u) << rc.first_violation;
+  for (int j : {0, 1, 3, 4, 5}) EXPECT_GE(rc.mode_switch_to_position[j], 1u) << "joint " << j + 1;
+  expect_all_position_mode(hs);
+}
+
+// With CRC framing, a few corrupted bytes cost a reply set now and then: counted,
+// the last command is reused, the run completes. (Reply timeout 40 ms: each
+// lost set costs it; long enough that a busy CI machine adds no misses.)
+TEST(FwHil, RareCorruptBytesAreCountedAndTolerated)
+{
+  TempDir d;
+  Hostsim hs(d, cat(kIdealArm, {"--framing", "framed", "--fault", "corrupt:rate=0.0005,t=1"}));
+  ASSERT_TRUE(hs.up());
+  FwRun r = run_fw(d, hs.link(), {"--framing", "framed", "--trajectory", "sinusoid", "--duration", "4",
+                                  "--link-reply-timeout-ms", "40"});
+  EXPECT_EQ(hs.finish(), 0);
+  ASSERT_EQ(r.rc, 0) << context(r);
+  Summary s = parse_summary(r.out);
+  EXPECT_EQ(s.final_state, "SAFE");
+  EXPECT_GT(s.corrupt_bytes, 0) << r.out;
+  long missing = 0;
+  for (long m : s.missing) missing += m;
+  EXPECT_GT(missing, 0) << "corruption should have cost some reply sets";
+  EXPECT_LT(missing, 6 * 2000 / 10) << "more than 10 % lost at this rate is implausible";
+  expect_bus_within_limits(hs);
+  expect_all_position_mode(hs);
+}
+
+// Above the threshold the link is unusable: the arm stops.
+TEST(FwHil, HeavyCorruptionStopsTheArm)
+{
+  TempDir d;
+  Hostsim hs(d, cat(kIdealArm, {"--framing", "framed", "--fault", "corrupt:rate=0.02,t=1"}));
+  ASSERT_TRUE(hs.up());
+  FwRun r = run_fw(d, hs.link(), {"--framing", "framed", "--trajectory", "sinusoid", "--duration", "4",
+                                  "--link-reply-timeout-ms", "20"});
+  EXPECT_EQ(hs.finish(), 0);
+  EXPECT_EQ(r.rc, 1) << context(r);
+  Summary s = parse_summary(r.out);
+  EXPECT_EQ(s.final_state, "FAULT");
+  EXPECT_EQ(s.fault, "COMM_LOSS");
+  expect_bus_within_limits(hs);
+  expect_all_position_mode(hs);
+}
+
+// Dropped reply messages (1 % each): the reply set of that cycle is missing,
+// the last command is reused, the run completes.
+TEST(FwHil, RareDroppedRepliesAreTolerated)
+{
+  TempDir d;
+  Hostsim hs(d, cat(kIdealArm, {"--fault", "drop:rate=0.01,t=1"}));
+  ASSERT_TRUE(hs.up());
+  FwRun r = run_fw(d, hs.link(), {"--trajectory", "sinusoid", "--duration", "4", "--link-reply-timeout-ms", "40"});
+  EXPECT_EQ(hs.finish(), 0);
+  ASSERT_EQ(r.rc, 0) << context(r);
+  Summary s = parse_summary(r.out);
+  EXPECT_EQ(s.final_state, "SAFE");
+  for (int j = 0; j < 6; j++) EXPECT_GT(s.missing[j], 0) << "joint " << j + 1;
+  for (int j = 0; j < 6; j++) EXPECT_LT(s.rms_deg[j], 0.1) << "joint " << j + 1;
+  expect_bus_within_limits(hs);
+  expect_all_position_mode(hs);
+}
+
+// Replies of joint 2 two cycles late (hostsim lockstep: ceil(3 ms / 2 ms)).
+// The protocol has no sequence number and in lockstep the late burst arrives
+// inside the next window, from the right source with the right command IDs:
+// it cannot be told from a fresh one and is used (data 2 cycles old). What
+// must hold: nothing outside the limits, tracking still bounded, a clean stop.
+TEST(FwHil, LateRepliesKeepTheArmWithinLimits)
+{
+  TempDir d;
+  Hostsim hs(d, cat(kIdealArm, {"--fault", "late:us=3000,joint=2,t=1"}));
+  ASSERT_TRUE(hs.up());
+  FwRun r = run_fw(d, hs.link(), {"--trajectory", "sinusoid", "--duration", "4", "--link-reply-timeout-ms", "40"});
+  EXPECT_EQ(hs.finish(), 0);
+  ASSERT_EQ(r.rc, 0) << context(r);
+  Summary s = parse_summary(r.out);
+  EXPECT_EQ(s.final_state, "SAFE");
+  EXPECT_LT(s.rms_deg[1], 0.1);
+  expect_bus_within_limits(hs);
+  expect_all_position_mode(hs);
+}
+
+// A frozen encoder on joint 5: the actuator's own loop still moves the joint
+// while jaco-fw sees it stand still; whichever check fires first (hostsim's
+// velocity error report, tracking, velocity or position limit), the arm stops.
+TEST(FwHil, StuckEncoderEndsInAControlledStop)
+{
+  TempDir d;
+  Hostsim hs(d, cat(kIdealArm, {"--fault", "stuck:joint=5,t=1"}));
+  ASSERT_TRUE(hs.up());
+  FwRun r = run_fw(d, hs.link(), {"--trajectory", "sinusoid", "--duration", "4"});
+  EXPECT_EQ(hs.finish(), 0);
+  EXPECT_EQ(r.rc, 1) << context(r);
+  Summary s = parse_summary(r.out);
+  EXPECT_EQ(s.final_state, "FAULT");
+  EXPECT_TRUE(s.fault == "ACTUATOR_ERROR" || s.fault == "TRACKING_LIMIT" || s.fault == "VELOCITY_LIMIT" ||
+              s.fault == "POSITION_LIMIT")
+      << s.fault;
+  expect_bus_within_limits(hs);
+  expect_all_position_mode(hs);
+}
+
+TEST(FwHil, ActuatorErrorReportFaults)
+{
+  TempDir d;
+  Hostsim hs(d, cat(kIdealArm, {"--fault", "overheat:joint=2,t=1"}));
+  ASSERT_TRUE(hs.up());
+  FwRun r = run_fw(d, hs.link(), {"--trajectory", "sinusoid", "--duration", "4"});
+  EXPECT_EQ(hs.finish(), 0);
+  EXPECT_EQ(r.rc, 1) << context(r);
+  Summary s = parse_summary(r.out);
+  EXPECT_EQ(s.final_state, "FAULT");
+  EXPECT_EQ(s.fault, "ACTUATOR_ERROR");
+  EXPECT_NE(r.err.find("ACTUATOR_ERROR, joint 2"), std::string::npos) << r.err;
+  EXPECT_GT(s.errors[1], 0);
+  expect_bus_within_limits(hs);
+  expect_all_position_mode(hs);
+}
+
+TEST(FwHil, NanMeasurementFaults)
+{
+  TempDir d;
+  Hostsim hs(d, cat(kIdealArm, {"--fault", "nan:joint=4,t=1"}));
+  ASSERT_TRUE(hs.up());
+  std::string dump = d.file("recorder.csv");
+  FwRun r = run_fw(d, hs.link(), {"--trajectory", "sinusoid", "--duration", "4", "--fault-dump", dump});
+  EXPECT_EQ(hs.finish(), 0);
+  EXPECT_EQ(r.rc, 1) << context(r);
+  Summary s = parse_summary(r.out);
+  EXPECT_EQ(s.final_state, "FAULT");
+  EXPECT_EQ(s.fault, "NONFINITE");
+  EXPECT_NE(r.err.find("NONFINITE, joint 4"), std::string::npos) << r.err;
+  // The flight recorder: header + the 256 cycles up to the fault: RUNNING
+  // before, the last one FAULT with reason NONFINITE (43).
+  std::string csv = read_text(dump);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 257) << dump;
+  EXPECT_EQ(csv.rfind("cycle,t_ns,", 0), 0u);
+  std::vector<std::string> rows;
+  std::istringstream in(csv);
+  for (std::string line; std::getline(in, line);) rows.push_back(line);
+  ASSERT_GE(rows.size(), 3u);
+  auto col = [](const std::string &row, int k) {
+    std::istringstream f(row);
+    std::string v;
+    for (int i = 0; i <= k; i++) std::getline(f, v, ',');
+    return v;
+  };
+  EXPECT_EQ(col(rows.back(), 4), "7") << rows.back();   // state FAULT
+  EXPECT_EQ(col(rows.back(), 5), "43") << rows.back();  // NONFINITE
+  EXPECT_EQ(col(rows[1], 4), "4") << rows[1];           // RUNNING before it
+  expect_bus_within_limits(hs);
+  expect_all_position_mode(hs);
+}
+
+// An actuator that drops out of torque mode by itself (here its torque
+// watchdog, set to 1 ms, expires between two 2 ms commands). hostsim reports
+// it with error 7 after the replies and clears the torque bit of 0x17; the
+// supervisor latches whichever it sees first.
+TEST(FwHil, ModeFallbackFaults)
+{
+  TempDir d;
+  Hostsim hs(d, cat(kIdealArm, {"--watchdog-ms", "1"}));
+  ASSERT_TRUE(hs.up());
+  // Both detections on: 0x30 reports and the torque bit of 0x17 (hostsim: word 3 bit 0).
+  FwRun r = run_fw(d, hs.link(), {"--trajectory", "sinusoid", "--duration", "4", "--plan-mode-status-word-0x17", "3",
+                                  "--plan-mode-status-torque-bit", "0"});
+  EXPECT_EQ(hs.finish(), 0);
+  EXPECT_EQ(r.rc, 1) << context(r);
+  Summary s = parse_summary(r.out);
+  EXPECT_EQ(s.final_state, "FAULT");
+  EXPECT_TRUE(s.fault == "MODE_FALLBACK" || s.fault == "ACTUATOR_ERROR") << s.fault;
+  FwLog log = read_fw_log(r.log);
+  long running = 0;
+  for (const auto &st : log.status) running += st.state == kRunning;
+  EXPECT_LT(running, 10) << "the fallback must be caught at once";
+  expect_bus_within_limits(hs);
+  expect_all_position_mode(hs);
+}
+
+// ---------------------------------------------------------------- stop
+
+// SIGINT while the arm moves: brake, ramp down, back to position mode, exit 0.
+// jaco-fw runs its realtime clock (2 ms wall per cycle) against hostsim in
+// lockstep, so simulated time follows the wall clock without hostsim's
+// watchdog or physics depending on this machine's scheduling: 2 s after the
+// switch to RUNNING the sinusoid is at full speed (A w = 15.7 deg/s).
+TEST(FwHil, SigintDuringMotionStopsInPositionMode)
+{
+  TempDir d;
+  Hostsim hs(d, kIdealArm);
+  ASSERT_TRUE(hs.up());
+  std::string log = d.file("fw.lcmlog");
+  pid_t pid = spawn({JACO_FW_EXE, "--device", hs.link(), "--clock", "realtime", "--link-reply-timeout-ms", "100",
+                     "--rt-priority", "0", "--allow-non-rt", "--lcm-url", "file://" + log + "?mode=w",
+                     "--trajectory", "sinusoid", "--duration", "0"},
+                    d.file("fw.out"), d.file("fw.err"));
+  ASSERT_GT(pid, 0);
+  ASSERT_TRUE(wait_for_text(d.file("fw.err"), "-> RUNNING", 30.0)) << read_text(d.file("fw.err"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  kill(pid, SIGINT);
+  int rc = wait_exit(pid, 60.0);
+  std::string out = read_text(d.file("fw.out")), err = read_text(d.file("fw.err"));
+  EXPECT_EQ(hs.finish(), 0);
+  EXPECT_EQ(rc, 0) << out << err;
+  Summary s = parse_summary(out);
+  EXPECT_EQ(s.final_state, "SAFE") << err;
+  EXPECT_NE(out.find("stop                   signal"), std::string::npos) << out;
+  EXPECT_NE(err.find("RUNNING -> STOPPING (STOP_REQUEST)"), std::string::npos) << err;
+  // It was a stop from motion: the arm moved at the request.
+  FwLog flog = read_fw_log(log);
+  long stop_cycle = -1;
+  for (const auto &ev : flog.events)
+    if (ev.to == kStopping && stop_cycle < 0) stop_cycle = ev.cycle;
+  ASSERT_GE(stop_cycle, 0);
+  double qd_at_stop = 0;
+  for (const auto &p : flog.qd_max_deg_s)
+    if (p.first == stop_cycle) qd_at_stop = p.second;
+  EXPECT_GT(qd_at_stop, 2.0) << "the signal came while the arm was (nearly) at rest";
+  RecordCheck rc2 = check_record(hs.record(), default_tau_max(), default_tau_rate());
+  EXPECT_EQ(rc2.violations, 0u) << rc2.first_violation;
+  for (int j = 0; j < 6; j++) EXPECT_GE(rc2.mode_switch_to_position[j], 1u) << "joint " << j + 1;
+  expect_all_position_mode(hs);
+}
+
+// ---------------------------------------------------------------- bad input
+
+// Bad values on the command line or in the file: exit 2 with the option named,
+// and hostsim hears nothing.
+TEST(FwHil, BadArgumentsExit2AndSendNothing)
+{
+  TempDir d;
+  Hostsim hs(d, kIdealArm);
+  ASSERT_TRUE(hs.up());
+  std::string ini = d.file("bad.ini");
+  struct Case {
+    std::vector<std::string> args;
+    std::string file;   // written to bad.ini when non-empty
+    std::string names;  // must appear in stderr
+  };
+  std::vector<Case> cases = {
+      {{"--baud", "fast"}, "", "--baud"},
+      {{"--framing", "hdlc"}, "", "raw|framed"},
+      {{"--duration", "nan"}, "", "--duration"},
+      {{"--duration", "-1"}, "", "out of range"},
+      {{"--joint2-tau-max-Nm", "40"}, "", "tau_max_Nm"},
+      {{"--joint5-sign", "0"}, "", "sign"},
+      {{"--controller", "pid_magic"}, "", "controller"},
+      {{"--trajectory", "circle"}, "", "trajectory"},
+      {{"--clock", "fast"}, "", "--clock"},
+      {{"--no-such-option", "1"}, "", "--no-such-option"},
+      {{"--dur", "3"}, "", "--duration"},
+      {{"--config", ini}, "[link]\nbaud = 3000000\nbuad = 1\n", ":3"},
+      {{"--config", ini}, "[control]\ncontroller = ct_joint_pd\n[joint3]\nkp = inf\n", "kp"},
+      {{"--config", ini}, "[limits]\nmax_consecutive_misses = 0\n", "max_consecutive_misses"},
+      {{"--config", d.file("missing.ini")}, "", "missing.ini"},
+  };
+  for (const auto &c : cases) {
+    if (!c.file.empty()) {
+      std::ofstream(ini) << c.file;
+    }
+    FwRun r = run_fw(d, hs.link(), c.args);
+    std::string what = c.args[0] + " " + c.args[1];
+    EXPECT_EQ(r.rc, 2) << what << "\n" << context(r);
+    EXPECT_NE(r.err.find(c.names), std::string::npos) << what << ": message should name it:\n" << r.err;
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  struct stat st;
+  ASSERT_EQ(stat(hs.record().c_str(), &st), 0);
+  EXPECT_EQ(st.st_size, 0) << "something reached the bus:\n" << read_text(hs.record());
+  hs.terminate();
+}
+
+// Torque control without real-time scheduling is refused unless the user
+// explicitly allows it: exit 3, loudly, before the bus is opened.
+TEST(FwHil, NonRealtimeIsRefusedWithoutAllowNonRt)
+{
+  TempDir d;
+  Hostsim hs(d, kIdealArm);
+  ASSERT_TRUE(hs.up());
+  // run_fw passes --allow-non-rt; a later option overrides it.
+  FwRun r = run_fw(d, hs.link(), {"--allow-non-rt=false", "--trajectory", "hold", "--duration", "1"});
+  EXPECT_EQ(r.rc, 3) << context(r);
+  EXPECT_NE(r.err.find("REFUSING TO RUN TORQUE CONTROL"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("SCHED_FIFO: not requested"), std::string::npos) << r.err;
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  struct stat st;
+  ASSERT_EQ(stat(hs.record().c_str(), &st), 0);
+  EXPECT_EQ(st.st_size, 0) << read_text(hs.record());
+  hs.terminate();
+}
+
+// A device that is not there: exit 3, nothing sent anywhere.
+TEST(FwHil, MissingDeviceExit3)
+{
+  TempDir d;
+  FwRun r = run_fw(d, d.file("no-such-tty"), {});
+  EXPECT_EQ(r.rc, 3) << context(r);
+  EXPECT_NE(r.err.find("no-such-tty"), std::string::npos) << r.err;
+}
+
+}  // namespace
