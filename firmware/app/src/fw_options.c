@@ -72,8 +72,9 @@ void fw_options_default(fw_options *o)
     o->tau_max_Nm[j] = c.limits.tau_max_Nm[j];
     o->tau_rate_Nm_s[j] = c.limits.tau_rate_Nm_per_cycle[j] / period_s;
     o->qd_max_deg_s[j] = c.limits.qd_max_rad_s[j] * RAD2DEG;
-    o->q_min_deg[j] = -1e6;
-    o->q_max_deg[j] = 1e6;
+    /* The actuators' own software range after start-up, +-27.7 turns (Appendix E/F). */
+    o->q_min_deg[j] = -9972.0;
+    o->q_max_deg[j] = 9972.0;
     o->track_err_max_deg[j] = c.limits.track_err_max_rad[j] * RAD2DEG;
     o->start_pose_deg[j] = c.start_pose_robot_deg[j];
     o->fric_coulomb_Nm[j] = c.gains.fric_coulomb_Nm[j];

@@ -23,8 +23,10 @@ void jc_limits_default(jc_limits_cfg *cfg) {
      * cycle), slow enough that one bad cycle cannot kick the arm. */
     cfg->tau_rate_Nm_per_cycle[j] = big ? 0.5 : 0.25;
     cfg->qd_max_rad_s[j] = big ? JC_QD_NOLOAD_BIG_RAD_S : JC_QD_NOLOAD_SMALL_RAD_S;
-    cfg->q_min_rad[j] = -1e4;
-    cfg->q_max_rad[j] = 1e4;
+    /* The actuators' own software range after start-up: +-27.7 turns
+     * (Appendix E/F); they report unwrapped angles, never folded. */
+    cfg->q_min_rad[j] = -174.0;
+    cfg->q_max_rad[j] = 174.0;
     cfg->track_err_max_rad[j] = 0.35; /* 20 deg */
   }
   /* 50 mm and 20 deg (the joint check's angle): about ten and three times the

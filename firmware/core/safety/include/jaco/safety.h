@@ -140,7 +140,7 @@ typedef struct jc_limits_cfg {
 #define JC_QD_NOLOAD_SMALL_RAD_S 2.1259 /* 121.8 deg/s */
 
 /* Defaults: peak torques, 0.5 Nm/cycle (250 Nm/s), the no-load speeds, soft
- * position limits wide open (+-1e4 rad: the actuators do not wrap), joint
+ * position limits at the actuators' software range, +-27.7 turns (+-174 rad), joint
  * tracking 0.35 rad, task tracking 0.05 m and 0.35 rad. */
 void jc_limits_default(jc_limits_cfg *cfg);
 
