@@ -32,6 +32,10 @@ TEST(CoreControl, SinCosMatchLibm) {
   EXPECT_LT(worst, 2e-15 * 1e4 / 1e4 * 10);  // 2e-14 absolute
   EXPECT_TRUE(std::isnan(jc_sin(NAN)));
   EXPECT_TRUE(std::isnan(jc_cos(INFINITY)));
+  // Beyond the exact range reduction a value would be silently wrong: NaN instead.
+  EXPECT_TRUE(std::isnan(jc_sin(2e6)));
+  EXPECT_TRUE(std::isnan(jc_cos(-2e6)));
+  EXPECT_FALSE(std::isnan(jc_sin(9e5)));
   EXPECT_EQ(jc_sin(0.0), 0.0);
   EXPECT_EQ(jc_cos(0.0), 1.0);
 }

@@ -184,6 +184,12 @@ typedef struct {
   uint32_t n_singular_orientation;    /* angle-axis near pi handled by the threshold */
 } JCM__N(data_t);
 
+/* ---- scalar math: the model's own kernels (no libm, bit-portable x86 <-> Cortex-M) ---- */
+/* sin and cos of x_rad. double/float: Cody-Waite reduction (exact for |x| < 1.6e6),
+   Taylor polynomials on |r| <= pi/4; |x| is clamped to 1e6 and NaN reads as 0.
+   Fixed: any Q11.20 angle. */
+void JCM__N(m_sincos)(JCM__R x_rad, JCM__R *s, JCM__R *c);
+
 /* ---- set-up ---- */
 /* Table 3.1-3.3 and B.1 constants, no payload, gravity 9.81. */
 jcm_status_t JCM__N(init)(JCM__N(model_t) *m);
