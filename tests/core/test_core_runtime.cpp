@@ -3,6 +3,7 @@
 // check seen from the bytes on the bus.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -897,6 +898,11 @@ struct TaskRun {
   uint8_t fault_joint;
   uint32_t flags_seen;  // limit flags of the recorded cycles (a fault cycle shows the stop's)
   bool all_position_mode;
+  size_t n_running;       // RUNNING records of the 200 cycles
+  size_t n_task_valid;    // ... of them with task_valid
+  double pos_err_norm_min_m, pos_err_norm_max_m;  // |task_pos_err_m| over the RUNNING records
+  double rot_err_min_rad, rot_err_max_rad;
+  size_t n_invalid_nonzero;  // records without task_valid whose task fields are not 0
 };
 
 // Runs 200 cycles against the reference FK(q0) moved by dz_m along base z
@@ -934,7 +940,26 @@ TaskRun run_task_ref(bool task_valid, double dz_m, double rot_rad) {
   h.rt->traj.ops = &k_task_ref;
   h.cycles(200);
   TaskRun out{};
-  for (const jc_cycle_record& r : h.records) out.flags_seen |= r.limit_flags;
+  out.pos_err_norm_min_m = out.rot_err_min_rad = 1e9;
+  out.pos_err_norm_max_m = out.rot_err_max_rad = -1.0;
+  for (const jc_cycle_record& r : h.records) {
+    out.flags_seen |= r.limit_flags;
+    if (!r.task_valid) {
+      if (r.task_pos_err_m[0] != 0.0 || r.task_pos_err_m[1] != 0.0 || r.task_pos_err_m[2] != 0.0 ||
+          r.task_rot_err_rad != 0.0)
+        out.n_invalid_nonzero++;
+    }
+    if (r.state != JC_STATE_RUNNING) continue;
+    out.n_running++;
+    if (!r.task_valid) continue;
+    out.n_task_valid++;
+    const double* e = r.task_pos_err_m;
+    const double n = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    out.pos_err_norm_min_m = std::min(out.pos_err_norm_min_m, n);
+    out.pos_err_norm_max_m = std::max(out.pos_err_norm_max_m, n);
+    out.rot_err_min_rad = std::min(out.rot_err_min_rad, r.task_rot_err_rad);
+    out.rot_err_max_rad = std::max(out.rot_err_max_rad, r.task_rot_err_rad);
+  }
   jc_runtime_request_stop(h.rt.get());
   EXPECT_TRUE(h.finish());
   out.state = jc_runtime_state(h.rt.get());
@@ -961,6 +986,24 @@ TEST(CoreRuntime, TaskTrajectoryWristFullTurnOnThePoseKeepsRunning) {
     EXPECT_EQ(r.state, JC_STATE_SAFE);  // the requested stop after the 200 cycles
     EXPECT_TRUE(r.all_position_mode);
   }
+}
+
+TEST(CoreRuntime, TaskTrajectoryRecordsCarryTheFlangeError) {
+  // The arm stays at q0 (hold law, no physics): every RUNNING record carries the
+  // reference's offset, 45 mm along base z and 0.3 rad about the flange z axis.
+  TaskRun r = run_task_ref(true, 0.045, 0.3);
+  EXPECT_EQ(r.fault, JC_REASON_NONE) << jc_reason_name(r.fault);
+  EXPECT_GE(r.n_running, 150u);
+  EXPECT_EQ(r.n_task_valid, r.n_running);
+  EXPECT_NEAR(r.pos_err_norm_min_m, 0.045, 1e-3);
+  EXPECT_NEAR(r.pos_err_norm_max_m, 0.045, 1e-3);
+  EXPECT_NEAR(r.rot_err_min_rad, 0.3, 2e-3);
+  EXPECT_NEAR(r.rot_err_max_rad, 0.3, 2e-3);
+  EXPECT_EQ(r.n_invalid_nonzero, 0u);
+  // A joint trajectory (same reference, task_valid false) never sets them.
+  TaskRun j = run_task_ref(false, 0.045, 0.3);
+  EXPECT_EQ(j.n_task_valid, 0u);
+  EXPECT_EQ(j.n_invalid_nonzero, 0u);
 }
 
 TEST(CoreRuntime, TaskTrajectoryFlangePositionErrorFaults) {

@@ -294,7 +294,8 @@ FwLog read_fw_log(const std::string &path)
     if (std::strcmp(ev->channel, "JACO_FW_STATUS") == 0) {
       jaco_fw_status_t m;
       if (jaco_fw_status_t_decode(ev->data, 0, (int)ev->datalen, &m) >= 0) {
-        L.status.push_back({(long)m.cycle, m.state, (int)(uint8_t)m.replied_mask, m.fault});
+        L.status.push_back({(long)m.cycle, m.state, (int)(uint8_t)m.replied_mask, m.fault, m.task_valid,
+                            m.task_pos_err_m, m.task_rot_err_rad});
         jaco_fw_status_t_decode_cleanup(&m);
       }
     } else if (std::strcmp(ev->channel, "JACO_FW_EVENT") == 0) {

@@ -91,7 +91,10 @@ Truth last_truth(const std::string &lcmlog);
 
 // jaco-fw's own log.
 struct FwLog {
-  struct Status { long cycle; int state; int replied_mask; int fault; };
+  struct Status {
+    long cycle; int state; int replied_mask; int fault;
+    int task_valid; double task_pos_err_m, task_rot_err_rad;  // flange tracking error
+  };
   struct Event { long cycle; int from, to, reason, joint; };
   std::vector<Status> status;
   std::vector<Event> events;

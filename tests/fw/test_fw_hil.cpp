@@ -9,6 +9,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -94,6 +96,53 @@ TEST(FwHil, SinusoidTracksOnTheFullArmWithFrictionFeedForward)
     EXPECT_LT(s.max_deg[j], 2.0) << "joint " << j + 1;
   }
   expect_bus_within_limits(hs, 6 * 8000);
+  expect_all_position_mode(hs);
+}
+
+// A task trajectory (eq 5.1-5.2, jt_pid, Table 5.2) on hostsim's full arm: the
+// status messages carry the flange pose error the task tracking limit checks,
+// valid in RUNNING only. 3 s of the 16 s path are enough to see it move.
+TEST(FwHil, TaskRunPublishesTheFlangeTrackingError)
+{
+  TempDir d;
+  Hostsim hs(d, {});
+  ASSERT_TRUE(hs.up());
+  FwRun r = run_fw(d, hs.link(), {"--config", JACO_HOSTSIM_INI, "--controller", "jt_pid", "--trajectory",
+                                  "task_cubic", "--duration", "3"});
+  EXPECT_EQ(hs.finish(), 0);
+  ASSERT_EQ(r.rc, 0) << context(r);
+  FwLog log = read_fw_log(r.log);
+  size_t running = 0, valid = 0, invalid_nonzero = 0, valid_outside_run = 0;
+  double pos_max = 0.0, rot_max = 0.0;
+  for (const auto &st : log.status) {
+    if (st.state == kRunning) {
+      running++;
+      if (st.task_valid) {
+        valid++;
+        EXPECT_TRUE(std::isfinite(st.task_pos_err_m) && std::isfinite(st.task_rot_err_rad)) << st.cycle;
+        EXPECT_GE(st.task_pos_err_m, 0.0) << st.cycle;
+        EXPECT_GE(st.task_rot_err_rad, 0.0) << st.cycle;
+        pos_max = std::max(pos_max, st.task_pos_err_m);
+        rot_max = std::max(rot_max, st.task_rot_err_rad);
+      }
+    } else if (st.task_valid) {
+      valid_outside_run++;
+    }
+    if (!st.task_valid && (st.task_pos_err_m != 0.0 || st.task_rot_err_rad != 0.0)) invalid_nonzero++;
+  }
+  EXPECT_GE(running, 1400u);  // 3 s at 500 Hz
+  // Every RUNNING cycle but possibly the one that saw the stop request.
+  EXPECT_GE(valid + 1, running);
+  EXPECT_EQ(valid_outside_run, 0u);
+  EXPECT_EQ(invalid_nonzero, 0u);
+  // Within the limits the run passed (50 mm, 20 deg), and not identically zero.
+  EXPECT_GT(pos_max, 1e-5);
+  EXPECT_LT(pos_max, 0.05);
+  EXPECT_GT(rot_max, 1e-5);
+  EXPECT_LT(rot_max, 0.35);
+  std::printf("task run: max |e_p| %.2f mm, max rot %.3f deg over %zu cycles\n", pos_max * 1e3,
+              rot_max * 180.0 / M_PI, valid);
+  expect_bus_within_limits(hs, 6 * 1400);
   expect_all_position_mode(hs);
 }
 

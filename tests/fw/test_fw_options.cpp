@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <functional>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -141,6 +142,239 @@ TEST(FwOptions, ShippedExampleIsTheDefaults)
   fclose(fa);
   fclose(fb);
   EXPECT_STREQ(a, b) << "config/jaco-fw.ini differs from the defaults: regenerate it with --print-config";
+}
+
+// Every task-space key, set to a value away from its default, lands in the
+// matching jc_ctrl_gains field (units converted); the others keep their defaults.
+struct KeyCase {
+  std::string option;
+  std::string value;
+  double expect;                                 // in core units
+  std::function<double(const jc_ctrl_gains &)> get;
+};
+
+std::vector<KeyCase> task_key_cases()
+{
+  const double d2r = M_PI / 180.0;
+  std::vector<KeyCase> v;
+  const char *ax[3] = {"x", "y", "z"};
+  for (int i = 0; i < 3; i++) {
+    std::string a = ax[i];
+    double k = 1.0 + i;  // distinct per axis: a wrong index fails
+    v.push_back({"--task-kp-pos-" + a + "-N-m", std::to_string(300 + k), 300 + k,
+                 [i](const jc_ctrl_gains &g) { return g.jt_kp_pos_N_m[i]; }});
+    v.push_back({"--task-ki-pos-" + a + "-N-ms", std::to_string(100 + k), 100 + k,
+                 [i](const jc_ctrl_gains &g) { return g.jt_ki_pos_N_ms[i]; }});
+    v.push_back({"--task-kd-pos-" + a + "-Ns-m", std::to_string(30 + k), 30 + k,
+                 [i](const jc_ctrl_gains &g) { return g.jt_kd_pos_Ns_m[i]; }});
+    v.push_back({"--task-kp-ori-" + a + "-Nm-rad", std::to_string(10 + k), 10 + k,
+                 [i](const jc_ctrl_gains &g) { return g.jt_kp_ori_Nm_rad[i]; }});
+    v.push_back({"--task-ki-ori-" + a + "-Nm-rads", std::to_string(4 + k), 4 + k,
+                 [i](const jc_ctrl_gains &g) { return g.jt_ki_ori_Nm_rads[i]; }});
+    v.push_back({"--task-kd-ori-" + a + "-Nms-rad", std::to_string(0.25 + k), 0.25 + k,
+                 [i](const jc_ctrl_gains &g) { return g.jt_kd_ori_Nms_rad[i]; }});
+    v.push_back({"--posture-kp-pos-" + a + "-1-s", std::to_string(50 + k), 50 + k,
+                 [i](const jc_ctrl_gains &g) { return g.pr_kp_pos_1_s[i]; }});
+    v.push_back({"--posture-ki-pos-" + a + "-1-s2", std::to_string(12 + k), 12 + k,
+                 [i](const jc_ctrl_gains &g) { return g.pr_ki_pos_1_s2[i]; }});
+    v.push_back({"--posture-kd-pos-" + a, std::to_string(1.5 + k), 1.5 + k,
+                 [i](const jc_ctrl_gains &g) { return g.pr_kd_pos[i]; }});
+    v.push_back({"--posture-kp-ori-" + a + "-1-s", std::to_string(15 + k), 15 + k,
+                 [i](const jc_ctrl_gains &g) { return g.pr_kp_ori_1_s[i]; }});
+    v.push_back({"--posture-ki-ori-" + a + "-1-s2", std::to_string(6 + k), 6 + k,
+                 [i](const jc_ctrl_gains &g) { return g.pr_ki_ori_1_s2[i]; }});
+    v.push_back({"--posture-kd-ori-" + a, std::to_string(1 + k), 1 + k,
+                 [i](const jc_ctrl_gains &g) { return g.pr_kd_ori[i]; }});
+  }
+  v.push_back({"--task-f-max-N", "42", 42, [](const jc_ctrl_gains &g) { return g.jt_f_max_N; }});
+  v.push_back({"--task-mu-max-Nm", "4.5", 4.5, [](const jc_ctrl_gains &g) { return g.jt_mu_max_Nm; }});
+  v.push_back({"--task-i-pos-max-m-s", "0.07", 0.07, [](const jc_ctrl_gains &g) { return g.task_i_pos_max_m_s; }});
+  v.push_back({"--task-i-ori-max-rad-s", "0.3", 0.3, [](const jc_ctrl_gains &g) { return g.task_i_ori_max_rad_s; }});
+  for (int j = 0; j < 6; j++) {
+    std::string s = "--joint" + std::to_string(j + 1) + "-";
+    double k = 0.01 * (j + 1);
+    v.push_back({s + "armature-kgm2", std::to_string(0.1 + k), 0.1 + k,
+                 [j](const jc_ctrl_gains &g) { return g.armature_kgm2[j]; }});
+    v.push_back({s + "qd-soft-deg-s", std::to_string(40.0 + j), (40.0 + j) * d2r,
+                 [j](const jc_ctrl_gains &g) { return g.jt_qd_soft_rad_s[j]; }});
+    v.push_back({s + "kd-soft-Nms-rad", std::to_string(1.0 + k), 1.0 + k,
+                 [j](const jc_ctrl_gains &g) { return g.jt_kd_soft_Nms_rad[j]; }});
+    v.push_back({s + "posture-kv-1-s", std::to_string(100.0 + j), 100.0 + j,
+                 [j](const jc_ctrl_gains &g) { return g.pr_kv_1_s[j]; }});
+    v.push_back({s + "posture-qd-max-deg-s", std::to_string(30.0 + j), (30.0 + j) * d2r,
+                 [j](const jc_ctrl_gains &g) { return g.pr_qd_max_rad_s[j]; }});
+  }
+  return v;
+}
+
+TEST(FwOptions, TaskKeysReachTheCoreGains)
+{
+  jc_config def;
+  jc_config_default(&def);
+  for (const KeyCase &kc : task_key_cases()) {
+    // The test value must differ from the default, or the case proves nothing.
+    ASSERT_GT(std::fabs(kc.get(def.gains) - kc.expect), 1e-9) << kc.option;
+    fw_options o;
+    std::string err;
+    ASSERT_EQ(parse(&o, {kc.option, kc.value}, &err), 0) << kc.option << ": " << err;
+    jc_config c;
+    char buf[256];
+    ASSERT_EQ(fw_options_to_core(&o, &c, buf, sizeof buf), 0) << kc.option << ": " << buf;
+    EXPECT_NEAR(kc.get(c.gains), kc.expect, 1e-9) << kc.option;
+    // ... and only there: every other case's field keeps its default.
+    for (const KeyCase &other : task_key_cases()) {
+      if (other.option != kc.option) {
+        EXPECT_NEAR(other.get(c.gains), other.get(def.gains), 1e-9) << kc.option << " moved " << other.option;
+      }
+    }
+  }
+}
+
+TEST(FwOptions, TaskKeysFromTheIniFile)
+{
+  char path[] = "/tmp/jaco-fwopt-XXXXXX";
+  int fd = mkstemp(path);
+  ASSERT_GE(fd, 0);
+  const char text[] =
+      "[control]\nquaternion_error = true\nsoft_deadband = false\ncoriolis = false\n"
+      "[task]\nkp_pos_y_N_m = 321\nkd_ori_z_Nms_rad = 2.25\n"
+      "[posture]\nki_ori_x_1_s2 = 7.5\n[joint5]\narmature_kgm2 = 0.0121\n";
+  ASSERT_EQ(write(fd, text, sizeof text - 1), (ssize_t)(sizeof text - 1));
+  close(fd);
+  fw_options o;
+  std::string err;
+  ASSERT_EQ(parse(&o, {"--config", path}, &err), 0) << err;
+  unlink(path);
+  jc_config c;
+  char buf[256];
+  ASSERT_EQ(fw_options_to_core(&o, &c, buf, sizeof buf), 0) << buf;
+  EXPECT_TRUE(c.gains.orient_quat);
+  EXPECT_FALSE(c.gains.orient_aa_soft);
+  EXPECT_FALSE(c.gains.coriolis);
+  EXPECT_DOUBLE_EQ(c.gains.jt_kp_pos_N_m[1], 321.0);
+  EXPECT_DOUBLE_EQ(c.gains.jt_kp_pos_N_m[0], 400.0);
+  EXPECT_DOUBLE_EQ(c.gains.jt_kd_ori_Nms_rad[2], 2.25);
+  EXPECT_DOUBLE_EQ(c.gains.pr_ki_ori_1_s2[0], 7.5);
+  EXPECT_DOUBLE_EQ(c.gains.armature_kgm2[4], 0.0121);
+  EXPECT_DOUBLE_EQ(c.gains.armature_kgm2[3], 0.0);
+}
+
+TEST(FwOptions, TaskOptionsDefaultsAndSwitches)
+{
+  jc_config d;
+  jc_config_default(&d);
+  fw_options o;
+  ASSERT_EQ(parse(&o, {}), 0);
+  jc_config c;
+  char buf[256];
+  ASSERT_EQ(fw_options_to_core(&o, &c, buf, sizeof buf), 0) << buf;
+  EXPECT_EQ(c.gains.orient_quat, d.gains.orient_quat);
+  EXPECT_EQ(c.gains.orient_aa_soft, d.gains.orient_aa_soft);
+  EXPECT_EQ(c.gains.coriolis, d.gains.coriolis);
+  EXPECT_TRUE(o.speed_limiter);  // the core's default governor is on (kd > 0)
+  for (int j = 0; j < 6; j++) EXPECT_DOUBLE_EQ(c.gains.jt_kd_soft_Nms_rad[j], d.gains.jt_kd_soft_Nms_rad[j]);
+  // Flip every switch from its default.
+  ASSERT_EQ(parse(&o, {d.gains.orient_quat ? "--control-quaternion-error=false" : "--control-quaternion-error",
+                       d.gains.orient_aa_soft ? "--control-soft-deadband=false" : "--control-soft-deadband",
+                       d.gains.coriolis ? "--control-coriolis=false" : "--control-coriolis",
+                       "--control-speed-limiter=false", "--joint2-kd-soft-Nms-rad", "3"}),
+            0);
+  ASSERT_EQ(fw_options_to_core(&o, &c, buf, sizeof buf), 0) << buf;
+  EXPECT_NE(c.gains.orient_quat, d.gains.orient_quat);
+  EXPECT_NE(c.gains.orient_aa_soft, d.gains.orient_aa_soft);
+  EXPECT_NE(c.gains.coriolis, d.gains.coriolis);
+  for (int j = 0; j < 6; j++) EXPECT_EQ(c.gains.jt_kd_soft_Nms_rad[j], 0.0) << j;  // limiter off
+  // The control period reaches the integrals.
+  ASSERT_EQ(parse(&o, {"--run-period-ms", "4"}), 0);
+  ASSERT_EQ(fw_options_to_core(&o, &c, buf, sizeof buf), 0) << buf;
+  EXPECT_DOUBLE_EQ(c.gains.period_s, 0.004);
+}
+
+TEST(FwOptions, GainDesignerSetsTheSelectedControllersGains)
+{
+  fw_options o;
+  jc_config c, d;
+  jc_config_default(&d);
+  char buf[256];
+  const double w = 12.0, zeta = 0.8;
+  // Not given: the table gains stay.
+  ASSERT_EQ(parse(&o, {"--design-zeta", "0.8"}), 0);
+  ASSERT_EQ(fw_options_to_core(&o, &c, buf, sizeof buf), 0) << buf;
+  for (int j = 0; j < 6; j++) EXPECT_DOUBLE_EQ(c.gains.kp_1_s2[j], d.gains.kp_1_s2[j]);
+  // ct_joint_pd: Kp = w^2, Kd = 2 zeta w, overriding [jointN] kp/kd.
+  ASSERT_EQ(parse(&o, {"--design-bandwidth-rad-s", "12", "--design-zeta", "0.8", "--joint3-kp", "99"}), 0);
+  ASSERT_EQ(fw_options_to_core(&o, &c, buf, sizeof buf), 0) << buf;
+  for (int j = 0; j < 6; j++) {
+    EXPECT_NEAR(c.gains.kp_1_s2[j], w * w, 1e-12) << j;
+    EXPECT_NEAR(c.gains.kd_1_s[j], 2.0 * zeta * w, 1e-12) << j;
+  }
+  // Only the selected controller's gains move: the task gains keep Table 5.2.
+  EXPECT_DOUBLE_EQ(c.gains.jt_kp_pos_N_m[0], d.gains.jt_kp_pos_N_m[0]);
+  EXPECT_DOUBLE_EQ(c.gains.pr_kv_1_s[5], d.gains.pr_kv_1_s[5]);
+  // posture_ref: Kv = w; outer PI Kp = 2 wo, Ki = wo^2, Kd = 0 (wo = w/4 unless given).
+  ASSERT_EQ(parse(&o, {"--controller", "posture_ref", "--design-bandwidth-rad-s", "40"}), 0);
+  ASSERT_EQ(fw_options_to_core(&o, &c, buf, sizeof buf), 0) << buf;
+  for (int j = 0; j < 6; j++) EXPECT_DOUBLE_EQ(c.gains.pr_kv_1_s[j], 40.0);
+  for (int i = 0; i < 3; i++) {
+    EXPECT_DOUBLE_EQ(c.gains.pr_kp_pos_1_s[i], 20.0);
+    EXPECT_DOUBLE_EQ(c.gains.pr_ki_ori_1_s2[i], 100.0);
+    EXPECT_DOUBLE_EQ(c.gains.pr_kd_pos[i], 0.0);
+  }
+  for (int j = 0; j < 6; j++) EXPECT_DOUBLE_EQ(c.gains.kp_1_s2[j], d.gains.kp_1_s2[j]);
+  ASSERT_EQ(parse(&o, {"--controller", "posture_ref", "--design-bandwidth-rad-s", "40",
+                       "--design-outer-bandwidth-rad-s", "8"}), 0);
+  ASSERT_EQ(fw_options_to_core(&o, &c, buf, sizeof buf), 0) << buf;
+  EXPECT_DOUBLE_EQ(c.gains.pr_kp_ori_1_s[2], 16.0);
+  EXPECT_DOUBLE_EQ(c.gains.pr_ki_pos_1_s2[1], 64.0);
+  // Refusals name the key.
+  ASSERT_EQ(parse(&o, {"--controller", "posture_ref", "--design-bandwidth-rad-s", "40",
+                       "--design-outer-bandwidth-rad-s", "11"}), 0);
+  EXPECT_EQ(fw_options_to_core(&o, &c, buf, sizeof buf), FW_EXIT_USAGE);
+  EXPECT_NE(std::string(buf).find("outer_bandwidth_rad_s"), std::string::npos) << buf;
+  ASSERT_EQ(parse(&o, {"--controller", "jt_pid", "--design-bandwidth-rad-s", "10"}), 0);
+  EXPECT_EQ(fw_options_to_core(&o, &c, buf, sizeof buf), FW_EXIT_USAGE);
+  EXPECT_NE(std::string(buf).find("design.bandwidth_rad_s"), std::string::npos) << buf;
+  // w x period above 0.5: 200 rad/s at 4 ms.
+  ASSERT_EQ(parse(&o, {"--design-bandwidth-rad-s", "200", "--run-period-ms", "4"}), 0);
+  EXPECT_EQ(fw_options_to_core(&o, &c, buf, sizeof buf), FW_EXIT_USAGE);
+  EXPECT_NE(std::string(buf).find("design.bandwidth_rad_s"), std::string::npos) << buf;
+}
+
+TEST(FwOptions, BadTaskValuesAreNamed)
+{
+  const std::vector<std::pair<std::vector<std::string>, std::string>> bad = {
+      {{"--task-kp-pos-x-N-m", "-1"}, "kp_pos_x_N_m"},
+      {{"--task-kd-ori-z-Nms-rad", "nan"}, "kd_ori_z_Nms_rad"},
+      {{"--task-ki-pos-y-N-ms", "inf"}, "ki_pos_y_N_ms"},
+      {{"--task-f-max-N", "1e9"}, "f_max_N"},
+      {{"--posture-kp-ori-y-1-s", "12abc"}, "kp_ori_y_1_s"},
+      {{"--posture-kd-pos-z", "-0.5"}, "kd_pos_z"},
+      {{"--joint4-armature-kgm2", "11"}, "armature_kgm2"},
+      {{"--joint6-posture-qd-max-deg-s", "0"}, "posture_qd_max_deg_s"},
+      {{"--joint1-kd-soft-Nms-rad", "-2"}, "kd_soft_Nms_rad"},
+      {{"--design-bandwidth-rad-s", "-3"}, "bandwidth_rad_s"},
+      {{"--design-zeta", "nan"}, "zeta"},
+      {{"--control-quaternion-error=maybe"}, "quaternion_error"},
+      {{"--control-speed-limiter=2"}, "speed_limiter"},
+  };
+  for (const auto &b : bad) {
+    fw_options o;
+    std::string err;
+    EXPECT_EQ(parse(&o, b.first, &err), FW_EXIT_USAGE) << b.first[0];
+    EXPECT_NE(err.find(b.second), std::string::npos) << b.first[0] << ": " << err;
+  }
+  // The same through the file: the message names the section and key.
+  char path[] = "/tmp/jaco-fwopt-XXXXXX";
+  int fd = mkstemp(path);
+  ASSERT_GE(fd, 0);
+  const char text[] = "[posture]\nki_pos_x_1_s2 = -1\n";
+  ASSERT_EQ(write(fd, text, sizeof text - 1), (ssize_t)(sizeof text - 1));
+  close(fd);
+  fw_options o;
+  std::string err;
+  EXPECT_EQ(parse(&o, {"--config", path}, &err), FW_EXIT_USAGE);
+  EXPECT_NE(err.find("ki_pos_x_1_s2"), std::string::npos) << err;
+  unlink(path);
 }
 
 }  // namespace

@@ -41,6 +41,31 @@ void fw_options_default(fw_options *o)
   o->payload_kg = c.payload.mass_kg;
   o->friction_ff = c.gains.friction_ff;
   o->fric_eps_deg_s = c.gains.fric_eps_rad_s * RAD2DEG;
+  o->quaternion_error = c.gains.orient_quat;
+  o->soft_deadband = c.gains.orient_aa_soft;
+  o->coriolis = c.gains.coriolis;
+  o->speed_limiter = false;
+  for (int i = 0; i < 3; i++) {
+    o->task_kp_pos_N_m[i] = c.gains.jt_kp_pos_N_m[i];
+    o->task_ki_pos_N_ms[i] = c.gains.jt_ki_pos_N_ms[i];
+    o->task_kd_pos_Ns_m[i] = c.gains.jt_kd_pos_Ns_m[i];
+    o->task_kp_ori_Nm_rad[i] = c.gains.jt_kp_ori_Nm_rad[i];
+    o->task_ki_ori_Nm_rads[i] = c.gains.jt_ki_ori_Nm_rads[i];
+    o->task_kd_ori_Nms_rad[i] = c.gains.jt_kd_ori_Nms_rad[i];
+    o->pr_kp_pos_1_s[i] = c.gains.pr_kp_pos_1_s[i];
+    o->pr_ki_pos_1_s2[i] = c.gains.pr_ki_pos_1_s2[i];
+    o->pr_kd_pos[i] = c.gains.pr_kd_pos[i];
+    o->pr_kp_ori_1_s[i] = c.gains.pr_kp_ori_1_s[i];
+    o->pr_ki_ori_1_s2[i] = c.gains.pr_ki_ori_1_s2[i];
+    o->pr_kd_ori[i] = c.gains.pr_kd_ori[i];
+  }
+  o->task_f_max_N = c.gains.jt_f_max_N;
+  o->task_mu_max_Nm = c.gains.jt_mu_max_Nm;
+  o->task_i_pos_max_m_s = c.gains.task_i_pos_max_m_s;
+  o->task_i_ori_max_rad_s = c.gains.task_i_ori_max_rad_s;
+  o->design_bandwidth_rad_s = 0.0;
+  o->design_zeta = 1.0;
+  o->design_outer_bandwidth_rad_s = 0.0;
   o->clock = FW_CLOCK_REALTIME;
   o->duration_s = 0.0;
   o->period_ms = (double)c.period_ns / 1e6;
@@ -80,6 +105,12 @@ void fw_options_default(fw_options *o)
     o->fric_coulomb_Nm[j] = c.gains.fric_coulomb_Nm[j];
     o->fric_viscous_Nms_rad[j] = c.gains.fric_viscous_Nms_rad[j];
     o->gravity_meas_max_dev_Nm[j] = c.gravity_meas_max_dev_Nm[j];
+    o->armature_kgm2[j] = c.gains.armature_kgm2[j];
+    o->qd_soft_deg_s[j] = c.gains.jt_qd_soft_rad_s[j] * RAD2DEG;
+    o->kd_soft_Nms_rad[j] = c.gains.jt_kd_soft_Nms_rad[j];
+    o->speed_limiter = o->speed_limiter || c.gains.jt_kd_soft_Nms_rad[j] > 0.0;
+    o->posture_kv_1_s[j] = c.gains.pr_kv_1_s[j];
+    o->posture_qd_max_deg_s[j] = c.gains.pr_qd_max_rad_s[j] * RAD2DEG;
   }
   snprintf(o->lcm_url, sizeof o->lcm_url, "udpm://239.255.76.67:7667?ttl=0");
   o->rt_priority = 80;
@@ -90,7 +121,7 @@ void fw_options_default(fw_options *o)
 
 /* ------------------------------------------------------------------ table */
 
-#define FW_MAX_KEYS 160
+#define FW_MAX_KEYS 320
 
 typedef struct {
   port_cfg_key_t keys[FW_MAX_KEYS];
@@ -152,6 +183,61 @@ static void build_table(key_table *t, fw_options *o)
   B("control", "friction_ff", NULL, friction_ff,
     "add joint friction feed-forward tau += Fc qd/sqrt(qd^2+eps^2) + Fv qd (jointN.fric_*)");
   D("control", "fric_eps_deg_s", NULL, 0, 100, fric_eps_deg_s, "smoothing of sign(qd) in the friction feed-forward, deg/s");
+  B("control", "quaternion_error", NULL, quaternion_error,
+    "task laws: unit-quaternion orientation error instead of angle-axis (eq 4.5-4.7)");
+  B("control", "soft_deadband", NULL, soft_deadband,
+    "angle-axis dead band without the step: r = (theta - 0.03) nu above 0.03 rad (off: r = theta nu)");
+  B("control", "speed_limiter", NULL, speed_limiter,
+    "jt_pid/nullspace_*: damp joint speed beyond jointN.qd_soft_deg_s with jointN.kd_soft_Nms_rad");
+  B("control", "coriolis", NULL, coriolis, "task laws add C(q,qd) qd");
+
+  /* Task gains per axis: position along base axes, orientation about flange axes. */
+  static const char *const k_tkp[3] = {"kp_pos_x_N_m", "kp_pos_y_N_m", "kp_pos_z_N_m"};
+  static const char *const k_tki[3] = {"ki_pos_x_N_ms", "ki_pos_y_N_ms", "ki_pos_z_N_ms"};
+  static const char *const k_tkd[3] = {"kd_pos_x_Ns_m", "kd_pos_y_Ns_m", "kd_pos_z_Ns_m"};
+  static const char *const k_tkpo[3] = {"kp_ori_x_Nm_rad", "kp_ori_y_Nm_rad", "kp_ori_z_Nm_rad"};
+  static const char *const k_tkio[3] = {"ki_ori_x_Nm_rads", "ki_ori_y_Nm_rads", "ki_ori_z_Nm_rads"};
+  static const char *const k_tkdo[3] = {"kd_ori_x_Nms_rad", "kd_ori_y_Nms_rad", "kd_ori_z_Nms_rad"};
+  for (int i = 0; i < 3; i++) {
+    D("task", k_tkp[i], NULL, 0, 1e5, task_kp_pos_N_m[i], "jt_pid/nullspace_* position Kp (base axis), N/m (Table 5.2: 400)");
+    D("task", k_tki[i], NULL, 0, 1e5, task_ki_pos_N_ms[i], "position Ki, N/(m s) (Table 5.2: 150)");
+    D("task", k_tkd[i], NULL, 0, 1e4, task_kd_pos_Ns_m[i], "position Kd, N s/m (Table 5.2: 25)");
+  }
+  for (int i = 0; i < 3; i++) {
+    D("task", k_tkpo[i], NULL, 0, 1e4, task_kp_ori_Nm_rad[i], "orientation Kp (flange axis), Nm/rad (Table 5.2: 20)");
+    D("task", k_tkio[i], NULL, 0, 1e4, task_ki_ori_Nm_rads[i], "orientation Ki, Nm/(rad s) (Table 5.2: 8)");
+    D("task", k_tkdo[i], NULL, 0, 1e3, task_kd_ori_Nms_rad[i], "orientation Kd, Nm s/rad (Table 5.2: 1.5)");
+  }
+  D("task", "f_max_N", NULL, 0, 1e4, task_f_max_N, "|force| saturation of the wrench, N (0: none)");
+  D("task", "mu_max_Nm", NULL, 0, 1e3, task_mu_max_Nm, "|moment| saturation of the wrench, Nm (0: none)");
+  D("task", "i_pos_max_m_s", NULL, 0, 100, task_i_pos_max_m_s,
+    "anti-windup: bound of each position error integral component, m s (all task laws)");
+  D("task", "i_ori_max_rad_s", NULL, 0, 100, task_i_ori_max_rad_s,
+    "anti-windup: bound of each orientation error integral component, rad s (all task laws)");
+
+  static const char *const k_pkp[3] = {"kp_pos_x_1_s", "kp_pos_y_1_s", "kp_pos_z_1_s"};
+  static const char *const k_pki[3] = {"ki_pos_x_1_s2", "ki_pos_y_1_s2", "ki_pos_z_1_s2"};
+  static const char *const k_pkd[3] = {"kd_pos_x", "kd_pos_y", "kd_pos_z"};
+  static const char *const k_pkpo[3] = {"kp_ori_x_1_s", "kp_ori_y_1_s", "kp_ori_z_1_s"};
+  static const char *const k_pkio[3] = {"ki_ori_x_1_s2", "ki_ori_y_1_s2", "ki_ori_z_1_s2"};
+  static const char *const k_pkdo[3] = {"kd_ori_x", "kd_ori_y", "kd_ori_z"};
+  for (int i = 0; i < 3; i++) {
+    D("posture", k_pkp[i], NULL, 0, 1e4, pr_kp_pos_1_s[i], "posture_ref position Kp -> velocity reference, 1/s (Table 5.5: 80)");
+    D("posture", k_pki[i], NULL, 0, 1e5, pr_ki_pos_1_s2[i], "position Ki, 1/s^2 (Table 5.5: 20)");
+    D("posture", k_pkd[i], NULL, 0, 100, pr_kd_pos[i], "position Kd on the velocity error, dimensionless (Table 5.5: 5)");
+  }
+  for (int i = 0; i < 3; i++) {
+    D("posture", k_pkpo[i], NULL, 0, 1e4, pr_kp_ori_1_s[i], "orientation Kp (flange axis), 1/s (Table 5.5: 25)");
+    D("posture", k_pkio[i], NULL, 0, 1e5, pr_ki_ori_1_s2[i], "orientation Ki, 1/s^2 (Table 5.5: 10)");
+    D("posture", k_pkdo[i], NULL, 0, 100, pr_kd_ori[i], "orientation Kd, dimensionless (Table 5.5: 3.5)");
+  }
+
+  D("design", "bandwidth_rad_s", NULL, 0, 250, design_bandwidth_rad_s,
+    "if > 0, replace the selected controller's gains by a design at this bandwidth w, rad/s "
+    "(ct_joint_pd/hold: Kp = w^2, Kd = 2 zeta w; posture_ref: inner Kv = w); w x period <= 0.5");
+  D("design", "zeta", NULL, 0, 10, design_zeta, "damping ratio of the ct_joint_pd/hold design (1: critical)");
+  D("design", "outer_bandwidth_rad_s", NULL, 0, 250, design_outer_bandwidth_rad_s,
+    "posture_ref outer task loop: Kp = 2 w, Ki = w^2, Kd = 0, rad/s (0: bandwidth / 4; at most bandwidth / 4)");
 
   E("run", "clock", "clock", k_clock, clock,
     "realtime: 2 ms absolute-deadline cycles; lockstep: back to back, paced by the bus (hostsim)");
@@ -211,6 +297,13 @@ static void build_table(key_table *t, fw_options *o)
     D(s, "fric_viscous_Nms_rad", NULL, 0, 100, fric_viscous_Nms_rad[j], "viscous friction feed-forward Fv, Nm s/rad");
     D(s, "gravity_meas_max_dev_Nm", NULL, 0, big ? JC_TAU_PEAK_BIG_NM : JC_TAU_PEAK_SMALL_NM,
       gravity_meas_max_dev_Nm[j], "start-up: |measured - g(q)| above it is GRAVITY_MISMATCH, Nm");
+    D(s, "armature_kgm2", NULL, 0, 10, armature_kgm2[j],
+      "reflected rotor inertia added to M(q) (ct_joint_pd, hold, nullspace_dyn, posture_ref), kg m^2");
+    D(s, "qd_soft_deg_s", NULL, 0, 1000, qd_soft_deg_s[j], "speed limiter: damping acts beyond this |qd|, deg/s");
+    D(s, "kd_soft_Nms_rad", NULL, 0, 100, kd_soft_Nms_rad[j], "speed limiter damping, Nm s/rad");
+    D(s, "posture_kv_1_s", NULL, 0, 1e4, posture_kv_1_s[j], "posture_ref inner joint-velocity loop Kv, 1/s (Table 5.4)");
+    D(s, "posture_qd_max_deg_s", NULL, 0.01, 1000, posture_qd_max_deg_s[j],
+      "posture_ref clamp of the joint-velocity reference, deg/s");
   }
 
   add(t, "lcm", "url", "lcm-url", PORT_CFG_STRING, 1, 0, o->lcm_url, sizeof o->lcm_url, NULL,
@@ -332,6 +425,55 @@ int fw_options_parse(fw_options *o, int argc, char **argv, char *err, size_t err
   return 0;
 }
 
+/* [design]: replaces the selected controller's gains (only when bandwidth_rad_s
+ * is given, > 0). The wrench laws' design needs the task inertia at a pose
+ * (jc_gain_design_task), which is not known before start-up: refused for them. */
+static int design_gains(const fw_options *o, jc_config *c, char *err, size_t err_cap)
+{
+  char msg[256];
+  const double w = o->design_bandwidth_rad_s;
+  const double dt = o->period_ms / 1e3;
+  if (!(w > 0.0)) {
+    return 0;
+  }
+  if (w * dt > JC_GAIN_MAX_W_DT) {
+    snprintf(msg, sizeof msg, "design.bandwidth_rad_s (--design-bandwidth-rad-s): %g rad/s x period %g s is above %g",
+             w, dt, JC_GAIN_MAX_W_DT);
+    set_err(err, err_cap, msg);
+    return FW_EXIT_USAGE;
+  }
+  jc_ctrl_status st;
+  if (strcmp(c->controller, "ct_joint_pd") == 0 || strcmp(c->controller, "hold") == 0) {
+    double wj[FW_NJ];
+    for (int j = 0; j < FW_NJ; j++) {
+      wj[j] = w;
+    }
+    st = jc_gain_design_joint(wj, o->design_zeta, dt, &c->gains);
+  } else if (strcmp(c->controller, "posture_ref") == 0) {
+    double wo = o->design_outer_bandwidth_rad_s > 0.0 ? o->design_outer_bandwidth_rad_s : w / 4.0;
+    st = jc_gain_design_posture(w, wo, dt, &c->gains);
+    if (st != JC_CTRL_OK) {
+      snprintf(msg, sizeof msg,
+               "design.outer_bandwidth_rad_s (--design-outer-bandwidth-rad-s): %g rad/s must be at most "
+               "design.bandwidth_rad_s / 4 = %g", wo, w / 4.0);
+      set_err(err, err_cap, msg);
+      return FW_EXIT_USAGE;
+    }
+  } else {
+    snprintf(msg, sizeof msg,
+             "design.bandwidth_rad_s (--design-bandwidth-rad-s): no design for controller %s "
+             "(its task inertia depends on the pose); set its [task] gains", c->controller);
+    set_err(err, err_cap, msg);
+    return FW_EXIT_USAGE;
+  }
+  if (st != JC_CTRL_OK) {
+    snprintf(msg, sizeof msg, "design.bandwidth_rad_s / design.zeta: design refused (%s)", jc_ctrl_status_name(st));
+    set_err(err, err_cap, msg);
+    return FW_EXIT_USAGE;
+  }
+  return 0;
+}
+
 int fw_options_to_core(const fw_options *o, jc_config *c, char *err, size_t err_cap)
 {
   char msg[256];
@@ -429,7 +571,39 @@ int fw_options_to_core(const fw_options *o, jc_config *c, char *err, size_t err_
     set_err(err, err_cap, "[jointN] q_min_deg/q_max_deg rejected");
     return FW_EXIT_USAGE;
   }
-  return 0;
+  /* Task-space controllers (jaco/control.h, docs/controllers.md). */
+  jc_ctrl_gains *g = &c->gains;
+  g->period_s = period_s;  /* what the integrals and the designs assume */
+  g->orient_quat = o->quaternion_error;
+  g->orient_aa_soft = o->soft_deadband;
+  g->coriolis = o->coriolis;
+  for (int i = 0; i < 3; i++) {
+    g->jt_kp_pos_N_m[i] = o->task_kp_pos_N_m[i];
+    g->jt_ki_pos_N_ms[i] = o->task_ki_pos_N_ms[i];
+    g->jt_kd_pos_Ns_m[i] = o->task_kd_pos_Ns_m[i];
+    g->jt_kp_ori_Nm_rad[i] = o->task_kp_ori_Nm_rad[i];
+    g->jt_ki_ori_Nm_rads[i] = o->task_ki_ori_Nm_rads[i];
+    g->jt_kd_ori_Nms_rad[i] = o->task_kd_ori_Nms_rad[i];
+    g->pr_kp_pos_1_s[i] = o->pr_kp_pos_1_s[i];
+    g->pr_ki_pos_1_s2[i] = o->pr_ki_pos_1_s2[i];
+    g->pr_kd_pos[i] = o->pr_kd_pos[i];
+    g->pr_kp_ori_1_s[i] = o->pr_kp_ori_1_s[i];
+    g->pr_ki_ori_1_s2[i] = o->pr_ki_ori_1_s2[i];
+    g->pr_kd_ori[i] = o->pr_kd_ori[i];
+  }
+  g->jt_f_max_N = o->task_f_max_N;
+  g->jt_mu_max_Nm = o->task_mu_max_Nm;
+  g->task_i_pos_max_m_s = o->task_i_pos_max_m_s;
+  g->task_i_ori_max_rad_s = o->task_i_ori_max_rad_s;
+  for (int j = 0; j < FW_NJ; j++) {
+    g->armature_kgm2[j] = o->armature_kgm2[j];
+    g->jt_qd_soft_rad_s[j] = o->qd_soft_deg_s[j] / RAD2DEG;
+    /* Off is kd = 0: the governor's law is then exactly zero. */
+    g->jt_kd_soft_Nms_rad[j] = o->speed_limiter ? o->kd_soft_Nms_rad[j] : 0.0;
+    g->pr_kv_1_s[j] = o->posture_kv_1_s[j];
+    g->pr_qd_max_rad_s[j] = o->posture_qd_max_deg_s[j] / RAD2DEG;
+  }
+  return design_gains(o, c, err, err_cap);
 }
 
 void fw_options_print_help(FILE *f)

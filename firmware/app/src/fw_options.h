@@ -48,6 +48,23 @@ typedef struct fw_options {
   double payload_kg;                 /* what the model assumes at the flange */
   bool friction_ff;                  /* Coulomb + viscous feed-forward */
   double fric_eps_deg_s;             /* smoothing of sign(qd) */
+  bool quaternion_error;             /* task laws: unit-quaternion orientation error */
+  bool soft_deadband;                /* angle-axis dead band without the 0.03 rad step */
+  bool speed_limiter;                /* task wrench laws: joint speed governor (jointN.qd_soft_*) */
+  bool coriolis;                     /* task laws add C(q,qd) qd */
+  /* [task] jt_pid / nullspace_*: wrench PID, Table 5.2 (x y z: position base axes,
+   * orientation flange axes) */
+  double task_kp_pos_N_m[3], task_ki_pos_N_ms[3], task_kd_pos_Ns_m[3];
+  double task_kp_ori_Nm_rad[3], task_ki_ori_Nm_rads[3], task_kd_ori_Nms_rad[3];
+  double task_f_max_N, task_mu_max_Nm;           /* wrench saturation, 0 = none */
+  double task_i_pos_max_m_s, task_i_ori_max_rad_s; /* anti-windup (all task laws) */
+  /* [posture] posture_ref: outer task PID (Table 5.5) */
+  double pr_kp_pos_1_s[3], pr_ki_pos_1_s2[3], pr_kd_pos[3];
+  double pr_kp_ori_1_s[3], pr_ki_ori_1_s2[3], pr_kd_ori[3];
+  /* [design] gain designer for the selected controller (bandwidth 0: not used) */
+  double design_bandwidth_rad_s;
+  double design_zeta;
+  double design_outer_bandwidth_rad_s; /* posture_ref outer loop, 0: bandwidth / 4 */
   /* [run] */
   int clock;                         /* fw_clock_mode */
   double duration_s;                 /* time in RUNNING before the controlled stop; 0 = until a signal */
@@ -89,6 +106,11 @@ typedef struct fw_options {
   double fric_coulomb_Nm[FW_NJ];
   double fric_viscous_Nms_rad[FW_NJ];
   double gravity_meas_max_dev_Nm[FW_NJ];
+  double armature_kgm2[FW_NJ];       /* reflected rotor inertia added to M(q) */
+  double qd_soft_deg_s[FW_NJ];       /* speed governor threshold */
+  double kd_soft_Nms_rad[FW_NJ];     /* speed governor damping */
+  double posture_kv_1_s[FW_NJ];      /* posture_ref inner loop Kv (Table 5.4) */
+  double posture_qd_max_deg_s[FW_NJ];/* posture_ref joint-velocity reference clamp */
   /* [lcm] */
   char lcm_url[512];                 /* "none": do not publish */
   /* [rt] */

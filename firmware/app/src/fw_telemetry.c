@@ -1,5 +1,6 @@
 #include "fw_telemetry.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -42,6 +43,12 @@ static int publish_cycle(fw_telem_sink *s, const fw_telem_rec *r)
   st.stale_mask = (int8_t)c->stale_mask;
   st.limit_flags = (int32_t)c->limit_flags;
   st.telemetry_drops = (int64_t)r->drops;
+  st.task_valid = (int8_t)(c->task_valid != 0u);
+  if (c->task_valid) {
+    const double *e = c->task_pos_err_m;
+    st.task_pos_err_m = sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    st.task_rot_err_rad = c->task_rot_err_rad;
+  }
   int rc = 0;
   int n = jaco_fw_joint_state_t_encode(s->buf, 0, (int)sizeof s->buf, &js);
   if (n < 0 || lcm_publish(s->lcm, FW_CH_JOINTS, s->buf, (unsigned)n) != 0) {

@@ -254,6 +254,11 @@ void jc_rt_fill_record(jc_runtime *rt, jc_cycle_record *r, int64_t t0, int64_t c
   r->replied_mask = replied;
   r->stale_mask = stale;
   r->limit_flags = flags;
+  if (rt->task_track_valid) {
+    memcpy(r->task_pos_err_m, rt->task_track.pos_err_m, sizeof(r->task_pos_err_m));
+    r->task_rot_err_rad = rt->task_track.rot_err_rad;
+    r->task_valid = 1u;
+  }
   jc_bm_totals(&rt->bm, &r->missing_total, &r->late_total, &r->corrupt_total, &r->error_total);
   rt->last_cycle_ns = t0;
 }
@@ -269,6 +274,7 @@ jc_step jc_runtime_cycle(jc_runtime *rt, jc_cycle_record *rec) {
     return JC_STEP_BUSY;
 
   rt->cycle++;
+  rt->task_track_valid = false;
   const int64_t t0 = now_ns(rt);
   uint8_t replied = 0u, stale = 0u;
   bool had_exchange = rt->bm.window_open;
@@ -336,10 +342,10 @@ jc_step jc_runtime_cycle(jc_runtime *rt, jc_cycle_record *rec) {
      * away in the same pose), so those are checked on the flange pose; joint
      * trajectories keep the per-joint check. */
     if (rt->ref.task_valid) {
-      jc_task_track tt;
-      task_tracking_error(rt, &tt);
+      task_tracking_error(rt, &rt->task_track);
+      rt->task_track_valid = true;
       jc_limits_apply_task(&rt->cfg.limits, tau_ctrl, rt->tau_cmd_Nm, rt->state.q_rad, rt->state.qd_rad_s,
-                           NULL, &tt, true, &lim);
+                           NULL, &rt->task_track, true, &lim);
     } else {
       jc_limits_apply(&rt->cfg.limits, tau_ctrl, rt->tau_cmd_Nm, rt->state.q_rad, rt->state.qd_rad_s,
                       rt->ref.q_rad, true, &lim);

@@ -224,6 +224,8 @@ typedef struct jc_runtime {
   uint64_t q_sample_cycle[JC_NJ]; /* cycle of each joint's last sample (eq 3.15 h) */
   int64_t last_cycle_ns;
   jc_reference ref;
+  jc_task_track task_track;       /* flange pose error of this cycle (task trajectories) */
+  bool task_track_valid;          /* task_track computed this cycle */
   jc_cycle_record last;           /* the record of the last cycle */
 } jc_runtime;
 

@@ -216,10 +216,17 @@ typedef struct jc_cycle_record {
   double qd_ref_rad_s[JC_NJ];
   double tau_cmd_Nm[JC_NJ];     /* what was encoded, DH sign, after jc_limits_apply */
   double tau_ctrl_Nm[JC_NJ];    /* what upstream asked for, before the limits */
+  /* Flange pose tracking error of a task trajectory (what the task tracking limit
+   * checked this cycle): x_ref - x(q) in the base frame, and the rotation angle of
+   * R_ref^T R(q) in [0, pi]. Meaningful only with task_valid; all 0 otherwise
+   * (joint trajectories, start-up, the stop). */
+  double task_pos_err_m[3];
+  double task_rot_err_rad;
   uint8_t state;                /* jc_state after the cycle */
   uint8_t fault;                /* jc_reason latched, 0 none */
   uint8_t replied_mask;         /* bit j: joint j's full reply set arrived this cycle */
   uint8_t stale_mask;           /* bit j: joint j reused its last command */
+  uint8_t task_valid;           /* 1: task_pos_err_m / task_rot_err_rad hold this cycle's error */
   uint32_t limit_flags;         /* JC_LIM_* */
   uint32_t missing_total;       /* bus counters summed over the joints (cumulative) */
   uint32_t late_total;
