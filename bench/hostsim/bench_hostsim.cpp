@@ -2,9 +2,10 @@
 //  1. physics only: Arm::step at 2 kHz, real-time factor
 //  2. lockstep in-process (no pty): 6 x 0x14 in, 18 replies out per 2 ms cycle
 //  3. lockstep over the pty with a client thread, the way the firmware drives it (target
-//     >= 50x real time)
+//     >= 50x real time): blocking poll, then busy poll (--lockstep-spin-us) on both ends
+//     for comparison
 //  4. OSMesa render time per frame and PNG write time
-// Usage: bench_hostsim [simulated_seconds (default 10)]
+// Usage: bench_hostsim [simulated_seconds (default 10) [lockstep_spin_us (default 200)]]
 #include <time.h>
 
 #include <chrono>
@@ -40,8 +41,9 @@ std::vector<rs_msg_t> round14() {
 
 int main(int argc, char** argv) {
   const double sim_s = argc > 1 ? std::atof(argv[1]) : 10.0;
-  if (!(sim_s > 0)) {
-    std::fprintf(stderr, "usage: bench_hostsim [simulated_seconds > 0]\n");
+  const double spin_us = argc > 2 ? std::atof(argv[2]) : 200.0;
+  if (!(sim_s > 0) || !(spin_us > 0 && spin_us <= 1e6)) {
+    std::fprintf(stderr, "usage: bench_hostsim [simulated_seconds > 0 [lockstep_spin_us in (0, 1e6], default 200]]\n");
     return 2;
   }
   const int cycles = static_cast<int>(sim_s / 0.002);
@@ -107,33 +109,65 @@ int main(int argc, char** argv) {
     std::printf("lockstep in-process : %8.2f us per cycle,     real-time factor %7.1fx wall, %7.1fx cpu (%zu reply bytes)\n",
                 1e6 * w / cycles, sim_s / w, sim_s / cpu, rx);
   }
-  {  // 3. lockstep over the pty
-    hostsim::SimOptions o;
-    o.mode = hostsim::SimMode::kLockstep;
-    SimRunner run(o);
-    std::string err;
-    if (!run.start(&err)) {
-      std::fprintf(stderr, "%s\n", err.c_str());
-      return 1;
-    }
-    Client c;
-    if (!c.open(run.link(), RS_FRAMING_RAW)) {
-      std::fprintf(stderr, "cannot open %s\n", run.link().c_str());
-      return 1;
-    }
-    const std::vector<rs_msg_t> v = round14();
-    size_t got = 0;
-    const auto t0 = Clock::now();
-    const double c0 = cpu_s();
-    for (int k = 0; k < cycles; ++k) {
-      c.send_all(v);
-      got += c.recv(18, 1.0).size();
-    }
-    const double w = secs(t0, Clock::now()), cpu = cpu_s() - c0;
+  {  // 3. lockstep over the pty, blocking and with the opt-in busy poll on both ends
+    struct PtyRun {
+      bool ok = false;
+      double us_per_cycle = 0, rtf_wall = 0, rtf_cpu = 0;
+      size_t replies = 0;
+    };
+    auto run_pty = [&](double sim_spin, double client_spin) {
+      PtyRun r;
+      hostsim::SimOptions o;
+      o.mode = hostsim::SimMode::kLockstep;
+      o.lockstep_spin_us = sim_spin;
+      SimRunner run(o);
+      std::string err;
+      if (!run.start(&err)) {
+        std::fprintf(stderr, "%s\n", err.c_str());
+        return r;
+      }
+      Client c;
+      if (!c.open(run.link(), RS_FRAMING_RAW)) {
+        std::fprintf(stderr, "cannot open %s\n", run.link().c_str());
+        return r;
+      }
+      c.spin_us = client_spin;
+      const std::vector<rs_msg_t> v = round14();
+      const auto t0 = Clock::now();
+      const double c0 = cpu_s();
+      for (int k = 0; k < cycles; ++k) {
+        c.send_all(v);
+        r.replies += c.recv(18, 1.0).size();
+      }
+      const double w = secs(t0, Clock::now()), cpu = cpu_s() - c0;
+      c.close_port();
+      run.stop();
+      r.ok = r.replies == static_cast<size_t>(18 * cycles);
+      r.us_per_cycle = 1e6 * w / cycles;
+      r.rtf_wall = sim_s / w;
+      r.rtf_cpu = sim_s / cpu;
+      return r;
+    };
+    const PtyRun b = run_pty(0.0, 0.0);
     std::printf("lockstep over pty   : %8.2f us per cycle,     real-time factor %7.1fx wall, %7.1fx cpu"
-                " (sim + client threads; %zu/%d replies)\n", 1e6 * w / cycles, sim_s / w, sim_s / cpu, got, 18 * cycles);
-    c.close_port();
-    run.stop();
+                " (sim + client threads, blocking poll; %zu/%d replies)\n",
+                b.us_per_cycle, b.rtf_wall, b.rtf_cpu, b.replies, 18 * cycles);
+    const PtyRun cl = run_pty(0.0, spin_us);
+    std::printf("  client spins      : %8.2f us per cycle,     real-time factor %7.1fx wall, %7.1fx cpu"
+                " (client busy-polls %.0f us, sim blocks; %zu/%d replies)\n",
+                cl.us_per_cycle, cl.rtf_wall, cl.rtf_cpu, spin_us, cl.replies, 18 * cycles);
+    const PtyRun s = run_pty(spin_us, spin_us);
+    std::printf("  both spin         : %8.2f us per cycle,     real-time factor %7.1fx wall, %7.1fx cpu"
+                " (and --lockstep-spin-us %.0f; %zu/%d replies)\n",
+                s.us_per_cycle, s.rtf_wall, s.rtf_cpu, spin_us, s.replies, 18 * cycles);
+    if (b.us_per_cycle > 0 && cl.us_per_cycle > 0 && s.us_per_cycle > 0)
+      std::printf("  vs blocking       : wall speed x%.2f client spins, x%.2f both spin; cpu-time speed x%.2f, x%.2f\n",
+                  b.us_per_cycle / cl.us_per_cycle, b.us_per_cycle / s.us_per_cycle, cl.rtf_cpu / b.rtf_cpu,
+                  s.rtf_cpu / b.rtf_cpu);
+    if (!b.ok || !cl.ok || !s.ok) {
+      std::fprintf(stderr, "lockstep over pty: replies missing\n");
+      return 1;
+    }
   }
   {  // 4. rendering
     hostsim::ArmConfig c;

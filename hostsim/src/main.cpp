@@ -39,6 +39,8 @@ const char kUsage[] =
     "  --physics-hz N           ODE step rate (default 2000)\n"
     "  --cycle-set J,J,..       joints (1-6) whose motion command closes a cycle (default 1,2,3,4,5,6)\n"
     "  --lockstep-idle-ms MS    close a partial cycle after the link is idle this long (default 100)\n"
+    "  --lockstep-spin-us US    lockstep: poll the pty without sleeping up to US before blocking\n"
+    "                           (default 0 = block at once; trades a busy core for wake-up latency)\n"
     "  --duration S             simulated seconds, then exit (default: until SIGINT/SIGTERM;\n"
     "                           lockstep also exits when the client closes the port)\n"
     "  --reply-latency-us N[,N..] reply latency, one value or 9 (0x10..0x18) (default 100)\n"
@@ -176,6 +178,9 @@ int main(int argc, char** argv) {
         if (j != std::floor(j) || j < 1 || j > 6) return bad("--cycle-set joints are 1..6");
         o.cycle_set = static_cast<uint16_t>(o.cycle_set | (1u << (static_cast<int>(j) - 1)));
       }
+    } else if (a == "--lockstep-spin-us") {
+      if (!val(&v) || !num(v, &d) || d < 0 || d > 100000) return bad("--lockstep-spin-us needs a value in [0, 100000]");
+      o.lockstep_spin_us = d;
     } else if (a == "--lockstep-idle-ms") {
       if (!val(&v) || !num(v, &d) || d < 1 || d > 60000) return bad("--lockstep-idle-ms needs a value in [1, 60000]");
       o.lockstep_idle_ms = d;

@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <pty.h>
+#include <sched.h>
 #include <sys/stat.h>
 #include <termios.h>
 #include <time.h>
@@ -812,6 +813,9 @@ struct Sim::Impl {
             rx_bytes.emplace_back(buf[k], rx_last_arrival);
           }
         }
+        // A short read emptied the pty: what comes later is seen by the next poll, so the
+        // read that would only return EAGAIN is saved.
+        if (static_cast<size_t>(n) < sizeof buf) break;
         continue;
       }
       break;
@@ -938,6 +942,7 @@ int Sim::run() {
   const bool lock = I.opt.mode == SimMode::kLockstep;
   I.t0_wall = mono_s();
   const double dt = I.arm.dt_s();
+  const double spin_s = std::max(0.0, I.opt.lockstep_spin_us) * 1e-6;
   int rc = 0;
   while (!stop_.load()) {
     if (I.opt.duration_s > 0 && I.now() + 1e-12 >= I.opt.duration_s) break;
@@ -955,8 +960,25 @@ int Sim::run() {
       timeout_s = std::max(0.0, std::min(0.05, I.last_rx_wall + I.opt.lockstep_idle_ms * 1e-3 - wall));
     }
     pollfd p{I.master, POLLIN, 0};
-    timespec ts{static_cast<time_t>(timeout_s), static_cast<long>((timeout_s - std::floor(timeout_s)) * 1e9)};
-    const int pr = ppoll(&p, 1, &ts, nullptr);
+    int pr = 0;
+    if (lock && spin_s > 0) {
+      // Opt-in busy poll: the client's next bytes usually come within tens of us, and a
+      // zero-timeout poll sees them without the sleep and wake-up a blocking ppoll costs.
+      // The pty hands bytes over in a kernel worker: yielding between polls lets it run on
+      // this core instead of waiting for one. What is read, and when a partial cycle is
+      // closed, stays as without it.
+      const timespec zero{0, 0};
+      const double spin_end = wall + std::min(spin_s, timeout_s);
+      do {
+        pr = ppoll(&p, 1, &zero, nullptr);
+        if (pr == 0) sched_yield();
+      } while (pr == 0 && !stop_.load(std::memory_order_relaxed) && mono_s() < spin_end);
+      if (pr == 0) timeout_s = std::max(0.0, timeout_s - (mono_s() - wall));
+    }
+    if (pr == 0) {
+      timespec ts{static_cast<time_t>(timeout_s), static_cast<long>((timeout_s - std::floor(timeout_s)) * 1e9)};
+      pr = ppoll(&p, 1, &ts, nullptr);
+    }
     if (pr < 0 && errno != EINTR) {
       rc = 1;
       break;

@@ -4,10 +4,12 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sched.h>
 #include <termios.h>
 #include <time.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <memory>
 #include <string>
@@ -83,10 +85,23 @@ class Client {
     while (out.size() < n) {
       const double left = timeout_s - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (left <= 0) break;
-      pollfd p{fd_, POLLIN, 0};
-      if (poll(&p, 1, static_cast<int>(left * 1000) + 1) <= 0) continue;
       uint8_t buf[4096];
-      const ssize_t r = ::read(fd_, buf, sizeof buf);
+      ssize_t r = -1;
+      if (spin_us > 0) {
+        // Busy poll: non-blocking reads for up to spin_us before sleeping in poll(); the
+        // yield lets the kernel worker that moves pty bytes run on this core.
+        const auto t_spin = std::chrono::steady_clock::now();
+        do {
+          r = ::read(fd_, buf, sizeof buf);
+          if (r < 0 && errno == EAGAIN) sched_yield();
+        } while (r < 0 && errno == EAGAIN &&
+                 std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t_spin).count() < spin_us);
+      }
+      if (r <= 0) {
+        pollfd p{fd_, POLLIN, 0};
+        if (poll(&p, 1, static_cast<int>(left * 1000) + 1) <= 0) continue;
+        r = ::read(fd_, buf, sizeof buf);
+      }
       if (r <= 0) continue;
       raw_bytes += static_cast<size_t>(r);
       for (ssize_t k = 0; k < r; ++k) {
@@ -108,6 +123,7 @@ class Client {
   }
   const rs_stream_stats_t& rx_stats() const { return rx_.stats; }
   size_t raw_bytes = 0;
+  double spin_us = 0;  ///< recv: busy-poll this long before blocking in poll() (0 = block at once)
 
  private:
   int fd_ = -1;

@@ -91,7 +91,8 @@ TEST(HostsimCli, HelpListsTheOptionsAndBadArgumentsExitTwo) {
   std::string out, err;
   EXPECT_EQ(run({"--help"}, &out, &err), 0);
   for (const char* opt : {"--link", "--framing", "--baud", "--mode", "--model", "--payload", "--initial-angles",
-                          "--duration", "--lcm-url", "--fault drop:rate=", "--snapshot", "--frames", "--record"})
+                          "--duration", "--lcm-url", "--fault drop:rate=", "--snapshot", "--frames", "--record",
+                          "--lockstep-spin-us"})
     EXPECT_NE(out.find(opt), std::string::npos) << opt;
   const std::vector<std::vector<std::string>> bad = {
       {},
@@ -103,6 +104,7 @@ TEST(HostsimCli, HelpListsTheOptionsAndBadArgumentsExitTwo) {
       {"--link", "/tmp/x", "--initial-angles", "1,2,3"},
       {"--link", "/tmp/x", "--payload", "-1"},
       {"--link", "/tmp/x", "--frobnicate"},
+      {"--link", "/tmp/x", "--lockstep-spin-us", "-1"},
   };
   for (const auto& args : bad) {
     EXPECT_EQ(run(args, &out, &err), 2) << (args.empty() ? "(none)" : args.back());
@@ -202,12 +204,16 @@ struct ExeRun {
   std::vector<std::vector<uint8_t>> truth;
 };
 
-ExeRun run_exe(const std::string& tag, const std::string& seed) {
+// spin_us > 0: the simulator and the client busy-poll (--lockstep-spin-us), which must not
+// change a byte.
+ExeRun run_exe(const std::string& tag, const std::string& seed, double spin_us = 0) {
   const std::string link = tmp_path("det_link_" + tag), log = tmp_path("det_" + tag + ".lcmlog");
   Proc p = spawn({"--link", link, "--mode", "lockstep", "--seed", seed, "--perturb", "5", "--fault", "drop:rate=0.05,joint=2,t=0.01",
-                  "--fault", "late:joint=3,us=2500,t=0.05", "--lcm-url", "file://" + log + "?mode=w"});
+                  "--fault", "late:joint=3,us=2500,t=0.05", "--lcm-url", "file://" + log + "?mode=w",
+                  "--lockstep-spin-us", std::to_string(spin_us)});
   ExeRun out;
   Client c;
+  c.spin_us = spin_us;
   EXPECT_TRUE(c.open(link, RS_FRAMING_RAW, 10.0));
   std::array<float, 6> pos{}, tau{};
   std::vector<rs_msg_t> v;
@@ -252,11 +258,13 @@ ExeRun run_exe(const std::string& tag, const std::string& seed) {
 }
 
 TEST(HostsimCli, LockstepRunsOfTheExecutableAreIdentical) {
-  const ExeRun a = run_exe("a", "5"), b = run_exe("b", "5"), c = run_exe("c", "6");
+  const ExeRun a = run_exe("a", "5"), b = run_exe("b", "5"), c = run_exe("c", "6"), s = run_exe("s", "5", 100);
   EXPECT_GT(a.rx.size(), 100u * 18u * 20u * 9u / 10u);
   EXPECT_GE(a.truth.size(), 100u);
   EXPECT_EQ(a.rx, b.rx);
   EXPECT_EQ(a.truth, b.truth);
+  EXPECT_EQ(a.rx, s.rx) << "busy polling changes the bytes";
+  EXPECT_EQ(a.truth, s.truth) << "busy polling changes the truth";
   EXPECT_NE(a.rx, c.rx) << "another seed differs";
 }
 

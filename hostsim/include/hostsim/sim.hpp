@@ -61,6 +61,9 @@ struct SimOptions {
   std::array<double, 9> reply_latency_us{100, 100, 100, 100, 100, 100, 100, 100, 100};
   uint16_t cycle_set = 0x3F;              ///< bit j: joint j must be commanded to close a cycle
   double lockstep_idle_ms = 100;          ///< close a partial cycle after this link idle time
+  /// Lockstep: poll the pty without sleeping for up to this long before blocking in ppoll.
+  /// Saves the scheduler wake-up per cycle at the cost of a busy core; 0 = block at once.
+  double lockstep_spin_us = 0;
   double watchdog_ms = 200;               ///< torque inactivity time (0x214 changes it)
   double torque_lag_ms = 1.0;             ///< actuator torque-loop lag (all joints)
   double friction_comp = 0.0;             ///< ActuatorParams::friction_comp (all joints)
