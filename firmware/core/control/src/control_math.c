@@ -3,30 +3,19 @@
  * on |r| <= pi/4), so the core carries one implementation. That kernel clamps
  * its argument and reads NaN as 0; the controllers want a bad angle to stay
  * bad, so non-finite input and |x| beyond the exact reduction give NaN here. */
-#include <stdint.h>
-#include <string.h>
-
-#include "jaco/control.h"
-
-/* Quiet NaN from its bit pattern (no libm, no division by zero). */
-static double nan_value(void) {
-  const uint64_t bits = 0x7FF8000000000000ull;
-  double d;
-  memcpy(&d, &bits, sizeof d);
-  return d;
-}
+#include "control_internal.h"
 
 static bool in_range(double x) { return (x - x) == 0.0 && x <= 1e6 && x >= -1e6; }
 
 double jc_sin(double x) {
-  if (!in_range(x)) return nan_value();
+  if (!in_range(x)) return jc_ctrl_nan();
   double s, c;
   jcm_d_m_sincos(x, &s, &c);
   return s;
 }
 
 double jc_cos(double x) {
-  if (!in_range(x)) return nan_value();
+  if (!in_range(x)) return jc_ctrl_nan();
   double s, c;
   jcm_d_m_sincos(x, &s, &c);
   return c;

@@ -191,6 +191,19 @@ bool jc_task_spd_solve6(const double A[36], double l2, const double b[6], double
   return true;
 }
 
+bool jc_task_dls_solve6(const double J[36], double l2, const double x[6], double dq[6]) {
+  double JJt[36], y[6];
+  for (unsigned r = 0; r < 6; ++r)
+    for (unsigned c = 0; c < 6; ++c) {
+      double acc = 0.0;
+      for (unsigned k = 0; k < 6; ++k) acc += J[6 * r + k] * J[6 * c + k];
+      JJt[6 * r + c] = acc;
+    }
+  if (!jc_task_spd_solve6(JJt, l2, x, y)) return false;
+  jc_t_matT_vec(J, 6, 6, y, dq);
+  return true;
+}
+
 bool jc_task_spd_inverse6(const double A[36], double Ainv[36]) {
   double L[36];
   if (!chol6(A, 0.0, L)) return false;

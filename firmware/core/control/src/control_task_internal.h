@@ -59,6 +59,9 @@ double jc_task_dls_pinv(const double A[18], const double *Winv, const jc_ctrl_ga
 bool jc_task_spd_inverse6(const double A[36], double Ainv[36]);
 /* Solve (A + l2 I) x = b for a 6x6 symmetric PSD A; false if not SPD. */
 bool jc_task_spd_solve6(const double A[36], double l2, const double b[6], double x[6]);
+/* Damped least squares through a 6x6 Jacobian J (row-major):
+   dq = J^T (J J^T + l2 I)^-1 x; false (dq untouched) if not solvable. */
+bool jc_task_dls_solve6(const double J[36], double l2, const double x[6], double dq[6]);
 
 /* The model-based bias every task law adds: g(q), plus C(q,qd) qd with
  * g->coriolis, plus the friction feed-forward with g->friction_ff, minus the joint

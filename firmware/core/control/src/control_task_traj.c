@@ -165,15 +165,8 @@ static double ik_solve(const jc_model_t *mdl, jc_model_data_t *d, const double x
      * step bounded where the path grazes a singularity (eq 5.2 crosses the wrist
      * singularity q5 = -pi near t = 5 s and ends at the reach boundary): there the
      * knots are the least-squares closest poses. */
-    double JJt[36], y[6], dq[JC_CTRL_NJ];
-    for (unsigned r = 0; r < 6; ++r)
-      for (unsigned c = 0; c < 6; ++c) {
-        double acc = 0.0;
-        for (unsigned k = 0; k < 6; ++k) acc += J[6 * r + k] * J[6 * c + k];
-        JJt[6 * r + c] = acc;
-      }
-    if (!jc_task_spd_solve6(JJt, 1e-4, e, y)) break;
-    jc_t_matT_vec(J, 6, 6, y, dq);
+    double dq[JC_CTRL_NJ];
+    if (!jc_task_dls_solve6(J, 1e-4, e, dq)) break;
     double mx = 0.0;
     for (unsigned j = 0; j < JC_CTRL_NJ; ++j) mx = dq[j] > mx ? dq[j] : (-dq[j] > mx ? -dq[j] : mx);
     const double k = mx > 0.2 ? 0.2 / mx : 1.0; /* keep Newton steps local */
@@ -216,17 +209,10 @@ static void task_start(jc_trajectory *t, bool quintic) {
     pl->ik_residual_end = res;
     memcpy(pl->q_knot_rad[k], q, sizeof(q));
     /* qd = J^-1 [v; w] (lightly damped). */
-    double J[36], JJt[36], tw[6] = {r.v_m_s[0], r.v_m_s[1], r.v_m_s[2],
-                                    r.w_rad_s[0], r.w_rad_s[1], r.w_rad_s[2]}, y[6];
+    double J[36], tw[6] = {r.v_m_s[0], r.v_m_s[1], r.v_m_s[2],
+                           r.w_rad_s[0], r.w_rad_s[1], r.w_rad_s[2]};
     jc_model_jacobian(&mdl, &d, q, JCM_FRAME_BASE, J);
-    for (unsigned a = 0; a < 6; ++a)
-      for (unsigned b = 0; b < 6; ++b) {
-        double acc = 0.0;
-        for (unsigned i = 0; i < 6; ++i) acc += J[6 * a + i] * J[6 * b + i];
-        JJt[6 * a + b] = acc;
-      }
-    if (!jc_task_spd_solve6(JJt, 1e-4, tw, y)) return;
-    jc_t_matT_vec(J, 6, 6, y, pl->qd_knot_rad_s[k]);
+    if (!jc_task_dls_solve6(J, 1e-4, tw, pl->qd_knot_rad_s[k])) return;
   }
   for (unsigned k = 0; k < JC_TRAJ_KNOTS; ++k)
     if (!jc_ctrl_finite(pl->q_knot_rad[k], JC_CTRL_NJ) || !jc_ctrl_finite(pl->qd_knot_rad_s[k], JC_CTRL_NJ))
