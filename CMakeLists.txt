@@ -52,6 +52,8 @@ if(JACO_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING)
   include(JacoTest)
 endif()
 
+# The arm's constants come first: rs485_proto, the core, hostsim and the tools use them.
+add_subdirectory(firmware/core/arm)
 add_subdirectory(rs485_proto)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/CMakeLists.txt)
   add_subdirectory(firmware)

@@ -23,7 +23,7 @@ add_library(jaco::hostsim_lib ALIAS hostsim_lib)
 target_include_directories(hostsim_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # -lOSMesa must come before -lGL (docs/ode-osmesa.md): OSMesa is listed first, GLU pulls GL.
 target_link_libraries(hostsim_lib
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen jaco::arm
   PRIVATE jaco::rs485_proto jaco::lcmtypes PkgConfig::ODE PkgConfig::URDFDOM
           PkgConfig::OSMESA PkgConfig::GLU PkgConfig::PNG PkgConfig::LCM util)
 target_compile_definitions(hostsim_lib PUBLIC
@@ -31,5 +31,5 @@ target_compile_definitions(hostsim_lib PUBLIC
 jaco_warnings(hostsim_lib)
 
 add_executable(jaco-hostsim src/main.cpp)
-target_link_libraries(jaco-hostsim PRIVATE jaco::hostsim_lib jaco::rs485_proto)
+target_link_libraries(jaco-hostsim PRIVATE jaco::hostsim_lib jaco::rs485_proto jaco::arm)
 jaco_warnings(jaco-hostsim)

@@ -4,28 +4,37 @@
 #include <algorithm>
 #include <cmath>
 
+#include "jaco/arm.h"
+
 namespace hostsim {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = 180.0 / kPi;
-constexpr double kTurnLimitDeg = 27.7 * 360.0;  // joint range after start-up (Appendix E)
+constexpr double kTurnLimitDeg = JC_ARM_TURN_LIMIT_DEG;  // joint range after start-up (Appendix E)
 double clampd(double v, double lim) { return std::max(-lim, std::min(lim, v)); }
 }  // namespace
 
 ActuatorParams actuator_params_default(int joint) {
   ActuatorParams p;
   // Table 3.4: q_dh = s * q_robot + o.
-  static const double kSign[6] = {-1, 1, 1, 1, 1, 1};
-  static const double kOffsetDeg[6] = {0, -90, 90, 0, -180, 90};
+#define SIGN_OF(s, o) s,
+#define OFFSET_OF(s, o) o,
+  static const double kSign[JC_NJ] = {JC_ARM_TABLE_3_4(SIGN_OF)};
+  static const double kOffsetDeg[JC_NJ] = {JC_ARM_TABLE_3_4(OFFSET_OF)};
+#undef SIGN_OF
+#undef OFFSET_OF
   p.robot_sign = kSign[joint];
   p.robot_offset_deg = kOffsetDeg[joint];
-  if (joint >= 3) {  // K-58
-    p.peak_Nm = 6.8;
-    p.nominal_Nm = 3.6;
+  p.peak_Nm = JC_ARM_PEAK_TORQUE_BIG_NM;
+  p.nominal_Nm = JC_ARM_NOMINAL_TORQUE_BIG_NM;
+  p.noload_speed_rads = JC_ARM_NO_LOAD_SPEED_BIG_RPM * 2 * kPi / 60;
+  if (!JC_ARM_IS_BIG(joint)) {  // K-58
+    p.peak_Nm = JC_ARM_PEAK_TORQUE_SMALL_NM;
+    p.nominal_Nm = JC_ARM_NOMINAL_TORQUE_SMALL_NM;
     p.torque_gradient_NmA = 7.8;
     p.counts_per_turn = 2534400;
-    p.noload_speed_rads = 20.3 * 2 * kPi / 60;
+    p.noload_speed_rads = JC_ARM_NO_LOAD_SPEED_SMALL_RPM * 2 * kPi / 60;
     // Damping ratio ~0.7 on the wrist with its reflected rotor inertia (~1.2e-2 kg m^2);
     // Sim caps Kd for the physics step when the rotor inertia is off (bare wrist ~2e-4).
     p.kp_Nmrad = 80;

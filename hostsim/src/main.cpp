@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "jaco/arm.h"
+
 #include "hostsim/sim.hpp"
 
 #include "hostsim/proto.hpp"
@@ -219,7 +221,7 @@ int main(int argc, char** argv) {
       }
       if (!num_list(s, &list) || list.size() != 6) return bad("--initial-angles needs 6 numbers (deg)");
       for (size_t k = 0; k < 6; ++k) {
-        if (std::fabs(list[k]) > 27.7 * 360) return bad("--initial-angles beyond +-27.7 turns");
+        if (std::fabs(list[k]) > JC_ARM_TURN_LIMIT_DEG) return bad("--initial-angles beyond +-27.7 turns");
         o.initial_robot_deg[k] = list[k];
       }
     } else if (a == "--perturb") {

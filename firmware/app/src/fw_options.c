@@ -12,7 +12,7 @@
 static const char *const k_framing[] = {"raw", "framed", NULL};
 static const char *const k_clock[] = {"realtime", "lockstep", NULL};
 static const char *const k_vel[] = {"actuator", "finite_diff", NULL};
-static const char *const k_joint_sections[FW_NJ] = {"joint1", "joint2", "joint3",
+static const char *const k_joint_sections[JC_NJ] = {"joint1", "joint2", "joint3",
                                                     "joint4", "joint5", "joint6"};
 
 void fw_options_default(fw_options *o)
@@ -87,7 +87,7 @@ void fw_options_default(fw_options *o)
   o->torque_safety_factor = (double)c.torque_safety_factor;
   o->torque_inactivity_ms = (double)c.torque_inactivity_ms;
   double period_s = (double)c.period_ns / 1e9;
-  for (int j = 0; j < FW_NJ; j++) {
+  for (int j = 0; j < JC_NJ; j++) {
     o->sign[j] = c.joint_map.sign[j];
     o->offset_deg[j] = c.joint_map.zero_offset_deg[j];
     o->torque_sign[j] = c.joint_map.torque_meas_sign[j];
@@ -98,8 +98,8 @@ void fw_options_default(fw_options *o)
     o->tau_rate_Nm_s[j] = c.limits.tau_rate_Nm_per_cycle[j] / period_s;
     o->qd_max_deg_s[j] = c.limits.qd_max_rad_s[j] * RAD2DEG;
     /* The actuators' own software range after start-up, +-27.7 turns (Appendix E/F). */
-    o->q_min_deg[j] = -9972.0;
-    o->q_max_deg[j] = 9972.0;
+    o->q_min_deg[j] = -JC_ARM_TURN_LIMIT_DEG;
+    o->q_max_deg[j] = JC_ARM_TURN_LIMIT_DEG;
     o->track_err_max_deg[j] = c.limits.track_err_max_rad[j] * RAD2DEG;
     o->start_pose_deg[j] = c.start_pose_robot_deg[j];
     o->fric_coulomb_Nm[j] = c.gains.fric_coulomb_Nm[j];
@@ -274,19 +274,22 @@ static void build_table(key_table *t, fw_options *o)
   D("startup", "entry_blend_ms", NULL, 0, 60000, entry_blend_ms,
     "fade the entry torque minus g(q) out over this at the switch to RUNNING, ms");
 
-  for (int j = 0; j < FW_NJ; j++) {
+  for (int j = 0; j < JC_NJ; j++) {
     const char *s = k_joint_sections[j];
-    bool big = j < 3;
+    bool big = JC_ARM_IS_BIG(j);
     I(s, "sign", NULL, -1, 1, sign[j], "actuator -> robot angle sign (+1 or -1)");
     D(s, "offset_deg", NULL, -3600, 3600, offset_deg[j], "robot = sign * actuator + offset, deg");
     I(s, "torque_sign", NULL, -1, 1, torque_sign[j], "extra sign of the measured torque only (+1 or -1)");
     D(s, "kp", NULL, 0, 1e6, kp_1_s2[j], "computed-torque Kp, 1/s^2 (Table 5.3)");
     D(s, "kd", NULL, 0, 1e4, kd_1_s[j], "computed-torque Kd, 1/s (Table 5.3)");
     D(s, "amplitude_deg", NULL, -90, 90, amplitude_deg[j], "sinusoid amplitude A (eq 5.3), deg; sign = direction");
-    D(s, "tau_max_Nm", NULL, 0.01, big ? JC_TAU_PEAK_BIG_NM : JC_TAU_PEAK_SMALL_NM, tau_max_Nm[j],
+    D(s, "tau_max_Nm", NULL, 0.01, big ? JC_ARM_PEAK_TORQUE_BIG_NM : JC_ARM_PEAK_TORQUE_SMALL_NM, tau_max_Nm[j],
       "|torque command| bound, Nm (peak 30.5 joints 1-3, 6.8 joints 4-6)");
     D(s, "tau_rate_Nm_s", NULL, 0.01, 1e5, tau_rate_Nm_s[j], "|torque command| rate bound, Nm/s");
-    D(s, "qd_max_deg_s", NULL, 0.01, big ? 73.25 : 121.85, qd_max_deg_s[j],
+    /* The bound sits 0.05 deg/s above the no-load speed: the default, converted to rad/s
+     * and back, must pass. */
+    D(s, "qd_max_deg_s", NULL, 0.01,
+      (big ? JC_ARM_NO_LOAD_SPEED_BIG_DPS : JC_ARM_NO_LOAD_SPEED_SMALL_DPS) + 0.05, qd_max_deg_s[j],
       "|joint velocity| above it faults, deg/s (no-load speed 73.2 / 121.8)");
     D(s, "q_min_deg", NULL, -1e6, 1e6, q_min_deg[j], "soft position limit, robot deg");
     D(s, "q_max_deg", NULL, -1e6, 1e6, q_max_deg[j], "soft position limit, robot deg");
@@ -295,7 +298,7 @@ static void build_table(key_table *t, fw_options *o)
     D(s, "start_pose_deg", NULL, -1e5, 1e5, start_pose_deg[j], "expected start pose, robot deg (check_start_pose)");
     D(s, "fric_coulomb_Nm", NULL, 0, 10, fric_coulomb_Nm[j], "Coulomb friction feed-forward Fc, Nm");
     D(s, "fric_viscous_Nms_rad", NULL, 0, 100, fric_viscous_Nms_rad[j], "viscous friction feed-forward Fv, Nm s/rad");
-    D(s, "gravity_meas_max_dev_Nm", NULL, 0, big ? JC_TAU_PEAK_BIG_NM : JC_TAU_PEAK_SMALL_NM,
+    D(s, "gravity_meas_max_dev_Nm", NULL, 0, big ? JC_ARM_PEAK_TORQUE_BIG_NM : JC_ARM_PEAK_TORQUE_SMALL_NM,
       gravity_meas_max_dev_Nm[j], "start-up: |measured - g(q)| above it is GRAVITY_MISMATCH, Nm");
     D(s, "armature_kgm2", NULL, 0, 10, armature_kgm2[j],
       "reflected rotor inertia added to M(q) (ct_joint_pd, hold, nullspace_dyn, posture_ref), kg m^2");
@@ -444,8 +447,8 @@ static int design_gains(const fw_options *o, jc_config *c, char *err, size_t err
   }
   jc_ctrl_status st;
   if (strcmp(c->controller, "ct_joint_pd") == 0 || strcmp(c->controller, "hold") == 0) {
-    double wj[FW_NJ];
-    for (int j = 0; j < FW_NJ; j++) {
+    double wj[JC_NJ];
+    for (int j = 0; j < JC_NJ; j++) {
       wj[j] = w;
     }
     st = jc_gain_design_joint(wj, o->design_zeta, dt, &c->gains);
@@ -494,7 +497,7 @@ int fw_options_to_core(const fw_options *o, jc_config *c, char *err, size_t err_
     set_err(err, err_cap, msg);
     return FW_EXIT_USAGE;
   }
-  for (int j = 0; j < FW_NJ; j++) {
+  for (int j = 0; j < JC_NJ; j++) {
     if (o->sign[j] == 0 || o->torque_sign[j] == 0) {
       snprintf(msg, sizeof msg, "[joint%d] %s must be +1 or -1", j + 1, o->sign[j] == 0 ? "sign" : "torque_sign");
       set_err(err, err_cap, msg);
@@ -550,7 +553,7 @@ int fw_options_to_core(const fw_options *o, jc_config *c, char *err, size_t err_
   c->gains.friction_ff = o->friction_ff;
   c->gains.fric_eps_rad_s = o->fric_eps_deg_s / RAD2DEG;
   double period_s = o->period_ms / 1e3;
-  for (int j = 0; j < FW_NJ; j++) {
+  for (int j = 0; j < JC_NJ; j++) {
     c->joint_map.sign[j] = (int8_t)o->sign[j];
     c->joint_map.zero_offset_deg[j] = o->offset_deg[j];
     c->joint_map.torque_meas_sign[j] = (int8_t)o->torque_sign[j];
@@ -595,7 +598,7 @@ int fw_options_to_core(const fw_options *o, jc_config *c, char *err, size_t err_
   g->jt_mu_max_Nm = o->task_mu_max_Nm;
   g->task_i_pos_max_m_s = o->task_i_pos_max_m_s;
   g->task_i_ori_max_rad_s = o->task_i_ori_max_rad_s;
-  for (int j = 0; j < FW_NJ; j++) {
+  for (int j = 0; j < JC_NJ; j++) {
     g->armature_kgm2[j] = o->armature_kgm2[j];
     g->jt_qd_soft_rad_s[j] = o->qd_soft_deg_s[j] / RAD2DEG;
     /* Off is kd = 0: the governor's law is then exactly zero. */

@@ -16,12 +16,12 @@
 
 #include "jaco/port/config.h"
 #include "jaco/runtime.h"
+#include "jaco/arm.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-#define FW_NJ 6
 
 typedef enum { FW_CLOCK_REALTIME = 0, FW_CLOCK_LOCKSTEP = 1 } fw_clock_mode;
 
@@ -90,27 +90,27 @@ typedef struct fw_options {
   bool estimate_payload;
   double entry_blend_ms;
   /* [jointN] */
-  int sign[FW_NJ];
-  double offset_deg[FW_NJ];
-  int torque_sign[FW_NJ];
-  double kp_1_s2[FW_NJ];
-  double kd_1_s[FW_NJ];
-  double amplitude_deg[FW_NJ];
-  double tau_max_Nm[FW_NJ];
-  double tau_rate_Nm_s[FW_NJ];
-  double qd_max_deg_s[FW_NJ];
-  double q_min_deg[FW_NJ];           /* robot degrees; both +-1e6: off */
-  double q_max_deg[FW_NJ];
-  double track_err_max_deg[FW_NJ];
-  double start_pose_deg[FW_NJ];
-  double fric_coulomb_Nm[FW_NJ];
-  double fric_viscous_Nms_rad[FW_NJ];
-  double gravity_meas_max_dev_Nm[FW_NJ];
-  double armature_kgm2[FW_NJ];       /* reflected rotor inertia added to M(q) */
-  double qd_soft_deg_s[FW_NJ];       /* speed governor threshold */
-  double kd_soft_Nms_rad[FW_NJ];     /* speed governor damping */
-  double posture_kv_1_s[FW_NJ];      /* posture_ref inner loop Kv (Table 5.4) */
-  double posture_qd_max_deg_s[FW_NJ];/* posture_ref joint-velocity reference clamp */
+  int sign[JC_NJ];
+  double offset_deg[JC_NJ];
+  int torque_sign[JC_NJ];
+  double kp_1_s2[JC_NJ];
+  double kd_1_s[JC_NJ];
+  double amplitude_deg[JC_NJ];
+  double tau_max_Nm[JC_NJ];
+  double tau_rate_Nm_s[JC_NJ];
+  double qd_max_deg_s[JC_NJ];
+  double q_min_deg[JC_NJ];           /* robot degrees; both +-1e6: off */
+  double q_max_deg[JC_NJ];
+  double track_err_max_deg[JC_NJ];
+  double start_pose_deg[JC_NJ];
+  double fric_coulomb_Nm[JC_NJ];
+  double fric_viscous_Nms_rad[JC_NJ];
+  double gravity_meas_max_dev_Nm[JC_NJ];
+  double armature_kgm2[JC_NJ];       /* reflected rotor inertia added to M(q) */
+  double qd_soft_deg_s[JC_NJ];       /* speed governor threshold */
+  double kd_soft_Nms_rad[JC_NJ];     /* speed governor damping */
+  double posture_kv_1_s[JC_NJ];      /* posture_ref inner loop Kv (Table 5.4) */
+  double posture_qd_max_deg_s[JC_NJ];/* posture_ref joint-velocity reference clamp */
   /* [lcm] */
   char lcm_url[512];                 /* "none": do not publish */
   /* [rt] */

@@ -63,8 +63,10 @@ const char *rs_status_name(rs_status_t st);
 #define RS_ADDR_JOINT_LAST 0x15u
 #define RS_ADDR_FINGER_FIRST 0x16u
 #define RS_ADDR_FINGER_LAST 0x18u
-#define RS_NUM_JOINTS 6u
-#define RS_NUM_FINGERS 3u
+/* Counted from the address ranges: the protocol knows its addresses, not the arm
+ * (the core checks RS_NUM_JOINTS against the arm's JC_NJ at compile time). */
+#define RS_NUM_JOINTS (RS_ADDR_JOINT_LAST - RS_ADDR_JOINT_FIRST + 1u)
+#define RS_NUM_FINGERS (RS_ADDR_FINGER_LAST - RS_ADDR_FINGER_FIRST + 1u)
 
 bool rs_addr_is_host(uint8_t addr);
 bool rs_addr_is_joint(uint8_t addr);

@@ -155,7 +155,7 @@ jc_act_status jc_bm_drain(jc_bus_master *bm) {
   return JC_ACT_OK;
 }
 
-jc_act_status jc_bm_exchange(jc_bus_master *bm, const rs_msg_t msgs[JC_ACT_NJ], uint8_t send_mask,
+jc_act_status jc_bm_exchange(jc_bus_master *bm, const rs_msg_t msgs[JC_NJ], uint8_t send_mask,
                              const uint16_t *expect_cmd, uint8_t n_expect) {
   if (bm == NULL || msgs == NULL || (n_expect > 0u && expect_cmd == NULL)) return JC_ACT_ERR_NULL;
   if (n_expect > JC_ACT_MAX_REPLIES) return JC_ACT_ERR_CONFIG;
@@ -165,7 +165,7 @@ jc_act_status jc_bm_exchange(jc_bus_master *bm, const rs_msg_t msgs[JC_ACT_NJ], 
 
   rs_plan_init(&bm->plan);
   size_t len = 0;
-  for (unsigned j = 0; j < JC_ACT_NJ; ++j) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
     jc_reply_set *rs = &bm->reply[j];
     rs->n_got = 0u;
     rs->complete = false;
@@ -198,7 +198,7 @@ jc_act_status jc_bm_exchange(jc_bus_master *bm, const rs_msg_t msgs[JC_ACT_NJ], 
 
 static uint8_t complete_mask(const jc_bus_master *bm, uint8_t *pending_mask) {
   uint8_t done = 0u, pending = 0u;
-  for (unsigned j = 0; j < JC_ACT_NJ; ++j) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
     if (bm->reply[j].n_expected == 0u) continue;
     if (bm->reply[j].complete) {
       done |= (uint8_t)(1u << j);
@@ -243,7 +243,7 @@ uint8_t jc_bm_collect(jc_bus_master *bm, int64_t deadline_ns, jc_act_status *st)
   }
   bm->window_open = false;
   uint8_t done = complete_mask(bm, &pending);
-  for (unsigned j = 0; j < JC_ACT_NJ; ++j) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
     if (bm->reply[j].n_expected == 0u) continue;
     jc_act_counters *c = &bm->act[j];
     c->exchanges++;
@@ -259,7 +259,7 @@ uint8_t jc_bm_collect(jc_bus_master *bm, int64_t deadline_ns, jc_act_status *st)
 }
 
 const rs_msg_t *jc_bm_reply(const jc_bus_master *bm, unsigned joint, uint16_t cmd) {
-  if (joint >= JC_ACT_NJ) return NULL;
+  if (joint >= JC_NJ) return NULL;
   const jc_reply_set *rs = &bm->reply[joint];
   for (unsigned k = 0; k < rs->n_got; ++k)
     if (rs->msg[k].cmd == cmd) return &rs->msg[k];
@@ -269,7 +269,7 @@ const rs_msg_t *jc_bm_reply(const jc_bus_master *bm, unsigned joint, uint16_t cm
 void jc_bm_totals(const jc_bus_master *bm, uint32_t *missing, uint32_t *late, uint32_t *corrupt,
                   uint32_t *errors) {
   uint32_t m = 0, l = 0, c = 0, e = 0;
-  for (unsigned j = 0; j < JC_ACT_NJ; ++j) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
     m += bm->act[j].missing;
     l += bm->act[j].late;
     c += bm->act[j].corrupt;

@@ -3,6 +3,9 @@
 
 #include "jaco/actuator.h"
 
+/* The bus's joint addresses (rs485_proto) and the arm's joints are the same six. */
+_Static_assert(JC_NJ == RS_NUM_JOINTS, "one actuator address per joint");
+
 #define PI 3.14159265358979323846
 #define DEG (PI / 180.0)
 
@@ -21,7 +24,7 @@ const char *jc_act_status_name(jc_act_status s) {
 }
 
 void jc_joint_map_cfg_default(jc_joint_map_cfg *cfg) {
-  for (unsigned j = 0; j < JC_ACT_NJ; ++j) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
     cfg->sign[j] = 1;
     cfg->zero_offset_deg[j] = 0.0;
     cfg->torque_meas_sign[j] = 1;
@@ -38,7 +41,7 @@ static double wrap_pi(double a) {
 jc_act_status jc_joint_map_init(jc_joint_map *jm, const jc_joint_map_cfg *cfg,
                                 jc_model_data_t *d) {
   if (jm == NULL || cfg == NULL || d == NULL) return JC_ACT_ERR_NULL;
-  for (unsigned j = 0; j < JC_ACT_NJ; ++j) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
     if ((cfg->sign[j] != 1 && cfg->sign[j] != -1) ||
         (cfg->torque_meas_sign[j] != 1 && cfg->torque_meas_sign[j] != -1) ||
         !is_finite(cfg->zero_offset_deg[j]) || cfg->zero_offset_deg[j] > 3600.0 ||
@@ -48,12 +51,12 @@ jc_act_status jc_joint_map_init(jc_joint_map *jm, const jc_joint_map_cfg *cfg,
   /* Table 3.4 is affine per joint: q_dh = sigma * robot + c. Read sigma and c
    * off the model's own conversion (its output is wrapped; differences of
    * 10 deg are unambiguous). */
-  static const double zero[JC_ACT_NJ] = {0, 0, 0, 0, 0, 0};
-  static const double ten[JC_ACT_NJ] = {10, 10, 10, 10, 10, 10};
-  double q0[JC_ACT_NJ], q10[JC_ACT_NJ];
+  static const double zero[JC_NJ] = {0, 0, 0, 0, 0, 0};
+  static const double ten[JC_NJ] = {10, 10, 10, 10, 10, 10};
+  double q0[JC_NJ], q10[JC_NJ];
   jc_model_robot_deg_to_dh_rad(d, zero, q0);
   jc_model_robot_deg_to_dh_rad(d, ten, q10);
-  for (unsigned j = 0; j < JC_ACT_NJ; ++j) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
     double sigma = wrap_pi(q10[j] - q0[j]) > 0.0 ? 1.0 : -1.0;
     double s = (double)cfg->sign[j] * sigma;
     jm->pos_scale_rad_per_deg[j] = s * DEG;

@@ -9,8 +9,8 @@
 #include "control_task_internal.h" /* jc_task_friction_ff */
 
 void jc_ctrl_gains_default(jc_ctrl_gains *g) {
-  static const double kp[JC_CTRL_NJ] = {32.5, 40.5, 55.0, 65.0, 70.0, 850.0};
-  static const double kd[JC_CTRL_NJ] = {12.25, 15.25, 22.5, 28.5, 30.5, 150.0};
+  static const double kp[JC_NJ] = {32.5, 40.5, 55.0, 65.0, 70.0, 850.0};
+  static const double kd[JC_NJ] = {12.25, 15.25, 22.5, 28.5, 30.5, 150.0};
   memcpy(g->kp_1_s2, kp, sizeof(kp));
   memcpy(g->kd_1_s, kd, sizeof(kd));
   memset(g->armature_kgm2, 0, sizeof(g->armature_kgm2));
@@ -18,7 +18,7 @@ void jc_ctrl_gains_default(jc_ctrl_gains *g) {
 }
 
 static jc_ctrl_status pd_init(jc_controller *c) {
-  for (unsigned j = 0; j < JC_CTRL_NJ; ++j) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
     if (!jc_ctrl_is_finite(c->gains.kp_1_s2[j]) || c->gains.kp_1_s2[j] < 0.0 ||
         !jc_ctrl_is_finite(c->gains.kd_1_s[j]) || c->gains.kd_1_s[j] < 0.0)
       return JC_CTRL_ERR_GAINS;
@@ -39,20 +39,20 @@ static void pd_reset(jc_controller *c, const jc_joint_state *s) {
 }
 
 static jc_ctrl_status pd_law(const jc_controller *c, const jc_ctrl_model *m,
-                             const jc_joint_state *s, const double q_d[JC_CTRL_NJ],
-                             const double qd_d[JC_CTRL_NJ], const double qdd_d[JC_CTRL_NJ],
-                             double tau_Nm[JC_CTRL_NJ]) {
+                             const jc_joint_state *s, const double q_d[JC_NJ],
+                             const double qd_d[JC_NJ], const double qdd_d[JC_NJ],
+                             double tau_Nm[JC_NJ]) {
   if (m == NULL || m->model == NULL || m->data == NULL) return JC_CTRL_ERR_NULL;
-  if (!jc_ctrl_finite(s->q_rad, JC_CTRL_NJ) || !jc_ctrl_finite(s->qd_rad_s, JC_CTRL_NJ))
+  if (!jc_ctrl_finite(s->q_rad, JC_NJ) || !jc_ctrl_finite(s->qd_rad_s, JC_NJ))
     return JC_CTRL_ERR_NONFINITE;
-  double w[JC_CTRL_NJ];
-  for (unsigned j = 0; j < JC_CTRL_NJ; ++j) {
+  double w[JC_NJ];
+  for (unsigned j = 0; j < JC_NJ; ++j) {
     w[j] = qdd_d[j] + c->gains.kp_1_s2[j] * (q_d[j] - s->q_rad[j]) +
            c->gains.kd_1_s[j] * (qd_d[j] - s->qd_rad_s[j]);
   }
   jc_model_rnea(m->model, m->data, s->q_rad, s->qd_rad_s, w, tau_Nm);
   /* (M(q) + diag(J_a)) w: the rotor inertia the link model does not carry. */
-  for (unsigned j = 0; j < JC_CTRL_NJ; ++j) tau_Nm[j] += c->gains.armature_kgm2[j] * w[j];
+  for (unsigned j = 0; j < JC_NJ; ++j) tau_Nm[j] += c->gains.armature_kgm2[j] * w[j];
   /* Optional friction feed-forward on the reference velocity (the model has no
    * friction; computed torque's stiffness M(q) Kp is tiny at the wrist, so
    * unmodelled Coulomb friction costs degrees there). The reference, not the
@@ -62,16 +62,16 @@ static jc_ctrl_status pd_law(const jc_controller *c, const jc_ctrl_model *m,
 }
 
 static jc_ctrl_status pd_step(jc_controller *c, const jc_ctrl_model *m, const jc_joint_state *s,
-                              const jc_reference *ref, double tau_Nm[JC_CTRL_NJ]) {
+                              const jc_reference *ref, double tau_Nm[JC_NJ]) {
   if (ref == NULL) return JC_CTRL_ERR_NULL;
   return pd_law(c, m, s, ref->q_rad, ref->qd_rad_s, ref->qdd_rad_s2, tau_Nm);
 }
 
 /* hold: the same law around the pose captured at reset; ref is ignored. */
 static jc_ctrl_status hold_step(jc_controller *c, const jc_ctrl_model *m, const jc_joint_state *s,
-                                const jc_reference *ref, double tau_Nm[JC_CTRL_NJ]) {
+                                const jc_reference *ref, double tau_Nm[JC_NJ]) {
   (void)ref;
-  static const double zero[JC_CTRL_NJ] = {0, 0, 0, 0, 0, 0};
+  static const double zero[JC_NJ] = {0, 0, 0, 0, 0, 0};
   return pd_law(c, m, s, c->state.hold.q_hold_rad, zero, zero, tau_Nm);
 }
 

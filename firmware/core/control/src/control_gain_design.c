@@ -27,12 +27,12 @@ jc_ctrl_status jc_gain_pid(double w_rad_s, double m, double dt_s, double *kp, do
   return JC_CTRL_OK;
 }
 
-jc_ctrl_status jc_gain_design_joint(const double w_rad_s[JC_CTRL_NJ], double zeta, double dt_s,
+jc_ctrl_status jc_gain_design_joint(const double w_rad_s[JC_NJ], double zeta, double dt_s,
                                     jc_ctrl_gains *g) {
   if (w_rad_s == NULL || g == NULL) return JC_CTRL_ERR_NULL;
-  double kp[JC_CTRL_NJ], kd[JC_CTRL_NJ];
+  double kp[JC_NJ], kd[JC_NJ];
   /* Computed torque leaves a unit-inertia double integrator per joint (eq 4.19). */
-  for (unsigned j = 0; j < JC_CTRL_NJ; ++j) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
     const jc_ctrl_status st = jc_gain_pd(w_rad_s[j], zeta, 1.0, dt_s, &kp[j], &kd[j]);
     if (st != JC_CTRL_OK) return st;
   }
@@ -41,12 +41,12 @@ jc_ctrl_status jc_gain_design_joint(const double w_rad_s[JC_CTRL_NJ], double zet
   return JC_CTRL_OK;
 }
 
-jc_ctrl_status jc_gain_design_task(const jc_ctrl_model *m, const double q_rad[JC_CTRL_NJ],
+jc_ctrl_status jc_gain_design_task(const jc_ctrl_model *m, const double q_rad[JC_NJ],
                                    double w_pos_rad_s, double w_ori_rad_s, double dt_s,
                                    jc_ctrl_gains *g) {
   if (m == NULL || m->model == NULL || m->data == NULL || q_rad == NULL || g == NULL)
     return JC_CTRL_ERR_NULL;
-  if (!jc_ctrl_finite(q_rad, JC_CTRL_NJ)) return JC_CTRL_ERR_NONFINITE;
+  if (!jc_ctrl_finite(q_rad, JC_NJ)) return JC_CTRL_ERR_NONFINITE;
   /* The Jacobian-transpose laws see the flange's task inertia Lambda; its diagonal
    * is the mass each axis of the PID pushes (position: per base axis; orientation:
    * the mean of the rotational diagonal, as the orientation axes move with the
@@ -79,7 +79,7 @@ jc_ctrl_status jc_gain_design_posture(double w_inner_rad_s, double w_outer_rad_s
     return JC_CTRL_ERR_PARAMS;
   /* Inner: qd' = Kv (qd_r - qd), a first-order loop of bandwidth Kv.
    * Outer, on an ideal inner loop: e' = -Kp e - Ki int e -> s^2 + Kp s + Ki = (s + w)^2. */
-  for (unsigned j = 0; j < JC_CTRL_NJ; ++j) g->pr_kv_1_s[j] = w_inner_rad_s;
+  for (unsigned j = 0; j < JC_NJ; ++j) g->pr_kv_1_s[j] = w_inner_rad_s;
   for (unsigned i = 0; i < 3; ++i) {
     g->pr_kp_pos_1_s[i] = g->pr_kp_ori_1_s[i] = 2.0 * w_outer_rad_s;
     g->pr_ki_pos_1_s2[i] = g->pr_ki_ori_1_s2[i] = w_outer_rad_s * w_outer_rad_s;

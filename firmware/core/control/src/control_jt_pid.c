@@ -32,15 +32,15 @@ void jc_ctrl_gains_default_task(jc_ctrl_gains *g) {
     g->pr_kd_ori[i] = 3.5;
   }
   /* Table 5.4. */
-  static const double kv[JC_CTRL_NJ] = {60.5, 70.5, 87.5, 90.0, 90.0, 600.0};
+  static const double kv[JC_NJ] = {60.5, 70.5, 87.5, 90.0, 90.0, 600.0};
   memcpy(g->pr_kv_1_s, kv, sizeof(kv));
   /* 80 % of the no-load speeds (Appendix F: 12.2 rpm K-75+, 20.3 rpm K-58). */
-  for (unsigned j = 0; j < JC_CTRL_NJ; ++j)
-    g->pr_qd_max_rad_s[j] = 0.8 * (j < 3 ? JCM_NO_LOAD_SPEED_BIG_DPS : JCM_NO_LOAD_SPEED_SMALL_DPS) * PI / 180.0;
+  for (unsigned j = 0; j < JC_NJ; ++j)
+    g->pr_qd_max_rad_s[j] = 0.8 * (j < 3 ? JC_ARM_NO_LOAD_SPEED_BIG_DPS : JC_ARM_NO_LOAD_SPEED_SMALL_DPS) * PI / 180.0;
   /* 60 N at the flange is ~15 Nm on the shoulder (half the K-75+ peak); 6 Nm is
    * just below the K-58 peak of 6.8 Nm. */
-  for (unsigned j = 0; j < JC_CTRL_NJ; ++j) {
-    g->jt_qd_soft_rad_s[j] = 0.8 * (j < 3 ? JCM_NO_LOAD_SPEED_BIG_DPS : JCM_NO_LOAD_SPEED_SMALL_DPS) * PI / 180.0;
+  for (unsigned j = 0; j < JC_NJ; ++j) {
+    g->jt_qd_soft_rad_s[j] = 0.8 * (j < 3 ? JC_ARM_NO_LOAD_SPEED_BIG_DPS : JC_ARM_NO_LOAD_SPEED_SMALL_DPS) * PI / 180.0;
     g->jt_kd_soft_Nms_rad[j] = j < 3 ? 2.0 : 0.5; /* wrist: 0.5 / 0.012 kg m^2 = 40 1/s */
   }
   g->jt_f_max_N = 60.0;
@@ -55,7 +55,7 @@ void jc_ctrl_gains_default_task(jc_ctrl_gains *g) {
   g->orient_aa_soft = true;
   g->coriolis = true;
   g->friction_ff = false;
-  for (unsigned j = 0; j < JC_CTRL_NJ; ++j) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
     g->fric_coulomb_Nm[j] = 0.0;
     g->fric_viscous_Nms_rad[j] = 0.0;
   }
@@ -92,17 +92,17 @@ void jc_task_pid_wrench(jc_controller *c, const jc_ctrl_model *m, const jc_joint
 static jc_ctrl_status jt_init(jc_controller *c) { return jc_task_check_gains(&c->gains); }
 
 static jc_ctrl_status jt_step(jc_controller *c, const jc_ctrl_model *m, const jc_joint_state *s,
-                              const jc_reference *ref, double tau_Nm[JC_CTRL_NJ]) {
+                              const jc_reference *ref, double tau_Nm[JC_NJ]) {
   const jc_ctrl_status in = jc_task_check_inputs(m, s, ref);
   if (in != JC_CTRL_OK) return in;
   jc_task_meas meas;
   double f[3], mu_b[3];
   jc_task_pid_wrench(c, m, s, ref, &meas, f, mu_b);
   const double wrench[6] = {f[0], f[1], f[2], mu_b[0], mu_b[1], mu_b[2]};
-  double bias[JC_CTRL_NJ];
+  double bias[JC_NJ];
   jc_task_bias(m, &c->gains, s->q_rad, s->qd_rad_s, bias);
   jc_t_matT_vec(meas.J, 6, 6, wrench, tau_Nm); /* J^T F, eq 4.3 */
-  for (unsigned j = 0; j < JC_CTRL_NJ; ++j) tau_Nm[j] += bias[j];
+  for (unsigned j = 0; j < JC_NJ; ++j) tau_Nm[j] += bias[j];
   c->state.task.n_steps++;
   return JC_CTRL_OK;
 }

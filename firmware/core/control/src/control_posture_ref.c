@@ -21,7 +21,7 @@
 static jc_ctrl_status pr_init(jc_controller *c) { return jc_task_check_gains(&c->gains); }
 
 static jc_ctrl_status pr_step(jc_controller *c, const jc_ctrl_model *m, const jc_joint_state *s,
-                              const jc_reference *ref, double tau_Nm[JC_CTRL_NJ]) {
+                              const jc_reference *ref, double tau_Nm[JC_NJ]) {
   const jc_ctrl_status in = jc_task_check_inputs(m, s, ref);
   if (in != JC_CTRL_OK) return in;
   const jc_ctrl_gains *g = &c->gains;
@@ -53,7 +53,7 @@ static jc_ctrl_status pr_step(jc_controller *c, const jc_ctrl_model *m, const jc
   st->dls_mu = jc_task_dls_pinv(meas.J, NULL, g, Xv, &damped, &ok);
   if (!ok) return JC_CTRL_ERR_MODEL;
   if (damped) st->n_dls_active++;
-  double qd1[JC_CTRL_NJ];
+  double qd1[JC_NJ];
   jc_t_mat_vec(Xv, 6, 3, v_r, qd1);
 
   /* 4.22: orientation in the null space of the position: N_v = I - Xv J_v,
@@ -72,7 +72,7 @@ static jc_ctrl_status pr_step(jc_controller *c, const jc_ctrl_model *m, const jc
       for (unsigned i = 0; i < 6; ++i) acc += Jw[6 * r + i] * N[6 * i + k];
       A2[6 * r + k] = acc;
     }
-  double X2[18], jwq[3], dw[3], qd2[JC_CTRL_NJ];
+  double X2[18], jwq[3], dw[3], qd2[JC_NJ];
   bool damped2 = false, ok2 = false;
   (void)jc_task_dls_pinv(A2, NULL, g, X2, &damped2, &ok2);
   if (damped2 && !damped) st->n_dls_active++; /* the orientation task lost rank */
@@ -84,7 +84,7 @@ static jc_ctrl_status pr_step(jc_controller *c, const jc_ctrl_model *m, const jc
     memset(qd2, 0, sizeof(qd2)); /* no orientation authority left: position only */
   }
   double scale = 1.0;
-  for (unsigned j = 0; j < JC_CTRL_NJ; ++j) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
     const double qr = qd1[j] + qd2[j];
     st->qd_ref_rad_s[j] = qr;
     const double a = qr < 0.0 ? -qr : qr;
@@ -92,16 +92,16 @@ static jc_ctrl_status pr_step(jc_controller *c, const jc_ctrl_model *m, const jc
   }
   if (scale < 1.0) {
     st->n_saturated++;
-    for (unsigned j = 0; j < JC_CTRL_NJ; ++j) st->qd_ref_rad_s[j] *= scale;
+    for (unsigned j = 0; j < JC_NJ; ++j) st->qd_ref_rad_s[j] *= scale;
   }
 
   /* 4.23 inner proportional velocity loop, through the computed torque 4.17. */
-  double w[JC_CTRL_NJ];
-  for (unsigned j = 0; j < JC_CTRL_NJ; ++j) w[j] = g->pr_kv_1_s[j] * (st->qd_ref_rad_s[j] - s->qd_rad_s[j]);
-  static const double zero[JC_CTRL_NJ] = {0, 0, 0, 0, 0, 0};
+  double w[JC_NJ];
+  for (unsigned j = 0; j < JC_NJ; ++j) w[j] = g->pr_kv_1_s[j] * (st->qd_ref_rad_s[j] - s->qd_rad_s[j]);
+  static const double zero[JC_NJ] = {0, 0, 0, 0, 0, 0};
   jc_model_rnea(m->model, m->data, s->q_rad, g->coriolis ? s->qd_rad_s : zero, w, tau_Nm);
   /* (M(q) + diag(armature)) w: the reflected rotor inertia the link model lacks. */
-  for (unsigned j = 0; j < JC_CTRL_NJ; ++j) tau_Nm[j] += g->armature_kgm2[j] * w[j];
+  for (unsigned j = 0; j < JC_NJ; ++j) tau_Nm[j] += g->armature_kgm2[j] * w[j];
   /* Friction feed-forward on the velocity reference qd_r: at rest the measured qd
    * is zero and the smooth sign would give nothing, while the reference already says
    * which way the joint must break away (the wrist's computed torque M w is below its

@@ -78,11 +78,11 @@ void jc_controller_reset(jc_controller *c, const jc_joint_state *s) { c->ops->re
 
 jc_ctrl_status jc_controller_step(jc_controller *c, const jc_ctrl_model *m,
                                   const jc_joint_state *s, const jc_reference *ref,
-                                  double tau_Nm[JC_CTRL_NJ]) {
+                                  double tau_Nm[JC_NJ]) {
   jc_ctrl_status st = c->ops->step(c, m, s, ref, tau_Nm);
-  if (st == JC_CTRL_OK && !jc_ctrl_finite(tau_Nm, JC_CTRL_NJ)) st = JC_CTRL_ERR_NONFINITE;
+  if (st == JC_CTRL_OK && !jc_ctrl_finite(tau_Nm, JC_NJ)) st = JC_CTRL_ERR_NONFINITE;
   if (st != JC_CTRL_OK) {
-    for (unsigned j = 0; j < JC_CTRL_NJ; ++j) tau_Nm[j] = jc_ctrl_nan();
+    for (unsigned j = 0; j < JC_NJ; ++j) tau_Nm[j] = jc_ctrl_nan();
   }
   return st;
 }
@@ -96,7 +96,7 @@ jc_ctrl_status jc_trajectory_init(jc_trajectory *t, const char *name, const jc_t
   return t->ops->init(t);
 }
 
-void jc_trajectory_start(jc_trajectory *t, const double q0_rad[JC_CTRL_NJ]) {
+void jc_trajectory_start(jc_trajectory *t, const double q0_rad[JC_NJ]) {
   memcpy(t->q0_rad, q0_rad, sizeof(t->q0_rad));
   if (t->ops != NULL && t->ops->start != NULL) t->ops->start(t); /* plans from q0 */
 }

@@ -38,7 +38,7 @@ void jc_t_matT_vec(const double *A, unsigned rows, unsigned cols, const double *
 void jc_t_R_vec(const double R[9], const double x[3], double y[3]) { jc_t_mat_vec(R, 3, 3, x, y); }
 void jc_t_RT_vec(const double R[9], const double x[3], double y[3]) { jc_t_matT_vec(R, 3, 3, x, y); }
 
-void jc_task_measure(const jc_ctrl_model *m, const double q[JC_T_NJ], const double qd[JC_T_NJ],
+void jc_task_measure(const jc_ctrl_model *m, const double q[JC_NJ], const double qd[JC_NJ],
                      jc_task_meas *out) {
   double T[16];
   jc_model_fk(m->model, m->data, q, T);
@@ -216,27 +216,27 @@ bool jc_task_spd_inverse6(const double A[36], double Ainv[36]) {
   return true;
 }
 
-void jc_task_friction_ff(const jc_ctrl_gains *g, const double qd[JC_T_NJ], double tau_Nm[JC_T_NJ]) {
+void jc_task_friction_ff(const jc_ctrl_gains *g, const double qd[JC_NJ], double tau_Nm[JC_NJ]) {
   /* qd / sqrt(qd^2 + eps^2): a smooth sign, so the feed-forward fades out at rest
    * instead of chattering between +-Fc on the velocity noise. */
   const double e2 = g->fric_eps_rad_s * g->fric_eps_rad_s;
-  for (unsigned j = 0; j < JC_T_NJ; ++j) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
     const double sgn = qd[j] / jc_t_sqrt(qd[j] * qd[j] + e2);
     tau_Nm[j] += g->fric_coulomb_Nm[j] * sgn + g->fric_viscous_Nms_rad[j] * qd[j];
   }
 }
 
-void jc_task_bias(const jc_ctrl_model *m, const jc_ctrl_gains *g, const double q[JC_T_NJ],
-                  const double qd[JC_T_NJ], double tau_Nm[JC_T_NJ]) {
+void jc_task_bias(const jc_ctrl_model *m, const jc_ctrl_gains *g, const double q[JC_NJ],
+                  const double qd[JC_NJ], double tau_Nm[JC_NJ]) {
   if (g->coriolis) {
-    static const double zero[JC_T_NJ] = {0, 0, 0, 0, 0, 0};
+    static const double zero[JC_NJ] = {0, 0, 0, 0, 0, 0};
     jc_model_rnea(m->model, m->data, q, qd, zero, tau_Nm); /* C qd + g in one pass */
   } else {
     jc_model_gravity(m->model, m->data, q, tau_Nm);
   }
   if (g->friction_ff) jc_task_friction_ff(g, qd, tau_Nm);
   /* Speed governor (see jaco/control.h): damping beyond qd_soft only. */
-  for (unsigned j = 0; j < JC_T_NJ; ++j) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
     const double v = g->jt_qd_soft_rad_s[j];
     const double excess = qd[j] > v ? qd[j] - v : (qd[j] < -v ? qd[j] + v : 0.0);
     tau_Nm[j] -= g->jt_kd_soft_Nms_rad[j] * excess;
@@ -265,12 +265,12 @@ jc_ctrl_status jc_task_check_gains(const jc_ctrl_gains *g) {
                           g->pr_kp_ori_1_s,  g->pr_ki_ori_1_s2,  g->pr_kd_ori};
   for (unsigned i = 0; i < sizeof(vec3) / sizeof(vec3[0]); ++i)
     if (!nonneg(vec3[i], 3)) return JC_CTRL_ERR_GAINS;
-  if (!nonneg(g->jt_qd_soft_rad_s, JC_T_NJ) || !nonneg(g->jt_kd_soft_Nms_rad, JC_T_NJ)) return JC_CTRL_ERR_GAINS;
-  if (!nonneg(g->pr_kv_1_s, JC_T_NJ) || !nonneg(g->fric_coulomb_Nm, JC_T_NJ) ||
-      !nonneg(g->armature_kgm2, JC_T_NJ) ||
-      !nonneg(g->fric_viscous_Nms_rad, JC_T_NJ))
+  if (!nonneg(g->jt_qd_soft_rad_s, JC_NJ) || !nonneg(g->jt_kd_soft_Nms_rad, JC_NJ)) return JC_CTRL_ERR_GAINS;
+  if (!nonneg(g->pr_kv_1_s, JC_NJ) || !nonneg(g->fric_coulomb_Nm, JC_NJ) ||
+      !nonneg(g->armature_kgm2, JC_NJ) ||
+      !nonneg(g->fric_viscous_Nms_rad, JC_NJ))
     return JC_CTRL_ERR_GAINS;
-  for (unsigned j = 0; j < JC_T_NJ; ++j)
+  for (unsigned j = 0; j < JC_NJ; ++j)
     if (!jc_ctrl_is_finite(g->pr_qd_max_rad_s[j]) || !(g->pr_qd_max_rad_s[j] > 0.0))
       return JC_CTRL_ERR_GAINS;
   const double sc[] = {g->jt_f_max_N, g->jt_mu_max_Nm, g->task_i_pos_max_m_s,
@@ -294,14 +294,14 @@ jc_ctrl_status jc_task_check_inputs(const jc_ctrl_model *m, const jc_joint_state
                                     const jc_reference *ref) {
   if (m == NULL || m->model == NULL || m->data == NULL || s == NULL || ref == NULL)
     return JC_CTRL_ERR_NULL;
-  if (!jc_ctrl_finite(s->q_rad, JC_T_NJ) || !jc_ctrl_finite(s->qd_rad_s, JC_T_NJ))
+  if (!jc_ctrl_finite(s->q_rad, JC_NJ) || !jc_ctrl_finite(s->qd_rad_s, JC_NJ))
     return JC_CTRL_ERR_NONFINITE;
   if (ref->task_valid) {
     if (!jc_ctrl_finite(ref->x_m, 3) || !jc_ctrl_finite(ref->R_base_ee, 9) ||
         !jc_ctrl_finite(ref->v_m_s, 3) || !jc_ctrl_finite(ref->w_rad_s, 3))
       return JC_CTRL_ERR_NONFINITE;
-  } else if (!jc_ctrl_finite(ref->q_rad, JC_T_NJ) || !jc_ctrl_finite(ref->qd_rad_s, JC_T_NJ) ||
-             !jc_ctrl_finite(ref->qdd_rad_s2, JC_T_NJ)) {
+  } else if (!jc_ctrl_finite(ref->q_rad, JC_NJ) || !jc_ctrl_finite(ref->qd_rad_s, JC_NJ) ||
+             !jc_ctrl_finite(ref->qdd_rad_s2, JC_NJ)) {
     return JC_CTRL_ERR_NONFINITE;
   }
   return JC_CTRL_OK;

@@ -15,7 +15,6 @@ extern const jc_trajectory_ops jc_traj_ops_task_cubic;
 extern const jc_trajectory_ops jc_traj_ops_task_quintic;
 extern const jc_trajectory_ops jc_traj_ops_quintic;
 
-#define JC_T_NJ JC_CTRL_NJ
 #define JC_T_AA_THRESHOLD_RAD 0.03 /* the thesis's angle-axis threshold (section 4.1.2) */
 
 /* sqrt without libm (Newton from an exponent-halved seed); 0 for x <= 0, NaN for NaN. */
@@ -29,7 +28,7 @@ typedef struct jc_task_meas {
   double v_m_s[3];
   double w_rad_s[3];
 } jc_task_meas;
-void jc_task_measure(const jc_ctrl_model *m, const double q[JC_T_NJ], const double qd[JC_T_NJ],
+void jc_task_measure(const jc_ctrl_model *m, const double q[JC_NJ], const double qd[JC_NJ],
                      jc_task_meas *out);
 
 /* Desired flange state from ref (task_valid) or from FK(q_d), J(q_d) qd_d,
@@ -66,10 +65,10 @@ bool jc_task_dls_solve6(const double J[36], double l2, const double x[6], double
 /* The model-based bias every task law adds: g(q), plus C(q,qd) qd with
  * g->coriolis, plus the friction feed-forward with g->friction_ff, minus the joint
  * speed governor's damping (jt_qd_soft_rad_s, jt_kd_soft_Nms_rad). */
-void jc_task_bias(const jc_ctrl_model *m, const jc_ctrl_gains *g, const double q[JC_T_NJ],
-                  const double qd[JC_T_NJ], double tau_Nm[JC_T_NJ]);
+void jc_task_bias(const jc_ctrl_model *m, const jc_ctrl_gains *g, const double q[JC_NJ],
+                  const double qd[JC_NJ], double tau_Nm[JC_NJ]);
 /* Coulomb + viscous feed-forward only (adds to tau). */
-void jc_task_friction_ff(const jc_ctrl_gains *g, const double qd[JC_T_NJ], double tau_Nm[JC_T_NJ]);
+void jc_task_friction_ff(const jc_ctrl_gains *g, const double qd[JC_NJ], double tau_Nm[JC_NJ]);
 
 /* Saturates |v| (3-vector) to vmax (vmax <= 0: no limit); true if it did. */
 bool jc_task_sat3(double v[3], double vmax);

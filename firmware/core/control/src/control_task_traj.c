@@ -36,7 +36,7 @@ void jc_traj_params_default_task(jc_traj_params *p) {
   memcpy(p->euler_f_rad, ef, sizeof(ef));
   p->start_from_fk = true;
   /* HOME (robot 275, 167.5, 57.5, 240.7, 82.7, 75.6 deg) in DH rad (Table 3.4). */
-  static const double qh[JC_CTRL_NJ] = {1.4835298641951802, 1.3526301702956054, 2.5743606466916362,
+  static const double qh[JC_NJ] = {1.4835298641951802, 1.3526301702956054, 2.5743606466916362,
                                         -2.0821777976415813, -1.6982053824680385, 2.8902652413026098};
   memcpy(p->q_f_rad, qh, sizeof(qh));
 }
@@ -145,7 +145,7 @@ static jc_ctrl_status task_init(jc_trajectory *t) {
 
 /* Newton IK of one pose from q (in/out); returns the final residual (m + rad). */
 static double ik_solve(const jc_model_t *mdl, jc_model_data_t *d, const double x[3], const double R_d[9],
-                       double q[JC_CTRL_NJ]) {
+                       double q[JC_NJ]) {
   double res = 1e9;
   for (int it = 0; it < 60; ++it) {
     double T[16], Rc[9], J[36], e[6], eo[3];
@@ -165,12 +165,12 @@ static double ik_solve(const jc_model_t *mdl, jc_model_data_t *d, const double x
      * step bounded where the path grazes a singularity (eq 5.2 crosses the wrist
      * singularity q5 = -pi near t = 5 s and ends at the reach boundary): there the
      * knots are the least-squares closest poses. */
-    double dq[JC_CTRL_NJ];
+    double dq[JC_NJ];
     if (!jc_task_dls_solve6(J, 1e-4, e, dq)) break;
     double mx = 0.0;
-    for (unsigned j = 0; j < JC_CTRL_NJ; ++j) mx = dq[j] > mx ? dq[j] : (-dq[j] > mx ? -dq[j] : mx);
+    for (unsigned j = 0; j < JC_NJ; ++j) mx = dq[j] > mx ? dq[j] : (-dq[j] > mx ? -dq[j] : mx);
     const double k = mx > 0.2 ? 0.2 / mx : 1.0; /* keep Newton steps local */
-    for (unsigned j = 0; j < JC_CTRL_NJ; ++j) q[j] += k * dq[j];
+    for (unsigned j = 0; j < JC_NJ; ++j) q[j] += k * dq[j];
   }
   return res;
 }
@@ -184,7 +184,7 @@ static void task_start(jc_trajectory *t, bool quintic) {
   /* Kinematics only: the payload does not matter, the nominal model is enough. */
   if (jc_model_init(&mdl, NULL) != JCM_OK) return;
   jc_model_data_reset(&d);
-  if (!jc_ctrl_finite(t->q0_rad, JC_CTRL_NJ)) return;
+  if (!jc_ctrl_finite(t->q0_rad, JC_NJ)) return;
   if (t->params.start_from_fk) {
     double T[16], R[9];
     jc_model_fk(&mdl, &d, t->q0_rad, T);
@@ -197,7 +197,7 @@ static void task_start(jc_trajectory *t, bool quintic) {
     memcpy(pl->x0_m, t->params.x_0_m, sizeof(pl->x0_m));
     memcpy(pl->euler0_rad, t->params.euler_0_rad, sizeof(pl->euler0_rad));
   }
-  double q[JC_CTRL_NJ];
+  double q[JC_NJ];
   memcpy(q, t->q0_rad, sizeof(q));
   const double h = t->params.duration_s / (double)(JC_TRAJ_KNOTS - 1);
   for (unsigned k = 0; k < JC_TRAJ_KNOTS; ++k) {
@@ -215,7 +215,7 @@ static void task_start(jc_trajectory *t, bool quintic) {
     if (!jc_task_dls_solve6(J, 1e-4, tw, pl->qd_knot_rad_s[k])) return;
   }
   for (unsigned k = 0; k < JC_TRAJ_KNOTS; ++k)
-    if (!jc_ctrl_finite(pl->q_knot_rad[k], JC_CTRL_NJ) || !jc_ctrl_finite(pl->qd_knot_rad_s[k], JC_CTRL_NJ))
+    if (!jc_ctrl_finite(pl->q_knot_rad[k], JC_NJ) || !jc_ctrl_finite(pl->qd_knot_rad_s[k], JC_NJ))
       return;
   if (pl->ik_residual_max < 0.05) pl->status = JC_CTRL_OK;
 }
@@ -226,14 +226,14 @@ static void task_eval(const jc_trajectory *t, bool quintic, double t_s, jc_refer
   if (pl->status != JC_CTRL_OK) {
     /* Unplanned or unreachable: NaN, which the controller and limits refuse. */
     const double nan = jc_ctrl_nan();
-    for (unsigned j = 0; j < JC_CTRL_NJ; ++j) ref->q_rad[j] = ref->qd_rad_s[j] = ref->qdd_rad_s2[j] = nan;
+    for (unsigned j = 0; j < JC_NJ; ++j) ref->q_rad[j] = ref->qd_rad_s[j] = ref->qdd_rad_s2[j] = nan;
     ref->x_m[0] = nan;
     return;
   }
   const double tf = t->params.duration_s, h = tf / (double)(JC_TRAJ_KNOTS - 1);
   if (t_s >= tf || t_s <= 0.0) {
     const unsigned k = t_s >= tf ? JC_TRAJ_KNOTS - 1 : 0;
-    for (unsigned j = 0; j < JC_CTRL_NJ; ++j) {
+    for (unsigned j = 0; j < JC_NJ; ++j) {
       ref->q_rad[j] = pl->q_knot_rad[k][j];
       ref->qd_rad_s[j] = 0.0;
       ref->qdd_rad_s2[j] = 0.0;
@@ -246,7 +246,7 @@ static void task_eval(const jc_trajectory *t, bool quintic, double t_s, jc_refer
   const double h00 = 2 * u3 - 3 * u2 + 1, h10 = u3 - 2 * u2 + u, h01 = -2 * u3 + 3 * u2, h11 = u3 - u2;
   const double d00 = 6 * u2 - 6 * u, d10 = 3 * u2 - 4 * u + 1, d01 = -6 * u2 + 6 * u, d11 = 3 * u2 - 2 * u;
   const double s00 = 12 * u - 6, s10 = 6 * u - 4, s01 = -12 * u + 6, s11 = 6 * u - 2;
-  for (unsigned j = 0; j < JC_CTRL_NJ; ++j) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
     const double q0 = pl->q_knot_rad[i][j], q1 = pl->q_knot_rad[i + 1][j];
     const double v0 = pl->qd_knot_rad_s[i][j], v1 = pl->qd_knot_rad_s[i + 1][j];
     ref->q_rad[j] = h00 * q0 + h10 * h * v0 + h01 * q1 + h11 * h * v1;
@@ -267,14 +267,14 @@ static jc_ctrl_status qj_init(jc_trajectory *t) {
   const jc_traj_params *p = &t->params;
   if (!jc_ctrl_is_finite(p->duration_s) || !(p->duration_s > 0.0) || p->duration_s > 3600.0)
     return JC_CTRL_ERR_PARAMS;
-  if (!jc_ctrl_finite(p->q_f_rad, JC_CTRL_NJ)) return JC_CTRL_ERR_PARAMS;
+  if (!jc_ctrl_finite(p->q_f_rad, JC_NJ)) return JC_CTRL_ERR_PARAMS;
   return JC_CTRL_OK;
 }
 
 static void qj_eval(const jc_trajectory *t, double t_s, jc_reference *ref) {
   double s, sd, sdd;
   scaling(true, t_s, t->params.duration_s, &s, &sd, &sdd);
-  for (unsigned j = 0; j < JC_CTRL_NJ; ++j) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
     const double dq = wrap_pi(t->params.q_f_rad[j] - t->q0_rad[j]);
     ref->q_rad[j] = t->q0_rad[j] + dq * s;
     ref->qd_rad_s[j] = dq * sd;

@@ -5,7 +5,7 @@
 #define DEG (PI / 180.0)
 
 void jc_traj_params_default(jc_traj_params *p) {
-  for (unsigned j = 0; j < JC_CTRL_NJ; ++j) p->amplitude_rad[j] = 20.0 * DEG;
+  for (unsigned j = 0; j < JC_NJ; ++j) p->amplitude_rad[j] = 20.0 * DEG;
   p->period_s = 8.0;
   p->phase_rad = -PI / 2.0;
   jc_traj_params_default_task(p); /* task-space and quintic trajectories */
@@ -18,7 +18,7 @@ static jc_ctrl_status hold_init(jc_trajectory *t) {
 
 static void hold_eval(const jc_trajectory *t, double t_s, jc_reference *ref) {
   (void)t_s;
-  for (unsigned j = 0; j < JC_CTRL_NJ; ++j) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
     ref->q_rad[j] = t->q0_rad[j];
     ref->qd_rad_s[j] = 0.0;
     ref->qdd_rad_s2[j] = 0.0;
@@ -30,7 +30,7 @@ static jc_ctrl_status sin_init(jc_trajectory *t) {
   const jc_traj_params *p = &t->params;
   if (!jc_ctrl_is_finite(p->period_s) || p->period_s <= 0.0 || !jc_ctrl_is_finite(p->phase_rad))
     return JC_CTRL_ERR_PARAMS;
-  for (unsigned j = 0; j < JC_CTRL_NJ; ++j) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
     /* |A| above 90 deg is no longer "around the start pose". */
     if (!jc_ctrl_is_finite(p->amplitude_rad[j]) || p->amplitude_rad[j] > PI / 2.0 ||
         p->amplitude_rad[j] < -PI / 2.0)
@@ -44,7 +44,7 @@ static void sin_eval(const jc_trajectory *t, double t_s, jc_reference *ref) {
   const double w = 2.0 * PI / p->period_s;
   const double ph = w * t_s + p->phase_rad;
   const double s = jc_sin(ph), c = jc_cos(ph), s0 = jc_sin(p->phase_rad);
-  for (unsigned j = 0; j < JC_CTRL_NJ; ++j) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
     const double a = p->amplitude_rad[j];
     ref->q_rad[j] = t->q0_rad[j] + a * (s - s0);
     ref->qd_rad_s[j] = a * w * c;

@@ -84,113 +84,113 @@ jcm_status_t JCM_N(dbl_init)(jcm_model *m, const jcm_payload_t *pl) {
   return JCM_N(dbl_set_payload)(m, pl);
 }
 
-void JCM_N(dbl_robot_deg_to_dh_rad)(jcm_data *d, const double robot_deg[JCM_NJ], double q_rad[JCM_NJ]) {
-  jr in[JCM_NJ], out[JCM_NJ];
+void JCM_N(dbl_robot_deg_to_dh_rad)(jcm_data *d, const double robot_deg[JC_NJ], double q_rad[JC_NJ]) {
+  jr in[JC_NJ], out[JC_NJ];
 #if JR_IS_FIXED
   /* Unwrapped readings can exceed the Q11.20 range: wrap the int64 Q20 value first. */
   const int64_t full = (int64_t)360 << JX_FRAC;
-  for (int i = 0; i < JCM_NJ; ++i) {
+  for (int i = 0; i < JC_NJ; ++i) {
     int64_t v = q20_from_bits(&robot_deg[i], JSAT) % full;
     in[i] = (jr)v; /* |v| < 360 deg */
   }
 #else
-  in_vec(robot_deg, in, JCM_NJ, JSAT);
+  in_vec(robot_deg, in, JC_NJ, JSAT);
 #endif
   JCM_N(robot_deg_to_dh_rad)(d, in, out);
-  out_vec(out, q_rad, JCM_NJ);
+  out_vec(out, q_rad, JC_NJ);
 }
 
-void JCM_N(dbl_dh_rad_to_robot_deg)(jcm_data *d, const double q_rad[JCM_NJ], double robot_deg[JCM_NJ]) {
-  jr in[JCM_NJ], out[JCM_NJ];
-  in_vec(q_rad, in, JCM_NJ, JSAT);
+void JCM_N(dbl_dh_rad_to_robot_deg)(jcm_data *d, const double q_rad[JC_NJ], double robot_deg[JC_NJ]) {
+  jr in[JC_NJ], out[JC_NJ];
+  in_vec(q_rad, in, JC_NJ, JSAT);
   JCM_N(dh_rad_to_robot_deg)(d, in, out);
-  out_vec(out, robot_deg, JCM_NJ);
+  out_vec(out, robot_deg, JC_NJ);
 }
 
-void JCM_N(dbl_fk)(const jcm_model *m, jcm_data *d, const double q[JCM_NJ], double T[16]) {
-  jr qi[JCM_NJ], To[16];
-  in_vec(q, qi, JCM_NJ, JSAT);
+void JCM_N(dbl_fk)(const jcm_model *m, jcm_data *d, const double q[JC_NJ], double T[16]) {
+  jr qi[JC_NJ], To[16];
+  in_vec(q, qi, JC_NJ, JSAT);
   JCM_N(fk)(m, d, qi, To);
   if (T != NULL) out_vec(To, T, 16);
 }
 
-void JCM_N(dbl_jacobian)(const jcm_model *m, jcm_data *d, const double q[JCM_NJ], jcm_frame_t frame,
-                         double J[JCM_NJ * JCM_NJ]) {
-  jr qi[JCM_NJ], Jo[JCM_NJ * JCM_NJ];
-  in_vec(q, qi, JCM_NJ, JSAT);
+void JCM_N(dbl_jacobian)(const jcm_model *m, jcm_data *d, const double q[JC_NJ], jcm_frame_t frame,
+                         double J[JC_NJ * JC_NJ]) {
+  jr qi[JC_NJ], Jo[JC_NJ * JC_NJ];
+  in_vec(q, qi, JC_NJ, JSAT);
   JCM_N(jacobian)(m, d, qi, frame, Jo);
-  out_vec(Jo, J, JCM_NJ * JCM_NJ);
+  out_vec(Jo, J, JC_NJ * JC_NJ);
 }
 
-void JCM_N(dbl_jdot_qd)(const jcm_model *m, jcm_data *d, const double q[JCM_NJ], const double qd[JCM_NJ],
-                        double jdqd[JCM_NJ]) {
-  jr qi[JCM_NJ], qdi[JCM_NJ], o[JCM_NJ];
-  in_vec(q, qi, JCM_NJ, JSAT);
-  in_vec(qd, qdi, JCM_NJ, JSAT);
+void JCM_N(dbl_jdot_qd)(const jcm_model *m, jcm_data *d, const double q[JC_NJ], const double qd[JC_NJ],
+                        double jdqd[JC_NJ]) {
+  jr qi[JC_NJ], qdi[JC_NJ], o[JC_NJ];
+  in_vec(q, qi, JC_NJ, JSAT);
+  in_vec(qd, qdi, JC_NJ, JSAT);
   JCM_N(jdot_qd)(m, d, qi, qdi, o);
-  out_vec(o, jdqd, JCM_NJ);
+  out_vec(o, jdqd, JC_NJ);
 }
 
-void JCM_N(dbl_rnea)(const jcm_model *m, jcm_data *d, const double q[JCM_NJ], const double qd[JCM_NJ],
-                     const double qdd[JCM_NJ], double tau[JCM_NJ]) {
-  jr qi[JCM_NJ], qdi[JCM_NJ], qddi[JCM_NJ], o[JCM_NJ];
-  in_vec(q, qi, JCM_NJ, JSAT);
-  in_vec(qd, qdi, JCM_NJ, JSAT);
-  in_vec(qdd, qddi, JCM_NJ, JSAT);
+void JCM_N(dbl_rnea)(const jcm_model *m, jcm_data *d, const double q[JC_NJ], const double qd[JC_NJ],
+                     const double qdd[JC_NJ], double tau[JC_NJ]) {
+  jr qi[JC_NJ], qdi[JC_NJ], qddi[JC_NJ], o[JC_NJ];
+  in_vec(q, qi, JC_NJ, JSAT);
+  in_vec(qd, qdi, JC_NJ, JSAT);
+  in_vec(qdd, qddi, JC_NJ, JSAT);
   JCM_N(rnea)(m, d, qi, qdi, qddi, o);
-  out_vec(o, tau, JCM_NJ);
+  out_vec(o, tau, JC_NJ);
 }
 
-void JCM_N(dbl_gravity)(const jcm_model *m, jcm_data *d, const double q[JCM_NJ], double g[JCM_NJ]) {
-  jr qi[JCM_NJ], o[JCM_NJ];
-  in_vec(q, qi, JCM_NJ, JSAT);
+void JCM_N(dbl_gravity)(const jcm_model *m, jcm_data *d, const double q[JC_NJ], double g[JC_NJ]) {
+  jr qi[JC_NJ], o[JC_NJ];
+  in_vec(q, qi, JC_NJ, JSAT);
   JCM_N(gravity)(m, d, qi, o);
-  out_vec(o, g, JCM_NJ);
+  out_vec(o, g, JC_NJ);
 }
 
-void JCM_N(dbl_coriolis)(const jcm_model *m, jcm_data *d, const double q[JCM_NJ], const double qd[JCM_NJ],
-                         double c[JCM_NJ]) {
-  jr qi[JCM_NJ], qdi[JCM_NJ], o[JCM_NJ];
-  in_vec(q, qi, JCM_NJ, JSAT);
-  in_vec(qd, qdi, JCM_NJ, JSAT);
+void JCM_N(dbl_coriolis)(const jcm_model *m, jcm_data *d, const double q[JC_NJ], const double qd[JC_NJ],
+                         double c[JC_NJ]) {
+  jr qi[JC_NJ], qdi[JC_NJ], o[JC_NJ];
+  in_vec(q, qi, JC_NJ, JSAT);
+  in_vec(qd, qdi, JC_NJ, JSAT);
   JCM_N(coriolis)(m, d, qi, qdi, o);
-  out_vec(o, c, JCM_NJ);
+  out_vec(o, c, JC_NJ);
 }
 
-void JCM_N(dbl_mass_matrix)(const jcm_model *m, jcm_data *d, const double q[JCM_NJ], double M[JCM_NJ * JCM_NJ]) {
-  jr qi[JCM_NJ];
-  in_vec(q, qi, JCM_NJ, JSAT);
+void JCM_N(dbl_mass_matrix)(const jcm_model *m, jcm_data *d, const double q[JC_NJ], double M[JC_NJ * JC_NJ]) {
+  jr qi[JC_NJ];
+  in_vec(q, qi, JC_NJ, JSAT);
   JCM_N(mass_matrix)(m, d, qi, d->M);
-  out_vec(d->M, M, JCM_NJ * JCM_NJ);
+  out_vec(d->M, M, JC_NJ * JC_NJ);
 }
 
-jcm_status_t JCM_N(dbl_forward_dynamics)(const jcm_model *m, jcm_data *d, const double q[JCM_NJ],
-                                         const double qd[JCM_NJ], const double tau[JCM_NJ], double qdd[JCM_NJ]) {
-  jr qi[JCM_NJ], qdi[JCM_NJ], ti[JCM_NJ], o[JCM_NJ];
+jcm_status_t JCM_N(dbl_forward_dynamics)(const jcm_model *m, jcm_data *d, const double q[JC_NJ],
+                                         const double qd[JC_NJ], const double tau[JC_NJ], double qdd[JC_NJ]) {
+  jr qi[JC_NJ], qdi[JC_NJ], ti[JC_NJ], o[JC_NJ];
   const uint32_t nsat0 = d->n_saturations;
-  in_vec(q, qi, JCM_NJ, JSAT);
-  in_vec(qd, qdi, JCM_NJ, JSAT);
-  in_vec(tau, ti, JCM_NJ, JSAT);
+  in_vec(q, qi, JC_NJ, JSAT);
+  in_vec(qd, qdi, JC_NJ, JSAT);
+  in_vec(tau, ti, JC_NJ, JSAT);
   jcm_status_t st = JCM_N(forward_dynamics)(m, d, qi, qdi, ti, o);
   if (st == JCM_OK && d->n_saturations != nsat0) st = JCM_ERR_RANGE;
-  out_vec(o, qdd, JCM_NJ);
+  out_vec(o, qdd, JC_NJ);
   return st;
 }
 
-jcm_status_t JCM_N(dbl_task_inertia)(const jcm_model *m, jcm_data *d, const double q[JCM_NJ],
-                                     double Lambda[JCM_NJ * JCM_NJ]) {
-  jr qi[JCM_NJ], o[JCM_NJ * JCM_NJ];
-  in_vec(q, qi, JCM_NJ, JSAT);
+jcm_status_t JCM_N(dbl_task_inertia)(const jcm_model *m, jcm_data *d, const double q[JC_NJ],
+                                     double Lambda[JC_NJ * JC_NJ]) {
+  jr qi[JC_NJ], o[JC_NJ * JC_NJ];
+  in_vec(q, qi, JC_NJ, JSAT);
   jcm_status_t st = JCM_N(task_inertia)(m, d, qi, o);
-  if (st == JCM_OK) out_vec(o, Lambda, JCM_NJ * JCM_NJ);
+  if (st == JCM_OK) out_vec(o, Lambda, JC_NJ * JC_NJ);
   return st;
 }
 
-jcm_status_t JCM_N(dbl_dyn_pinv)(const jcm_model *m, jcm_data *d, const double q[JCM_NJ], double Jp[JCM_NJ * 3]) {
-  jr qi[JCM_NJ], o[JCM_NJ * 3];
-  in_vec(q, qi, JCM_NJ, JSAT);
+jcm_status_t JCM_N(dbl_dyn_pinv)(const jcm_model *m, jcm_data *d, const double q[JC_NJ], double Jp[JC_NJ * 3]) {
+  jr qi[JC_NJ], o[JC_NJ * 3];
+  in_vec(q, qi, JC_NJ, JSAT);
   jcm_status_t st = JCM_N(dyn_pinv)(m, d, qi, o);
-  if (st == JCM_OK) out_vec(o, Jp, JCM_NJ * 3);
+  if (st == JCM_OK) out_vec(o, Jp, JC_NJ * 3);
   return st;
 }
 

@@ -11,14 +11,14 @@
    O_{i-1} -> O_i in frame i is r_i = (a, d sa, d ca). Gravity enters as the base acceleration
    +g z_0. f_i, n_i: force and moment (about O_{i-1}) of link i-1 on link i, frame i.
    qd or qdd may be NULL (zero); use_gravity selects g. */
-static void rnea_pass(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ], const jr *qd, const jr *qdd,
-                      bool use_gravity, jr tau[JCM_NJ]) {
+static void rnea_pass(const jcm_model *m, jcm_data *d, const jr q[JC_NJ], const jr *qd, const jr *qdd,
+                      bool use_gravity, jr tau[JC_NJ]) {
   jr w[3] = {JZERO, JZERO, JZERO}, wd[3] = {JZERO, JZERO, JZERO};
   jr acc[3] = {JZERO, JZERO, use_gravity ? m->gravity_mps2 : JZERO};
-  jr F[JCM_NJ][3], N[JCM_NJ][3];
+  jr F[JC_NJ][3], N[JC_NJ][3];
   const bool vel = (qd != NULL);
-  for (int i = 0; i < JCM_NJ; ++i) jm_sincos_inl(q[i], &d->sin_q[i], &d->cos_q[i]);
-  for (int i = 0; i < JCM_NJ; ++i) {
+  for (int i = 0; i < JC_NJ; ++i) jm_sincos_inl(q[i], &d->sin_q[i], &d->cos_q[i]);
+  for (int i = 0; i < JC_NJ; ++i) {
     const jr s = d->sin_q[i], c = d->cos_q[i];
     const jr ca = m->dh_cos_alpha[i], sa = m->dh_sin_alpha[i];
     const jr qdi = vel ? qd[i] : JZERO, qddi = qdd != NULL ? qdd[i] : JZERO;
@@ -78,8 +78,8 @@ static void rnea_pass(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ], const
   /* Backward: f_i = A_{i+1} f_{i+1} + F_i, n_i = A_{i+1} n_{i+1} + r_i x f_i + c_i x F_i + N_i,
      tau_i = n_i . z_{i-1} = sa n_1 + ca n_2. */
   jr f[3] = {JZERO, JZERO, JZERO}, n[3] = {JZERO, JZERO, JZERO};
-  for (int i = JCM_NJ - 1; i >= 0; --i) {
-    if (i < JCM_NJ - 1) {
+  for (int i = JC_NJ - 1; i >= 0; --i) {
+    if (i < JC_NJ - 1) {
       /* A x = (c x0 - s t, s x0 + c t, sa x1 + ca x2), t = ca x1 - sa x2, with joint i+1 */
       const jr s = d->sin_q[i + 1], c = d->cos_q[i + 1];
       const jr ca = m->dh_cos_alpha[i + 1], sa = m->dh_sin_alpha[i + 1];
@@ -112,16 +112,16 @@ static void rnea_pass(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ], const
 #undef IMUL
 }
 
-void JCM_N(rnea)(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ], const jr qd[JCM_NJ],
-                 const jr qdd[JCM_NJ], jr tau[JCM_NJ]) {
+void JCM_N(rnea)(const jcm_model *m, jcm_data *d, const jr q[JC_NJ], const jr qd[JC_NJ],
+                 const jr qdd[JC_NJ], jr tau[JC_NJ]) {
   rnea_pass(m, d, q, qd, qdd, true, tau);
 }
 
-void JCM_N(gravity)(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ], jr g[JCM_NJ]) {
+void JCM_N(gravity)(const jcm_model *m, jcm_data *d, const jr q[JC_NJ], jr g[JC_NJ]) {
   rnea_pass(m, d, q, NULL, NULL, true, g);
 }
 
-void JCM_N(coriolis)(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ], const jr qd[JCM_NJ], jr c[JCM_NJ]) {
+void JCM_N(coriolis)(const jcm_model *m, jcm_data *d, const jr q[JC_NJ], const jr qd[JC_NJ], jr c[JC_NJ]) {
   rnea_pass(m, d, q, qd, NULL, false, c);
 }
 
@@ -147,13 +147,13 @@ void JCM_N(coriolis)(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ], const 
     (v)[2] = _w2;                                     \
   } while (0)
 
-void JCM_N(mass_matrix)(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ], jr M[JCM_NJ * JCM_NJ]) {
-  for (int i = 0; i < JCM_NJ; ++i) jm_sincos_inl(q[i], &d->sin_q[i], &d->cos_q[i]);
+void JCM_N(mass_matrix)(const jcm_model *m, jcm_data *d, const jr q[JC_NJ], jr M[JC_NJ * JC_NJ]) {
+  for (int i = 0; i < JC_NJ; ++i) jm_sincos_inl(q[i], &d->sin_q[i], &d->cos_q[i]);
   /* composite in F_k: I (xx yy zz xy xz yz) about the origin, first moment h, mass */
   jr I[6], h[3], cm = JZERO;
   for (int e = 0; e < 6; ++e) I[e] = JZERO;
   h[0] = h[1] = h[2] = JZERO;
-  for (int k = JCM_NJ - 1; k >= 0; --k) {
+  for (int k = JC_NJ - 1; k >= 0; --k) {
     for (int e = 0; e < 6; ++e) I[e] = JADD(I[e], m->inertia_origin_kgm2[k][e]);
     for (int r = 0; r < 3; ++r) h[r] = JADD(h[r], m->mass_com_kgm[k][r]);
     cm = JADD(cm, m->mass_kg[k]);
@@ -250,30 +250,30 @@ static jcm_status_t range_status(const jcm_data *d, uint32_t nsat0) {
   return d->n_saturations != nsat0 ? JCM_ERR_RANGE : JCM_OK;
 }
 
-jcm_status_t JCM_N(forward_dynamics)(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ], const jr qd[JCM_NJ],
-                                     const jr tau[JCM_NJ], jr qdd[JCM_NJ]) {
+jcm_status_t JCM_N(forward_dynamics)(const jcm_model *m, jcm_data *d, const jr q[JC_NJ], const jr qd[JC_NJ],
+                                     const jr tau[JC_NJ], jr qdd[JC_NJ]) {
   const uint32_t nsat0 = d->n_saturations;
-  jr bias[JCM_NJ];
+  jr bias[JC_NJ];
   rnea_pass(m, d, q, qd, NULL, true, bias); /* C qd + g */
   JCM_N(mass_matrix)(m, d, q, d->M);
-  jcm_status_t st = chol(d, JCM_NJ, d->M, d->L);
+  jcm_status_t st = chol(d, JC_NJ, d->M, d->L);
   if (st != JCM_OK) return st;
-  for (int i = 0; i < JCM_NJ; ++i) qdd[i] = JSUB(tau[i], bias[i]);
-  chol_solve(d, JCM_NJ, d->L, qdd, 1);
+  for (int i = 0; i < JC_NJ; ++i) qdd[i] = JSUB(tau[i], bias[i]);
+  chol_solve(d, JC_NJ, d->L, qdd, 1);
   return range_status(d, nsat0);
 }
 
 /* X = M^-1 J_rows^T for the first `rows` rows of the base Jacobian (X is 6 x rows), after
    the factorization of M. */
-static jcm_status_t minv_jt(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ], int rows, jr *X) {
-  jr J[JCM_NJ * JCM_NJ];
+static jcm_status_t minv_jt(const jcm_model *m, jcm_data *d, const jr q[JC_NJ], int rows, jr *X) {
+  jr J[JC_NJ * JC_NJ];
   JCM_N(jacobian)(m, d, q, JCM_FRAME_BASE, J);
   JCM_N(mass_matrix)(m, d, q, d->M);
-  jcm_status_t st = chol(d, JCM_NJ, d->M, d->L);
+  jcm_status_t st = chol(d, JC_NJ, d->M, d->L);
   if (st != JCM_OK) return st;
-  for (int i = 0; i < JCM_NJ; ++i)
-    for (int r = 0; r < rows; ++r) X[rows * i + r] = d->J[JCM_NJ * r + i];
-  chol_solve(d, JCM_NJ, d->L, X, rows);
+  for (int i = 0; i < JC_NJ; ++i)
+    for (int r = 0; r < rows; ++r) X[rows * i + r] = d->J[JC_NJ * r + i];
+  chol_solve(d, JC_NJ, d->L, X, rows);
   return JCM_OK;
 }
 
@@ -282,7 +282,7 @@ static void j_times(jcm_data *d, int rows, const jr *X, jr *A) {
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < rows; ++c) {
       jr s = JZERO;
-      for (int k = 0; k < JCM_NJ; ++k) s = JADD(s, JMUL(d->J[JCM_NJ * r + k], X[rows * k + c]));
+      for (int k = 0; k < JC_NJ; ++k) s = JADD(s, JMUL(d->J[JC_NJ * r + k], X[rows * k + c]));
       A[rows * r + c] = s;
     }
   /* symmetrize: both triangles hold the same product in exact arithmetic */
@@ -293,22 +293,22 @@ static void j_times(jcm_data *d, int rows, const jr *X, jr *A) {
     }
 }
 
-jcm_status_t JCM_N(task_inertia)(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ], jr Lambda[JCM_NJ * JCM_NJ]) {
+jcm_status_t JCM_N(task_inertia)(const jcm_model *m, jcm_data *d, const jr q[JC_NJ], jr Lambda[JC_NJ * JC_NJ]) {
   const uint32_t nsat0 = d->n_saturations;
-  jr X[JCM_NJ * JCM_NJ], A[JCM_NJ * JCM_NJ], LA[JCM_NJ * JCM_NJ];
-  jcm_status_t st = minv_jt(m, d, q, JCM_NJ, X);
+  jr X[JC_NJ * JC_NJ], A[JC_NJ * JC_NJ], LA[JC_NJ * JC_NJ];
+  jcm_status_t st = minv_jt(m, d, q, JC_NJ, X);
   if (st != JCM_OK) return st;
-  j_times(d, JCM_NJ, X, A);
-  st = chol(d, JCM_NJ, A, LA);
+  j_times(d, JC_NJ, X, A);
+  st = chol(d, JC_NJ, A, LA);
   if (st != JCM_OK) return st;
-  for (int i = 0; i < JCM_NJ * JCM_NJ; ++i) Lambda[i] = (i % (JCM_NJ + 1) == 0) ? JONE : JZERO;
-  chol_solve(d, JCM_NJ, LA, Lambda, JCM_NJ);
+  for (int i = 0; i < JC_NJ * JC_NJ; ++i) Lambda[i] = (i % (JC_NJ + 1) == 0) ? JONE : JZERO;
+  chol_solve(d, JC_NJ, LA, Lambda, JC_NJ);
   return range_status(d, nsat0);
 }
 
-jcm_status_t JCM_N(dyn_pinv)(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ], jr Jp[JCM_NJ * 3]) {
+jcm_status_t JCM_N(dyn_pinv)(const jcm_model *m, jcm_data *d, const jr q[JC_NJ], jr Jp[JC_NJ * 3]) {
   const uint32_t nsat0 = d->n_saturations;
-  jr X[JCM_NJ * 3], A[9], LA[9], Y[3 * JCM_NJ];
+  jr X[JC_NJ * 3], A[9], LA[9], Y[3 * JC_NJ];
   jcm_status_t st = minv_jt(m, d, q, 3, X);
   if (st != JCM_OK) return st;
   j_times(d, 3, X, A);
@@ -316,9 +316,9 @@ jcm_status_t JCM_N(dyn_pinv)(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ]
   if (st != JCM_OK) return st;
   /* J# = X A^-1  <=>  A Y = X^T with J# = Y^T (A symmetric). */
   for (int r = 0; r < 3; ++r)
-    for (int i = 0; i < JCM_NJ; ++i) Y[JCM_NJ * r + i] = X[3 * i + r];
-  chol_solve(d, 3, LA, Y, JCM_NJ);
-  for (int i = 0; i < JCM_NJ; ++i)
-    for (int r = 0; r < 3; ++r) Jp[3 * i + r] = Y[JCM_NJ * r + i];
+    for (int i = 0; i < JC_NJ; ++i) Y[JC_NJ * r + i] = X[3 * i + r];
+  chol_solve(d, 3, LA, Y, JC_NJ);
+  for (int i = 0; i < JC_NJ; ++i)
+    for (int r = 0; r < 3; ++r) Jp[3 * i + r] = Y[JC_NJ * r + i];
   return range_status(d, nsat0);
 }

@@ -10,8 +10,12 @@
 #define PI_R JR_C(3.14159265358979323846)
 
 /* Table 3.4: q_DH = sign * q_robot + offset (degrees). */
-static const jr k_robot_sign[JCM_NJ] = {JR_C(-1.0), JR_C(1.0), JR_C(1.0), JR_C(1.0), JR_C(1.0), JR_C(1.0)};
-static const jr k_robot_offset_deg[JCM_NJ] = {JR_C(0.0), JR_C(-90.0), JR_C(90.0), JR_C(0.0), JR_C(-180.0), JR_C(90.0)};
+#define SIGN_OF(s, o) JR_C(s),
+#define OFFSET_OF(s, o) JR_C(o),
+static const jr k_robot_sign[JC_NJ] = {JC_ARM_TABLE_3_4(SIGN_OF)};
+static const jr k_robot_offset_deg[JC_NJ] = {JC_ARM_TABLE_3_4(OFFSET_OF)};
+#undef SIGN_OF
+#undef OFFSET_OF
 
 /* Degrees wrapped into [-180, 180). */
 static jr wrap_deg(jr x) {
@@ -31,9 +35,9 @@ static jr wrap_deg(jr x) {
 #endif
 }
 
-void JCM_N(robot_deg_to_dh_rad)(jcm_data *d, const jr robot_deg[JCM_NJ], jr q_rad[JCM_NJ]) {
+void JCM_N(robot_deg_to_dh_rad)(jcm_data *d, const jr robot_deg[JC_NJ], jr q_rad[JC_NJ]) {
   (void)d; /* used by the fixed build's saturation counter */
-  for (int i = 0; i < JCM_NJ; ++i) {
+  for (int i = 0; i < JC_NJ; ++i) {
     jr r = wrap_deg(robot_deg[i]); /* wrap first: the unwrapped reading may be far out */
     jr deg = JADD(i == 0 ? JNEG(r) : r, k_robot_offset_deg[i]);
 #if JR_IS_FIXED
@@ -45,9 +49,9 @@ void JCM_N(robot_deg_to_dh_rad)(jcm_data *d, const jr robot_deg[JCM_NJ], jr q_ra
   }
 }
 
-void JCM_N(dh_rad_to_robot_deg)(jcm_data *d, const jr q_rad[JCM_NJ], jr robot_deg[JCM_NJ]) {
+void JCM_N(dh_rad_to_robot_deg)(jcm_data *d, const jr q_rad[JC_NJ], jr robot_deg[JC_NJ]) {
   (void)d; /* used by the fixed build's saturation counter */
-  for (int i = 0; i < JCM_NJ; ++i) {
+  for (int i = 0; i < JC_NJ; ++i) {
     jr deg = JSUB(JMUL(jm_wrap_pi(q_rad[i]), RAD2DEG), k_robot_offset_deg[i]);
     deg = JMUL(deg, k_robot_sign[i]);
     deg = wrap_deg(deg);
@@ -59,14 +63,14 @@ void JCM_N(dh_rad_to_robot_deg)(jcm_data *d, const jr q_rad[JCM_NJ], jr robot_de
 /* All frames. Classic DH: T_{i-1}^i = Rz(q) Tz(d) Tx(a) Rx(alpha); with u, v the first two
    columns of R_{i-1} rotated by q, R_i = [u, ca v + sa z, -sa v + ca z] and
    p_i = p_{i-1} + a u + d z (z = third column of R_{i-1}): no 4x4 products. */
-static void fk_frames(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ]) {
+static void fk_frames(const jcm_model *m, jcm_data *d, const jr q[JC_NJ]) {
   jr *R = d->R0[0], *p = d->p0_m[0];
   memset(R, 0, 9 * sizeof *R);
   R[0] = R[4] = R[8] = JONE;
   p[0] = p[1] = p[2] = JZERO;
   /* the six sin/cos first: independent work the CPU overlaps */
-  for (int i = 0; i < JCM_NJ; ++i) jm_sincos_inl(q[i], &d->sin_q[i], &d->cos_q[i]);
-  for (int i = 0; i < JCM_NJ; ++i) {
+  for (int i = 0; i < JC_NJ; ++i) jm_sincos_inl(q[i], &d->sin_q[i], &d->cos_q[i]);
+  for (int i = 0; i < JC_NJ; ++i) {
     const jr s = d->sin_q[i], c = d->cos_q[i];
     const jr ca = m->dh_cos_alpha[i], sa = m->dh_sin_alpha[i], a = m->dh_a_m[i], dd = m->dh_d_m[i];
     const jr *Rp = d->R0[i], *pp = d->p0_m[i];
@@ -83,10 +87,10 @@ static void fk_frames(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ]) {
   }
 }
 
-void JCM_N(fk)(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ], jr T_base_flange[16]) {
+void JCM_N(fk)(const jcm_model *m, jcm_data *d, const jr q[JC_NJ], jr T_base_flange[16]) {
   fk_frames(m, d, q);
   if (T_base_flange != NULL) {
-    const jr *R = d->R0[JCM_NJ], *p = d->p0_m[JCM_NJ];
+    const jr *R = d->R0[JC_NJ], *p = d->p0_m[JC_NJ];
     for (int r = 0; r < 3; ++r) {
       T_base_flange[4 * r] = R[3 * r];
       T_base_flange[4 * r + 1] = R[3 * r + 1];
@@ -98,11 +102,11 @@ void JCM_N(fk)(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ], jr T_base_fl
   }
 }
 
-void JCM_N(jacobian)(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ], jcm_frame_t frame,
-                     jr J[JCM_NJ * JCM_NJ]) {
+void JCM_N(jacobian)(const jcm_model *m, jcm_data *d, const jr q[JC_NJ], jcm_frame_t frame,
+                     jr J[JC_NJ * JC_NJ]) {
   fk_frames(m, d, q);
-  const jr *pe = d->p0_m[JCM_NJ];
-  for (int i = 0; i < JCM_NJ; ++i) {
+  const jr *pe = d->p0_m[JC_NJ];
+  for (int i = 0; i < JC_NJ; ++i) {
     const jr *R = d->R0[i];
     jr z[3] = {R[2], R[5], R[8]};
     jr r[3] = {JSUB(pe[0], d->p0_m[i][0]), JSUB(pe[1], d->p0_m[i][1]), JSUB(pe[2], d->p0_m[i][2])};
@@ -115,8 +119,8 @@ void JCM_N(jacobian)(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ], jcm_fr
   }
   if (frame == JCM_FRAME_FLANGE) {
     /* eq 3.12-3.13: J_w^e = (R_0^6)^T J_w^0. */
-    const jr *Re = d->R0[JCM_NJ];
-    for (int i = 0; i < JCM_NJ; ++i) {
+    const jr *Re = d->R0[JC_NJ];
+    for (int i = 0; i < JC_NJ; ++i) {
       jr w0 = J[18 + i], w1 = J[24 + i], w2 = J[30 + i];
       for (int k = 0; k < 3; ++k) J[6 * (k + 3) + i] = JDOT3(Re[k], w0, Re[3 + k], w1, Re[6 + k], w2);
     }
@@ -127,11 +131,11 @@ void JCM_N(jacobian)(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ], jcm_fr
 /* Jdot qd: acceleration of the flange origin and angular acceleration with qdd = 0, from the
    outward recursion in the base frame (every O_i lies on joint axis i+1, so O_{i+1} - O_i is
    fixed in link i+1). */
-void JCM_N(jdot_qd)(const jcm_model *m, jcm_data *d, const jr q[JCM_NJ], const jr qd[JCM_NJ],
-                    jr jdqd[JCM_NJ]) {
+void JCM_N(jdot_qd)(const jcm_model *m, jcm_data *d, const jr q[JC_NJ], const jr qd[JC_NJ],
+                    jr jdqd[JC_NJ]) {
   fk_frames(m, d, q);
   jr w[3] = {JZERO, JZERO, JZERO}, wd[3] = {JZERO, JZERO, JZERO}, a[3] = {JZERO, JZERO, JZERO};
-  for (int i = 0; i < JCM_NJ; ++i) {
+  for (int i = 0; i < JC_NJ; ++i) {
     const jr *R = d->R0[i];
     jr z[3] = {R[2], R[5], R[8]}, wxz[3], t[3], u[3];
     JV_CROSS(wxz, w, z);

@@ -23,16 +23,16 @@
 
 /* Table 3.3 read as classic DH rows (alpha_i, a_i, d_i, theta_i = q_i) with eq 3.4:
    alpha = pi/2, pi, pi/2, pi/3, pi/3, pi. */
-static const jr k_dh_a[JCM_NJ] = {JR_C(0.0), JR_C(D2), JR_C(0.0), JR_C(0.0), JR_C(0.0), JR_C(0.0)};
-static const jr k_dh_d[JCM_NJ] = {JR_C(D1), JR_C(0.0), JR_C(-E2), JR_C(-D4B), JR_C(-D5B), JR_C(-D6B)};
-static const jr k_cos_alpha[JCM_NJ] = {JR_C(0.0), JR_C(-1.0), JR_C(0.0), JR_C(COS_PI3), JR_C(COS_PI3), JR_C(-1.0)};
-static const jr k_sin_alpha[JCM_NJ] = {JR_C(1.0), JR_C(0.0), JR_C(1.0), JR_C(SIN_PI3), JR_C(SIN_PI3), JR_C(0.0)};
+static const jr k_dh_a[JC_NJ] = {JR_C(0.0), JR_C(D2), JR_C(0.0), JR_C(0.0), JR_C(0.0), JR_C(0.0)};
+static const jr k_dh_d[JC_NJ] = {JR_C(D1), JR_C(0.0), JR_C(-E2), JR_C(-D4B), JR_C(-D5B), JR_C(-D6B)};
+static const jr k_cos_alpha[JC_NJ] = {JR_C(0.0), JR_C(-1.0), JR_C(0.0), JR_C(COS_PI3), JR_C(COS_PI3), JR_C(-1.0)};
+static const jr k_sin_alpha[JC_NJ] = {JR_C(1.0), JR_C(0.0), JR_C(1.0), JR_C(SIN_PI3), JR_C(SIN_PI3), JR_C(0.0)};
 
 /* Table B.1: augmented links (link + actuator + rings), COM and inertia about the COM in DH
    frame i; products of inertia are tensor entries (used as printed). */
-static const jr k_mass[JCM_NJ] = {JR_C(0.767664), JR_C(0.99571300239), JR_C(0.79668391394),
+static const jr k_mass[JC_NJ] = {JR_C(0.767664), JR_C(0.99571300239), JR_C(0.79668391394),
                                   JR_C(0.41737), JR_C(0.41737), JR_C(1.07541)};
-static const jr k_com[JCM_NJ][3] = {
+static const jr k_com[JC_NJ][3] = {
     {JR_C(-0.000063842137053), JR_C(-0.0958711563339924), JR_C(0.002424491386880)},
     {JR_C(-0.322594959701929), JR_C(0.000022679833280), JR_C(0.014126962029412)},
     {JR_C(0.000026085587226), JR_C(-0.001675695131239), JR_C(-0.017063936999105)},
@@ -40,7 +40,7 @@ static const jr k_com[JCM_NJ][3] = {
     {JR_C(-0.022530478339697), JR_C(0.000016695497999), JR_C(0.023535326664142)},
     {JR_C(-0.004633704633582), JR_C(0.000013801061921), JR_C(-0.106251253568406)}};
 /* xx yy zz xy xz yz */
-static const jr k_inertia[JCM_NJ][6] = {
+static const jr k_inertia[JC_NJ][6] = {
     {JR_C(0.002231083822876), JR_C(0.000620733840723), JR_C(0.002398007441187),
      JR_C(0.000006815637176), JR_C(-0.000019787600863), JR_C(-0.000306288710418)},
     {JR_C(0.004162524943115), JR_C(0.025495429281017), JR_C(0.021736935450151),
@@ -81,7 +81,7 @@ jcm_status_t JCM_N(init)(jcm_model *m) {
   if (m == NULL) return JCM_ERR_NULL;
   memset(m, 0, sizeof *m);
   uint32_t nsat = 0;
-  for (int i = 0; i < JCM_NJ; ++i) {
+  for (int i = 0; i < JC_NJ; ++i) {
     m->dh_a_m[i] = k_dh_a[i];
     m->dh_d_m[i] = k_dh_d[i];
     m->dh_cos_alpha[i] = k_cos_alpha[i];

@@ -35,6 +35,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "jaco/arm.h"
 #include "jaco/model.h"
 #include "rs485/rs485.h"
 
@@ -42,7 +43,6 @@
 extern "C" {
 #endif
 
-#define JC_ACT_NJ 6
 #define JC_ACT_MAX_REPLIES 3
 
 typedef enum jc_act_status {
@@ -90,21 +90,21 @@ typedef struct jc_clock {
  * the model at init so the two cannot disagree. torque_meas_sign flips the
  * measured torque only (abr_jaco2 found joint 2's reading flipped at one time). */
 typedef struct jc_joint_map_cfg {
-  int8_t sign[JC_ACT_NJ];             /* +1 or -1 */
-  double zero_offset_deg[JC_ACT_NJ];  /* finite */
-  int8_t torque_meas_sign[JC_ACT_NJ]; /* +1 or -1 */
+  int8_t sign[JC_NJ];             /* +1 or -1 */
+  double zero_offset_deg[JC_NJ];  /* finite */
+  int8_t torque_meas_sign[JC_NJ]; /* +1 or -1 */
 } jc_joint_map_cfg;
 
 /* Identity: sign +1, offset 0, torque_meas_sign +1. */
 void jc_joint_map_cfg_default(jc_joint_map_cfg *cfg);
 
 typedef struct jc_joint_map {
-  double pos_scale_rad_per_deg[JC_ACT_NJ]; /* sign * sigma * pi/180 */
-  double pos_offset_rad[JC_ACT_NJ];        /* q_dh at actuator_deg = 0 */
-  double tau_cmd_scale[JC_ACT_NJ];         /* DH Nm -> actuator Nm (sign * sigma) */
-  double tau_meas_scale[JC_ACT_NJ];        /* actuator Nm -> DH Nm */
-  double sigma[JC_ACT_NJ];                 /* Table 3.4: d q_dh / d robot (+-1) */
-  double robot0_rad[JC_ACT_NJ];            /* Table 3.4: q_dh at robot angle 0 */
+  double pos_scale_rad_per_deg[JC_NJ]; /* sign * sigma * pi/180 */
+  double pos_offset_rad[JC_NJ];        /* q_dh at actuator_deg = 0 */
+  double tau_cmd_scale[JC_NJ];         /* DH Nm -> actuator Nm (sign * sigma) */
+  double tau_meas_scale[JC_NJ];        /* actuator Nm -> DH Nm */
+  double sigma[JC_NJ];                 /* Table 3.4: d q_dh / d robot (+-1) */
+  double robot0_rad[JC_NJ];            /* Table 3.4: q_dh at robot angle 0 */
 } jc_joint_map;
 
 /* d is scratch for the model's Table 3.4 conversion. */
@@ -152,13 +152,13 @@ typedef struct jc_bus_master {
   rs_plan_t plan;                 /* the open exchange: who answers what */
   bool window_open;
   int64_t write_ns;               /* clock when the open exchange was written */
-  jc_reply_set reply[JC_ACT_NJ];
-  jc_act_counters act[JC_ACT_NJ];
+  jc_reply_set reply[JC_NJ];
+  jc_act_counters act[JC_NJ];
   /* Flags since the last jc_bm_clear_events (bit j = joint j). */
   uint8_t error_mask;             /* 0x30 received */
-  uint32_t error_type[JC_ACT_NJ]; /* last 0x30 error type */
+  uint32_t error_type[JC_NJ]; /* last 0x30 error type */
   uint8_t mode_report_mask;       /* unsolicited 0x204 received */
-  uint32_t mode_report[JC_ACT_NJ];/* its value (257 torque, 1 position) */
+  uint32_t mode_report[JC_NJ];/* its value (257 torque, 1 position) */
   /* Bus-level counters. */
   uint32_t unattributed;          /* valid messages from a source not in the joints */
   uint32_t io_errors;             /* seam errors */
@@ -177,7 +177,7 @@ jc_act_status jc_bm_drain(jc_bus_master *bm);
 /* Drains, then writes msgs[j] for every joint j in send_mask (one write), opens
  * a window in which joint j is expected to answer with expect_cmd[0..n_expect-1]
  * in order. */
-jc_act_status jc_bm_exchange(jc_bus_master *bm, const rs_msg_t msgs[JC_ACT_NJ],
+jc_act_status jc_bm_exchange(jc_bus_master *bm, const rs_msg_t msgs[JC_NJ],
                              uint8_t send_mask, const uint16_t *expect_cmd,
                              uint8_t n_expect);
 

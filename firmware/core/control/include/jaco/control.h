@@ -44,12 +44,12 @@
 #include <stdint.h>
 
 #include "jaco/model.h"
+#include "jaco/arm.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-#define JC_CTRL_NJ 6
 #define JC_NAME_LEN 32 /* names incl. the terminating NUL */
 
 /* Declared ahead: the gain designers below take the model workspace too. */
@@ -69,16 +69,16 @@ const char *jc_ctrl_status_name(jc_ctrl_status s);
 
 /* Joint state as the controller sees it (DH frame). */
 typedef struct jc_joint_state {
-  double q_rad[JC_CTRL_NJ];
-  double qd_rad_s[JC_CTRL_NJ];
-  double tau_meas_Nm[JC_CTRL_NJ];
+  double q_rad[JC_NJ];
+  double qd_rad_s[JC_NJ];
+  double tau_meas_Nm[JC_NJ];
 } jc_joint_state;
 
 /* Reference of one cycle (DH frame). */
 typedef struct jc_reference {
-  double q_rad[JC_CTRL_NJ];
-  double qd_rad_s[JC_CTRL_NJ];
-  double qdd_rad_s2[JC_CTRL_NJ];
+  double q_rad[JC_NJ];
+  double qd_rad_s[JC_NJ];
+  double qdd_rad_s2[JC_NJ];
   /* ---- task-space reference: flange pose in the base frame ----
    * Set by the task trajectories (task_valid = true), which also fill q/qd/qdd above
    * with the inverse kinematics of the path, so joint controllers and the tracking
@@ -96,13 +96,13 @@ typedef struct jc_reference {
 
 /* Gains of every controller (one struct so the configuration file has one place). */
 typedef struct jc_ctrl_gains {
-  double kp_1_s2[JC_CTRL_NJ]; /* ct_joint_pd Kp (1/s^2), Table 5.3 */
-  double kd_1_s[JC_CTRL_NJ];  /* ct_joint_pd Kd (1/s), Table 5.3 */
+  double kp_1_s2[JC_NJ]; /* ct_joint_pd Kp (1/s^2), Table 5.3 */
+  double kd_1_s[JC_NJ];  /* ct_joint_pd Kd (1/s), Table 5.3 */
   /* ct_joint_pd/hold: reflected rotor inertia J_rotor G^2 per joint (kg m^2), added to
    * the model's M(q) diagonal (tau += J_a w). Not public for the JACO2; 0 by default.
    * hostsim assumes 0.128 (joints 1-3) / 0.0121 (4-6): without it the wrist, whose link
    * inertia is ~60x smaller, tracks an order of magnitude worse. */
-  double armature_kgm2[JC_CTRL_NJ];
+  double armature_kgm2[JC_NJ];
   /* ---- task-space controllers (docs/controllers.md) ----
    * jt_pid, nullspace_pinv, nullspace_dyn: wrench PID, Table 5.2. Position axes are
    * base-frame axes, orientation axes are flange axes (the frame of eq 4.5). */
@@ -118,8 +118,8 @@ typedef struct jc_ctrl_gains {
    * Zero below qd_soft; it damps what the task-space D term cannot see near a
    * singularity (J qd ~ 0 along the lost direction), e.g. the wrist spinning where
    * eq 5.2's path crosses q5 = -pi. kd = 0 turns it off. */
-  double jt_qd_soft_rad_s[JC_CTRL_NJ];   /* 80 % of the no-load speeds */
-  double jt_kd_soft_Nms_rad[JC_CTRL_NJ]; /* 2 (joints 1-3), 0.5 (4-6) */
+  double jt_qd_soft_rad_s[JC_NJ];   /* 80 % of the no-load speeds */
+  double jt_kd_soft_Nms_rad[JC_NJ]; /* 2 (joints 1-3), 0.5 (4-6) */
   /* posture_ref (section 4.3): task PID -> velocity reference (Table 5.5),
    * inner joint-velocity P loop (Table 5.4, eq 4.23). */
   double pr_kp_pos_1_s[3];        /* 80 */
@@ -128,8 +128,8 @@ typedef struct jc_ctrl_gains {
   double pr_kp_ori_1_s[3];        /* 25 */
   double pr_ki_ori_1_s2[3];       /* 10 */
   double pr_kd_ori[3];            /* 3.5 */
-  double pr_kv_1_s[JC_CTRL_NJ];   /* 60.5 70.5 87.5 90 90 600 */
-  double pr_qd_max_rad_s[JC_CTRL_NJ]; /* clamp of the joint-velocity reference */
+  double pr_kv_1_s[JC_NJ];   /* 60.5 70.5 87.5 90 90 600 */
+  double pr_qd_max_rad_s[JC_NJ]; /* clamp of the joint-velocity reference */
   /* Anti-windup: each integral component is clamped to +-these (all controllers). */
   double task_i_pos_max_m_s;      /* integral of the position error, m s */
   double task_i_ori_max_rad_s;    /* integral of the orientation error, rad s */
@@ -150,8 +150,8 @@ typedef struct jc_ctrl_gains {
   /* ct_joint_pd/hold honour friction_ff too, on the reference velocity (no chatter at
    * rest). Against hostsim's default arm it brings the eq 5.3 sinusoid from a
    * TRACKING_LIMIT fault to 0.14-0.71 deg RMS (docs/firmware-core.md). */
-  double fric_coulomb_Nm[JC_CTRL_NJ];      /* Fc: tau += Fc qd / sqrt(qd^2 + eps^2) */
-  double fric_viscous_Nms_rad[JC_CTRL_NJ]; /* Fv: tau += Fv qd */
+  double fric_coulomb_Nm[JC_NJ];      /* Fc: tau += Fc qd / sqrt(qd^2 + eps^2) */
+  double fric_viscous_Nms_rad[JC_NJ]; /* Fv: tau += Fv qd */
   double fric_eps_rad_s;          /* smoothing of sign(qd) (no chatter at rest) */
 } jc_ctrl_gains;
 
@@ -166,7 +166,7 @@ void jc_ctrl_gains_default_task(jc_ctrl_gains *g);
 
 /* Per-controller state (a union: the storage is fixed whatever is chosen). */
 typedef struct jc_ctrl_hold_state {
-  double q_hold_rad[JC_CTRL_NJ];
+  double q_hold_rad[JC_NJ];
 } jc_ctrl_hold_state;
 /* ---- task-space controllers ---- */
 typedef struct jc_ctrl_task_state {
@@ -175,7 +175,7 @@ typedef struct jc_ctrl_task_state {
   double pos_err_m[3];       /* last errors (for logs and tests) */
   double ori_err_rad[3];
   double dls_mu;             /* last conditioning measure of the primary inverse */
-  double qd_ref_rad_s[JC_CTRL_NJ]; /* posture_ref: last joint-velocity reference */
+  double qd_ref_rad_s[JC_NJ]; /* posture_ref: last joint-velocity reference */
   uint32_t n_steps;
   uint32_t n_dls_active;     /* cycles with damping > 0 (near a singularity) */
   uint32_t n_orient_singular;/* angle-axis near pi (threshold of eq 4.6 used) */
@@ -206,11 +206,11 @@ struct jc_ctrl_model {
 jc_ctrl_status jc_gain_pd(double w_rad_s, double zeta, double m, double dt_s, double *kp, double *kd);
 jc_ctrl_status jc_gain_pid(double w_rad_s, double m, double dt_s, double *kp, double *ki, double *kd);
 /* ct_joint_pd: Kp_j = w_j^2, Kd_j = 2 zeta w_j per joint. */
-jc_ctrl_status jc_gain_design_joint(const double w_rad_s[JC_CTRL_NJ], double zeta, double dt_s,
+jc_ctrl_status jc_gain_design_joint(const double w_rad_s[JC_NJ], double zeta, double dt_s,
                                     jc_ctrl_gains *g);
 /* jt_pid / nullspace_*: PID per axis with the task inertia of pose q (diagonal of
  * Lambda = (J M^-1 J^T)^-1, base-frame J, from the model) as m. */
-jc_ctrl_status jc_gain_design_task(const jc_ctrl_model *m, const double q_rad[JC_CTRL_NJ],
+jc_ctrl_status jc_gain_design_task(const jc_ctrl_model *m, const double q_rad[JC_NJ],
                                    double w_pos_rad_s, double w_ori_rad_s, double dt_s,
                                    jc_ctrl_gains *g);
 /* posture_ref: inner loop Kv = w_inner (first order, all joints); outer PI on the
@@ -226,7 +226,7 @@ typedef struct jc_controller_ops {
   void (*reset)(struct jc_controller *c, const jc_joint_state *s); /* at the switch to RUNNING */
   jc_ctrl_status (*step)(struct jc_controller *c, const jc_ctrl_model *m,
                          const jc_joint_state *s, const jc_reference *ref,
-                         double tau_Nm[JC_CTRL_NJ]);
+                         double tau_Nm[JC_NJ]);
 } jc_controller_ops;
 
 typedef struct jc_controller {
@@ -246,9 +246,9 @@ const jc_controller_ops *jc_controller_at(size_t i);
  * J# = W^-1 J_v^T (J_v W^-1 J_v^T + l^2 I)^-1, W = M(q) (dyn) or I, damped near a
  * singularity as the gains say. *mu (may be NULL): the conditioning measure. */
 jc_ctrl_status jc_ctrl_nullspace_project(const jc_ctrl_model *m, const jc_ctrl_gains *g,
-                                         const double q_rad[JC_CTRL_NJ], bool dyn,
-                                         const double tau0_Nm[JC_CTRL_NJ],
-                                         double tau_N_Nm[JC_CTRL_NJ], double *mu);
+                                         const double q_rad[JC_NJ], bool dyn,
+                                         const double tau0_Nm[JC_NJ],
+                                         double tau_N_Nm[JC_NJ], double *mu);
 
 /* Binds ops + gains and validates. */
 jc_ctrl_status jc_controller_init(jc_controller *c, const char *name, const jc_ctrl_gains *gains);
@@ -257,12 +257,12 @@ void jc_controller_reset(jc_controller *c, const jc_joint_state *s);
  * check turns into a fault, so an error can never become a command. */
 jc_ctrl_status jc_controller_step(jc_controller *c, const jc_ctrl_model *m,
                                   const jc_joint_state *s, const jc_reference *ref,
-                                  double tau_Nm[JC_CTRL_NJ]);
+                                  double tau_Nm[JC_NJ]);
 
 /* ---------------------------------------------------------------- trajectories */
 
 typedef struct jc_traj_params {
-  double amplitude_rad[JC_CTRL_NJ]; /* sinusoid A per joint (default 20 deg each) */
+  double amplitude_rad[JC_NJ]; /* sinusoid A per joint (default 20 deg each) */
   double period_s;                  /* sinusoid T (default 8 s) */
   double phase_rad;                 /* sinusoid phi (default -pi/2: starts at rest) */
   /* ---- task-space and quintic trajectories ---- */
@@ -272,7 +272,7 @@ typedef struct jc_traj_params {
   double x_0_m[3];                  /* task_* with start_from_fk = false: X_0 (eq 5.2) */
   double euler_0_rad[3];
   bool start_from_fk;               /* X_0 = FK(q0) (default; no step at the start) */
-  double q_f_rad[JC_CTRL_NJ];       /* quintic: final joint pose (DH, absolute) */
+  double q_f_rad[JC_NJ];       /* quintic: final joint pose (DH, absolute) */
 } jc_traj_params;
 
 void jc_traj_params_default(jc_traj_params *p);
@@ -295,8 +295,8 @@ typedef struct jc_trajectory_ops {
 #define JC_TRAJ_KNOTS 41 /* IK knots over duration_s (0.4 s apart for 16 s) */
 typedef struct jc_traj_task_plan {
   double x0_m[3], euler0_rad[3];    /* X_0 actually used */
-  double q_knot_rad[JC_TRAJ_KNOTS][JC_CTRL_NJ];   /* IK of the path at the knots */
-  double qd_knot_rad_s[JC_TRAJ_KNOTS][JC_CTRL_NJ];
+  double q_knot_rad[JC_TRAJ_KNOTS][JC_NJ];   /* IK of the path at the knots */
+  double qd_knot_rad_s[JC_TRAJ_KNOTS][JC_NJ];
   double ik_residual_max;           /* worst pose residual |e_p| + |e_o| of the knots (m + rad) */
   double ik_residual_end;           /* the same at t_f (eq 5.2's X_f is ~1 cm beyond reach) */
   jc_ctrl_status status;            /* OK, or ERR_PARAMS when the path is far out of reach
@@ -307,7 +307,7 @@ typedef struct jc_traj_task_plan {
 typedef struct jc_trajectory {
   const jc_trajectory_ops *ops;
   jc_traj_params params;
-  double q0_rad[JC_CTRL_NJ]; /* start pose, set by jc_trajectory_start */
+  double q0_rad[JC_NJ]; /* start pose, set by jc_trajectory_start */
   jc_traj_task_plan plan;    /* task trajectories only */
 } jc_trajectory;
 
@@ -317,7 +317,7 @@ const jc_trajectory_ops *jc_trajectory_find(const char *name);
 size_t jc_trajectory_count(void);
 const jc_trajectory_ops *jc_trajectory_at(size_t i);
 jc_ctrl_status jc_trajectory_init(jc_trajectory *t, const char *name, const jc_traj_params *p);
-void jc_trajectory_start(jc_trajectory *t, const double q0_rad[JC_CTRL_NJ]);
+void jc_trajectory_start(jc_trajectory *t, const double q0_rad[JC_NJ]);
 void jc_trajectory_eval(const jc_trajectory *t, double t_s, jc_reference *ref);
 
 /* ---------------------------------------------------------------- math */

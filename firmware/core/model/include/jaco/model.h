@@ -40,11 +40,11 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include "jaco/arm.h" /* JC_NJ, the actuators' limits */
+
 #ifdef __cplusplus
 extern "C" {
 #endif
-
-#define JCM_NJ 6 /* joints */
 
 /* Status codes of every call that can fail (OK = 0). */
 typedef enum {
@@ -69,12 +69,6 @@ typedef struct {
 } jcm_payload_t;
 
 #define JCM_PAYLOAD_MAX_KG 2.6   /* JACO2 rated payload is 2.6 kg at mid-range (Appendix E) */
-
-/* Actuator limits used by the tests and the range analysis (Appendix F). */
-#define JCM_PEAK_TORQUE_BIG_NM   30.5   /* K-75+, joints 1-3 */
-#define JCM_PEAK_TORQUE_SMALL_NM  6.8   /* K-58, joints 4-6 */
-#define JCM_NO_LOAD_SPEED_BIG_DPS   73.0  /* 12.2 rpm */
-#define JCM_NO_LOAD_SPEED_SMALL_DPS 122.0 /* 20.3 rpm */
 
 /* Fixed-point format of the fixed build: value = raw / 2^JCM_X_FRAC_BITS. */
 #define JCM_X_FRAC_BITS 20
@@ -148,16 +142,16 @@ typedef JC_MODEL__P(data_t) jc_model_data_t;
 /* Model: constants, written by init/set_payload only. */
 typedef struct {
   /* Classic DH (Table 3.3, eq 3.4): theta_i = q_i. */
-  JCM__R dh_a_m[JCM_NJ];
-  JCM__R dh_d_m[JCM_NJ];
-  JCM__R dh_cos_alpha[JCM_NJ];
-  JCM__R dh_sin_alpha[JCM_NJ];
+  JCM__R dh_a_m[JC_NJ];
+  JCM__R dh_d_m[JC_NJ];
+  JCM__R dh_cos_alpha[JC_NJ];
+  JCM__R dh_sin_alpha[JC_NJ];
   /* Augmented links (Table B.1) with the payload folded into link 6. */
-  JCM__R mass_kg[JCM_NJ];
-  JCM__R com_m[JCM_NJ][3];            /* COM in DH frame i */
-  JCM__R mass_com_kgm[JCM_NJ][3];     /* mass_kg * com_m, precomputed */
-  JCM__R inertia_com_kgm2[JCM_NJ][6]; /* about the COM, frame i: xx yy zz xy xz yz */
-  JCM__R inertia_origin_kgm2[JCM_NJ][6]; /* the same about the origin of frame i (for CRBA) */
+  JCM__R mass_kg[JC_NJ];
+  JCM__R com_m[JC_NJ][3];            /* COM in DH frame i */
+  JCM__R mass_com_kgm[JC_NJ][3];     /* mass_kg * com_m, precomputed */
+  JCM__R inertia_com_kgm2[JC_NJ][6]; /* about the COM, frame i: xx yy zz xy xz yz */
+  JCM__R inertia_origin_kgm2[JC_NJ][6]; /* the same about the origin of frame i (for CRBA) */
   /* Link 6 without payload, and the payload (for set_payload). */
   JCM__R link6_mass_kg;
   JCM__R link6_com_m[3];
@@ -169,15 +163,15 @@ typedef struct {
 
 /* Data: per-cycle workspace, plus event counters. */
 typedef struct {
-  JCM__R R0[JCM_NJ + 1][9];           /* rotation of T_0^i, i = 0..6 (row-major) */
-  JCM__R p0_m[JCM_NJ + 1][3];         /* origin of frame i in the base frame */
-  JCM__R sin_q[JCM_NJ], cos_q[JCM_NJ];
-  JCM__R w[JCM_NJ][3], wd[JCM_NJ][3], acc[JCM_NJ][3]; /* RNEA, frame i */
-  JCM__R f[JCM_NJ + 1][3], n[JCM_NJ + 1][3];         /* RNEA wrenches, frame i */
-  JCM__R M[JCM_NJ * JCM_NJ];          /* last mass matrix */
-  JCM__R L[JCM_NJ * JCM_NJ];          /* last Cholesky factor (lower) */
-  JCM__R J[JCM_NJ * JCM_NJ];          /* last Jacobian */
-  JCM__R tmp[JCM_NJ * JCM_NJ];
+  JCM__R R0[JC_NJ + 1][9];           /* rotation of T_0^i, i = 0..6 (row-major) */
+  JCM__R p0_m[JC_NJ + 1][3];         /* origin of frame i in the base frame */
+  JCM__R sin_q[JC_NJ], cos_q[JC_NJ];
+  JCM__R w[JC_NJ][3], wd[JC_NJ][3], acc[JC_NJ][3]; /* RNEA, frame i */
+  JCM__R f[JC_NJ + 1][3], n[JC_NJ + 1][3];         /* RNEA wrenches, frame i */
+  JCM__R M[JC_NJ * JC_NJ];          /* last mass matrix */
+  JCM__R L[JC_NJ * JC_NJ];          /* last Cholesky factor (lower) */
+  JCM__R J[JC_NJ * JC_NJ];          /* last Jacobian */
+  JCM__R tmp[JC_NJ * JC_NJ];
   /* Counters (never reset by the model; jcm_<s>_data_reset clears them). */
   uint32_t n_saturations;             /* fixed build: results clamped to the Q range */
   uint32_t n_not_spd;                 /* Cholesky refused a matrix */
@@ -200,19 +194,19 @@ void JCM__N(data_reset)(JCM__N(data_t) *d);
 /* ---- angles (Table 3.4) ---- */
 /* Robot angles in degrees (any unwrapped value the actuators report) -> DH rad in (-pi, pi].
    Fixed build: degrees beyond +-2047 saturate (counted); use the double layer for those. */
-void JCM__N(robot_deg_to_dh_rad)(JCM__N(data_t) *d, const JCM__R robot_deg[JCM_NJ], JCM__R q_rad[JCM_NJ]);
+void JCM__N(robot_deg_to_dh_rad)(JCM__N(data_t) *d, const JCM__R robot_deg[JC_NJ], JCM__R q_rad[JC_NJ]);
 /* DH rad -> robot degrees in [0, 360). */
-void JCM__N(dh_rad_to_robot_deg)(JCM__N(data_t) *d, const JCM__R q_rad[JCM_NJ], JCM__R robot_deg[JCM_NJ]);
+void JCM__N(dh_rad_to_robot_deg)(JCM__N(data_t) *d, const JCM__R q_rad[JC_NJ], JCM__R robot_deg[JC_NJ]);
 
 /* ---- kinematics ---- */
 /* All frames T_0^i into d (eq 3.3-3.4); T_base_flange (4x4, may be NULL). */
-void JCM__N(fk)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const JCM__R q[JCM_NJ], JCM__R T_base_flange[16]);
+void JCM__N(fk)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const JCM__R q[JC_NJ], JCM__R T_base_flange[16]);
 /* Geometric Jacobian of the flange origin (eq 3.11), angular rows in `frame` (eq 3.12). */
-void JCM__N(jacobian)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const JCM__R q[JCM_NJ],
-                      jcm_frame_t frame, JCM__R J[JCM_NJ * JCM_NJ]);
+void JCM__N(jacobian)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const JCM__R q[JC_NJ],
+                      jcm_frame_t frame, JCM__R J[JC_NJ * JC_NJ]);
 /* Jdot(q,qd) qd of the base-frame Jacobian: flange [a; wdot] with qdd = 0, no gravity. */
-void JCM__N(jdot_qd)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const JCM__R q[JCM_NJ],
-                     const JCM__R qd[JCM_NJ], JCM__R jdqd[JCM_NJ]);
+void JCM__N(jdot_qd)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const JCM__R q[JC_NJ],
+                     const JCM__R qd[JC_NJ], JCM__R jdqd[JC_NJ]);
 
 /* ---- orientation (eq 4.4-4.7) ---- */
 /* R = Rx(a) Ry(b) Rz(c), Kinova's XYZ convention (eq 4.4). */
@@ -229,52 +223,52 @@ void JCM__N(quat_error)(JCM__N(data_t) *d, const JCM__R R_c[9], const JCM__R R_d
 
 /* ---- dynamics (Table B.1, eq 3.23) ---- */
 /* Inverse dynamics by recursive Newton-Euler: tau = M qdd + C qd + g. */
-void JCM__N(rnea)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const JCM__R q[JCM_NJ],
-                  const JCM__R qd[JCM_NJ], const JCM__R qdd[JCM_NJ], JCM__R tau_Nm[JCM_NJ]);
+void JCM__N(rnea)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const JCM__R q[JC_NJ],
+                  const JCM__R qd[JC_NJ], const JCM__R qdd[JC_NJ], JCM__R tau_Nm[JC_NJ]);
 /* g(q): gravity-only Newton-Euler pass. */
-void JCM__N(gravity)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const JCM__R q[JCM_NJ], JCM__R g_Nm[JCM_NJ]);
+void JCM__N(gravity)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const JCM__R q[JC_NJ], JCM__R g_Nm[JC_NJ]);
 /* C(q,qd) qd: Newton-Euler with qdd = 0 and no gravity. */
-void JCM__N(coriolis)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const JCM__R q[JCM_NJ],
-                      const JCM__R qd[JCM_NJ], JCM__R c_Nm[JCM_NJ]);
+void JCM__N(coriolis)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const JCM__R q[JC_NJ],
+                      const JCM__R qd[JC_NJ], JCM__R c_Nm[JC_NJ]);
 /* M(q) by the composite-rigid-body algorithm, full symmetric 6x6 (also kept in d->M). */
-void JCM__N(mass_matrix)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const JCM__R q[JCM_NJ],
-                         JCM__R M[JCM_NJ * JCM_NJ]);
+void JCM__N(mass_matrix)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const JCM__R q[JC_NJ],
+                         JCM__R M[JC_NJ * JC_NJ]);
 /* qdd = M^-1 (tau - C qd - g) by Cholesky. JCM_ERR_NOT_SPD if M is not positive definite. */
-jcm_status_t JCM__N(forward_dynamics)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const JCM__R q[JCM_NJ],
-                                      const JCM__R qd[JCM_NJ], const JCM__R tau_Nm[JCM_NJ],
-                                      JCM__R qdd[JCM_NJ]);
+jcm_status_t JCM__N(forward_dynamics)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const JCM__R q[JC_NJ],
+                                      const JCM__R qd[JC_NJ], const JCM__R tau_Nm[JC_NJ],
+                                      JCM__R qdd[JC_NJ]);
 /* Task-space inertia Lambda = (J M^-1 J^T)^-1 (6x6, base-frame J). JCM_ERR_NOT_SPD near singularities. */
-jcm_status_t JCM__N(task_inertia)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const JCM__R q[JCM_NJ],
-                                  JCM__R Lambda[JCM_NJ * JCM_NJ]);
+jcm_status_t JCM__N(task_inertia)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const JCM__R q[JC_NJ],
+                                  JCM__R Lambda[JC_NJ * JC_NJ]);
 /* Dynamically consistent generalized inverse of J_v (eq 4.11, W = M):
    J# = M^-1 J_v^T (J_v M^-1 J_v^T)^-1, 6x3 row-major. */
-jcm_status_t JCM__N(dyn_pinv)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const JCM__R q[JCM_NJ],
-                              JCM__R Jv_pinv[JCM_NJ * 3]);
+jcm_status_t JCM__N(dyn_pinv)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const JCM__R q[JC_NJ],
+                              JCM__R Jv_pinv[JC_NJ * 3]);
 
 /* ---- double layer (same meaning, double arrays; scalars by pointer) ---- */
 jcm_status_t JCM__N(dbl_init)(JCM__N(model_t) *m, const jcm_payload_t *payload /* may be NULL */);
 jcm_status_t JCM__N(dbl_set_payload)(JCM__N(model_t) *m, const jcm_payload_t *payload);
-void JCM__N(dbl_robot_deg_to_dh_rad)(JCM__N(data_t) *d, const double robot_deg[JCM_NJ], double q_rad[JCM_NJ]);
-void JCM__N(dbl_dh_rad_to_robot_deg)(JCM__N(data_t) *d, const double q_rad[JCM_NJ], double robot_deg[JCM_NJ]);
-void JCM__N(dbl_fk)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const double q[JCM_NJ], double T_base_flange[16]);
-void JCM__N(dbl_jacobian)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const double q[JCM_NJ],
-                          jcm_frame_t frame, double J[JCM_NJ * JCM_NJ]);
-void JCM__N(dbl_jdot_qd)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const double q[JCM_NJ],
-                         const double qd[JCM_NJ], double jdqd[JCM_NJ]);
-void JCM__N(dbl_rnea)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const double q[JCM_NJ],
-                      const double qd[JCM_NJ], const double qdd[JCM_NJ], double tau_Nm[JCM_NJ]);
-void JCM__N(dbl_gravity)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const double q[JCM_NJ], double g_Nm[JCM_NJ]);
-void JCM__N(dbl_coriolis)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const double q[JCM_NJ],
-                          const double qd[JCM_NJ], double c_Nm[JCM_NJ]);
-void JCM__N(dbl_mass_matrix)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const double q[JCM_NJ],
-                             double M[JCM_NJ * JCM_NJ]);
-jcm_status_t JCM__N(dbl_forward_dynamics)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const double q[JCM_NJ],
-                                          const double qd[JCM_NJ], const double tau_Nm[JCM_NJ],
-                                          double qdd[JCM_NJ]);
-jcm_status_t JCM__N(dbl_task_inertia)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const double q[JCM_NJ],
-                                      double Lambda[JCM_NJ * JCM_NJ]);
-jcm_status_t JCM__N(dbl_dyn_pinv)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const double q[JCM_NJ],
-                                  double Jv_pinv[JCM_NJ * 3]);
+void JCM__N(dbl_robot_deg_to_dh_rad)(JCM__N(data_t) *d, const double robot_deg[JC_NJ], double q_rad[JC_NJ]);
+void JCM__N(dbl_dh_rad_to_robot_deg)(JCM__N(data_t) *d, const double q_rad[JC_NJ], double robot_deg[JC_NJ]);
+void JCM__N(dbl_fk)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const double q[JC_NJ], double T_base_flange[16]);
+void JCM__N(dbl_jacobian)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const double q[JC_NJ],
+                          jcm_frame_t frame, double J[JC_NJ * JC_NJ]);
+void JCM__N(dbl_jdot_qd)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const double q[JC_NJ],
+                         const double qd[JC_NJ], double jdqd[JC_NJ]);
+void JCM__N(dbl_rnea)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const double q[JC_NJ],
+                      const double qd[JC_NJ], const double qdd[JC_NJ], double tau_Nm[JC_NJ]);
+void JCM__N(dbl_gravity)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const double q[JC_NJ], double g_Nm[JC_NJ]);
+void JCM__N(dbl_coriolis)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const double q[JC_NJ],
+                          const double qd[JC_NJ], double c_Nm[JC_NJ]);
+void JCM__N(dbl_mass_matrix)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const double q[JC_NJ],
+                             double M[JC_NJ * JC_NJ]);
+jcm_status_t JCM__N(dbl_forward_dynamics)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const double q[JC_NJ],
+                                          const double qd[JC_NJ], const double tau_Nm[JC_NJ],
+                                          double qdd[JC_NJ]);
+jcm_status_t JCM__N(dbl_task_inertia)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const double q[JC_NJ],
+                                      double Lambda[JC_NJ * JC_NJ]);
+jcm_status_t JCM__N(dbl_dyn_pinv)(const JCM__N(model_t) *m, JCM__N(data_t) *d, const double q[JC_NJ],
+                                  double Jv_pinv[JC_NJ * 3]);
 void JCM__N(dbl_euler_xyz_to_R)(JCM__N(data_t) *d, const double abc_rad[3], double R[9]);
 void JCM__N(dbl_R_to_euler_xyz)(JCM__N(data_t) *d, const double R[9], double abc_rad[3]);
 void JCM__N(dbl_angle_axis_error)(JCM__N(data_t) *d, const double R_c[9], const double R_d[9],

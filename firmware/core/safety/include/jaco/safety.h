@@ -24,11 +24,12 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "jaco/arm.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-#define JC_NJ 6                 /* joints of the arm */
 #define JC_RECORDER_LEN 256u    /* cycles kept by the flight recorder */
 #define JC_TRANSITION_LOG_LEN 64u
 
@@ -132,12 +133,8 @@ typedef struct jc_limits_cfg {
   double track_rot_err_max_rad;        /* angle of R_ref^T R above -> fault */
 } jc_limits_cfg;
 
-/* Peak torques (Appendix F: K-75+ joints 1-3, K-58 joints 4-6) and no-load speeds
- * (12.2 / 20.3 rpm = 73.2 / 121.8 deg/s). Configured limits may only be lower. */
-#define JC_TAU_PEAK_BIG_NM 30.5
-#define JC_TAU_PEAK_SMALL_NM 6.8
-#define JC_QD_NOLOAD_BIG_RAD_S 1.2776   /* 73.2 deg/s */
-#define JC_QD_NOLOAD_SMALL_RAD_S 2.1259 /* 121.8 deg/s */
+/* Peak torques and no-load speeds are the arm's (jaco/arm.h, Appendix F). Configured
+ * limits may only be lower. */
 
 /* Defaults: peak torques, 0.5 Nm/cycle (250 Nm/s), the no-load speeds, soft
  * position limits at the actuators' software range, +-27.7 turns (+-174 rad), joint
