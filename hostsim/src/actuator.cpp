@@ -33,7 +33,7 @@ ActuatorParams actuator_params_default(int joint) {
     p.peak_Nm = JC_ARM_PEAK_TORQUE_SMALL_NM;
     p.nominal_Nm = JC_ARM_NOMINAL_TORQUE_SMALL_NM;
     p.torque_gradient_NmA = 7.8;
-    p.counts_per_turn = 2534400;
+    p.counts_per_turn = JC_ARM_COUNTS_PER_TURN_SMALL;
     p.noload_speed_rads = JC_ARM_NO_LOAD_SPEED_SMALL_RPM * 2 * kPi / 60;
     // Damping ratio ~0.7 on the wrist with its reflected rotor inertia (~1.2e-2 kg m^2);
     // Sim caps Kd for the physics step when the rotor inertia is off (bare wrist ~2e-4).

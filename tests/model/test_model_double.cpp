@@ -63,7 +63,7 @@ double rel_err(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 }
 
 TEST_F(DoubleModel, PeersReferenceState) {
-  // /work/shared/docs/peers.md: KDL, Pinocchio and MuJoCo agree to 4e-15 at this state.
+  // docs/peers.md: KDL, Pinocchio and MuJoCo agree to 4e-15 at this state.
   Vec6 q, qd, qdd, tau_ref, g_ref;
   q << 0.3, -0.5, 0.7, 1.1, -0.4, 0.9;
   qd << 0.1, -0.2, 0.3, -0.4, 0.5, -0.6;

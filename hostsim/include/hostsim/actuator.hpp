@@ -36,7 +36,7 @@ struct ActuatorParams {
   double peak_Nm = JC_ARM_PEAK_TORQUE_BIG_NM;             ///< software torque limit (Appendix F)
   double nominal_Nm = JC_ARM_NOMINAL_TORQUE_BIG_NM;          ///< continuous torque that heats the frame to 75 C
   double torque_gradient_NmA = 13.8; ///< current = torque / gradient
-  double counts_per_turn = 3686400;  ///< encoder resolution at the output
+  double counts_per_turn = JC_ARM_COUNTS_PER_TURN_BIG;  ///< encoder resolution at the output
   double noload_speed_rads = JC_ARM_NO_LOAD_SPEED_BIG_RPM * 2 * 3.14159265358979323846 / 60;
   double kp_Nmrad = 400, kd_Nmsrad = 15, ki_Nmrads = 2000;  ///< internal position loop
   double torque_lag_s = 0.001;       ///< first-order lag of the actuator's torque loop

@@ -26,6 +26,8 @@
 
 #include <Eigen/Dense>
 
+#include "jaco/arm.h"
+
 namespace hostsim {
 
 constexpr int kJoints = 6;
@@ -46,7 +48,8 @@ struct ArmConfig {
   Vec6 viscous_Nms{0.3, 0.3, 0.2, 0.05, 0.05, 0.05};     ///< viscous friction b
   /// Rotor inertia at the motor shaft (kg m^2); not published, an assumption.
   Vec6 rotor_inertia_kgm2{5e-6, 5e-6, 5e-6, 1e-6, 1e-6, 1e-6};
-  Vec6 gear_ratio{160, 160, 160, 110, 110, 110};        ///< Appendix F
+  Vec6 gear_ratio{JC_ARM_GEAR_RATIO_BIG,   JC_ARM_GEAR_RATIO_BIG,   JC_ARM_GEAR_RATIO_BIG,
+                  JC_ARM_GEAR_RATIO_SMALL, JC_ARM_GEAR_RATIO_SMALL, JC_ARM_GEAR_RATIO_SMALL};        ///< Appendix F
   double erp = 0.8;                 ///< docs/ode-osmesa.md: 0.8 slightly better than 0.2
 };
 

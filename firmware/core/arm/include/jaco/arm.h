@@ -31,6 +31,12 @@
 #define JC_ARM_NO_LOAD_SPEED_BIG_DPS 73.2
 #define JC_ARM_NO_LOAD_SPEED_SMALL_DPS 121.8
 
+/* Appendix F: harmonic-drive ratios and output position sensor resolution (counts a turn). */
+#define JC_ARM_GEAR_RATIO_BIG 160.0
+#define JC_ARM_GEAR_RATIO_SMALL 110.0
+#define JC_ARM_COUNTS_PER_TURN_BIG 3686400.0
+#define JC_ARM_COUNTS_PER_TURN_SMALL 2534400.0
+
 /* Appendix E/F: the actuators' software position range after start-up, +-27.7 turns. */
 #define JC_ARM_TURN_LIMIT 27.7
 #define JC_ARM_TURN_LIMIT_DEG (JC_ARM_TURN_LIMIT * 360.0)
