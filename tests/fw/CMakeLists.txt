@@ -4,6 +4,7 @@ if(TARGET jaco_port_posix)
   jaco_add_test(NAME fw_port_serial SOURCES test_port_serial.cpp LIBS jaco::port_posix LABELS fw TIMEOUT 60)
   jaco_add_test(NAME fw_port_config SOURCES test_port_config.cpp LIBS jaco::port_posix LABELS fw TIMEOUT 60)
   jaco_add_test(NAME fw_port_telem SOURCES test_port_telem.cpp LIBS jaco::port_posix LABELS fw TIMEOUT 60)
+  jaco_add_test(NAME fw_port_contract SOURCES test_port_contract.cpp LIBS jaco::port_posix LABELS fw TIMEOUT 60)
 endif()
 
 # HIL: jaco-fw against jaco-hostsim over a pty (lockstep), and the real-time rule.

@@ -1,4 +1,4 @@
-// Linux port, serial: raw byte stream over a pty pair (what hostsim offers),
+// Linux port, serial (the posix-private line behind port_bus): raw byte stream over a pty pair (what hostsim offers),
 // reads and writes against absolute deadlines, rate fallback, hang-up.
 #include <gtest/gtest.h>
 
@@ -11,7 +11,7 @@
 
 extern "C" {
 #include "jaco/port/clock.h"
-#include "jaco/port/serial.h"
+#include "jaco/port/posix/serial.h"
 }
 
 namespace {

@@ -1,6 +1,6 @@
-// Linux port, telemetry: the SPSC ring keeps order and content under a real
-// producer/consumer pair, never blocks the producer, counts drops; the
-// publisher thread drains everything on stop.
+// Linux port, telemetry: the SPSC ring (posix-private) keeps order and content
+// under a real producer/consumer pair, never blocks the producer, counts
+// drops; the contract's channel drains everything on stop.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -8,6 +8,7 @@
 #include <vector>
 
 extern "C" {
+#include "jaco/port/posix/ring.h"
 #include "jaco/port/telem.h"
 }
 
@@ -99,23 +100,31 @@ struct Sink {
 
 TEST(PortTelem, PublisherDrainsEverythingOnStop)
 {
-  port_ring_t r;
   std::vector<Rec> buf(1024);
-  ASSERT_EQ(port_ring_init(&r, buf.data(), sizeof(Rec), 1024), PORT_OK);
   Sink sink;
   Rec scratch{};
-  port_telem_t t;
-  ASSERT_EQ(port_telem_start(&t, &r, Sink::fn, &sink, &scratch, 2000000), PORT_OK);
+  port_telem_config_t cfg = {buf.data(), sizeof(Rec), 1024, Sink::fn, &sink, &scratch, 2000000};
+  port_telem *t = nullptr;
+  ASSERT_EQ(port_telem_start(&t, &cfg), PORT_OK);
+  ASSERT_NE(t, nullptr);
   for (uint64_t i = 0; i < 1000; i++) {
     Rec x{};
     x.seq = i;
-    ASSERT_TRUE(port_ring_push(&r, &x));
+    ASSERT_TRUE(port_telem_push(t, &x));
   }
-  port_telem_stop(&t);
+  port_telem_stop(t);
   ASSERT_EQ(sink.seen.size(), 1000u);
   for (uint64_t i = 0; i < 1000; i++) EXPECT_EQ(sink.seen[i], i);
-  EXPECT_EQ(t.published.load(), 1000u);
-  EXPECT_EQ(port_telem_start(&t, &r, nullptr, &sink, &scratch, 2000000), PORT_ERR_ARG);
+  EXPECT_EQ(port_telem_published(t), 1000u);
+  EXPECT_EQ(port_telem_publish_failures(t), 0u);
+  EXPECT_EQ(port_telem_dropped(t), 0u);
+  cfg.sink = nullptr;
+  EXPECT_EQ(port_telem_start(&t, &cfg), PORT_ERR_ARG);
+  EXPECT_EQ(t, nullptr);
+  cfg.sink = Sink::fn;
+  cfg.capacity = 1000;  // not a power of two
+  EXPECT_EQ(port_telem_start(&t, &cfg), PORT_ERR_ARG);
+  EXPECT_EQ(t, nullptr);
 }
 
 }  // namespace

@@ -4,6 +4,10 @@
  * telemetry thread -> real-time set-up (refused loudly unless --allow-non-rt)
  * -> open the bus -> start-up into torque mode -> 2 ms cycles until the
  * duration, a signal or a fault -> controlled stop -> summary and exit code.
+ *
+ * Bus, clock, telemetry out, stop input and status text go through the port
+ * contract (jaco/port/); the real-time set-up (jaco/port/posix/rt.h), the
+ * thread names, LCM, the options and the flight-recorder file are Linux's.
  */
 #define _GNU_SOURCE
 #include <errno.h>
@@ -16,10 +20,11 @@
 #include "fw_options.h"
 #include "fw_stats.h"
 #include "fw_telemetry.h"
+#include "jaco/port/bus.h"
 #include "jaco/port/clock.h"
-#include "jaco/port/rt.h"
-#include "jaco/port/serial.h"
-#include "jaco/port/signals.h"
+#include "jaco/port/posix/rt.h"
+#include "jaco/port/status.h"
+#include "jaco/port/stop.h"
 #include "jaco/port/telem.h"
 #include "jaco/runtime.h"
 
@@ -28,59 +33,15 @@
 #define FW_THREAD_CYCLE "jaco-fw-cycle"
 #define FW_THREAD_MAIN "jaco-fw"
 
-/* The bus seam over the port's serial line. */
-typedef struct fw_bus {
-  port_serial_t ser;
-  int64_t write_timeout_ns;
-  uint64_t write_errors;
-  uint64_t read_errors;
-  port_status_t last_error;
-} fw_bus;
-
-static int32_t bus_write(void *ctx, const uint8_t *buf, size_t len)
-{
-  fw_bus *b = (fw_bus *)ctx;
-  size_t n = 0;
-  port_status_t st = port_serial_write_until(&b->ser, buf, len, port_clock_now_ns() + b->write_timeout_ns, &n);
-  if (st != PORT_OK || n != len) {
-    b->write_errors++;
-    b->last_error = st;
-    return -1;
-  }
-  return (int32_t)len;
-}
-
-static int32_t bus_read(void *ctx, uint8_t *buf, size_t cap, int64_t deadline_ns)
-{
-  fw_bus *b = (fw_bus *)ctx;
-  size_t got = 0;
-  if (cap > INT32_MAX) {
-    cap = INT32_MAX;
-  }
-  port_status_t st = port_serial_read_until(&b->ser, buf, cap, 1, deadline_ns, &got);
-  if (st == PORT_OK || st == PORT_ERR_TIMEOUT) {
-    return (int32_t)got;
-  }
-  b->read_errors++;
-  b->last_error = st;
-  return -1;
-}
-
-static int64_t clock_now(void *ctx)
-{
-  (void)ctx;
-  return port_clock_now_ns();
-}
-
 /* Everything big is static: sized at build time, no allocation after start-up. */
 static jc_runtime g_rt;
 static fw_stats g_stats;
-static fw_bus g_bus;
+static port_bus_link g_bus;
+static port_bus_counters_t g_bus_counters; /* as they were when the bus closed */
 static fw_telem_rec g_ring_buf[FW_TELEM_RING_LEN];
 static fw_telem_rec g_scratch;
 static fw_telem_sink g_sink;
-static port_ring_t g_ring;
-static port_telem_t g_telem;
+static port_telem *g_telem;
 /* The flight recorder as it was when the fault latched: the stop sequence that
  * follows keeps recording and would push the cycles before the fault out. */
 static jc_recorder g_fault_snapshot;
@@ -100,7 +61,7 @@ static void push_events(fw_loop *L)
     r.kind = FW_REC_EVENT;
     r.ev_t_ns = port_clock_now_ns();
     if (jc_supervisor_transition(sv, L->events_sent, &r.ev)) {
-      (void)port_ring_push(&g_ring, &r);
+      (void)port_telem_push(g_telem, &r);
     }
     L->events_sent++;
   }
@@ -111,9 +72,9 @@ static void push_cycle(fw_loop *L, const jc_cycle_record *rec)
   fw_telem_rec r;
   r.kind = FW_REC_CYCLE;
   r.deadline_misses = L->deadline_misses;
-  r.drops = port_ring_dropped(&g_ring);
+  r.drops = port_telem_dropped(g_telem);
   r.cyc = *rec;
-  (void)port_ring_push(&g_ring, &r);
+  (void)port_telem_push(g_telem, &r);
 }
 
 static void dump_recorder(const char *path)
@@ -124,7 +85,7 @@ static void dump_recorder(const char *path)
   if (path && path[0]) {
     f = fopen(path, "w");
     if (!f) {
-      fprintf(stderr, "jaco-fw: cannot write the flight recorder to %s: %s\n", path, strerror(errno));
+      port_status_print("jaco-fw: cannot write the flight recorder to %s: %s\n", path, strerror(errno));
     }
   }
   if (f) {
@@ -151,21 +112,21 @@ static void dump_recorder(const char *path)
       fputc('\n', f);
     }
     fclose(f);
-    fprintf(stderr, "jaco-fw: flight recorder (%zu cycles up to the fault) written to %s\n", n, path);
+    port_status_print("jaco-fw: flight recorder (%zu cycles up to the fault) written to %s\n", n, path);
     return;
   }
   /* No file: the last few cycles on stderr. */
   size_t first = n > 8 ? n - 8 : 0;
-  fprintf(stderr, "jaco-fw: flight recorder, last %zu of %zu cycles (--fault-dump FILE for all):\n", n - first, n);
+  port_status_print("jaco-fw: flight recorder, last %zu of %zu cycles (--fault-dump FILE for all):\n", n - first, n);
   for (size_t i = first; i < n; i++) {
     const jc_cycle_record *c = jc_recorder_at(rec, i);
-    fprintf(stderr, "  cycle %" PRIu64 " %s replied 0x%02x stale 0x%02x limits 0x%x miss %u corrupt %u err %u tau_cmd",
+    port_status_print("  cycle %" PRIu64 " %s replied 0x%02x stale 0x%02x limits 0x%x miss %u corrupt %u err %u tau_cmd",
             c->cycle, jc_state_name((jc_state)c->state), c->replied_mask, c->stale_mask, c->limit_flags,
             c->missing_total, c->corrupt_total, c->error_total);
     for (int j = 0; j < 6; j++) {
-      fprintf(stderr, " %.3f", c->tau_cmd_Nm[j]);
+      port_status_print(" %.3f", c->tau_cmd_Nm[j]);
     }
-    fputc('\n', stderr);
+    port_status_print("\n");
   }
 }
 
@@ -181,13 +142,13 @@ static void print_bus_summary(FILE *f)
   fprintf(f, "bus totals             corrupt bytes %u, unattributed %u, seam errors %u, writes %u\n",
           jc_bm_corrupt_bytes(bm), bm->unattributed, bm->io_errors, bm->writes);
   fprintf(f, "serial                 tx %" PRIu64 " B, rx %" PRIu64 " B, read timeouts %" PRIu64 ", io errors %" PRIu64 "\n",
-          g_bus.ser.counters.bytes_tx, g_bus.ser.counters.bytes_rx, g_bus.ser.counters.read_timeouts,
-          g_bus.ser.counters.io_errors);
+          g_bus_counters.bytes_tx, g_bus_counters.bytes_rx, g_bus_counters.read_timeouts,
+          g_bus_counters.io_errors);
 }
 
 static void shutdown_telemetry(lcm_t *lcm)
 {
-  port_telem_stop(&g_telem);
+  port_telem_stop(g_telem);
   if (lcm) {
     lcm_destroy(lcm);
   }
@@ -199,7 +160,7 @@ int main(int argc, char **argv)
   char err[1024];
   fw_options_default(&o);
   if (fw_options_parse(&o, argc, argv, err, sizeof err) != 0) {
-    fprintf(stderr, "jaco-fw: %s\n(jaco-fw --help lists every option)\n", err);
+    port_status_print("jaco-fw: %s\n(jaco-fw --help lists every option)\n", err);
     return FW_EXIT_USAGE;
   }
   if (o.help) {
@@ -208,7 +169,7 @@ int main(int argc, char **argv)
   }
   static jc_config cfg;
   if (fw_options_to_core(&o, &cfg, err, sizeof err) != 0) {
-    fprintf(stderr, "jaco-fw: %s\n", err);
+    port_status_print("jaco-fw: %s\n", err);
     return FW_EXIT_USAGE;
   }
   if (o.print_config) {
@@ -217,13 +178,18 @@ int main(int argc, char **argv)
   }
 
   /* The core validates everything before anything is opened. */
-  g_bus.ser.fd = -1;
+  port_status_t ps = port_clock_init();
+  if (ps != PORT_OK) {
+    port_status_print("jaco-fw: cannot start the clock: %s\n", port_status_str(ps));
+    return FW_EXIT_SETUP;
+  }
+  g_bus.bus = NULL;
   g_bus.write_timeout_ns = cfg.reply_timeout_ns;
-  jc_bus bus = {&g_bus, bus_write, bus_read};
-  jc_clock clk = {NULL, clock_now};
+  jc_bus bus = port_bus_seam(&g_bus);
+  jc_clock clk = port_clock_seam();
   jc_rt_status rs = jc_runtime_init(&g_rt, &cfg, &bus, &clk);
   if (rs != JC_RT_OK) {
-    fprintf(stderr, "jaco-fw: configuration rejected by the runtime: %s (%s)\n", g_rt.config_error,
+    port_status_print("jaco-fw: configuration rejected by the runtime: %s (%s)\n", g_rt.config_error,
             jc_rt_status_name(rs));
     return FW_EXIT_USAGE;
   }
@@ -234,22 +200,23 @@ int main(int argc, char **argv)
   if (strcmp(o.lcm_url, "none") != 0) {
     lcm = lcm_create(o.lcm_url);
     if (!lcm) {
-      fprintf(stderr, "jaco-fw: cannot create LCM on '%s' (option --lcm-url)\n", o.lcm_url);
+      port_status_print("jaco-fw: cannot create LCM on '%s' (option --lcm-url)\n", o.lcm_url);
       return FW_EXIT_SETUP;
     }
   }
   g_sink.lcm = lcm;
   g_sink.print_events = true;
-  if (port_ring_init(&g_ring, g_ring_buf, sizeof g_ring_buf[0], FW_TELEM_RING_LEN) != PORT_OK ||
-      port_telem_start(&g_telem, &g_ring, fw_telem_sink_fn, &g_sink, &g_scratch, (long)cfg.period_ns) != PORT_OK) {
-    fprintf(stderr, "jaco-fw: cannot start the telemetry thread\n");
+  const port_telem_config_t tcfg = {g_ring_buf, sizeof g_ring_buf[0], FW_TELEM_RING_LEN, fw_telem_sink_fn,
+                                    &g_sink, &g_scratch, cfg.period_ns};
+  if (port_telem_start(&g_telem, &tcfg) != PORT_OK) {
+    port_status_print("jaco-fw: cannot start the telemetry thread\n");
     if (lcm) {
       lcm_destroy(lcm);
     }
     return FW_EXIT_SETUP;
   }
-  if (port_signal_install() != PORT_OK) {
-    fprintf(stderr, "jaco-fw: cannot install the SIGINT/SIGTERM handlers\n");
+  if (port_stop_install() != PORT_OK) {
+    port_status_print("jaco-fw: cannot install the SIGINT/SIGTERM handlers\n");
     shutdown_telemetry(lcm);
     return FW_EXIT_SETUP;
   }
@@ -260,10 +227,10 @@ int main(int argc, char **argv)
   port_rt_setup(&req, &rep);
   char line[1024];
   port_rt_describe(&req, &rep, line, sizeof line);
-  fprintf(stderr, "%s\n", line);
+  port_status_print("%s\n", line);
   bool rt_ok = port_rt_ok(&req, &rep) && o.rt_priority > 0 && o.rt_lock_memory;
   if (!rt_ok && !o.allow_non_rt) {
-    fprintf(stderr,
+    port_status_print(
             "jaco-fw: *** REFUSING TO RUN TORQUE CONTROL WITHOUT REAL-TIME SCHEDULING ***\n"
             "jaco-fw: a late cycle in torque mode moves the arm unpredictably. Fix the set-up\n"
             "jaco-fw: (docs/realtime-setup.md: rtprio/memlock limits, PREEMPT_RT) or, for a\n"
@@ -272,22 +239,22 @@ int main(int argc, char **argv)
     return FW_EXIT_SETUP;
   }
   if (!rt_ok) {
-    fprintf(stderr, "jaco-fw: *** WARNING: torque control WITHOUT real-time guarantees (--allow-non-rt) ***\n");
+    port_status_print("jaco-fw: *** WARNING: torque control WITHOUT real-time guarantees (--allow-non-rt) ***\n");
   }
 
-  port_status_t ps = port_serial_open(&g_bus.ser, o.device, o.baud);
+  char why[256];
+  ps = port_bus_open(&g_bus.bus, o.device, o.baud, why, sizeof why);
   if (ps != PORT_OK) {
-    fprintf(stderr, "jaco-fw: cannot open %s (option --device): %s: %s\n", o.device, port_status_str(ps),
-            strerror(g_bus.ser.last_errno));
+    port_status_print("jaco-fw: cannot open %s (option --device): %s: %s\n", o.device, port_status_str(ps), why);
     shutdown_telemetry(lcm);
     return FW_EXIT_SETUP;
   }
-  port_serial_describe(&g_bus.ser, line, sizeof line);
-  fprintf(stderr, "jaco-fw: %s: %s\n", o.device, line);
-  if (!g_bus.ser.info.is_pty && !g_bus.ser.info.low_latency) {
-    fprintf(stderr, "jaco-fw: WARNING: low-latency mode not set on %s: replies may arrive in 16 ms bursts\n", o.device);
+  port_bus_describe(g_bus.bus, line, sizeof line);
+  port_status_print("jaco-fw: %s: %s\n", o.device, line);
+  if (port_bus_latency_warning(g_bus.bus)) {
+    port_status_print("jaco-fw: WARNING: low-latency mode not set on %s: replies may arrive in 16 ms bursts\n", o.device);
   }
-  fprintf(stderr, "jaco-fw: %s clock, controller %s, trajectory %s, duration %g s\n",
+  port_status_print("jaco-fw: %s clock, controller %s, trajectory %s, duration %g s\n",
           realtime ? "realtime" : "lockstep", cfg.controller, cfg.trajectory, o.duration_s);
 
   fw_stats_reset(&g_stats);
@@ -302,13 +269,13 @@ int main(int argc, char **argv)
   bool stop_sent = false;
   while ((st = jc_runtime_step_startup(&g_rt)) == JC_STEP_BUSY) {
     push_events(&L);
-    if (port_signal_stop_requested() && !stop_sent) {
+    if (port_stop_requested() && !stop_sent) {
       jc_runtime_request_stop(&g_rt);
       stop_sent = true;
     }
     if (++steps > 100000u) {
       /* The core bounds every start-up exchange; this is the last guard. */
-      fprintf(stderr, "jaco-fw: start-up did not finish in %" PRIu64 " steps: stopping\n", steps);
+      port_status_print("jaco-fw: start-up did not finish in %" PRIu64 " steps: stopping\n", steps);
       jc_runtime_request_stop(&g_rt);
       stop_sent = true;
       break;
@@ -319,12 +286,12 @@ int main(int argc, char **argv)
       if (slot < now) {
         slot = now;
       }
-      port_clock_sleep_until_ns(slot);
+      (void)port_clock_sleep_until_ns(slot);
     }
   }
   push_events(&L);
   if (st == JC_STEP_READY) {
-    fprintf(stderr, "jaco-fw: torque mode on all joints after %" PRIu64 " start-up steps\n", steps + 1);
+    port_status_print("jaco-fw: torque mode on all joints after %" PRIu64 " start-up steps\n", steps + 1);
   }
 
   /* Cycles: from here to the end of the stop nothing allocates or prints. */
@@ -348,7 +315,7 @@ int main(int argc, char **argv)
       if (now > slot + period) {
         slot = now; /* more than a whole period behind: re-phase, do not burst */
       }
-      port_clock_sleep_until_ns(slot);
+      (void)port_clock_sleep_until_ns(slot);
       fw_hist_add(&g_stats.wake_late, port_clock_now_ns() - slot);
     }
     st = jc_runtime_cycle(&g_rt, &rec);
@@ -373,10 +340,10 @@ int main(int argc, char **argv)
     if (rec.state == JC_STATE_RUNNING) {
       running++;
     }
-    if (!stop_requested && (port_signal_stop_requested() || (dur_cycles && running >= dur_cycles))) {
+    if (!stop_requested && (port_stop_requested() || (dur_cycles && running >= dur_cycles))) {
       jc_runtime_request_stop(&g_rt);
       stop_requested = true;
-      stop_cause = port_signal_stop_requested() ? "signal" : "duration";
+      stop_cause = port_stop_requested() ? "signal" : "duration";
     }
     if (!stop_requested && rec.state == JC_STATE_FAULT) {
       stop_cause = "fault";
@@ -396,22 +363,23 @@ int main(int argc, char **argv)
     }
   }
   prctl(PR_SET_NAME, FW_THREAD_MAIN, 0, 0, 0);
-  port_serial_close(&g_bus.ser);
+  g_bus_counters = port_bus_counters(g_bus.bus);
+  port_bus_close(g_bus.bus);
   shutdown_telemetry(lcm);
 
   jc_state final = jc_runtime_state(&g_rt);
   jc_reason fault = jc_runtime_fault(&g_rt);
   if (stop_incomplete) {
-    fprintf(stderr, "jaco-fw: the runtime did not release the bus within %" PRIu64 " cycles after leaving RUNNING\n",
+    port_status_print("jaco-fw: the runtime did not release the bus within %" PRIu64 " cycles after leaving RUNNING\n",
             stop_bound_cycles);
   }
   if (final == JC_STATE_FAULT || fault != JC_REASON_NONE) {
     uint8_t fj = jc_runtime_fault_joint(&g_rt);
-    fprintf(stderr, "jaco-fw: FAULT %s%s", jc_reason_name(fault), fj != 0xFF ? " on joint " : "");
+    port_status_print("jaco-fw: FAULT %s%s", jc_reason_name(fault), fj != 0xFF ? " on joint " : "");
     if (fj != 0xFF) {
-      fprintf(stderr, "%u", (unsigned)fj + 1u);
+      port_status_print("%u", (unsigned)fj + 1u);
     }
-    fputc('\n', stderr);
+    port_status_print("\n");
     dump_recorder(o.fault_dump);
     exit_code = FW_EXIT_FAULT;
   }
@@ -423,7 +391,7 @@ int main(int argc, char **argv)
   fw_stats_print(&g_stats, realtime, stdout);
   print_bus_summary(stdout);
   printf("telemetry              published %" PRIu64 ", dropped %" PRIu64 ", publish errors %" PRIu64 "\n",
-         (uint64_t)g_telem.published, port_ring_dropped(&g_ring), g_sink.publish_errors);
+         port_telem_published(g_telem), port_telem_dropped(g_telem), g_sink.publish_errors);
   printf("final state            %s\n", jc_state_name(final));
   printf("fault                  %s\n", jc_reason_name(fault));
   if (!stop_requested && jc_runtime_fault(&g_rt) != JC_REASON_NONE) {

@@ -1,11 +1,11 @@
 #include "fw_telemetry.h"
 
 #include <math.h>
-#include <stdio.h>
 #include <string.h>
 
 #include "jaco_fw_event_t.h"
 #include "jaco_fw_joint_state_t.h"
+#include "jaco/port/status.h"
 #include "jaco_fw_status_t.h"
 
 static int publish_cycle(fw_telem_sink *s, const fw_telem_rec *r)
@@ -69,10 +69,10 @@ static int publish_event(fw_telem_sink *s, const fw_telem_rec *r)
   const char *why = jc_reason_name((jc_reason)t->reason);
   if (s->print_events) {
     if (t->joint != 0xFF) {
-      fprintf(stderr, "jaco-fw: cycle %llu: %s -> %s (%s, joint %u)\n", (unsigned long long)t->cycle,
+      port_status_print("jaco-fw: cycle %llu: %s -> %s (%s, joint %u)\n", (unsigned long long)t->cycle,
               from, to, why, (unsigned)t->joint + 1u);
     } else {
-      fprintf(stderr, "jaco-fw: cycle %llu: %s -> %s (%s)\n", (unsigned long long)t->cycle, from, to, why);
+      port_status_print("jaco-fw: cycle %llu: %s -> %s (%s)\n", (unsigned long long)t->cycle, from, to, why);
     }
   }
   if (!s->lcm) {

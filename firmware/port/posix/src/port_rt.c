@@ -1,5 +1,5 @@
 #define _GNU_SOURCE
-#include "jaco/port/rt.h"
+#include "jaco/port/posix/rt.h"
 
 #include <errno.h>
 #include <malloc.h>

@@ -1,5 +1,5 @@
 #define _GNU_SOURCE
-#include "jaco/port/serial.h"
+#include "jaco/port/posix/serial.h"
 #include "port_serial_termios2.h"
 
 #include <errno.h>
@@ -107,7 +107,7 @@ port_status_t port_serial_open(port_serial_t *s, const char *path, uint32_t baud
   if (tcgetattr(fd, &t) != 0) {
     s->last_errno = errno;
     close(fd);
-    return PORT_ERR_TERMIOS;
+    return PORT_ERR_LINE_SETUP;
   }
   cfmakeraw(&t);
   t.c_cflag |= (tcflag_t)(CLOCAL | CREAD);
@@ -124,7 +124,7 @@ port_status_t port_serial_open(port_serial_t *s, const char *path, uint32_t baud
   if (tcsetattr(fd, TCSANOW, &t) != 0) {
     s->last_errno = errno;
     close(fd);
-    return PORT_ERR_TERMIOS;
+    return PORT_ERR_LINE_SETUP;
   }
   s->info.baud_standard = (std != 0);
 

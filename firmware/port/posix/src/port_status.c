@@ -1,20 +1,15 @@
+/* Status output of the Linux port: stderr, as given (stderr is unbuffered, so
+ * each call is one write and lines from two threads do not interleave within
+ * a call). */
 #include "jaco/port/status.h"
 
-const char *port_status_str(port_status_t s)
+#include <stdarg.h>
+#include <stdio.h>
+
+void port_status_print(const char *fmt, ...)
 {
-  switch (s) {
-  case PORT_OK: return "ok";
-  case PORT_ERR_ARG: return "bad argument";
-  case PORT_ERR_OPEN: return "open failed";
-  case PORT_ERR_NOT_TTY: return "not a terminal device";
-  case PORT_ERR_TERMIOS: return "terminal settings rejected";
-  case PORT_ERR_BAUD: return "baud rate not supported";
-  case PORT_ERR_IO: return "I/O error";
-  case PORT_ERR_TIMEOUT: return "timeout";
-  case PORT_ERR_CLOSED: return "peer closed the line";
-  case PORT_ERR_PERM: return "not permitted";
-  case PORT_ERR_THREAD: return "thread creation failed";
-  case PORT_ERR_CONFIG: return "configuration error";
-  }
-  return "unknown status";
+  va_list ap;
+  va_start(ap, fmt);
+  (void)vfprintf(stderr, fmt, ap);
+  va_end(ap);
 }

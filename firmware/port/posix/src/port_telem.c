@@ -1,66 +1,38 @@
+/* The contract's telemetry out on Linux: the SPSC ring (port_ring.c) and a
+ * SCHED_OTHER publisher thread that drains it into the sink. */
 #define _GNU_SOURCE
 #include "jaco/port/telem.h"
 
+#include <pthread.h>
 #include <sched.h>
+#include <stdatomic.h>
 #include <string.h>
 #include <time.h>
 
-static bool is_pow2(size_t n)
-{
-  return n >= 2u && (n & (n - 1u)) == 0u;
-}
+#include "jaco/port/posix/ring.h"
 
-port_status_t port_ring_init(port_ring_t *r, void *buf, size_t record_size, size_t capacity)
-{
-  if (!r || !buf || record_size == 0 || !is_pow2(capacity)) {
-    return PORT_ERR_ARG;
-  }
-  r->slots = (uint8_t *)buf;
-  r->record_size = record_size;
-  r->capacity = capacity;
-  atomic_init(&r->head, 0);
-  atomic_init(&r->tail, 0);
-  atomic_init(&r->pushed, 0);
-  atomic_init(&r->dropped, 0);
-  return PORT_OK;
-}
+/* Channels in one process: jaco-fw needs one; tests start a few in turn. */
+#define PORT_TELEM_MAX 4
 
-bool port_ring_push(port_ring_t *r, const void *rec)
-{
-  size_t head = atomic_load_explicit(&r->head, memory_order_relaxed);
-  size_t tail = atomic_load_explicit(&r->tail, memory_order_acquire);
-  if (head - tail >= r->capacity) {
-    atomic_fetch_add_explicit(&r->dropped, 1, memory_order_relaxed);
-    return false;
-  }
-  memcpy(r->slots + (head & (r->capacity - 1u)) * r->record_size, rec, r->record_size);
-  /* Release: the consumer sees the record bytes before the new head. */
-  atomic_store_explicit(&r->head, head + 1u, memory_order_release);
-  atomic_fetch_add_explicit(&r->pushed, 1, memory_order_relaxed);
-  return true;
-}
+struct port_telem {
+  port_ring_t ring;
+  port_telem_sink_fn sink;
+  void *sink_ctx;
+  void *scratch;            /* one record, owned by the publisher thread */
+  long poll_period_ns;      /* sleep when the ring is empty (cycle period) */
+  pthread_t thread;
+  bool started;
+  atomic_bool stop;
+  _Atomic uint64_t published;
+  _Atomic uint64_t publish_failures;
+};
 
-bool port_ring_pop(port_ring_t *r, void *rec)
-{
-  size_t tail = atomic_load_explicit(&r->tail, memory_order_relaxed);
-  size_t head = atomic_load_explicit(&r->head, memory_order_acquire);
-  if (head == tail) {
-    return false;
-  }
-  memcpy(rec, r->slots + (tail & (r->capacity - 1u)) * r->record_size, r->record_size);
-  /* Release: the producer reuses the slot only after the copy is done. */
-  atomic_store_explicit(&r->tail, tail + 1u, memory_order_release);
-  return true;
-}
+/* Taken and released by the start-up thread only (start, stop). */
+static struct port_telem g_pool[PORT_TELEM_MAX];
 
-uint64_t port_ring_dropped(const port_ring_t *r)
+static void drain(struct port_telem *t)
 {
-  return atomic_load_explicit(&((port_ring_t *)r)->dropped, memory_order_relaxed);
-}
-
-static void drain(port_telem_t *t)
-{
-  while (port_ring_pop(t->ring, t->scratch)) {
+  while (port_ring_pop(&t->ring, t->scratch)) {
     if (t->sink(t->sink_ctx, t->scratch) == 0) {
       atomic_fetch_add_explicit(&t->published, 1, memory_order_relaxed);
     } else {
@@ -71,7 +43,7 @@ static void drain(port_telem_t *t)
 
 static void *publisher_main(void *arg)
 {
-  port_telem_t *t = (port_telem_t *)arg;
+  struct port_telem *t = (struct port_telem *)arg;
   struct timespec ts = {0, t->poll_period_ns};
   while (!atomic_load_explicit(&t->stop, memory_order_acquire)) {
     drain(t);
@@ -81,18 +53,39 @@ static void *publisher_main(void *arg)
   return NULL;
 }
 
-port_status_t port_telem_start(port_telem_t *t, port_ring_t *ring, port_telem_sink_fn sink,
-                               void *sink_ctx, void *scratch, long poll_period_ns)
+static struct port_telem *take_slot(void)
 {
-  if (!t || !ring || !sink || !scratch || poll_period_ns <= 0 || poll_period_ns >= 1000000000L) {
+  /* A free slot: never started, or stopped (its counters are then lost). */
+  for (size_t i = 0; i < PORT_TELEM_MAX; i++) {
+    if (!g_pool[i].started) {
+      return &g_pool[i];
+    }
+  }
+  return NULL;
+}
+
+port_status_t port_telem_start(port_telem **out, const port_telem_config_t *cfg)
+{
+  if (out) {
+    *out = NULL;
+  }
+  if (!out || !cfg || !cfg->sink || !cfg->scratch || cfg->poll_period_ns <= 0 ||
+      cfg->poll_period_ns >= 1000000000L) {
     return PORT_ERR_ARG;
   }
+  struct port_telem *t = take_slot();
+  if (!t) {
+    return PORT_ERR_BUSY;
+  }
   memset(t, 0, sizeof *t);
-  t->ring = ring;
-  t->sink = sink;
-  t->sink_ctx = sink_ctx;
-  t->scratch = scratch;
-  t->poll_period_ns = poll_period_ns;
+  port_status_t st = port_ring_init(&t->ring, cfg->ring_buf, cfg->record_size, cfg->capacity);
+  if (st != PORT_OK) {
+    return st;
+  }
+  t->sink = cfg->sink;
+  t->sink_ctx = cfg->sink_ctx;
+  t->scratch = cfg->scratch;
+  t->poll_period_ns = (long)cfg->poll_period_ns;
   atomic_init(&t->stop, false);
   atomic_init(&t->published, 0);
   atomic_init(&t->publish_failures, 0);
@@ -113,10 +106,31 @@ port_status_t port_telem_start(port_telem_t *t, port_ring_t *ring, port_telem_si
     return PORT_ERR_THREAD;
   }
   t->started = true;
+  *out = t;
   return PORT_OK;
 }
 
-void port_telem_stop(port_telem_t *t)
+bool port_telem_push(port_telem *t, const void *rec)
+{
+  return port_ring_push(&t->ring, rec);
+}
+
+uint64_t port_telem_dropped(const port_telem *t)
+{
+  return t ? port_ring_dropped(&t->ring) : 0u;
+}
+
+uint64_t port_telem_published(const port_telem *t)
+{
+  return t ? atomic_load_explicit(&((struct port_telem *)t)->published, memory_order_relaxed) : 0u;
+}
+
+uint64_t port_telem_publish_failures(const port_telem *t)
+{
+  return t ? atomic_load_explicit(&((struct port_telem *)t)->publish_failures, memory_order_relaxed) : 0u;
+}
+
+void port_telem_stop(port_telem *t)
 {
   if (!t || !t->started) {
     return;

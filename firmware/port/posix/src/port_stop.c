@@ -1,5 +1,6 @@
+/* The contract's stop input on Linux: SIGINT and SIGTERM. */
 #define _POSIX_C_SOURCE 200809L
-#include "jaco/port/signals.h"
+#include "jaco/port/stop.h"
 
 #include <signal.h>
 #include <stddef.h>
@@ -16,7 +17,7 @@ static void on_stop_signal(int sig)
   g_stop_count = g_stop_count + 1;
 }
 
-port_status_t port_signal_install(void)
+port_status_t port_stop_install(void)
 {
   struct sigaction sa;
   memset(&sa, 0, sizeof sa);
@@ -38,12 +39,12 @@ port_status_t port_signal_install(void)
   return PORT_OK;
 }
 
-int port_signal_stop_requested(void)
+int port_stop_requested(void)
 {
   return (int)g_stop_signal;
 }
 
-int port_signal_count(void)
+int port_stop_count(void)
 {
   return (int)g_stop_count;
 }

@@ -1,5 +1,9 @@
-/* Linux port: the RS-485 dongle (or hostsim's pty) as a raw byte stream.
+/* Linux port, private: the serial line behind port_bus (jaco/port/bus.h).
+ * Posix-only: it speaks in file descriptors and errno. Code that should run
+ * on every port uses the contract's port_bus_*; this header is for the Linux
+ * port itself and for tests of what it does to the device.
  *
+ * The RS-485 dongle (or hostsim's pty) as a raw byte stream.
  * Opened non-blocking, raw (no echo, no line discipline, no flow control,
  * 8N1), exclusive (TIOCEXCL). The rate goes through termios2/BOTHER so any
  * integer rate the UART can reach is possible (RS-485 masters often run at
@@ -10,8 +14,8 @@
  * 16 ms default would swallow a 2 ms cycle (config/udev/99-jaco-ftdi.rules).
  * Every step is reported in port_serial_info_t: nothing is silently ignored.
  */
-#ifndef JACO_PORT_SERIAL_H
-#define JACO_PORT_SERIAL_H
+#ifndef JACO_PORT_POSIX_SERIAL_H
+#define JACO_PORT_POSIX_SERIAL_H
 
 #include <stddef.h>
 #include <stdint.h>
@@ -61,8 +65,8 @@ void port_serial_close(port_serial_t *s);
 /* Discards bytes received but not read (stale replies before start-up). */
 port_status_t port_serial_flush_input(port_serial_t *s);
 
-/* Writes all n bytes, waiting for room until the absolute CLOCK_MONOTONIC
- * deadline_ns. PORT_ERR_TIMEOUT if the line could not take them in time
+/* Writes all n bytes, waiting for room until the absolute deadline_ns
+ * (port_clock_now_ns, CLOCK_MONOTONIC). PORT_ERR_TIMEOUT if the line could not take them in time
  * (*written says how many went out). */
 port_status_t port_serial_write_until(port_serial_t *s, const uint8_t *buf, size_t n,
                                       int64_t deadline_ns, size_t *written);

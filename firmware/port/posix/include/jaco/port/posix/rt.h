@@ -1,4 +1,7 @@
-/* Linux port: real-time set-up of the calling (cycle) thread.
+/* Linux port, posix-only: real-time set-up of the calling (cycle) thread.
+ * Not part of the port contract (jaco/port/): memory locking, the scheduler
+ * and CPU affinity are Linux's way of making a thread real-time; an MCU
+ * firmware is real-time by construction and has nothing to set up.
  *
  * mlockall(MCL_CURRENT | MCL_FUTURE) against page faults, a pre-faulted stack,
  * malloc tuned never to return memory to the kernel (no trim, no mmap), then
@@ -7,8 +10,8 @@
  * The caller decides (torque control is refused without real-time unless the
  * user explicitly accepts it: --allow-non-rt).
  */
-#ifndef JACO_PORT_RT_H
-#define JACO_PORT_RT_H
+#ifndef JACO_PORT_POSIX_RT_H
+#define JACO_PORT_POSIX_RT_H
 
 #include <stdbool.h>
 #include <stddef.h>

@@ -1,0 +1,118 @@
+/* The contract's bus on Linux: a port_serial_t (raw tty or pty) per handle,
+ * in a fixed pool. */
+#include "jaco/port/bus.h"
+
+#include <stdio.h>
+#include <string.h>
+
+#include "jaco/port/posix/serial.h"
+
+/* Buses in one process: jaco-fw needs one; tests open a few at once. */
+#define PORT_BUS_MAX 4
+
+struct port_bus {
+  port_serial_t ser;
+  bool in_use;
+};
+
+/* Taken and released by the start-up thread only (open, close). */
+static struct port_bus g_pool[PORT_BUS_MAX];
+
+port_status_t port_bus_open(port_bus **bus, const char *name, uint32_t baud_bps, char *why,
+                            size_t why_cap)
+{
+  if (why && why_cap > 0) {
+    why[0] = '\0';
+  }
+  if (!bus) {
+    return PORT_ERR_ARG;
+  }
+  *bus = NULL;
+  struct port_bus *b = NULL;
+  for (size_t i = 0; i < PORT_BUS_MAX && !b; i++) {
+    if (!g_pool[i].in_use) {
+      b = &g_pool[i];
+    }
+  }
+  if (!b) {
+    return PORT_ERR_BUSY;
+  }
+  port_status_t st = port_serial_open(&b->ser, name, baud_bps);
+  if (st != PORT_OK) {
+    if (why && why_cap > 0) {
+      snprintf(why, why_cap, "%s", strerror(b->ser.last_errno));
+    }
+    return st;
+  }
+  b->in_use = true;
+  *bus = b;
+  return PORT_OK;
+}
+
+void port_bus_close(port_bus *bus)
+{
+  if (bus && bus->in_use) {
+    port_serial_close(&bus->ser);
+    bus->in_use = false;
+  }
+}
+
+port_status_t port_bus_flush_input(port_bus *bus)
+{
+  return bus ? port_serial_flush_input(&bus->ser) : PORT_ERR_ARG;
+}
+
+port_status_t port_bus_write_until(port_bus *bus, const uint8_t *buf, size_t n, int64_t deadline_ns,
+                                   size_t *written)
+{
+  if (!bus) {
+    if (written) {
+      *written = 0;
+    }
+    return PORT_ERR_ARG;
+  }
+  return port_serial_write_until(&bus->ser, buf, n, deadline_ns, written);
+}
+
+port_status_t port_bus_read_until(port_bus *bus, uint8_t *buf, size_t cap, size_t min,
+                                  int64_t deadline_ns, size_t *got)
+{
+  if (!bus) {
+    if (got) {
+      *got = 0;
+    }
+    return PORT_ERR_ARG;
+  }
+  return port_serial_read_until(&bus->ser, buf, cap, min, deadline_ns, got);
+}
+
+port_bus_counters_t port_bus_counters(const port_bus *bus)
+{
+  port_bus_counters_t c;
+  memset(&c, 0, sizeof c);
+  if (bus) {
+    const port_serial_counters_t *s = &bus->ser.counters;
+    c.bytes_tx = s->bytes_tx;
+    c.bytes_rx = s->bytes_rx;
+    c.writes = s->writes;
+    c.reads = s->reads;
+    c.read_timeouts = s->read_timeouts;
+    c.write_timeouts = s->write_timeouts;
+    c.io_errors = s->io_errors;
+  }
+  return c;
+}
+
+void port_bus_describe(const port_bus *bus, char *out, size_t cap)
+{
+  if (bus) {
+    port_serial_describe(&bus->ser, out, cap);
+  } else if (out && cap > 0) {
+    snprintf(out, cap, "not open");
+  }
+}
+
+bool port_bus_latency_warning(const port_bus *bus)
+{
+  return bus && !bus->ser.info.is_pty && !bus->ser.info.low_latency;
+}

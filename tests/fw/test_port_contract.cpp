@@ -1,0 +1,235 @@
+// The port contract (jaco/port/) on Linux, driven only through the contract's
+// headers: the clock is monotonic and waits for absolute deadlines, the bus
+// carries raw bytes both ways over a pty pair and as the core's jc_bus seam,
+// hang-ups and bad names come back as named statuses, and the stop input
+// records SIGTERM/SIGINT. The pty pair is the fixture (what hostsim offers).
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <pty.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstring>
+#include <string>
+#include <vector>
+
+extern "C" {
+#include "jaco/port/bus.h"
+#include "jaco/port/clock.h"
+#include "jaco/port/status.h"
+#include "jaco/port/stop.h"
+}
+
+namespace {
+
+struct Pty {
+  int master = -1;
+  std::string slave_path;
+  Pty()
+  {
+    int slave = -1;
+    char name[256];
+    if (openpty(&master, &slave, name, nullptr, nullptr) == 0) {
+      slave_path = name;
+      close(slave);
+      fcntl(master, F_SETFL, fcntl(master, F_GETFL) | O_NONBLOCK);
+    }
+  }
+  ~Pty()
+  {
+    if (master >= 0) close(master);
+  }
+  // Reads from the master until n bytes or 500 ms.
+  std::vector<uint8_t> take(size_t n) const
+  {
+    std::vector<uint8_t> v(n);
+    size_t got = 0;
+    int64_t until = port_clock_now_ns() + 500000000;
+    while (got < n && port_clock_now_ns() < until) {
+      ssize_t r = read(master, v.data() + got, n - got);
+      if (r > 0) got += (size_t)r;
+    }
+    v.resize(got);
+    return v;
+  }
+};
+
+TEST(PortContractClock, MonotonicAndWaitsForAbsoluteDeadlines)
+{
+  ASSERT_EQ(port_clock_init(), PORT_OK);
+  int64_t prev = port_clock_now_ns();
+  EXPECT_GT(prev, 0);
+  for (int i = 0; i < 100000; i++) {
+    int64_t t = port_clock_now_ns();
+    ASSERT_GE(t, prev) << "clock went back at read " << i;
+    prev = t;
+  }
+  const int64_t t0 = port_clock_now_ns();
+  const int64_t deadline = t0 + 5000000;  // 5 ms
+  EXPECT_EQ(port_clock_sleep_until_ns(deadline), PORT_OK);
+  const int64_t t1 = port_clock_now_ns();
+  EXPECT_GE(t1, deadline);
+  EXPECT_LT(t1 - deadline, 50000000);  // woke within 50 ms of it on a loaded VM
+
+  // A deadline in the past returns at once.
+  EXPECT_EQ(port_clock_sleep_until_ns(t0), PORT_OK);
+  EXPECT_LT(port_clock_now_ns() - t1, 50000000);
+
+  // The core's clock seam reads the same time base.
+  jc_clock c = port_clock_seam();
+  ASSERT_NE(c.now_ns, nullptr);
+  int64_t a = port_clock_now_ns();
+  int64_t s = c.now_ns(c.ctx);
+  int64_t b = port_clock_now_ns();
+  EXPECT_LE(a, s);
+  EXPECT_LE(s, b);
+}
+
+TEST(PortContractBus, RawBytesBothWaysOverAPty)
+{
+  Pty p;
+  ASSERT_GE(p.master, 0);
+  port_bus *bus = nullptr;
+  char why[128] = "x";
+  ASSERT_EQ(port_bus_open(&bus, p.slave_path.c_str(), 3000000u, why, sizeof why), PORT_OK) << why;
+  ASSERT_NE(bus, nullptr);
+  EXPECT_STREQ(why, "");
+  EXPECT_FALSE(port_bus_latency_warning(bus)) << "a pty has no adapter buffering";
+  char d[512];
+  port_bus_describe(bus, d, sizeof d);
+  EXPECT_NE(std::string(d).find("pty"), std::string::npos) << d;
+  EXPECT_EQ(port_bus_flush_input(bus), PORT_OK);
+
+  // Bytes a line discipline would eat (CR, ^C, ^S, 0x00) pass unchanged.
+  const uint8_t out[] = {0x0d, 0x03, 0x13, 0x00, 0x0a, 0xff, 0x7f, 0x11};
+  size_t n = 0;
+  ASSERT_EQ(port_bus_write_until(bus, out, sizeof out, port_clock_now_ns() + 100000000, &n), PORT_OK);
+  EXPECT_EQ(n, sizeof out);
+  std::vector<uint8_t> seen = p.take(sizeof out);
+  ASSERT_EQ(seen.size(), sizeof out);
+  EXPECT_EQ(0, memcmp(seen.data(), out, sizeof out));
+
+  ASSERT_EQ(write(p.master, out, sizeof out), (ssize_t)sizeof out);
+  uint8_t in[16];
+  size_t got = 0;
+  ASSERT_EQ(port_bus_read_until(bus, in, sizeof in, sizeof out, port_clock_now_ns() + 500000000, &got), PORT_OK);
+  EXPECT_EQ(got, sizeof out);
+  EXPECT_EQ(0, memcmp(in, out, sizeof out));
+
+  // Nothing there: a timeout at the deadline, counted, with nothing read.
+  const int64_t deadline = port_clock_now_ns() + 3000000;
+  EXPECT_EQ(port_bus_read_until(bus, in, sizeof in, 1, deadline, &got), PORT_ERR_TIMEOUT);
+  EXPECT_EQ(got, 0u);
+  EXPECT_GE(port_clock_now_ns(), deadline);
+
+  port_bus_counters_t c = port_bus_counters(bus);
+  EXPECT_EQ(c.bytes_tx, sizeof out);
+  EXPECT_EQ(c.bytes_rx, sizeof out);
+  EXPECT_EQ(c.read_timeouts, 1u);
+  EXPECT_EQ(c.io_errors, 0u);
+  port_bus_close(bus);
+}
+
+TEST(PortContractBus, SeamSpeaksTheCoresJcBus)
+{
+  Pty p;
+  ASSERT_GE(p.master, 0);
+  port_bus_link link{};
+  link.write_timeout_ns = 100000000;
+  jc_bus seam = port_bus_seam(&link);
+  ASSERT_EQ(seam.ctx, &link);
+  const uint8_t frame[] = {0x10, 0x20, 0x30, 0x40, 0x50};
+  uint8_t in[8];
+
+  // Before the bus is opened every call fails and is counted.
+  EXPECT_LT(seam.write(seam.ctx, frame, sizeof frame), 0);
+  EXPECT_LT(seam.read(seam.ctx, in, sizeof in, port_clock_now_ns()), 0);
+  EXPECT_EQ(link.write_errors, 1u);
+  EXPECT_EQ(link.read_errors, 1u);
+  EXPECT_EQ(link.last_error, PORT_ERR_ARG);
+
+  ASSERT_EQ(port_bus_open(&link.bus, p.slave_path.c_str(), 2000000u, nullptr, 0), PORT_OK);
+  EXPECT_EQ(seam.write(seam.ctx, frame, sizeof frame), (int32_t)sizeof frame);
+  std::vector<uint8_t> seen = p.take(sizeof frame);
+  ASSERT_EQ(seen.size(), sizeof frame);
+  EXPECT_EQ(0, memcmp(seen.data(), frame, sizeof frame));
+
+  // Read: 0 at the deadline when nothing came, the bytes as soon as some did.
+  EXPECT_EQ(seam.read(seam.ctx, in, sizeof in, port_clock_now_ns() + 2000000), 0);
+  ASSERT_EQ(write(p.master, frame, 3), 3);
+  int32_t r = seam.read(seam.ctx, in, sizeof in, port_clock_now_ns() + 500000000);
+  ASSERT_GE(r, 1);
+  ASSERT_LE(r, 3);
+  EXPECT_EQ(in[0], frame[0]);
+  EXPECT_EQ(link.write_errors, 1u);
+  EXPECT_EQ(link.read_errors, 1u);
+
+  // The simulator going away is an error of the seam, with the reason kept.
+  close(p.master);
+  p.master = -1;
+  EXPECT_LT(seam.read(seam.ctx, in, sizeof in, port_clock_now_ns() + 50000000), 0);
+  EXPECT_EQ(link.read_errors, 2u);
+  EXPECT_EQ(link.last_error, PORT_ERR_CLOSED) << port_status_str(link.last_error);
+  port_bus_close(link.bus);
+}
+
+TEST(PortContractBus, BadNamesAndArgumentsAreNamedStatuses)
+{
+  port_bus *bus = reinterpret_cast<port_bus *>(&bus);
+  char why[128] = "";
+  EXPECT_EQ(port_bus_open(&bus, "/nonexistent/ttyUSB9", 115200u, why, sizeof why), PORT_ERR_OPEN);
+  EXPECT_EQ(bus, nullptr);
+  EXPECT_STRNE(why, "") << "the reason is reported";
+  EXPECT_EQ(port_bus_open(&bus, "/dev/null", 115200u, why, sizeof why), PORT_ERR_NOT_TTY);
+  EXPECT_EQ(port_bus_open(&bus, "", 115200u, nullptr, 0), PORT_ERR_ARG);
+  EXPECT_EQ(port_bus_open(nullptr, "/dev/null", 115200u, nullptr, 0), PORT_ERR_ARG);
+  Pty p;
+  ASSERT_GE(p.master, 0);
+  EXPECT_EQ(port_bus_open(&bus, p.slave_path.c_str(), 0u, nullptr, 0), PORT_ERR_ARG);
+  uint8_t b[4] = {0};
+  size_t n = 7;
+  EXPECT_EQ(port_bus_write_until(nullptr, b, 4, 0, &n), PORT_ERR_ARG);
+  EXPECT_EQ(n, 0u);
+  EXPECT_EQ(port_bus_read_until(nullptr, b, 4, 1, 0, &n), PORT_ERR_ARG);
+  EXPECT_EQ(port_bus_flush_input(nullptr), PORT_ERR_ARG);
+  port_bus_close(nullptr);
+  EXPECT_STREQ(port_status_str(PORT_ERR_NOT_SUPPORTED), "not supported on this port");
+}
+
+TEST(PortContractBus, PoolIsFixedAndClosingFreesASlot)
+{
+  std::vector<Pty> ptys(16);
+  std::vector<port_bus *> open;
+  port_status_t st = PORT_OK;
+  for (auto &p : ptys) {
+    ASSERT_GE(p.master, 0);
+    port_bus *b = nullptr;
+    st = port_bus_open(&b, p.slave_path.c_str(), 115200u, nullptr, 0);
+    if (st != PORT_OK) break;
+    open.push_back(b);
+  }
+  EXPECT_EQ(st, PORT_ERR_BUSY) << "no allocation: the pool ends";
+  ASSERT_FALSE(open.empty());
+  port_bus_close(open.back());
+  open.pop_back();
+  port_bus *b = nullptr;
+  EXPECT_EQ(port_bus_open(&b, ptys.back().slave_path.c_str(), 115200u, nullptr, 0), PORT_OK);
+  open.push_back(b);
+  for (port_bus *x : open) port_bus_close(x);
+}
+
+TEST(PortContractStop, SignalsAreRecordedNotFatal)
+{
+  ASSERT_EQ(port_stop_install(), PORT_OK);
+  EXPECT_EQ(port_stop_requested(), 0);
+  EXPECT_EQ(port_stop_count(), 0);
+  ASSERT_EQ(std::raise(SIGTERM), 0);
+  EXPECT_EQ(port_stop_requested(), SIGTERM);
+  EXPECT_EQ(port_stop_count(), 1);
+  ASSERT_EQ(std::raise(SIGINT), 0);
+  EXPECT_EQ(port_stop_requested(), SIGINT);
+  EXPECT_EQ(port_stop_count(), 2);
+}
+
+}  // namespace
