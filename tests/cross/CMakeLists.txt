@@ -1,6 +1,7 @@
 # Cross-target proof of the firmware core, registered in the host tree when scripts/test.sh
 # passes the Cortex-M trees: the model self-test under qemu must print exactly what the host
-# prints, and the Cortex-M fixed library must be integer only.
+# prints, the Cortex-M fixed library must be integer only, and the Cortex-M port's clock
+# must run at the host's rate.
 set(JACO_ARM_M4_BUILD_DIR "" CACHE PATH "Cortex-M4 cross build tree")
 set(JACO_ARM_M7_BUILD_DIR "" CACHE PATH "Cortex-M7 cross build tree")
 
@@ -40,6 +41,11 @@ foreach(cpu m4 m7)
     JCM_QEMU="${JACO_QEMU_ARM}" JCM_MACHINE="${_machine}" JCM_SIZE="${JACO_ARM_SIZE}"
     JCM_ELF="${_dir}/bin/jaco-model-selftest.elf" JCM_HOST="$<TARGET_FILE:jaco_model_golden_host>"
     JCM_LIBS="${_dir}/lib/libjaco_model_fixed.a ${_dir}/lib/libjaco_model_float.a ${_dir}/lib/libjaco_model_double.a")
+
+  # The Cortex-M port's clock and its NOT_SUPPORTED services, timed against the host.
+  jaco_add_test(NAME cross_port_${cpu} SOURCES test_cross_port.cpp LABELS cross port TIMEOUT 90)
+  target_compile_definitions(test_cross_port_${cpu} PRIVATE JCP_QEMU="${JACO_QEMU_ARM}"
+    JCP_MACHINE="${_machine}" JCP_ELF="${_dir}/bin/jaco-port-selftest.elf")
 
   jaco_add_test(NAME cross_model_fixed_integer_only_${cpu}
     SOURCES ${PROJECT_SOURCE_DIR}/tests/model/test_model_disasm.cpp LABELS cross model TIMEOUT 60)

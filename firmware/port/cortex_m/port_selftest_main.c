@@ -1,0 +1,111 @@
+/* Port self-test on a Cortex-M under QEMU: the contract's clock never goes
+ * back, advances at the rate of QEMU's own clock (semihosting SYS_ELAPSED,
+ * asked only here: a debugger trap, no clock for a firmware), waits for
+ * absolute deadlines; the services this port lacks say NOT_SUPPORTED. Prints
+ * through port_status_print (semihosting); exit code 0 when every check held.
+ * tests/cross also times the run against the host's clock. */
+#include <stdint.h>
+
+#include "jaco/port/bus.h"
+#include "jaco/port/clock.h"
+#include "jaco/port/status.h"
+#include "jaco/port/stop.h"
+#include "jaco/port/telem.h"
+
+/* The wait the host times: long enough to dwarf QEMU's start-up. */
+#define SELFTEST_WAIT_NS 1000000000LL
+
+static int g_failures;
+
+/* Semihosting SYS_ELAPSED (0x30): target ticks since start, 64-bit, into
+ * *out; SYS_TICKFREQ (0x31): their rate, Hz. -1 where the host has neither. */
+static int semihost(int op, void *arg)
+{
+  register int r0 __asm__("r0") = op;
+  register void *r1 __asm__("r1") = arg;
+  __asm__ volatile("bkpt 0xAB" : "+r"(r0) : "r"(r1) : "memory");
+  return r0;
+}
+
+static int64_t host_elapsed_ns(void)
+{
+  uint32_t t[2] = {0u, 0u};
+  const int hz = semihost(0x31, NULL);
+  if (hz <= 0 || semihost(0x30, t) != 0) {
+    return -1;
+  }
+  const uint64_t ticks = ((uint64_t)t[1] << 32) | t[0];
+  return (int64_t)(ticks / (uint64_t)hz * 1000000000u + ticks % (uint64_t)hz * 1000000000u / (uint64_t)hz);
+}
+
+static void check(int ok, const char *what)
+{
+  if (!ok) {
+    g_failures++;
+    port_status_print("port FAIL %s\n", what);
+  }
+}
+
+static int sink(void *ctx, const void *rec)
+{
+  (void)ctx;
+  (void)rec;
+  return 0;
+}
+
+int main(void)
+{
+  check(port_clock_init() == PORT_OK, "clock init");
+  check(port_clock_init() == PORT_OK, "clock init twice");
+
+  /* Monotonic over reads that cross many counter steps. */
+  const int64_t t0 = port_clock_now_ns();
+  int64_t prev = t0;
+  uint32_t backwards = 0, steps = 0;
+  while (prev - t0 < 50000000LL) { /* 50 ms */
+    int64_t t = port_clock_now_ns();
+    if (t < prev) {
+      backwards++;
+    } else if (t > prev) {
+      steps++;
+    }
+    prev = t;
+  }
+  check(backwards == 0u, "clock never goes back");
+  check(steps > 1000u, "clock advances in small steps");
+
+  /* An absolute wait, against QEMU's clock, then one in the past. */
+  const int64_t h0 = host_elapsed_ns();
+  const int64_t w0 = port_clock_now_ns();
+  check(port_clock_sleep_until_ns(w0 + SELFTEST_WAIT_NS) == PORT_OK, "sleep until");
+  const int64_t w1 = port_clock_now_ns();
+  const int64_t h1 = host_elapsed_ns();
+  check(h0 >= 0 && h1 >= 0, "semihosting SYS_ELAPSED answers");
+  check(w1 >= w0 + SELFTEST_WAIT_NS, "sleep reaches its deadline");
+  check(port_clock_sleep_until_ns(w0) == PORT_OK, "sleep into the past");
+  const jc_clock c = port_clock_seam();
+  const int64_t s = c.now_ns(c.ctx);
+  check(s >= w1, "the core's clock seam reads the same time base");
+
+  /* Services without a driver yet. */
+  port_bus *bus = (port_bus *)&g_failures;
+  char why[64];
+  check(port_bus_open(&bus, "uart0", 3000000u, why, sizeof why) == PORT_ERR_NOT_SUPPORTED, "bus open");
+  check(bus == NULL, "no bus handle");
+  port_bus_link link = {NULL, 1000000, 0, 0, PORT_OK};
+  jc_bus seam = port_bus_seam(&link);
+  const uint8_t b[2] = {1, 2};
+  check(seam.write(seam.ctx, b, sizeof b) < 0 && link.write_errors == 1u, "bus seam fails without a bus");
+  port_telem *t = (port_telem *)&g_failures;
+  uint8_t ring[64], scratch[8];
+  port_telem_config_t tc = {ring, 8, 8, sink, NULL, scratch, 2000000};
+  check(port_telem_start(&t, &tc) == PORT_ERR_NOT_SUPPORTED && t == NULL, "telem start");
+  check(port_stop_install() == PORT_ERR_NOT_SUPPORTED, "stop install");
+  check(port_stop_requested() == 0 && port_stop_count() == 0, "no stop request");
+
+  port_status_print("port clock waited_ns %lld qemu_ns %lld backwards %lu steps %lu\n", (long long)(w1 - w0),
+                    (long long)(h1 - h0), (unsigned long)backwards, (unsigned long)steps);
+  port_status_print("port %s (%d failures): %s\n", g_failures == 0 ? "ok" : "FAILED", g_failures,
+                    port_status_str(PORT_ERR_NOT_SUPPORTED));
+  return g_failures == 0 ? 0 : 1;
+}
