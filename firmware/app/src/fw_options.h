@@ -1,10 +1,13 @@
 /* jaco-fw options: every setting of the program, its INI key and long option.
  *
- * One table (fw_options.c) describes each setting once; the port's strict
- * parser (jaco/port/config.h) applies it to the INI file and to the command
- * line. User-facing units are the ones people write down: robot degrees,
- * deg/s, Nm, Nm/s, ms; fw_options_to_core() converts into jc_config (DH rad,
- * rad/s, Nm per cycle, ns). Precedence: defaults < --config FILE < options.
+ * One table (fw_options_table.h) describes each setting once: this struct,
+ * the defaults, the INI keys and long options (applied by the port's strict
+ * parser, jaco/port/config.h), --help, --print-config and the conversion into
+ * jc_config are all expanded from it. User-facing units are the ones people
+ * write down: robot degrees, deg/s, Nm, Nm/s, ms; fw_options_to_core()
+ * converts into jc_config (DH rad, rad/s, Nm per cycle, ns). The values stay
+ * here in those units, so --print-config gives back exactly what was read.
+ * Precedence: defaults < --config FILE < options.
  */
 #ifndef JACO_FW_OPTIONS_H
 #define JACO_FW_OPTIONS_H
@@ -25,104 +28,43 @@ extern "C" {
 
 typedef enum { FW_CLOCK_REALTIME = 0, FW_CLOCK_LOCKSTEP = 1 } fw_clock_mode;
 
+/* Every setting, in the units of its key (fw_options_table.h): scalars, [3]
+ * per task axis (x y z), [JC_NJ] per joint. */
+#define FW_DECL_DBL(field, n, hi) double field n;
+#define FW_DECL_INT(field, n, hi) int field n;
+#define FW_DECL_U32(field, n, hi) uint32_t field n;
+#define FW_DECL_BOOL(field, n, hi) bool field n;
+#define FW_DECL_NAMES(field, n, hi) int field n; /* index into the key's names */
+#define FW_DECL_TEXT(field, n, hi) char field n[hi];
+
 typedef struct fw_options {
-  /* [link] */
-  char device[256];
-  uint32_t baud;
-  int framing;                       /* rs_framing_t */
-  double reply_timeout_ms;           /* 0: 1.8 ms realtime, 100 ms lockstep */
-  double min_reply_latency_us;
-  double startup_timeout_ms;
-  /* [plan] */
-  int replies;                       /* 2 or 3 replies per 0x14 */
-  int mode_status_word_0x17;         /* -1 off, 0..3: 0x17 word with the torque-mode bit */
-  int mode_status_torque_bit;
-  int reply_flag_word;               /* -1 none, 0..3 */
-  int torque_kp, control_mode, damping;
-  /* [control] */
-  char controller[JC_NAME_LEN];
-  char trajectory[JC_NAME_LEN];
-  double sinusoid_period_s;
-  double sinusoid_phase_deg;
-  int velocity_source;               /* jc_vel_source */
-  double payload_kg;                 /* what the model assumes at the flange */
-  bool friction_ff;                  /* Coulomb + viscous feed-forward */
-  double fric_eps_deg_s;             /* smoothing of sign(qd) */
-  bool quaternion_error;             /* task laws: unit-quaternion orientation error */
-  bool soft_deadband;                /* angle-axis dead band without the 0.03 rad step */
-  bool speed_limiter;                /* task wrench laws: joint speed governor (jointN.qd_soft_*) */
-  bool coriolis;                     /* task laws add C(q,qd) qd */
-  /* [task] jt_pid / nullspace_*: wrench PID, Table 5.2 (x y z: position base axes,
-   * orientation flange axes) */
-  double task_kp_pos_N_m[3], task_ki_pos_N_ms[3], task_kd_pos_Ns_m[3];
-  double task_kp_ori_Nm_rad[3], task_ki_ori_Nm_rads[3], task_kd_ori_Nms_rad[3];
-  double task_f_max_N, task_mu_max_Nm;           /* wrench saturation, 0 = none */
-  double task_i_pos_max_m_s, task_i_ori_max_rad_s; /* anti-windup (all task laws) */
-  /* [posture] posture_ref: outer task PID (Table 5.5) */
-  double pr_kp_pos_1_s[3], pr_ki_pos_1_s2[3], pr_kd_pos[3];
-  double pr_kp_ori_1_s[3], pr_ki_ori_1_s2[3], pr_kd_ori[3];
-  /* [design] gain designer for the selected controller (bandwidth 0: not used) */
-  double design_bandwidth_rad_s;
-  double design_zeta;
-  double design_outer_bandwidth_rad_s; /* posture_ref outer loop, 0: bandwidth / 4 */
-  /* [run] */
-  int clock;                         /* fw_clock_mode */
-  double duration_s;                 /* time in RUNNING before the controlled stop; 0 = until a signal */
-  double period_ms;
-  char fault_dump[256];              /* CSV of the flight recorder on a fault ("" = stderr digest) */
-  /* [limits] */
-  int max_consecutive_misses;
-  double stop_ramp_ms;
-  int stop_switch_attempts;
-  double stop_brake_ms;
-  double stop_rest_deg_s;
-  double track_pos_err_max_mm;       /* task trajectories: flange position error bound */
-  double track_rot_err_max_deg;      /* ... and flange orientation error bound */
-  /* [startup] */
-  int gravity_cycles;
-  int gravity_max_misses;
-  bool check_start_pose;
-  double start_pose_tol_deg;
-  double gravity_check_tol_Nm;
-  double torque_safety_factor;
-  double torque_inactivity_ms;
-  bool gravity_from_measured;
-  bool estimate_payload;
-  double entry_blend_ms;
-  /* [jointN] */
-  int sign[JC_NJ];
-  double offset_deg[JC_NJ];
-  int torque_sign[JC_NJ];
-  double kp_1_s2[JC_NJ];
-  double kd_1_s[JC_NJ];
-  double amplitude_deg[JC_NJ];
-  double tau_max_Nm[JC_NJ];
-  double tau_rate_Nm_s[JC_NJ];
-  double qd_max_deg_s[JC_NJ];
-  double q_min_deg[JC_NJ];           /* robot degrees; both +-1e6: off */
-  double q_max_deg[JC_NJ];
-  double track_err_max_deg[JC_NJ];
-  double start_pose_deg[JC_NJ];
-  double fric_coulomb_Nm[JC_NJ];
-  double fric_viscous_Nms_rad[JC_NJ];
-  double gravity_meas_max_dev_Nm[JC_NJ];
-  double armature_kgm2[JC_NJ];       /* reflected rotor inertia added to M(q) */
-  double qd_soft_deg_s[JC_NJ];       /* speed governor threshold */
-  double kd_soft_Nms_rad[JC_NJ];     /* speed governor damping */
-  double posture_kv_1_s[JC_NJ];      /* posture_ref inner loop Kv (Table 5.4) */
-  double posture_qd_max_deg_s[JC_NJ];/* posture_ref joint-velocity reference clamp */
-  /* [lcm] */
-  char lcm_url[512];                 /* "none": do not publish */
-  /* [rt] */
-  int rt_priority;                   /* SCHED_FIFO 1..99, 0 = do not ask */
-  int rt_cpu;                        /* -1 = any */
-  bool rt_lock_memory;
-  bool allow_non_rt;
+#define FW_KEY(type, section, key, alias, field, conv, core, lo, hi, def, help) FW_DECL_##type(field, , hi)
+#define FW_AXIS(type, section, key_pre, key_post, field, conv, core, lo, hi, def, help) \
+  FW_DECL_##type(field, [3], hi)
+#define FW_JOINT(type, key, field, conv, core, lo, hi, def, help) FW_DECL_##type(field, [JC_NJ], hi)
+#include "fw_options_table.h"
   /* program, not settings */
   char config_path[256];
   bool help;
   bool print_config;
 } fw_options;
+
+#undef FW_DECL_DBL
+#undef FW_DECL_INT
+#undef FW_DECL_U32
+#undef FW_DECL_BOOL
+#undef FW_DECL_NAMES
+#undef FW_DECL_TEXT
+
+/* Number of INI keys (= long options besides the aliases and --config, --help,
+ * --print-config), counted from the table. */
+enum {
+  FW_OPTIONS_N_KEYS = 0
+#define FW_KEY(type, section, key, alias, field, conv, core, lo, hi, def, help) +1
+#define FW_AXIS(type, section, key_pre, key_post, field, conv, core, lo, hi, def, help) +3
+#define FW_JOINT(type, key, field, conv, core, lo, hi, def, help) +JC_NJ
+#include "fw_options_table.h"
+};
 
 /* Exit codes of jaco-fw. */
 enum {
@@ -132,7 +74,8 @@ enum {
   FW_EXIT_SETUP = 3      /* device, LCM or real-time set-up failed: nothing sent */
 };
 
-/* Defaults (from jc_config_default, converted to user units). */
+/* Defaults: the core's (jc_config_default) in the units of the keys, and the
+ * program's own from the table. */
 void fw_options_default(fw_options *o);
 
 /* Parses argv: --config FILE first, then every option (which override the
@@ -145,6 +88,10 @@ int fw_options_to_core(const fw_options *o, jc_config *cfg, char *err, size_t er
 
 void fw_options_print_help(FILE *f);
 void fw_options_print_ini(const fw_options *o, FILE *f);
+
+/* The key table of o, in table order: keys[i].dst points into o. Fills at
+ * most cap entries and returns FW_OPTIONS_N_KEYS. */
+size_t fw_options_keys(fw_options *o, port_cfg_key_t *keys, size_t cap);
 
 #ifdef __cplusplus
 }

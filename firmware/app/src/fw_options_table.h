@@ -1,0 +1,277 @@
+/* jaco-fw settings: the one table. Included several times (no include guard):
+ * each includer defines the row macros it needs, and the table expands into
+ * the fw_options struct (fw_options.h), the key table behind the INI file, the
+ * long options, --help and --print-config, the defaults and the conversion
+ * into jc_config (fw_options.c). Row order is the order of --help and
+ * --print-config. A new setting is one row here (plus its jc_config field).
+ *
+ * Rows (a '-' cell is not used by that row):
+ *   FW_KEY  (type, section, key, alias, field, conv, core, lo, hi, def, help)
+ *   FW_AXIS (type, section, key_pre, key_post, field, conv, core, lo, hi, def, help)
+ *            one key per task axis between FW_AXES_BEGIN/END: key_pre "x" key_post, ...
+ *   FW_JOINT(type, key, field, conv, core, lo, hi, def, help)
+ *            one key per joint, in [joint1]..[joint6], between FW_JOINTS_BEGIN/END;
+ *            lo/hi may use `big` (joints 1-3) and `j` (0-based joint)
+ *
+ *   type   DBL double in [lo, hi]; INT int in [lo, hi]; U32 uint32_t in [lo, hi];
+ *          BOOL bool; NAMES int index into the NULL-terminated list hi;
+ *          TEXT char[hi], at least lo characters
+ *   field  member of fw_options, in the units of the key (user units)
+ *   conv   how the value reaches core, a member of jc_config:
+ *            SAME       as is (any numeric type, bool, text)
+ *            DEG        deg -> rad
+ *            MM         mm -> m
+ *            MS_NS      ms -> ns (int64, rounded)
+ *            US_NS      us -> ns (int64, rounded)
+ *            PER_CYCLE  per s -> per control period (run.period_ms)
+ *            FLAG_WORD  -1 -> RS_REPLY_FLAG_NONE
+ *          and the default is the core's (jc_config_default), converted back;
+ *            APP        stays in the program (fw_main, design, limits): default def
+ *            DERIVED    default and effect written out in fw_options.c
+ *   help   one line with the unit (shown in --help and --print-config)
+ */
+#ifndef FW_KEY
+#define FW_KEY(type, section, key, alias, field, conv, core, lo, hi, def, help)
+#endif
+#ifndef FW_AXIS
+#define FW_AXIS(type, section, key_pre, key_post, field, conv, core, lo, hi, def, help)
+#endif
+#ifndef FW_JOINT
+#define FW_JOINT(type, key, field, conv, core, lo, hi, def, help)
+#endif
+#ifndef FW_AXES_BEGIN
+#define FW_AXES_BEGIN
+#endif
+#ifndef FW_AXES_END
+#define FW_AXES_END
+#endif
+#ifndef FW_JOINTS_BEGIN
+#define FW_JOINTS_BEGIN
+#endif
+#ifndef FW_JOINTS_END
+#define FW_JOINTS_END
+#endif
+
+FW_KEY(TEXT, "link", "device", "device", device, APP, -, 1, 256, "/dev/ttyUSB0",
+       "serial device of the RS-485 adapter (or hostsim's pty link)")
+FW_KEY(U32, "link", "baud", "baud", baud, APP, -, 1200, 12000000, 3000000u,
+       "bus rate, bit/s (any integer: termios2/BOTHER)")
+FW_KEY(NAMES, "link", "framing", "framing", framing, SAME, framing, -, k_framing, -,
+       "bytes on the wire: bare 20-byte messages or A5 5A framed with CRC")
+FW_KEY(DBL, "link", "reply_timeout_ms", NULL, reply_timeout_ms, APP, -, 0, 10000, 0.0,
+       "write -> reply deadline in a cycle, ms (0: 1.8 realtime, 100 lockstep)")
+FW_KEY(DBL, "link", "min_reply_latency_us", NULL, min_reply_latency_us, US_NS, min_reply_latency_ns, 0, 100000, -,
+       "replies faster than this after the write are stale, us (0: off)")
+FW_KEY(DBL, "link", "startup_timeout_ms", NULL, startup_timeout_ms, MS_NS, startup_timeout_ns, 1, 60000, -,
+       "per start-up/stop exchange, ms")
+
+FW_KEY(INT, "plan", "replies", NULL, replies, SAME, replies_per_cmd, 2, 3, -,
+       "replies per 0x14: 2 (0x15 0x16) or 3 (+0x17)")
+FW_KEY(INT, "plan", "reply_flag_word", NULL, reply_flag_word, FLAG_WORD, codec.reply_flag_word, -1, 3, -,
+       "0x14 data word that carries the reply-count flag, -1: none (not public)")
+FW_KEY(INT, "plan", "mode_status_word_0x17", NULL, mode_status_word_0x17, SAME, mode_status_word_0x17, -1, 3, -,
+       "0x17 data word whose bit says torque mode (-1: not used; hostsim: 3; not public for the arm)")
+FW_KEY(INT, "plan", "mode_status_torque_bit", NULL, mode_status_torque_bit, SAME, mode_status_torque_bit, 0, 31, -,
+       "that bit (hostsim: 0)")
+FW_KEY(INT, "plan", "torque_kp", NULL, torque_kp, SAME, torque_kp, 0, 65535, -,
+       "0x14 word 3 torque Kp field (units not public)")
+FW_KEY(INT, "plan", "control_mode", NULL, control_mode, SAME, control_mode, 0, 255, -,
+       "0x14 word 3 control mode field")
+FW_KEY(INT, "plan", "damping", NULL, damping, SAME, damping, 0, 255, -,
+       "0x14 word 3 torque damping field")
+
+FW_KEY(TEXT, "control", "controller", "controller", controller, SAME, controller, 1, JC_NAME_LEN, -,
+       "control law by name (ct_joint_pd, hold, ...)")
+FW_KEY(TEXT, "control", "trajectory", "trajectory", trajectory, SAME, trajectory, 1, JC_NAME_LEN, -,
+       "reference by name (hold, sinusoid, ...)")
+FW_KEY(DBL, "control", "sinusoid_period_s", NULL, sinusoid_period_s, SAME, traj.period_s, 0.1, 1000, -,
+       "T of eq 5.3, s")
+FW_KEY(DBL, "control", "sinusoid_phase_deg", NULL, sinusoid_phase_deg, DEG, traj.phase_rad, -360, 360, -,
+       "phase of eq 5.3, deg (-90: starts at rest)")
+FW_KEY(NAMES, "control", "velocity_source", NULL, velocity_source, SAME, vel_source, -, k_vel, -,
+       "joint velocity from the actuator (0x15) or by finite differences (eq 3.15-3.16)")
+FW_KEY(DBL, "control", "payload_kg", NULL, payload_kg, SAME, payload.mass_kg, 0, JCM_PAYLOAD_MAX_KG, -,
+       "payload the model assumes at the flange, kg")
+FW_KEY(BOOL, "control", "friction_ff", NULL, friction_ff, SAME, gains.friction_ff, -, -, -,
+       "add joint friction feed-forward tau += Fc qd/sqrt(qd^2+eps^2) + Fv qd (jointN.fric_*)")
+FW_KEY(DBL, "control", "fric_eps_deg_s", NULL, fric_eps_deg_s, DEG, gains.fric_eps_rad_s, 0, 100, -,
+       "smoothing of sign(qd) in the friction feed-forward, deg/s")
+FW_KEY(BOOL, "control", "quaternion_error", NULL, quaternion_error, SAME, gains.orient_quat, -, -, -,
+       "task laws: unit-quaternion orientation error instead of angle-axis (eq 4.5-4.7)")
+FW_KEY(BOOL, "control", "soft_deadband", NULL, soft_deadband, SAME, gains.orient_aa_soft, -, -, -,
+       "angle-axis dead band without the step: r = (theta - 0.03) nu above 0.03 rad (off: r = theta nu)")
+/* Off is jointN.kd_soft_Nms_rad = 0 in the core; on by default when the core's are > 0. */
+FW_KEY(BOOL, "control", "speed_limiter", NULL, speed_limiter, DERIVED, -, -, -, -,
+       "jt_pid/nullspace_*: damp joint speed beyond jointN.qd_soft_deg_s with jointN.kd_soft_Nms_rad")
+FW_KEY(BOOL, "control", "coriolis", NULL, coriolis, SAME, gains.coriolis, -, -, -,
+       "task laws add C(q,qd) qd")
+
+/* Task gains per axis: position along base axes, orientation about flange axes (Table 5.2). */
+FW_AXES_BEGIN
+FW_AXIS(DBL, "task", "kp_pos_", "_N_m", task_kp_pos_N_m, SAME, gains.jt_kp_pos_N_m, 0, 1e5, -,
+        "jt_pid/nullspace_* position Kp (base axis), N/m (Table 5.2: 400)")
+FW_AXIS(DBL, "task", "ki_pos_", "_N_ms", task_ki_pos_N_ms, SAME, gains.jt_ki_pos_N_ms, 0, 1e5, -,
+        "position Ki, N/(m s) (Table 5.2: 150)")
+FW_AXIS(DBL, "task", "kd_pos_", "_Ns_m", task_kd_pos_Ns_m, SAME, gains.jt_kd_pos_Ns_m, 0, 1e4, -,
+        "position Kd, N s/m (Table 5.2: 25)")
+FW_AXES_END
+FW_AXES_BEGIN
+FW_AXIS(DBL, "task", "kp_ori_", "_Nm_rad", task_kp_ori_Nm_rad, SAME, gains.jt_kp_ori_Nm_rad, 0, 1e4, -,
+        "orientation Kp (flange axis), Nm/rad (Table 5.2: 20)")
+FW_AXIS(DBL, "task", "ki_ori_", "_Nm_rads", task_ki_ori_Nm_rads, SAME, gains.jt_ki_ori_Nm_rads, 0, 1e4, -,
+        "orientation Ki, Nm/(rad s) (Table 5.2: 8)")
+FW_AXIS(DBL, "task", "kd_ori_", "_Nms_rad", task_kd_ori_Nms_rad, SAME, gains.jt_kd_ori_Nms_rad, 0, 1e3, -,
+        "orientation Kd, Nm s/rad (Table 5.2: 1.5)")
+FW_AXES_END
+FW_KEY(DBL, "task", "f_max_N", NULL, task_f_max_N, SAME, gains.jt_f_max_N, 0, 1e4, -,
+       "|force| saturation of the wrench, N (0: none)")
+FW_KEY(DBL, "task", "mu_max_Nm", NULL, task_mu_max_Nm, SAME, gains.jt_mu_max_Nm, 0, 1e3, -,
+       "|moment| saturation of the wrench, Nm (0: none)")
+FW_KEY(DBL, "task", "i_pos_max_m_s", NULL, task_i_pos_max_m_s, SAME, gains.task_i_pos_max_m_s, 0, 100, -,
+       "anti-windup: bound of each position error integral component, m s (all task laws)")
+FW_KEY(DBL, "task", "i_ori_max_rad_s", NULL, task_i_ori_max_rad_s, SAME, gains.task_i_ori_max_rad_s, 0, 100, -,
+       "anti-windup: bound of each orientation error integral component, rad s (all task laws)")
+
+/* posture_ref: outer task PID (Table 5.5). */
+FW_AXES_BEGIN
+FW_AXIS(DBL, "posture", "kp_pos_", "_1_s", pr_kp_pos_1_s, SAME, gains.pr_kp_pos_1_s, 0, 1e4, -,
+        "posture_ref position Kp -> velocity reference, 1/s (Table 5.5: 80)")
+FW_AXIS(DBL, "posture", "ki_pos_", "_1_s2", pr_ki_pos_1_s2, SAME, gains.pr_ki_pos_1_s2, 0, 1e5, -,
+        "position Ki, 1/s^2 (Table 5.5: 20)")
+FW_AXIS(DBL, "posture", "kd_pos_", "", pr_kd_pos, SAME, gains.pr_kd_pos, 0, 100, -,
+        "position Kd on the velocity error, dimensionless (Table 5.5: 5)")
+FW_AXES_END
+FW_AXES_BEGIN
+FW_AXIS(DBL, "posture", "kp_ori_", "_1_s", pr_kp_ori_1_s, SAME, gains.pr_kp_ori_1_s, 0, 1e4, -,
+        "orientation Kp (flange axis), 1/s (Table 5.5: 25)")
+FW_AXIS(DBL, "posture", "ki_ori_", "_1_s2", pr_ki_ori_1_s2, SAME, gains.pr_ki_ori_1_s2, 0, 1e5, -,
+        "orientation Ki, 1/s^2 (Table 5.5: 10)")
+FW_AXIS(DBL, "posture", "kd_ori_", "", pr_kd_ori, SAME, gains.pr_kd_ori, 0, 100, -,
+        "orientation Kd, dimensionless (Table 5.5: 3.5)")
+FW_AXES_END
+
+/* Gain designer for the selected controller (bandwidth 0: not used). */
+FW_KEY(DBL, "design", "bandwidth_rad_s", NULL, design_bandwidth_rad_s, APP, -, 0, 250, 0.0,
+       "if > 0, replace the selected controller's gains by a design at this bandwidth w, rad/s "
+       "(ct_joint_pd/hold: Kp = w^2, Kd = 2 zeta w; posture_ref: inner Kv = w); w x period <= 0.5")
+FW_KEY(DBL, "design", "zeta", NULL, design_zeta, APP, -, 0, 10, 1.0,
+       "damping ratio of the ct_joint_pd/hold design (1: critical)")
+FW_KEY(DBL, "design", "outer_bandwidth_rad_s", NULL, design_outer_bandwidth_rad_s, APP, -, 0, 250, 0.0,
+       "posture_ref outer task loop: Kp = 2 w, Ki = w^2, Kd = 0, rad/s (0: bandwidth / 4; at most bandwidth / 4)")
+
+FW_KEY(NAMES, "run", "clock", "clock", clock, APP, -, -, k_clock, FW_CLOCK_REALTIME,
+       "realtime: 2 ms absolute-deadline cycles; lockstep: back to back, paced by the bus (hostsim)")
+FW_KEY(DBL, "run", "duration_s", "duration", duration_s, APP, -, 0, 1e6, 0.0,
+       "time in RUNNING before the controlled stop, s (0: until SIGINT)")
+FW_KEY(DBL, "run", "period_ms", NULL, period_ms, MS_NS, period_ns, 0.5, 100, -,
+       "control period, ms")
+FW_KEY(TEXT, "run", "fault_dump", "fault-dump", fault_dump, APP, -, 0, 256, "",
+       "CSV file for the flight recorder (last 256 cycles) on a fault")
+
+FW_KEY(INT, "limits", "max_consecutive_misses", NULL, max_consecutive_misses, SAME, max_consecutive_misses, 1, 1000, -,
+       "missing reply sets in a row that stop the arm (one miss reuses the last command)")
+FW_KEY(DBL, "limits", "stop_ramp_ms", NULL, stop_ramp_ms, MS_NS, stop_ramp_ns, 0, 60000, -,
+       "controlled stop: torque ramp to g(q), ms")
+FW_KEY(INT, "limits", "stop_switch_attempts", NULL, stop_switch_attempts, SAME, stop_switch_attempts, 1, 100, -,
+       "0x203(0) sends per actuator in the stop")
+FW_KEY(DBL, "limits", "stop_brake_ms", NULL, stop_brake_ms, MS_NS, stop_brake_ns, 0, 60000, -,
+       "controlled stop: hold law around the stop pose first, at most this long, ms")
+FW_KEY(DBL, "limits", "stop_rest_deg_s", NULL, stop_rest_deg_s, DEG, stop_rest_rad_s, 0.01, 100, -,
+       "... until every |qd| is below this, deg/s")
+FW_KEY(DBL, "limits", "track_pos_err_max_mm", NULL, track_pos_err_max_mm, MM, limits.track_pos_err_max_m, 0.1, 1000, -,
+       "task trajectories check the flange, not jointN.track_err_max_deg: |x_ref - x| above it faults, mm")
+FW_KEY(DBL, "limits", "track_rot_err_max_deg", NULL, track_rot_err_max_deg, DEG, limits.track_rot_err_max_rad, 0.01, 180, -,
+       "task trajectories: rotation angle of R_ref^T R of the flange above it faults, deg")
+
+FW_KEY(INT, "startup", "gravity_cycles", NULL, gravity_cycles, SAME, gravity_cycles, 1, 100000, -,
+       "cycles of 0x14 with g(q) before validation")
+FW_KEY(INT, "startup", "gravity_max_misses", NULL, gravity_max_misses, SAME, gravity_max_misses, 0, 100000, -,
+       "missing reply sets tolerated there")
+FW_KEY(BOOL, "startup", "check_start_pose", NULL, check_start_pose, SAME, check_start_pose, -, -, -,
+       "require the start pose within start_pose_tol_deg of jointN.start_pose_deg")
+FW_KEY(DBL, "startup", "start_pose_tol_deg", NULL, start_pose_tol_deg, SAME, start_pose_tol_deg, 0.001, 360, -,
+       "deg")
+FW_KEY(DBL, "startup", "gravity_check_tol_Nm", NULL, gravity_check_tol_Nm, SAME, gravity_check_tol_Nm, 0, 30, -,
+       "|tau_meas - g(q)| bound at start, Nm (0: off)")
+FW_KEY(DBL, "startup", "torque_safety_factor", NULL, torque_safety_factor, SAME, torque_safety_factor, 0.001, 100, -,
+       "0x208 word 1 (1 = off)")
+FW_KEY(DBL, "startup", "torque_inactivity_ms", NULL, torque_inactivity_ms, SAME, torque_inactivity_ms, 0, 60000, -,
+       "0x214 torque inactivity time, ms (0: do not send 0x214)")
+FW_KEY(BOOL, "startup", "gravity_from_measured", NULL, gravity_from_measured, SAME, gravity_from_measured, -, -, -,
+       "gravity phase converges on the measured torque (an unmodelled payload is not refused)")
+FW_KEY(BOOL, "startup", "estimate_payload", NULL, estimate_payload, SAME, estimate_payload, -, -, -,
+       "fit the payload mass to the entry torques; the model then carries it")
+FW_KEY(DBL, "startup", "entry_blend_ms", NULL, entry_blend_ms, MS_NS, entry_blend_ns, 0, 60000, -,
+       "fade the entry torque minus g(q) out over this at the switch to RUNNING, ms")
+
+FW_JOINTS_BEGIN
+FW_JOINT(INT, "sign", sign, SAME, joint_map.sign, -1, 1, -,
+         "actuator -> robot angle sign (+1 or -1)")
+FW_JOINT(DBL, "offset_deg", offset_deg, SAME, joint_map.zero_offset_deg, -3600, 3600, -,
+         "robot = sign * actuator + offset, deg")
+FW_JOINT(INT, "torque_sign", torque_sign, SAME, joint_map.torque_meas_sign, -1, 1, -,
+         "extra sign of the measured torque only (+1 or -1)")
+FW_JOINT(DBL, "kp", kp_1_s2, SAME, gains.kp_1_s2, 0, 1e6, -,
+         "computed-torque Kp, 1/s^2 (Table 5.3)")
+FW_JOINT(DBL, "kd", kd_1_s, SAME, gains.kd_1_s, 0, 1e4, -,
+         "computed-torque Kd, 1/s (Table 5.3)")
+FW_JOINT(DBL, "amplitude_deg", amplitude_deg, DEG, traj.amplitude_rad, -90, 90, -,
+         "sinusoid amplitude A (eq 5.3), deg; sign = direction")
+FW_JOINT(DBL, "tau_max_Nm", tau_max_Nm, SAME, limits.tau_max_Nm,
+         0.01, big ? JC_ARM_PEAK_TORQUE_BIG_NM : JC_ARM_PEAK_TORQUE_SMALL_NM, -,
+         "|torque command| bound, Nm (peak 30.5 joints 1-3, 6.8 joints 4-6)")
+FW_JOINT(DBL, "tau_rate_Nm_s", tau_rate_Nm_s, PER_CYCLE, limits.tau_rate_Nm_per_cycle, 0.01, 1e5, -,
+         "|torque command| rate bound, Nm/s")
+/* The bound sits 0.05 deg/s above the no-load speed: the default, converted to rad/s
+ * and back, must pass. */
+FW_JOINT(DBL, "qd_max_deg_s", qd_max_deg_s, DEG, limits.qd_max_rad_s,
+         0.01, (big ? JC_ARM_NO_LOAD_SPEED_BIG_DPS : JC_ARM_NO_LOAD_SPEED_SMALL_DPS) + 0.05, -,
+         "|joint velocity| above it faults, deg/s (no-load speed 73.2 / 121.8)")
+/* The actuators' own software range after start-up, +-27.7 turns (Appendix E/F);
+ * converted with the joint map by jc_config_set_position_limits_robot_deg. */
+FW_JOINT(DBL, "q_min_deg", q_min_deg, APP, -, -1e6, 1e6, -JC_ARM_TURN_LIMIT_DEG,
+         "soft position limit, robot deg")
+FW_JOINT(DBL, "q_max_deg", q_max_deg, APP, -, -1e6, 1e6, JC_ARM_TURN_LIMIT_DEG,
+         "soft position limit, robot deg")
+FW_JOINT(DBL, "track_err_max_deg", track_err_max_deg, DEG, limits.track_err_max_rad, 0.01, 360, -,
+         "|q_ref - q| above it faults (joint trajectories), deg")
+FW_JOINT(DBL, "start_pose_deg", start_pose_deg, SAME, start_pose_robot_deg, -1e5, 1e5, -,
+         "expected start pose, robot deg (check_start_pose)")
+FW_JOINT(DBL, "fric_coulomb_Nm", fric_coulomb_Nm, SAME, gains.fric_coulomb_Nm, 0, 10, -,
+         "Coulomb friction feed-forward Fc, Nm")
+FW_JOINT(DBL, "fric_viscous_Nms_rad", fric_viscous_Nms_rad, SAME, gains.fric_viscous_Nms_rad, 0, 100, -,
+         "viscous friction feed-forward Fv, Nm s/rad")
+FW_JOINT(DBL, "gravity_meas_max_dev_Nm", gravity_meas_max_dev_Nm, SAME, gravity_meas_max_dev_Nm,
+         0, big ? JC_ARM_PEAK_TORQUE_BIG_NM : JC_ARM_PEAK_TORQUE_SMALL_NM, -,
+         "start-up: |measured - g(q)| above it is GRAVITY_MISMATCH, Nm")
+FW_JOINT(DBL, "armature_kgm2", armature_kgm2, SAME, gains.armature_kgm2, 0, 10, -,
+         "reflected rotor inertia added to M(q) (ct_joint_pd, hold, nullspace_dyn, posture_ref), kg m^2")
+FW_JOINT(DBL, "qd_soft_deg_s", qd_soft_deg_s, DEG, gains.jt_qd_soft_rad_s, 0, 1000, -,
+         "speed limiter: damping acts beyond this |qd|, deg/s")
+FW_JOINT(DBL, "kd_soft_Nms_rad", kd_soft_Nms_rad, SAME, gains.jt_kd_soft_Nms_rad, 0, 100, -,
+         "speed limiter damping, Nm s/rad")
+FW_JOINT(DBL, "posture_kv_1_s", posture_kv_1_s, SAME, gains.pr_kv_1_s, 0, 1e4, -,
+         "posture_ref inner joint-velocity loop Kv, 1/s (Table 5.4)")
+FW_JOINT(DBL, "posture_qd_max_deg_s", posture_qd_max_deg_s, DEG, gains.pr_qd_max_rad_s, 0.01, 1000, -,
+         "posture_ref clamp of the joint-velocity reference, deg/s")
+FW_JOINTS_END
+
+FW_KEY(TEXT, "lcm", "url", "lcm-url", lcm_url, APP, -, 1, 512, "udpm://239.255.76.67:7667?ttl=0",
+       "LCM provider for telemetry (udpm://..., file:///log?mode=w, memq://, none)")
+
+FW_KEY(INT, "rt", "priority", NULL, rt_priority, APP, -, 0, 99, 80,
+       "SCHED_FIFO priority of the cycle (0: do not ask)")
+FW_KEY(INT, "rt", "cpu", NULL, rt_cpu, APP, -, -1, 1023, -1,
+       "CPU to pin the cycle to (-1: any; use an isolcpus CPU)")
+FW_KEY(BOOL, "rt", "lock_memory", NULL, rt_lock_memory, APP, -, -, -, true,
+       "mlockall and pre-fault the stack")
+FW_KEY(BOOL, "rt", "allow_non_rt", "allow-non-rt", allow_non_rt, APP, -, -, -, false,
+       "run torque control even when real-time set-up failed (never on a real arm)")
+
+#undef FW_KEY
+#undef FW_AXIS
+#undef FW_JOINT
+#undef FW_AXES_BEGIN
+#undef FW_AXES_END
+#undef FW_JOINTS_BEGIN
+#undef FW_JOINTS_END
