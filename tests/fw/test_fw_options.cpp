@@ -5,8 +5,11 @@
 #include <unistd.h>
 
 #include <cmath>
-#include <functional>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -375,6 +378,266 @@ TEST(FwOptions, BadTaskValuesAreNamed)
   EXPECT_EQ(parse(&o, {"--config", path}, &err), FW_EXIT_USAGE);
   EXPECT_NE(err.find("ki_pos_x_1_s2"), std::string::npos) << err;
   unlink(path);
+}
+
+// ---------------------------------------------------------------- the table
+
+// The value of k, exact (doubles in hex, not through the formatter under test).
+std::string value_of(const port_cfg_key_t &k)
+{
+  char v[600];
+  if (k.type == PORT_CFG_DOUBLE) {
+    snprintf(v, sizeof v, "%a", *(const double *)k.dst);
+  } else {
+    port_cfg_format_value(&k, v, sizeof v);
+  }
+  return v;
+}
+
+std::string option_of(const port_cfg_key_t &k)
+{
+  char v[128];
+  port_cfg_option_name(&k, v, sizeof v);
+  return v;
+}
+
+std::string print_ini(const fw_options &o)
+{
+  char *buf = nullptr;
+  size_t len = 0;
+  FILE *f = open_memstream(&buf, &len);
+  fw_options_print_ini(&o, f);
+  fclose(f);
+  std::string s(buf, len);
+  free(buf);
+  return s;
+}
+
+// A value of k other than its current one, inside its range; doubles get a
+// fraction with no short decimal form, so printing must keep all digits.
+std::string other_value(const port_cfg_key_t &k)
+{
+  char v[600];
+  switch (k.type) {
+  case PORT_CFG_DOUBLE: {
+    double x = k.min + (k.max - k.min) * 0.3183098861837907;
+    if (x == *(const double *)k.dst) x = k.max;
+    snprintf(v, sizeof v, "%.17g", x);
+    break;
+  }
+  case PORT_CFG_INT:
+    snprintf(v, sizeof v, "%.0f", *(const int *)k.dst == (int)k.min ? k.max : k.min);
+    break;
+  case PORT_CFG_UINT32:
+    snprintf(v, sizeof v, "%.0f", *(const uint32_t *)k.dst == (uint32_t)k.min ? k.max : k.min);
+    break;
+  case PORT_CFG_BOOL: snprintf(v, sizeof v, "%s", *(const bool *)k.dst ? "false" : "true"); break;
+  case PORT_CFG_ENUM: {
+    int n = 0;
+    while (k.names[n]) n++;
+    snprintf(v, sizeof v, "%s", k.names[(*(const int *)k.dst + 1) % n]);
+    break;
+  }
+  case PORT_CFG_STRING: {
+    std::string s(k.min > 0 ? (size_t)k.min : 1u, 'q');
+    if (s == (const char *)k.dst) s += "q";
+    snprintf(v, sizeof v, "%s", s.c_str());
+    break;
+  }
+  }
+  return v;
+}
+
+struct Table {
+  fw_options o;
+  port_cfg_key_t keys[FW_OPTIONS_N_KEYS];
+  size_t n = 0;
+  Table()
+  {
+    fw_options_default(&o);
+    n = fw_options_keys(&o, keys, FW_OPTIONS_N_KEYS);
+  }
+  std::vector<std::string> values() const
+  {
+    std::vector<std::string> v;
+    for (size_t i = 0; i < n; i++) v.push_back(value_of(keys[i]));
+    return v;
+  }
+};
+
+std::string temp_file(const std::string &text)
+{
+  char path[] = "/tmp/jaco-fwopt-XXXXXX";
+  int fd = mkstemp(path);
+  EXPECT_GE(fd, 0);
+  EXPECT_EQ(write(fd, text.data(), text.size()), (ssize_t)text.size());
+  close(fd);
+  return path;
+}
+
+TEST(FwOptions, TableKeysAreUniqueAndEveryDefaultIsInItsRange)
+{
+  static Table t;
+  ASSERT_EQ(t.n, (size_t)FW_OPTIONS_N_KEYS);
+  ASSERT_LE(t.n, (size_t)PORT_CFG_MAX_KEYS);
+  std::set<std::string> keys, options;
+  for (size_t i = 0; i < t.n; i++) {
+    const port_cfg_key_t &k = t.keys[i];
+    const std::string name = std::string(k.section) + "." + k.key;
+    EXPECT_TRUE(keys.insert(name).second) << name << " twice";
+    EXPECT_TRUE(options.insert(option_of(k)).second) << option_of(k) << " twice";
+    if (k.alias && option_of(k) != k.alias) {  // [lcm] url: --lcm-url both ways
+      EXPECT_TRUE(options.insert(k.alias).second) << k.alias << " twice";
+    }
+    EXPECT_TRUE(k.help && k.help[0]) << name << " has no help";
+    switch (k.type) {
+    case PORT_CFG_DOUBLE:
+      EXPECT_TRUE(std::isfinite(*(const double *)k.dst)) << name;
+      EXPECT_GE(*(const double *)k.dst, k.min) << name;
+      EXPECT_LE(*(const double *)k.dst, k.max) << name;
+      break;
+    case PORT_CFG_INT:
+      EXPECT_GE(*(const int *)k.dst, k.min) << name;
+      EXPECT_LE(*(const int *)k.dst, k.max) << name;
+      break;
+    case PORT_CFG_UINT32:
+      EXPECT_GE(*(const uint32_t *)k.dst, k.min) << name;
+      EXPECT_LE(*(const uint32_t *)k.dst, k.max) << name;
+      break;
+    case PORT_CFG_BOOL: break;
+    case PORT_CFG_ENUM: {
+      ASSERT_NE(k.names, nullptr) << name;
+      int n = 0;
+      while (k.names[n]) n++;
+      EXPECT_GE(*(const int *)k.dst, 0) << name;
+      EXPECT_LT(*(const int *)k.dst, n) << name;
+      break;
+    }
+    case PORT_CFG_STRING:
+      EXPECT_GE(strlen((const char *)k.dst), (size_t)k.min) << name;
+      EXPECT_LT(strlen((const char *)k.dst), k.str_cap) << name;
+      break;
+    }
+  }
+  // The parser agrees: every default, as printed, is accepted and read back unchanged.
+  port_cfg_t cfg;
+  ASSERT_EQ(port_cfg_init(&cfg, t.keys, t.n), PORT_OK);
+  for (size_t i = 0; i < t.n; i++) {
+    const std::string v = value_of(t.keys[i]);
+    char printed[600];
+    port_cfg_format_value(&t.keys[i], printed, sizeof printed);
+    ASSERT_EQ(port_cfg_set(&cfg, t.keys[i].section, t.keys[i].key, printed, "default"), PORT_OK) << cfg.err;
+    EXPECT_EQ(value_of(t.keys[i]), v) << t.keys[i].section << "." << t.keys[i].key;
+  }
+}
+
+TEST(FwOptions, EveryKeyRoundTripsThroughPrintConfigAndTheIniFile)
+{
+  static Table def, moved;
+  const std::vector<std::string> want_def = def.values();
+  // Every key away from its default ...
+  port_cfg_t cfg;
+  ASSERT_EQ(port_cfg_init(&cfg, moved.keys, moved.n), PORT_OK);
+  for (size_t i = 0; i < moved.n; i++) {
+    const port_cfg_key_t &k = moved.keys[i];
+    ASSERT_EQ(port_cfg_set(&cfg, k.section, k.key, other_value(k).c_str(), "test"), PORT_OK) << cfg.err;
+    ASSERT_NE(value_of(k), want_def[i]) << k.section << "." << k.key;
+  }
+  const std::vector<std::string> want_moved = moved.values();
+  // ... printed, read into the defaults: every key arrives.
+  std::string path = temp_file(print_ini(moved.o));
+  {
+    static Table t;
+    Argv a({"--config", path});
+    char err[1024] = "";
+    ASSERT_EQ(fw_options_parse(&t.o, a.argc(), a.argv(), err, sizeof err), 0) << err;
+    EXPECT_EQ(t.values(), want_moved);
+  }
+  unlink(path.c_str());
+  // The defaults, printed, read into the moved values: every key comes back.
+  path = temp_file(print_ini(def.o));
+  {
+    Argv a({"--config", path});
+    char err[1024] = "";
+    ASSERT_EQ(fw_options_parse(&moved.o, a.argc(), a.argv(), err, sizeof err), 0) << err;
+    EXPECT_EQ(moved.values(), want_def);
+  }
+  unlink(path.c_str());
+}
+
+TEST(FwOptions, EveryKeyIsAnOptionAndInTheHelp)
+{
+  static Table t;
+  char *buf = nullptr;
+  size_t len = 0;
+  FILE *f = open_memstream(&buf, &len);
+  fw_options_print_help(f);
+  fclose(f);
+  const std::string help(buf, len);
+  free(buf);
+  for (size_t i = 0; i < t.n; i++) {
+    const port_cfg_key_t &k = t.keys[i];
+    const std::string line = "  --" + option_of(k) + (k.alias ? std::string(", --") + k.alias : "") + "  (" +
+                             k.key + " = ..., ";
+    EXPECT_NE(help.find(line), std::string::npos) << line;
+    EXPECT_NE(help.find(std::string("      ") + k.help + "\n"), std::string::npos) << k.key;
+    // The option sets the key, and only that key.
+    static Table d;
+    const std::vector<std::string> before = d.values();
+    const std::string v = other_value(d.keys[i]);
+    std::string want;
+    {
+      static Table e;
+      port_cfg_t cfg;
+      ASSERT_EQ(port_cfg_init(&cfg, e.keys, e.n), PORT_OK);
+      ASSERT_EQ(port_cfg_set(&cfg, k.section, k.key, v.c_str(), "test"), PORT_OK) << cfg.err;
+      want = value_of(e.keys[i]);
+    }
+    for (const std::string &name : {option_of(k), std::string(k.alias ? k.alias : "")}) {
+      if (name.empty()) continue;
+      static fw_options o;
+      std::string err;
+      ASSERT_EQ(parse(&o, {"--" + name + "=" + v}, &err), 0) << name << ": " << err;
+      port_cfg_key_t keys[FW_OPTIONS_N_KEYS];
+      ASSERT_EQ(fw_options_keys(&o, keys, FW_OPTIONS_N_KEYS), t.n);
+      for (size_t m = 0; m < t.n; m++) {
+        EXPECT_EQ(value_of(keys[m]), m == i ? want : before[m]) << "--" << name << " -> " << keys[m].key;
+      }
+    }
+  }
+}
+
+// Every key but the program's own reaches jc_config: moved from its default,
+// the core configuration changes.
+TEST(FwOptions, EveryCoreKeyChangesTheCoreConfiguration)
+{
+  const std::set<std::string> program_only = {
+      "link.device", "link.baud", "design.zeta", "design.outer_bandwidth_rad_s",  // only with a bandwidth
+      "run.duration_s", "run.fault_dump", "lcm.url", "rt.priority", "rt.cpu", "rt.lock_memory",
+      "rt.allow_non_rt"};
+  static Table d;
+  jc_config base;
+  char err[512];
+  ASSERT_EQ(fw_options_to_core(&d.o, &base, err, sizeof err), 0) << err;
+  size_t checked = 0;
+  for (size_t i = 0; i < d.n; i++) {
+    const port_cfg_key_t &k = d.keys[i];
+    const std::string name = std::string(k.section) + "." + k.key;
+    std::string v = other_value(k);
+    if (name == "control.controller") v = "jt_pid";
+    if (name == "control.trajectory") v = "sinusoid";
+    if (std::string(k.key) == "q_min_deg") v = "-100";  // still below q_max
+    if (std::string(k.key) == "q_max_deg") v = "100";
+    static fw_options o;
+    std::string perr;
+    ASSERT_EQ(parse(&o, {"--" + option_of(k) + "=" + v}, &perr), 0) << name << ": " << perr;
+    jc_config c;
+    ASSERT_EQ(fw_options_to_core(&o, &c, err, sizeof err), 0) << name << "=" << v << ": " << err;
+    const bool changed = memcmp(&c, &base, sizeof c) != 0;
+    EXPECT_EQ(changed, program_only.count(name) == 0) << name << "=" << v;
+    checked++;
+  }
+  EXPECT_EQ(checked, (size_t)FW_OPTIONS_N_KEYS);
 }
 
 }  // namespace
