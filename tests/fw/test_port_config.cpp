@@ -161,4 +161,58 @@ TEST_F(PortConfig, PrintedIniLoadsBackIdentically)
   EXPECT_STREQ(v.device, before.device);
 }
 
+// The messages users read, word for word (jaco-fw passes them through).
+TEST_F(PortConfig, MessagesAreStable)
+{
+  EXPECT_EQ(port_cfg_set(&c, "control", "kp", "2e4", "option --control-kp"), PORT_ERR_CONFIG);
+  EXPECT_EQ(err(), "option --control-kp: [control] kp: 20000 is out of range [0, 10000]");
+  EXPECT_EQ(port_cfg_set(&c, "control", "kp", "x", "f.ini"), PORT_ERR_CONFIG);
+  EXPECT_EQ(err(), "f.ini: [control] kp: 'x' is not a finite number");
+  EXPECT_EQ(port_cfg_set(&c, "limits", "max_missed_cycles", "101", "o"), PORT_ERR_CONFIG);
+  EXPECT_EQ(err(), "o: [limits] max_missed_cycles: 101 is out of range [1, 100]");
+  EXPECT_EQ(port_cfg_set(&c, "link", "baud", "1.5", "o"), PORT_ERR_CONFIG);
+  EXPECT_EQ(err(), "o: [link] baud: '1.5' is not an integer");
+  EXPECT_EQ(port_cfg_set(&c, "rt", "allow_non_rt", "2", "o"), PORT_ERR_CONFIG);
+  EXPECT_EQ(err(), "o: [rt] allow_non_rt: '2' is not a boolean (true/false)");
+  EXPECT_EQ(port_cfg_set(&c, "link", "device", "", "o"), PORT_ERR_CONFIG);
+  EXPECT_EQ(err(), "o: [link] device: value must be 1..63 characters");
+  EXPECT_EQ(port_cfg_set(&c, "link", "framing", "x", "o"), PORT_ERR_CONFIG);
+  EXPECT_EQ(err(), "o: [link] framing: 'x' is not one of raw|framed");
+  EXPECT_EQ(port_cfg_set(&c, "link", "nope", "1", "o"), PORT_ERR_CONFIG);
+  EXPECT_EQ(err(), "o: unknown key 'nope' in [link]");
+  EXPECT_EQ(port_cfg_set(&c, "nope", "baud", "1", "o"), PORT_ERR_CONFIG);
+  EXPECT_EQ(err(), "o: unknown section [nope]");
+  write_file("[link]\nbaud = 9600\nbaud = 9600\n");
+  EXPECT_EQ(port_cfg_load_ini(&c, path.c_str()), PORT_ERR_CONFIG);
+  EXPECT_EQ(err(), path + ":3: [link] baud given twice");
+}
+
+TEST_F(PortConfig, HelpAndIniLines)
+{
+  char *buf = nullptr;
+  size_t len = 0;
+  FILE *f = open_memstream(&buf, &len);
+  port_cfg_print_help(&c, f);
+  fclose(f);
+  std::string help(buf, len);
+  free(buf);
+  EXPECT_NE(help.find("\n  [link]\n  --link-device, --device  (device = ..., text; default /dev/ttyUSB0)\n      tty\n"
+                      "  --link-baud, --baud  (baud = ..., integer in [9600, 12000000]; default 3000000)\n"
+                      "      bit/s\n"),
+            std::string::npos)
+      << help;
+  EXPECT_NE(help.find("  --control-kp  (kp = ..., number in [0, 10000]; default 100)\n      1/s^2\n"),
+            std::string::npos)
+      << help;
+  EXPECT_NE(help.find("  --link-framing, --framing  (framing = ..., raw|framed; default raw)\n"), std::string::npos)
+      << help;
+  f = open_memstream(&buf, &len);
+  port_cfg_print_ini(&c, f);
+  fclose(f);
+  std::string ini(buf, len);
+  free(buf);
+  EXPECT_EQ(ini.rfind("[link]\n; tty\ndevice = /dev/ttyUSB0\n", 0), 0u) << ini;
+  EXPECT_NE(ini.find("\n\n[rt]\nallow_non_rt = false\n"), std::string::npos) << ini;  // no help, no comment
+}
+
 }  // namespace
