@@ -375,3 +375,40 @@ TEST(CoreBusMaster, RandomTrafficNeverYieldsAForeignReply) {
     }
   }
 }
+
+TEST(CoreBusMaster, QueriesSayWhatTheExchangeAndTheEventsSaw) {
+  Bm t;
+  EXPECT_FALSE(jc_bm_window_open(&t.bm));
+  const int64_t t_write = t.sb.now;
+  t.send(0x05);  // joints 0 and 2 asked
+  EXPECT_TRUE(jc_bm_window_open(&t.bm));
+  EXPECT_EQ(jc_bm_write_ns(&t.bm), t_write);
+  t.sb.add(t.sb.now + 100, v1(0, 1.0f));
+  t.sb.add(t.sb.now + 100, v2(0));
+  t.sb.add(t.sb.now + 100, v1(2, 1.0f));  // joint 2 incomplete
+  rs_msg_t mr;
+  ASSERT_EQ(rs_enc_switch_mode_reply(&mr, 0x14, RS_MODE_REPLY_POSITION), RS_OK);  // unsolicited 0x204 from joint 4
+  t.sb.add(t.sb.now + 100, mr);
+  jc_act_status st;
+  EXPECT_EQ(jc_bm_collect(&t.bm, t.sb.now + 1000, &st), 0x01);
+  EXPECT_FALSE(jc_bm_window_open(&t.bm));
+  EXPECT_EQ(jc_bm_complete(&t.bm), 0x01);
+  uint32_t mode = 0;
+  EXPECT_FALSE(jc_bm_mode_report(&t.bm, 3, &mode));
+  ASSERT_TRUE(jc_bm_mode_report(&t.bm, 4, &mode));
+  EXPECT_EQ(mode, 0u + RS_MODE_REPLY_POSITION);
+  EXPECT_FALSE(jc_bm_mode_report(&t.bm, 6, &mode));
+  EXPECT_EQ(jc_bm_error_mask(&t.bm), 0u);
+  jc_bm_clear_events(&t.bm);
+  EXPECT_FALSE(jc_bm_mode_report(&t.bm, 4, &mode));
+  // The caller's verdicts land in the counters.
+  ASSERT_NE(jc_bm_counters(&t.bm, 0), nullptr);
+  EXPECT_EQ(jc_bm_counters(&t.bm, 6), nullptr);
+  const uint32_t missing0 = jc_bm_counters(&t.bm, 0)->missing;
+  jc_bm_reject_reply(&t.bm, 0);
+  EXPECT_EQ(jc_bm_counters(&t.bm, 0)->corrupt, 1u);
+  EXPECT_EQ(jc_bm_counters(&t.bm, 0)->missing, missing0 + 1u);
+  const uint32_t io0 = t.bm.io_errors;
+  jc_bm_count_io_error(&t.bm);
+  EXPECT_EQ(t.bm.io_errors, io0 + 1u);
+}

@@ -44,6 +44,24 @@ void jc_bm_clear_events(jc_bus_master *bm) {
   bm->mode_report_mask = 0u;
 }
 
+bool jc_bm_window_open(const jc_bus_master *bm) { return bm->window_open; }
+int64_t jc_bm_write_ns(const jc_bus_master *bm) { return bm->write_ns; }
+uint8_t jc_bm_error_mask(const jc_bus_master *bm) { return bm->error_mask; }
+
+bool jc_bm_mode_report(const jc_bus_master *bm, unsigned joint, uint32_t *value) {
+  if (joint >= JC_NJ || (bm->mode_report_mask & (1u << joint)) == 0u) return false;
+  if (value != NULL) *value = bm->mode_report[joint];
+  return true;
+}
+
+void jc_bm_reject_reply(jc_bus_master *bm, unsigned joint) {
+  if (joint >= JC_NJ) return;
+  bm->act[joint].corrupt++;
+  bm->act[joint].missing++;
+}
+
+void jc_bm_count_io_error(jc_bus_master *bm) { bm->io_errors++; }
+
 static bool expected_in_window(const jc_bus_master *bm, unsigned j, uint16_t cmd) {
   const jc_reply_set *rs = &bm->reply[j];
   for (unsigned i = 0; i < rs->n_expected; ++i) {
@@ -210,6 +228,11 @@ static uint8_t complete_mask(const jc_bus_master *bm, uint8_t *pending_mask) {
   return done;
 }
 
+uint8_t jc_bm_complete(const jc_bus_master *bm) {
+  uint8_t pending = 0u;
+  return complete_mask(bm, &pending);
+}
+
 uint8_t jc_bm_collect(jc_bus_master *bm, int64_t deadline_ns, jc_act_status *st) {
   jc_act_status s = JC_ACT_OK;
   uint8_t pending = 0u;
@@ -264,6 +287,10 @@ const rs_msg_t *jc_bm_reply(const jc_bus_master *bm, unsigned joint, uint16_t cm
   for (unsigned k = 0; k < rs->n_got; ++k)
     if (rs->msg[k].cmd == cmd) return &rs->msg[k];
   return NULL;
+}
+
+const jc_act_counters *jc_bm_counters(const jc_bus_master *bm, unsigned joint) {
+  return joint < JC_NJ ? &bm->act[joint] : NULL;
 }
 
 void jc_bm_totals(const jc_bus_master *bm, uint32_t *missing, uint32_t *late, uint32_t *corrupt,

@@ -190,8 +190,37 @@ uint8_t jc_bm_collect(jc_bus_master *bm, int64_t deadline_ns, jc_act_status *st)
 /* The matched reply of `cmd` from joint (0..5) in the last exchange, or NULL. */
 const rs_msg_t *jc_bm_reply(const jc_bus_master *bm, unsigned joint, uint16_t cmd);
 
+/* ---- queries: what the last exchange and the events say (the caller never reads
+ * or writes the struct's fields; they are the bus master's own) */
+
+/* An exchange is open (written, not collected yet). */
+bool jc_bm_window_open(const jc_bus_master *bm);
+/* Clock (jc_clock.now_ns) at the start of the last write: the base of the
+ * caller's collect deadline. */
+int64_t jc_bm_write_ns(const jc_bus_master *bm);
+/* Mask of joints that were asked in the last exchange and whose reply set is
+ * complete. */
+uint8_t jc_bm_complete(const jc_bus_master *bm);
+/* Joints that sent 0x30 since the last jc_bm_clear_events. */
+uint8_t jc_bm_error_mask(const jc_bus_master *bm);
+/* true if joint sent an unsolicited 0x204 since the last jc_bm_clear_events;
+ * *value gets its word 0 (257 torque, 1 position; 0 if undecodable). */
+bool jc_bm_mode_report(const jc_bus_master *bm, unsigned joint, uint32_t *value);
+
 void jc_bm_clear_events(jc_bus_master *bm);
 
+/* ---- verdicts of the caller, counted here so the published counters say it */
+
+/* The caller found joint's matched reply set of the last exchange physically
+ * impossible (raw framing has no integrity check): counted corrupt and missing,
+ * as the set is not usable. */
+void jc_bm_reject_reply(jc_bus_master *bm, unsigned joint);
+/* An exchange the caller asked for failed and it does not fault on it (the
+ * controlled stop carries on): one more in io_errors. */
+void jc_bm_count_io_error(jc_bus_master *bm);
+
+/* Counters of joint (0..5), NULL for another index. */
+const jc_act_counters *jc_bm_counters(const jc_bus_master *bm, unsigned joint);
 /* Sums over the joints, for telemetry. */
 void jc_bm_totals(const jc_bus_master *bm, uint32_t *missing, uint32_t *late,
                   uint32_t *corrupt, uint32_t *errors);
