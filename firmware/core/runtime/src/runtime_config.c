@@ -206,6 +206,8 @@ jc_rt_status jc_runtime_init(jc_runtime *rt, const jc_config *cfg, const jc_bus 
     set_error(rt, "bus");
     return JC_RT_ERR_CONFIG;
   }
+  /* The runtime's own time base (the bus master keeps its copy for its windows). */
+  rt->clock = *clock;
   if (jc_controller_init(&rt->ctrl, cfg->controller, &cfg->gains) != JC_CTRL_OK) {
     set_error(rt, "controller");
     return JC_RT_ERR_CONFIG;
@@ -231,7 +233,7 @@ jc_phase jc_runtime_phase(const jc_runtime *rt) { return rt->phase; }
 const jc_supervisor *jc_runtime_supervisor(const jc_runtime *rt) { return &rt->sv; }
 const jc_recorder *jc_runtime_recorder(const jc_runtime *rt) { return &rt->recorder; }
 const jc_act_counters *jc_runtime_counters(const jc_runtime *rt, unsigned joint) {
-  return joint < JC_NJ ? &rt->bm.act[joint] : NULL;
+  return jc_bm_counters(&rt->bm, joint);
 }
 const jc_bus_master *jc_runtime_bus(const jc_runtime *rt) { return &rt->bm; }
 const jc_cycle_record *jc_runtime_last_record(const jc_runtime *rt) { return &rt->last; }

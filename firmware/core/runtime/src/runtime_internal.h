@@ -9,6 +9,34 @@
 
 static inline bool rt_finite(double x) { return (x - x) == 0.0; }
 
+/* The runtime's clock (ns, the port's time base). */
+static inline int64_t jc_rt_now_ns(const jc_runtime *rt) { return rt->clock.now_ns(rt->clock.ctx); }
+
+/* What the stages of one cycle hand each other (on jc_runtime_cycle's stack). */
+typedef struct jc_rt_cycle_io {
+  int64_t t0_ns;              /* cycle start (jc_runtime_cycle) */
+  int64_t tc_ns;              /* replies collected, compute begins (jc_rt_estimate) */
+  uint8_t replied;            /* joints with a complete, plausible reply set (jc_rt_estimate) */
+  uint8_t stale;              /* joints without one: their state is older (jc_rt_estimate) */
+  double tau_ctrl_Nm[JC_NJ];  /* upstream torque of this cycle (jc_rt_run, jc_rt_stop) */
+  jc_limit_out lim;           /* the final limit check of this cycle (jc_rt_run, jc_rt_stop) */
+} jc_rt_cycle_io;
+
+/* ---- the cycle's stages, in order (one file each) */
+/* runtime_estimate.c: collect, state estimate, communication checks, g(q). */
+void jc_rt_estimate(jc_runtime *rt, jc_rt_cycle_io *io);
+/* runtime_run.c: RUN: trajectory, controller, limits; sets tau_cmd_Nm unless it faulted. */
+void jc_rt_run(jc_runtime *rt, jc_rt_cycle_io *io);
+/* runtime_stop.c: STOP_RAMP: brake, ramp to g(q), limits; sets tau_cmd_Nm. The
+ * stop's write stage (0x203(0) in STOP_SWITCH) is jc_rt_stop_switch. */
+void jc_rt_stop(jc_runtime *rt, jc_rt_cycle_io *io);
+void jc_rt_stop_switch(jc_runtime *rt);
+/* Starts the stop sequence (RELEASED at once if nothing is in torque mode). */
+void jc_rt_begin_stop(jc_runtime *rt);
+
+/* ---- shared by the stages and the start-up steps */
+/* Lowest joint in mask, or RT_NO_JOINT. */
+uint8_t jc_rt_first_joint(uint8_t mask);
 /* Latches a fault (first reason kept) and starts the stop sequence if any
  * actuator may be in torque mode, else releases. */
 void jc_rt_fault(jc_runtime *rt, jc_reason reason, uint8_t joint);

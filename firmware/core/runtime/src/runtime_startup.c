@@ -8,12 +8,6 @@
 
 static uint8_t joint_addr(unsigned j) { return (uint8_t)(RS_ADDR_JOINT_FIRST + j); }
 
-static uint8_t first_joint(uint8_t mask) {
-  for (unsigned j = 0; j < JC_NJ; ++j)
-    if ((mask & (1u << j)) != 0u) return (uint8_t)j;
-  return RT_NO_JOINT;
-}
-
 /* One request to all six and the collection of one reply each. Returns the
  * mask of joints that answered with expect; *io_ok false on a seam error. */
 static uint8_t request_all(jc_runtime *rt, const rs_msg_t msgs[JC_NJ], uint8_t mask, uint16_t expect,
@@ -23,7 +17,7 @@ static uint8_t request_all(jc_runtime *rt, const rs_msg_t msgs[JC_NJ], uint8_t m
     *io_ok = false;
     return 0u;
   }
-  int64_t deadline = rt->bm.write_ns + rt->cfg.startup_timeout_ns;
+  int64_t deadline = jc_bm_write_ns(&rt->bm) + rt->cfg.startup_timeout_ns;
   jc_act_status st = JC_ACT_OK;
   uint8_t done = jc_bm_collect(&rt->bm, deadline, &st);
   if (st == JC_ACT_ERR_IO) *io_ok = false;
@@ -35,24 +29,16 @@ static jc_step fail(jc_runtime *rt, jc_reason r, uint8_t joint) {
   return JC_STEP_FAILED;
 }
 
-/* Joints whose reply set of the last exchange was complete. */
-static uint8_t complete_of(const jc_runtime *rt) {
-  uint8_t m = 0u;
-  for (unsigned j = 0; j < JC_NJ; ++j)
-    if (rt->bm.reply[j].n_expected > 0u && rt->bm.reply[j].complete) m |= (uint8_t)(1u << j);
-  return m;
-}
-
 static jc_step step_discover(jc_runtime *rt) {
   rs_msg_t msgs[JC_NJ];
   bool io_ok;
   for (unsigned j = 0; j < JC_NJ; ++j) rs_enc_get_actual_position(&msgs[j], joint_addr(j));
   uint8_t done = request_all(rt, msgs, RT_ALL_JOINTS, RS_CMD_SEND_ACTUALPOSITION, &io_ok);
   if (!io_ok) return fail(rt, JC_REASON_BUS_IO, RT_NO_JOINT);
-  if (done != RT_ALL_JOINTS) return fail(rt, JC_REASON_DISCOVERY_TIMEOUT, first_joint((uint8_t)~done & RT_ALL_JOINTS));
+  if (done != RT_ALL_JOINTS) return fail(rt, JC_REASON_DISCOVERY_TIMEOUT, jc_rt_first_joint((uint8_t)~done & RT_ALL_JOINTS));
   uint8_t bad = jc_rt_update_state(rt, RT_ALL_JOINTS, RS_CMD_SEND_ACTUALPOSITION);
   if (bad != RT_NO_JOINT) return fail(rt, JC_REASON_NONFINITE, bad);
-  if (rt->implausible_mask != 0u) return fail(rt, JC_REASON_IMPLAUSIBLE, first_joint(rt->implausible_mask));
+  if (rt->implausible_mask != 0u) return fail(rt, JC_REASON_IMPLAUSIBLE, jc_rt_first_joint(rt->implausible_mask));
   rt->have_state = true;
   jc_rt_goto(rt, JC_STATE_POSITION_HOLD, JC_REASON_DISCOVERED, RT_NO_JOINT);
   rt->phase = JC_PHASE_CHECK_POSE;
@@ -99,7 +85,7 @@ static jc_step step_safety_config(jc_runtime *rt) {
   uint8_t done = request_all(rt, msgs, RT_ALL_JOINTS, RS_CMD_ACK, &io_ok);
   if (!io_ok) return fail(rt, JC_REASON_BUS_IO, RT_NO_JOINT);
   if (done != RT_ALL_JOINTS)
-    return fail(rt, JC_REASON_SAFETY_CONFIG_TIMEOUT, first_joint((uint8_t)~done & RT_ALL_JOINTS));
+    return fail(rt, JC_REASON_SAFETY_CONFIG_TIMEOUT, jc_rt_first_joint((uint8_t)~done & RT_ALL_JOINTS));
   rt->phase = rt->cfg.torque_inactivity_ms > 0.0f ? JC_PHASE_INACTIVITY_CONFIG : JC_PHASE_GRAVITY;
   rt->phase_cycles = 0u;
   rt->phase_misses = 0u;
@@ -118,7 +104,7 @@ static jc_step step_inactivity(jc_runtime *rt) {
   uint8_t done = request_all(rt, msgs, RT_ALL_JOINTS, RS_CMD_ACK, &io_ok);
   if (!io_ok) return fail(rt, JC_REASON_BUS_IO, RT_NO_JOINT);
   if (done != RT_ALL_JOINTS)
-    return fail(rt, JC_REASON_INACTIVITY_CONFIG_TIMEOUT, first_joint((uint8_t)~done & RT_ALL_JOINTS));
+    return fail(rt, JC_REASON_INACTIVITY_CONFIG_TIMEOUT, jc_rt_first_joint((uint8_t)~done & RT_ALL_JOINTS));
   rt->phase = JC_PHASE_GRAVITY;
   rt->phase_cycles = 0u;
   rt->phase_misses = 0u;
@@ -151,7 +137,7 @@ static jc_step step_gravity(jc_runtime *rt) {
   memcpy(rt->tau_cmd_Nm, lim.tau_cmd_Nm, sizeof(rt->tau_cmd_Nm));
   if (jc_rt_send_torque(rt, rt->tau_cmd_Nm) != JC_ACT_OK) return fail(rt, JC_REASON_BUS_IO, RT_NO_JOINT);
   jc_act_status st = JC_ACT_OK;
-  uint8_t done = jc_bm_collect(&rt->bm, rt->bm.write_ns + rt->cfg.startup_timeout_ns, &st);
+  uint8_t done = jc_bm_collect(&rt->bm, jc_bm_write_ns(&rt->bm) + rt->cfg.startup_timeout_ns, &st);
   if (st == JC_ACT_ERR_IO) return fail(rt, JC_REASON_BUS_IO, RT_NO_JOINT);
   if (jc_rt_check_events(rt)) return JC_STEP_FAILED;
   uint8_t bad = jc_rt_update_state(rt, done, RS_CMD_SEND_ALL_VALUES_1);
@@ -186,7 +172,7 @@ static jc_step step_validate(jc_runtime *rt) {
   if (!io_ok) return fail(rt, JC_REASON_BUS_IO, RT_NO_JOINT);
   if (jc_rt_check_events(rt)) return JC_STEP_FAILED;
   if (done != RT_ALL_JOINTS)
-    return fail(rt, JC_REASON_VALIDATION_TIMEOUT, first_joint((uint8_t)~done & RT_ALL_JOINTS));
+    return fail(rt, JC_REASON_VALIDATION_TIMEOUT, jc_rt_first_joint((uint8_t)~done & RT_ALL_JOINTS));
   for (unsigned j = 0; j < JC_NJ; ++j) {
     rs_torque_validation_t v;
     const rs_msg_t *m = jc_bm_reply(&rt->bm, j, RS_CMD_SEND_TORQUE_VALIDATION);
@@ -232,7 +218,7 @@ static jc_step step_switch(jc_runtime *rt) {
   if (!io_ok) return fail(rt, JC_REASON_BUS_IO, RT_NO_JOINT);
   if (jc_rt_check_events(rt)) return JC_STEP_FAILED;
   if (done != RT_ALL_JOINTS)
-    return fail(rt, JC_REASON_SWITCH_TIMEOUT, first_joint((uint8_t)~done & RT_ALL_JOINTS));
+    return fail(rt, JC_REASON_SWITCH_TIMEOUT, jc_rt_first_joint((uint8_t)~done & RT_ALL_JOINTS));
   for (unsigned j = 0; j < JC_NJ; ++j) {
     rs_switch_mode_reply_t r;
     const rs_msg_t *m = jc_bm_reply(&rt->bm, j, RS_CMD_SWITCH_CONTROL_MODE_REPLY);
@@ -259,13 +245,13 @@ jc_step jc_runtime_step_startup(jc_runtime *rt) {
   if (rt == NULL) return JC_STEP_FAILED;
   if (rt->sv.state == JC_STATE_FAULT || rt->phase == JC_PHASE_RELEASED) return JC_STEP_FAILED;
   if (rt->phase == JC_PHASE_RUN) return JC_STEP_READY;
-  const int64_t t0 = rt->bm.clock.now_ns(rt->bm.clock.ctx);
+  const int64_t t0 = jc_rt_now_ns(rt);
   jc_step r = step_dispatch(rt);
   /* Start-up steps are recorded too: a start-up fault dump shows them. */
   memcpy(rt->ref.q_rad, rt->state.q_rad, sizeof(rt->ref.q_rad));
   memset(rt->ref.qd_rad_s, 0, sizeof(rt->ref.qd_rad_s));
   jc_cycle_record rec;
-  jc_rt_fill_record(rt, &rec, t0, 0, rt->bm.window_open ? 0u : complete_of(rt), 0u, rt->tau_cmd_Nm, 0u);
+  jc_rt_fill_record(rt, &rec, t0, 0, jc_bm_window_open(&rt->bm) ? 0u : jc_bm_complete(&rt->bm), 0u, rt->tau_cmd_Nm, 0u);
   jc_recorder_push(&rt->recorder, &rec);
   rt->last = rec;
   return r;

@@ -185,6 +185,8 @@ typedef struct jc_runtime {
   jc_model_t model;
   jc_model_data_t mdata;
   jc_joint_map jmap;
+  jc_clock clock;                 /* the port's clock (jc_runtime_init): every time the
+                                     runtime reads */
   jc_bus_master bm;
   jc_supervisor sv;
   jc_controller ctrl;
@@ -196,6 +198,8 @@ typedef struct jc_runtime {
   uint32_t phase_misses;
   uint8_t torque_mask;            /* joints believed to be in torque mode */
   uint8_t implausible_mask;       /* joints whose last reply failed the plausibility check */
+  uint8_t status_position_mask;   /* joints whose last 0x17 showed position mode (see
+                                     mode_status_word_0x17); read by the events check */
   uint32_t consecutive_bad[JC_NJ];/* cycles in a row without a usable reply set (missing or
                                      implausible): N of them -> COMM_LOSS */
   uint8_t stop_pending_mask;      /* joints still to confirm position mode */
