@@ -339,7 +339,7 @@ TEST(CoreRuntime, LateReplyFromThePreviousCycleIsNeverUsed) {
   h.arm.delay_joint = 2;
   h.arm.delay_at = h.arm.batches + 20;
   h.arm.delay_ns = 2500000;
-  const double q_true = h.rt->state.q_rad[2];
+  const double q_true = h.rt->est.state.q_rad[2];
   h.cycles(100);
   EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_RUNNING);
   const jc_act_counters* c = jc_runtime_counters(h.rt.get(), 2);
@@ -359,7 +359,7 @@ TEST(CoreRuntime, StaleReplyLandingAfterTheNextWriteLosesToTheFreshOne) {
   h.arm.delay_joint = 0;
   h.arm.delay_at = h.arm.batches + 10;
   h.arm.delay_ns = 2000000 + 50000 - 300000;
-  const double q_true = h.rt->state.q_rad[0];
+  const double q_true = h.rt->est.state.q_rad[0];
   h.cycles(50);
   EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_RUNNING);
   EXPECT_EQ(jc_runtime_counters(h.rt.get(), 0)->late, h.cfg.replies_per_cmd);
@@ -600,7 +600,7 @@ TEST(CoreRuntime, LimitFunctionHoldsAgainstGarbageUpstreamTorques) {
     }
     ASSERT_EQ(h.init(), JC_RT_OK);
     ASSERT_EQ(h.startup(), JC_STEP_READY);
-    h.rt->ctrl.ops = &k_garbage;
+    h.rt->ctl.ctrl.ops = &k_garbage;
     g_garbage.rng.seed(static_cast<uint64_t>(run));
     h.cycles(300);
     if (jc_runtime_fault(h.rt.get()) == JC_REASON_NONFINITE) faults++;
@@ -628,7 +628,7 @@ TEST(CoreRuntime, FlightRecorderHoldsTheLastCyclesOnAFault) {
     }
     prev = c->cycle;
   }
-  EXPECT_EQ(jc_recorder_at(r, JC_RECORDER_LEN - 1)->cycle, h.rt->cycle);
+  EXPECT_EQ(jc_recorder_at(r, JC_RECORDER_LEN - 1)->cycle, h.rt->seq.cycle);
   // The fault is inside the window.
   bool running_seen = false, fault_seen = false;
   for (size_t i = 0; i < jc_recorder_count(r); ++i) {
@@ -694,13 +694,13 @@ TEST(CoreRuntime, FiniteDifferenceVelocityEq315And316) {
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
   // At rest (position mode in start-up) eq 3.16 held the estimate at 0.
-  for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(h.rt->state.qd_rad_s[j], 0.0) << j;
+  for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(h.rt->est.state.qd_rad_s[j], 0.0) << j;
   h.cycles(1500);  // 3 s into the sinusoid: joints moving at up to A w = 0.27 rad/s
   ASSERT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_RUNNING);
   // The estimate is a backward difference over one period of float32
   // positions: within 5e-3 rad/s of the true rate one step earlier.
   for (unsigned j = 0; j < 6; ++j) {
-    EXPECT_NEAR(h.rt->state.qd_rad_s[j], h.arm.qd[j], 5e-3) << j;
+    EXPECT_NEAR(h.rt->est.state.qd_rad_s[j], h.arm.qd[j], 5e-3) << j;
     EXPECT_GT(std::fabs(h.arm.qd[j]), 0.05) << j;
   }
 }
@@ -709,7 +709,7 @@ TEST(CoreRuntime, ImpossibleReadingIsCorruptNotData) {
   Harness h;
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
-  const double q_true = h.rt->state.q_rad[2];
+  const double q_true = h.rt->est.state.q_rad[2];
   h.arm.implausible_joint = 2;
   h.arm.implausible_from = h.arm.batches + 10;
   h.arm.implausible_to = h.arm.batches + 12;  // two cycles: below the miss limit
@@ -804,7 +804,7 @@ TEST(CoreRuntime, UnmodelledPayloadEntersOnTheMeasuredTorque) {
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY) << jc_reason_name(jc_runtime_fault(h.rt.get()));
   double max_off = 0;
-  for (unsigned j = 0; j < 6; ++j) max_off = std::max(max_off, std::fabs(h.rt->entry_offset_Nm[j]));
+  for (unsigned j = 0; j < 6; ++j) max_off = std::max(max_off, std::fabs(h.rt->ctl.entry_offset_Nm[j]));
   EXPECT_GT(max_off, 0.7);  // the payload is visible at entry
   // During the blend (0.5 s) the arm stays where it entered; afterwards the
   // law alone carries the load (soft at the wrist, see core_control's test).
@@ -915,7 +915,7 @@ TaskRun run_task_ref(bool task_valid, double dz_m, double rot_rad) {
   std::strcpy(h.cfg.trajectory, "hold");
   EXPECT_EQ(h.init(), JC_RT_OK);
   EXPECT_EQ(h.startup(), JC_STEP_READY);
-  const double* q0 = h.rt->state.q_rad;
+  const double* q0 = h.rt->est.state.q_rad;
   std::memset(&g_task_ref, 0, sizeof g_task_ref);
   std::memcpy(g_task_ref.q_rad, q0, sizeof g_task_ref.q_rad);
   g_task_ref.q_rad[3] += 2.0 * fake::kPi;
@@ -937,7 +937,7 @@ TaskRun run_task_ref(bool task_valid, double dz_m, double rot_rad) {
       g_task_ref.R_base_ee[3 * r + k] = v;  // R(q0) Rz(rot)
     }
   }
-  h.rt->traj.ops = &k_task_ref;
+  h.rt->ctl.traj.ops = &k_task_ref;
   h.cycles(200);
   TaskRun out{};
   out.pos_err_norm_min_m = out.rot_err_min_rad = 1e9;

@@ -208,32 +208,32 @@ jc_rt_status jc_runtime_init(jc_runtime *rt, const jc_config *cfg, const jc_bus 
   }
   /* The runtime's own time base (the bus master keeps its copy for its windows). */
   rt->clock = *clock;
-  if (jc_controller_init(&rt->ctrl, cfg->controller, &cfg->gains) != JC_CTRL_OK) {
+  if (jc_controller_init(&rt->ctl.ctrl, cfg->controller, &cfg->gains) != JC_CTRL_OK) {
     set_error(rt, "controller");
     return JC_RT_ERR_CONFIG;
   }
-  if (jc_controller_init(&rt->stop_ctrl, "hold", &cfg->gains) != JC_CTRL_OK) {
+  if (jc_controller_init(&rt->stop.ctrl, "hold", &cfg->gains) != JC_CTRL_OK) {
     set_error(rt, "gains (stop brake)");
     return JC_RT_ERR_CONFIG;
   }
-  if (jc_trajectory_init(&rt->traj, cfg->trajectory, &cfg->traj) != JC_CTRL_OK) {
+  if (jc_trajectory_init(&rt->ctl.traj, cfg->trajectory, &cfg->traj) != JC_CTRL_OK) {
     set_error(rt, "traj");
     return JC_RT_ERR_CONFIG;
   }
   jc_supervisor_init(&rt->sv);
-  jc_recorder_init(&rt->recorder);
-  rt->phase = JC_PHASE_IDLE;
+  jc_recorder_init(&rt->record.recorder);
+  rt->seq.phase = JC_PHASE_IDLE;
   return JC_RT_OK;
 }
 
 jc_state jc_runtime_state(const jc_runtime *rt) { return rt->sv.state; }
 jc_reason jc_runtime_fault(const jc_runtime *rt) { return rt->sv.fault; }
 uint8_t jc_runtime_fault_joint(const jc_runtime *rt) { return rt->sv.fault_joint; }
-jc_phase jc_runtime_phase(const jc_runtime *rt) { return rt->phase; }
+jc_phase jc_runtime_phase(const jc_runtime *rt) { return rt->seq.phase; }
 const jc_supervisor *jc_runtime_supervisor(const jc_runtime *rt) { return &rt->sv; }
-const jc_recorder *jc_runtime_recorder(const jc_runtime *rt) { return &rt->recorder; }
+const jc_recorder *jc_runtime_recorder(const jc_runtime *rt) { return &rt->record.recorder; }
 const jc_act_counters *jc_runtime_counters(const jc_runtime *rt, unsigned joint) {
   return jc_bm_counters(&rt->bm, joint);
 }
 const jc_bus_master *jc_runtime_bus(const jc_runtime *rt) { return &rt->bm; }
-const jc_cycle_record *jc_runtime_last_record(const jc_runtime *rt) { return &rt->last; }
+const jc_cycle_record *jc_runtime_last_record(const jc_runtime *rt) { return &rt->record.last; }

@@ -5,7 +5,7 @@
 #include "runtime_internal.h"
 
 void jc_rt_goto(jc_runtime *rt, jc_state to, jc_reason reason, uint8_t joint) {
-  (void)jc_supervisor_goto(&rt->sv, to, reason, joint, rt->cycle);
+  (void)jc_supervisor_goto(&rt->sv, to, reason, joint, rt->seq.cycle);
 }
 
 void jc_rt_fault(jc_runtime *rt, jc_reason reason, uint8_t joint) {
@@ -22,7 +22,7 @@ jc_act_status jc_rt_send_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ]) {
   for (unsigned j = 0; j < JC_NJ; ++j) {
     rs_pos_torque_cmd_t v;
     memset(&v, 0, sizeof(v));
-    v.position_deg = (float)rt->act_pos_deg[j];
+    v.position_deg = (float)rt->est.act_pos_deg[j];
     v.torque_Nm = (float)jc_joint_map_tau_cmd_actuator_Nm(&rt->jmap, j, tau_dh_Nm[j]);
     v.torque_kp = rt->cfg.torque_kp;
     v.control_mode = rt->cfg.control_mode;
@@ -38,98 +38,98 @@ jc_act_status jc_rt_send_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ]) {
 void jc_rt_fill_record(jc_runtime *rt, jc_cycle_record *r, int64_t t0, int64_t compute_ns,
                         uint8_t replied, uint8_t stale, const double *tau_ctrl, uint32_t flags) {
   memset(r, 0, sizeof(*r));
-  r->cycle = rt->cycle;
+  r->cycle = rt->seq.cycle;
   r->t_ns = t0;
-  r->period_ns = rt->last_cycle_ns != 0 ? t0 - rt->last_cycle_ns : 0;
+  r->period_ns = rt->record.last_cycle_ns != 0 ? t0 - rt->record.last_cycle_ns : 0;
   r->compute_ns = compute_ns;
-  memcpy(r->q_rad, rt->state.q_rad, sizeof(r->q_rad));
-  memcpy(r->qd_rad_s, rt->state.qd_rad_s, sizeof(r->qd_rad_s));
-  memcpy(r->tau_meas_Nm, rt->state.tau_meas_Nm, sizeof(r->tau_meas_Nm));
-  memcpy(r->q_ref_rad, rt->ref.q_rad, sizeof(r->q_ref_rad));
-  memcpy(r->qd_ref_rad_s, rt->ref.qd_rad_s, sizeof(r->qd_ref_rad_s));
-  memcpy(r->tau_cmd_Nm, rt->tau_cmd_Nm, sizeof(r->tau_cmd_Nm));
+  memcpy(r->q_rad, rt->est.state.q_rad, sizeof(r->q_rad));
+  memcpy(r->qd_rad_s, rt->est.state.qd_rad_s, sizeof(r->qd_rad_s));
+  memcpy(r->tau_meas_Nm, rt->est.state.tau_meas_Nm, sizeof(r->tau_meas_Nm));
+  memcpy(r->q_ref_rad, rt->ctl.ref.q_rad, sizeof(r->q_ref_rad));
+  memcpy(r->qd_ref_rad_s, rt->ctl.ref.qd_rad_s, sizeof(r->qd_ref_rad_s));
+  memcpy(r->tau_cmd_Nm, rt->ctl.tau_cmd_Nm, sizeof(r->tau_cmd_Nm));
   memcpy(r->tau_ctrl_Nm, tau_ctrl, sizeof(r->tau_ctrl_Nm));
   r->state = (uint8_t)rt->sv.state;
   r->fault = (uint8_t)rt->sv.fault;
   r->replied_mask = replied;
   r->stale_mask = stale;
   r->limit_flags = flags;
-  if (rt->task_track_valid) {
-    memcpy(r->task_pos_err_m, rt->task_track.pos_err_m, sizeof(r->task_pos_err_m));
-    r->task_rot_err_rad = rt->task_track.rot_err_rad;
+  if (rt->ctl.task_track_valid) {
+    memcpy(r->task_pos_err_m, rt->ctl.task_track.pos_err_m, sizeof(r->task_pos_err_m));
+    r->task_rot_err_rad = rt->ctl.task_track.rot_err_rad;
     r->task_valid = 1u;
   }
   jc_bm_totals(&rt->bm, &r->missing_total, &r->late_total, &r->corrupt_total, &r->error_total);
-  rt->last_cycle_ns = t0;
+  rt->record.last_cycle_ns = t0;
 }
 
 /* Outside RUN the reference is the measured state at rest (what the records show). */
 static void hold_reference(jc_runtime *rt) {
-  memcpy(rt->ref.q_rad, rt->state.q_rad, sizeof(rt->ref.q_rad));
-  memset(rt->ref.qd_rad_s, 0, sizeof(rt->ref.qd_rad_s));
-  memset(rt->ref.qdd_rad_s2, 0, sizeof(rt->ref.qdd_rad_s2));
+  memcpy(rt->ctl.ref.q_rad, rt->est.state.q_rad, sizeof(rt->ctl.ref.q_rad));
+  memset(rt->ctl.ref.qd_rad_s, 0, sizeof(rt->ctl.ref.qd_rad_s));
+  memset(rt->ctl.ref.qdd_rad_s2, 0, sizeof(rt->ctl.ref.qdd_rad_s2));
 }
 
 jc_step jc_runtime_cycle(jc_runtime *rt, jc_cycle_record *rec) {
   if (rt == NULL) return JC_STEP_DONE;
-  if (rt->phase == JC_PHASE_RELEASED) {
-    if (rec != NULL) *rec = rt->last;
+  if (rt->seq.phase == JC_PHASE_RELEASED) {
+    if (rec != NULL) *rec = rt->record.last;
     return JC_STEP_DONE;
   }
   /* Before torque mode, cycle() has nothing to do (start-up steps drive the bus). */
-  if (rt->phase != JC_PHASE_RUN && rt->phase != JC_PHASE_STOP_RAMP && rt->phase != JC_PHASE_STOP_SWITCH)
+  if (rt->seq.phase != JC_PHASE_RUN && rt->seq.phase != JC_PHASE_STOP_RAMP && rt->seq.phase != JC_PHASE_STOP_SWITCH)
     return JC_STEP_BUSY;
 
-  rt->cycle++;
-  rt->task_track_valid = false;
+  rt->seq.cycle++;
+  rt->ctl.task_track_valid = false;
   jc_rt_cycle_io io;
   io.t0_ns = jc_rt_now_ns(rt);
 
   /* 1-2. Replies of one period ago, state estimate, communication checks. */
   jc_rt_estimate(rt, &io);
-  if (rt->phase == JC_PHASE_RUN && rt->stop_requested) {
+  if (rt->seq.phase == JC_PHASE_RUN && rt->seq.stop_requested) {
     jc_rt_goto(rt, JC_STATE_STOPPING, JC_REASON_STOP_REQUEST, RT_NO_JOINT);
     jc_rt_begin_stop(rt);
   }
 
   /* 3. Upstream torque and the final limit check: controller (RUN) or the
    * stop ramp (also in the cycle whose RUN stage faulted). */
-  const jc_phase ph = rt->phase;
-  memcpy(io.tau_ctrl_Nm, rt->tau_cmd_Nm, sizeof(io.tau_ctrl_Nm));
+  const jc_phase ph = rt->seq.phase;
+  memcpy(io.tau_ctrl_Nm, rt->ctl.tau_cmd_Nm, sizeof(io.tau_ctrl_Nm));
   memset(&io.lim, 0, sizeof(io.lim));
   if (ph == JC_PHASE_RUN) {
     jc_rt_run(rt, &io);
   } else {
     hold_reference(rt);
   }
-  if (rt->phase == JC_PHASE_STOP_RAMP) jc_rt_stop(rt, &io);
+  if (rt->seq.phase == JC_PHASE_STOP_RAMP) jc_rt_stop(rt, &io);
 
   /* 4. Encode and write (the drain of late bytes happens inside the exchange).
    * The cycle that ends the ramp still sends its 0x14; the switch to position
    * mode goes out on the next one, with g(q) applied. */
   const int64_t compute_ns = jc_rt_now_ns(rt) - io.tc_ns;
   if (ph == JC_PHASE_RUN || ph == JC_PHASE_STOP_RAMP) {
-    if (jc_rt_send_torque(rt, rt->tau_cmd_Nm) != JC_ACT_OK) jc_rt_fault(rt, JC_REASON_BUS_IO, RT_NO_JOINT);
+    if (jc_rt_send_torque(rt, rt->ctl.tau_cmd_Nm) != JC_ACT_OK) jc_rt_fault(rt, JC_REASON_BUS_IO, RT_NO_JOINT);
   } else if (ph == JC_PHASE_STOP_SWITCH) {
     jc_rt_stop_switch(rt);
   }
 
   jc_cycle_record r;
   jc_rt_fill_record(rt, &r, io.t0_ns, compute_ns, io.replied, io.stale, io.tau_ctrl_Nm, io.lim.flags);
-  jc_recorder_push(&rt->recorder, &r);
-  rt->last = r;
+  jc_recorder_push(&rt->record.recorder, &r);
+  rt->record.last = r;
   if (rec != NULL) *rec = r;
-  return rt->phase == JC_PHASE_RELEASED ? JC_STEP_DONE : JC_STEP_BUSY;
+  return rt->seq.phase == JC_PHASE_RELEASED ? JC_STEP_DONE : JC_STEP_BUSY;
 }
 
 void jc_runtime_request_stop(jc_runtime *rt) {
-  if (rt == NULL || rt->phase == JC_PHASE_RELEASED) return;
-  rt->stop_requested = true;
-  if (rt->phase != JC_PHASE_RUN && rt->phase != JC_PHASE_STOP_RAMP && rt->phase != JC_PHASE_STOP_SWITCH &&
-      rt->torque_mask == 0u && rt->sv.state != JC_STATE_FAULT) {
+  if (rt == NULL || rt->seq.phase == JC_PHASE_RELEASED) return;
+  rt->seq.stop_requested = true;
+  if (rt->seq.phase != JC_PHASE_RUN && rt->seq.phase != JC_PHASE_STOP_RAMP && rt->seq.phase != JC_PHASE_STOP_SWITCH &&
+      rt->seq.torque_mask == 0u && rt->sv.state != JC_STATE_FAULT) {
     /* Nothing is in torque mode: release now, no bus traffic needed. */
     if (rt->sv.state == JC_STATE_TORQUE_ENTRY) jc_rt_goto(rt, JC_STATE_STOPPING, JC_REASON_STOP_REQUEST, RT_NO_JOINT);
     jc_rt_goto(rt, JC_STATE_SAFE, JC_REASON_STOP_REQUEST, RT_NO_JOINT);
-    rt->phase = JC_PHASE_RELEASED;
+    rt->seq.phase = JC_PHASE_RELEASED;
   }
 }

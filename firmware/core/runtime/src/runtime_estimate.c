@@ -10,10 +10,10 @@ bool jc_rt_plausible(const jc_runtime *rt, unsigned j, const rs_motion_state_t *
   const double tau_max_Nm = 3.0 * (big ? JC_ARM_PEAK_TORQUE_BIG_NM : JC_ARM_PEAK_TORQUE_SMALL_NM);
   const double v = (double)ms->velocity_degps, t = (double)ms->torque_Nm;
   if (v > v_max_deg_s || v < -v_max_deg_s || t > tau_max_Nm || t < -tau_max_Nm) return false;
-  if (rt->have_state && rt->q_sample_cycle[j] != 0u) {
+  if (rt->est.have_state && rt->est.q_sample_cycle[j] != 0u) {
     /* Position step since the last sample at up to 3x the no-load speed, plus 1 deg. */
-    const double dt_s = (double)(rt->cycle - rt->q_sample_cycle[j]) * (double)rt->cfg.period_ns * 1e-9;
-    const double dp = (double)ms->position_deg - rt->act_pos_deg[j];
+    const double dt_s = (double)(rt->seq.cycle - rt->est.q_sample_cycle[j]) * (double)rt->cfg.period_ns * 1e-9;
+    const double dp = (double)ms->position_deg - rt->est.act_pos_deg[j];
     const double dp_max = v_max_deg_s * dt_s + 1.0;
     if (dp > dp_max || dp < -dp_max) return false;
   }
@@ -21,7 +21,7 @@ bool jc_rt_plausible(const jc_runtime *rt, unsigned j, const rs_motion_state_t *
 }
 
 uint8_t jc_rt_update_state(jc_runtime *rt, uint8_t mask, uint16_t motion_cmd) {
-  rt->implausible_mask = 0u;
+  rt->est.implausible_mask = 0u;
   const double h_s = (double)rt->cfg.period_ns * 1e-9;
   for (unsigned j = 0; j < JC_NJ; ++j) {
     if ((mask & (1u << j)) == 0u) continue;
@@ -38,49 +38,49 @@ uint8_t jc_rt_update_state(jc_runtime *rt, uint8_t mask, uint16_t motion_cmd) {
      * reply set counts as missing, so persistent nonsense still stops the arm. */
     if (!jc_rt_plausible(rt, j, &ms)) {
       jc_bm_reject_reply(&rt->bm, j);
-      rt->implausible_mask |= (uint8_t)(1u << j);
+      rt->est.implausible_mask |= (uint8_t)(1u << j);
       continue;
     }
     const double q = jc_joint_map_q_rad(&rt->jmap, j, (double)ms.position_deg);
     double qd;
     if (rt->cfg.vel_source == JC_VEL_ACTUATOR) {
       qd = jc_joint_map_qd_rad_s(&rt->jmap, j, (double)ms.velocity_degps);
-    } else if (!rt->have_state || rt->q_sample_cycle[j] == 0u) {
+    } else if (!rt->est.have_state || rt->est.q_sample_cycle[j] == 0u) {
       qd = 0.0;
     } else {
       /* eq 3.15 over the cycles since this joint's last sample; eq 3.16 holds
        * the previous estimate when the position did not change. */
-      const double dq = q - rt->q_prev_rad[j];
-      const double h = h_s * (double)(rt->cycle - rt->q_sample_cycle[j]);
+      const double dq = q - rt->est.q_prev_rad[j];
+      const double h = h_s * (double)(rt->seq.cycle - rt->est.q_sample_cycle[j]);
       if ((dq < rt->cfg.fd_hold_eps_rad && dq > -rt->cfg.fd_hold_eps_rad) || h <= 0.0) {
-        qd = rt->state.qd_rad_s[j];
+        qd = rt->est.state.qd_rad_s[j];
       } else {
         qd = dq / h;
       }
     }
-    rt->act_pos_deg[j] = (double)ms.position_deg;
-    rt->state.q_rad[j] = q;
-    rt->state.qd_rad_s[j] = qd;
-    rt->state.tau_meas_Nm[j] = jc_joint_map_tau_meas_Nm(&rt->jmap, j, (double)ms.torque_Nm);
-    rt->q_prev_rad[j] = q;
-    rt->q_sample_cycle[j] = rt->cycle;
+    rt->est.act_pos_deg[j] = (double)ms.position_deg;
+    rt->est.state.q_rad[j] = q;
+    rt->est.state.qd_rad_s[j] = qd;
+    rt->est.state.tau_meas_Nm[j] = jc_joint_map_tau_meas_Nm(&rt->jmap, j, (double)ms.torque_Nm);
+    rt->est.q_prev_rad[j] = q;
+    rt->est.q_sample_cycle[j] = rt->seq.cycle;
     /* Optional mode status in 0x17 (see jc_config.mode_status_word_0x17). */
     const rs_msg_t *m3 = jc_bm_reply(&rt->bm, j, RS_CMD_SEND_ALL_VALUES_3);
     uint32_t w = 0u;
-    if (rt->cfg.mode_status_word_0x17 >= 0 && m3 != NULL && (rt->torque_mask & (1u << j)) != 0u &&
+    if (rt->cfg.mode_status_word_0x17 >= 0 && m3 != NULL && (rt->seq.torque_mask & (1u << j)) != 0u &&
         rs_msg_get_u32(m3, (unsigned)rt->cfg.mode_status_word_0x17, &w) == RS_OK &&
         (w & (1u << rt->cfg.mode_status_torque_bit)) == 0u)
-      rt->status_position_mask |= (uint8_t)(1u << j);
+      rt->est.status_position_mask |= (uint8_t)(1u << j);
   }
-  if (mask == RT_ALL_JOINTS) rt->have_state = true;
+  if (mask == RT_ALL_JOINTS) rt->est.have_state = true;
   return RT_NO_JOINT;
 }
 
 void jc_rt_update_gravity(jc_runtime *rt) {
-  if (!jc_all_finite(rt->state.q_rad, JC_NJ)) return;
+  if (!jc_all_finite(rt->est.state.q_rad, JC_NJ)) return;
   double g[JC_NJ];
-  jc_model_gravity(&rt->model, &rt->mdata, rt->state.q_rad, g);
-  if (jc_all_finite(g, JC_NJ)) memcpy(rt->g_last_Nm, g, sizeof(g));
+  jc_model_gravity(&rt->model, &rt->mdata, rt->est.state.q_rad, g);
+  if (jc_all_finite(g, JC_NJ)) memcpy(rt->est.g_last_Nm, g, sizeof(g));
 }
 
 uint8_t jc_rt_first_joint(uint8_t mask) {
@@ -101,13 +101,13 @@ bool jc_rt_check_events(jc_runtime *rt) {
     /* A position-mode status in 0x17 says what an unsolicited 0x204 == 1 says,
      * and wins over a report of the same cycle. */
     uint32_t mode = RS_MODE_REPLY_POSITION;
-    const bool reported = (rt->status_position_mask & (1u << j)) != 0u || jc_bm_mode_report(&rt->bm, j, &mode);
-    if (!reported || (rt->torque_mask & (1u << j)) == 0u || mode == RS_MODE_REPLY_TORQUE) continue;
-    if (rt->phase == JC_PHASE_STOP_SWITCH && mode == RS_MODE_REPLY_POSITION &&
-        (rt->stop_pending_mask & (1u << j)) != 0u) {
+    const bool reported = (rt->est.status_position_mask & (1u << j)) != 0u || jc_bm_mode_report(&rt->bm, j, &mode);
+    if (!reported || (rt->seq.torque_mask & (1u << j)) == 0u || mode == RS_MODE_REPLY_TORQUE) continue;
+    if (rt->seq.phase == JC_PHASE_STOP_SWITCH && mode == RS_MODE_REPLY_POSITION &&
+        (rt->stop.pending_mask & (1u << j)) != 0u) {
       /* A late 0x204 == 1 during the switch: the confirmation we asked for. */
-      rt->stop_pending_mask &= (uint8_t)~(1u << j);
-      rt->torque_mask &= (uint8_t)~(1u << j);
+      rt->stop.pending_mask &= (uint8_t)~(1u << j);
+      rt->seq.torque_mask &= (uint8_t)~(1u << j);
       continue;
     }
     fallback |= (uint8_t)(1u << j);
@@ -117,7 +117,7 @@ bool jc_rt_check_events(jc_runtime *rt) {
     fired = true;
   }
   jc_bm_clear_events(&rt->bm);
-  rt->status_position_mask = 0u;
+  rt->est.status_position_mask = 0u;
   return fired;
 }
 
@@ -139,20 +139,20 @@ void jc_rt_estimate(jc_runtime *rt, jc_rt_cycle_io *io) {
   uint8_t bad = jc_rt_update_state(rt, io->replied, RS_CMD_SEND_ALL_VALUES_1);
   if (bad != RT_NO_JOINT) jc_rt_fault(rt, JC_REASON_NONFINITE, bad);
   if (had_exchange) {
-    io->replied &= (uint8_t)~rt->implausible_mask;
-    io->stale |= rt->implausible_mask;
+    io->replied &= (uint8_t)~rt->est.implausible_mask;
+    io->stale |= rt->est.implausible_mask;
     for (unsigned j = 0; j < JC_NJ; ++j) {
       if ((io->replied & (1u << j)) != 0u) {
-        rt->consecutive_bad[j] = 0u;
+        rt->est.consecutive_bad[j] = 0u;
       } else {
-        rt->consecutive_bad[j]++;
+        rt->est.consecutive_bad[j]++;
       }
     }
   }
   (void)jc_rt_check_events(rt);
-  if (rt->phase == JC_PHASE_RUN) {
+  if (rt->seq.phase == JC_PHASE_RUN) {
     for (unsigned j = 0; j < JC_NJ; ++j) {
-      if (rt->consecutive_bad[j] >= rt->cfg.max_consecutive_misses) {
+      if (rt->est.consecutive_bad[j] >= rt->cfg.max_consecutive_misses) {
         jc_rt_fault(rt, JC_REASON_COMM_LOSS, (uint8_t)j);
         break;
       }

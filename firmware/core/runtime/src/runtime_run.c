@@ -10,14 +10,14 @@
  * which the limit function faults on. */
 static void task_tracking_error(jc_runtime *rt, jc_task_track *tt) {
   double T[16], R[9];
-  jc_model_fk(&rt->model, &rt->mdata, rt->state.q_rad, T);
+  jc_model_fk(&rt->model, &rt->mdata, rt->est.state.q_rad, T);
   for (unsigned r = 0; r < 3u; ++r) {
     for (unsigned c = 0; c < 3u; ++c) R[3u * r + c] = T[4u * r + c];
-    tt->pos_err_m[r] = rt->ref.x_m[r] - T[4u * r + 3u];
+    tt->pos_err_m[r] = rt->ctl.ref.x_m[r] - T[4u * r + 3u];
   }
   double axis[3];
   double theta = 0.0;
-  jc_model_angle_axis_error(&rt->mdata, R, rt->ref.R_base_ee, axis, &theta);
+  jc_model_angle_axis_error(&rt->mdata, R, rt->ctl.ref.R_base_ee, axis, &theta);
   tt->rot_err_rad = theta;
 }
 
@@ -27,32 +27,32 @@ static void task_tracking_error(jc_runtime *rt, jc_task_track *tt) {
 void jc_rt_run(jc_runtime *rt, jc_rt_cycle_io *io) {
   double *tau_ctrl = io->tau_ctrl_Nm;
   jc_limit_out *lim = &io->lim;
-  const double t_s = (double)(rt->cycle - rt->run_cycle0) * (double)rt->cfg.period_ns * 1e-9;
-  jc_trajectory_eval(&rt->traj, t_s, &rt->ref);
+  const double t_s = (double)(rt->seq.cycle - rt->seq.run_cycle0) * (double)rt->cfg.period_ns * 1e-9;
+  jc_trajectory_eval(&rt->ctl.traj, t_s, &rt->ctl.ref);
   jc_ctrl_model cm = {&rt->model, &rt->mdata};
-  jc_ctrl_status cs = jc_controller_step(&rt->ctrl, &cm, &rt->state, &rt->ref, tau_ctrl);
+  jc_ctrl_status cs = jc_controller_step(&rt->ctl.ctrl, &cm, &rt->est.state, &rt->ctl.ref, tau_ctrl);
   /* Entry blend: the torque the arm entered torque mode with, minus g(q), fades out. */
   const double blend = (double)rt->cfg.entry_blend_ns;
   const double fade = blend > 0.0 ? 1.0 - t_s * 1e9 / blend : 0.0;
   if (fade > 0.0)
-    for (unsigned j = 0; j < JC_NJ; ++j) tau_ctrl[j] += fade * rt->entry_offset_Nm[j];
+    for (unsigned j = 0; j < JC_NJ; ++j) tau_ctrl[j] += fade * rt->ctl.entry_offset_Nm[j];
   /* One missing reply: that joint keeps its last command (its state is stale). */
   for (unsigned j = 0; j < JC_NJ; ++j)
-    if ((io->stale & (1u << j)) != 0u) tau_ctrl[j] = rt->tau_cmd_Nm[j];
+    if ((io->stale & (1u << j)) != 0u) tau_ctrl[j] = rt->ctl.tau_cmd_Nm[j];
   if (cs != JC_CTRL_OK && cs != JC_CTRL_ERR_NONFINITE) jc_rt_fault(rt, JC_REASON_CONTROLLER, RT_NO_JOINT);
   /* Tracking: a task trajectory's q_ref is only the IK interpolation of its
    * path, and a task law may legitimately leave it (a wrist joint a full turn
    * away in the same pose), so those are checked on the flange pose; joint
    * trajectories keep the per-joint check. */
-  if (rt->ref.task_valid) {
-    task_tracking_error(rt, &rt->task_track);
-    rt->task_track_valid = true;
-    jc_limits_apply_task(&rt->cfg.limits, tau_ctrl, rt->tau_cmd_Nm, rt->state.q_rad, rt->state.qd_rad_s,
-                         NULL, &rt->task_track, true, lim);
+  if (rt->ctl.ref.task_valid) {
+    task_tracking_error(rt, &rt->ctl.task_track);
+    rt->ctl.task_track_valid = true;
+    jc_limits_apply_task(&rt->cfg.limits, tau_ctrl, rt->ctl.tau_cmd_Nm, rt->est.state.q_rad, rt->est.state.qd_rad_s,
+                         NULL, &rt->ctl.task_track, true, lim);
   } else {
-    jc_limits_apply(&rt->cfg.limits, tau_ctrl, rt->tau_cmd_Nm, rt->state.q_rad, rt->state.qd_rad_s,
-                    rt->ref.q_rad, true, lim);
+    jc_limits_apply(&rt->cfg.limits, tau_ctrl, rt->ctl.tau_cmd_Nm, rt->est.state.q_rad, rt->est.state.qd_rad_s,
+                    rt->ctl.ref.q_rad, true, lim);
   }
   if (lim->fault != JC_REASON_NONE) jc_rt_fault(rt, lim->fault, lim->fault_joint);
-  if (rt->phase == JC_PHASE_RUN) memcpy(rt->tau_cmd_Nm, lim->tau_cmd_Nm, sizeof(rt->tau_cmd_Nm));
+  if (rt->seq.phase == JC_PHASE_RUN) memcpy(rt->ctl.tau_cmd_Nm, lim->tau_cmd_Nm, sizeof(rt->ctl.tau_cmd_Nm));
 }

@@ -178,59 +178,98 @@ typedef enum jc_phase {
   JC_PHASE_RELEASED
 } jc_phase;
 
-/* The runtime context: fixed arrays only; the port declares it (static). */
-typedef struct jc_runtime {
-  jc_config cfg;
-  char config_error[64];          /* which field jc_runtime_init rejected */
-  jc_model_t model;
-  jc_model_data_t mdata;
-  jc_joint_map jmap;
-  jc_clock clock;                 /* the port's clock (jc_runtime_init): every time the
-                                     runtime reads */
-  jc_bus_master bm;
-  jc_supervisor sv;
-  jc_controller ctrl;
-  jc_trajectory traj;
-  jc_recorder recorder;
-  jc_phase phase;
-  uint64_t cycle;                 /* cycles and start-up steps so far */
-  uint32_t phase_cycles;          /* cycles spent in the current phase */
-  uint32_t phase_misses;
-  uint8_t torque_mask;            /* joints believed to be in torque mode */
-  uint8_t implausible_mask;       /* joints whose last reply failed the plausibility check */
-  uint8_t status_position_mask;   /* joints whose last 0x17 showed position mode (see
-                                     mode_status_word_0x17); read by the events check */
-  uint32_t consecutive_bad[JC_NJ];/* cycles in a row without a usable reply set (missing or
-                                     implausible): N of them -> COMM_LOSS */
-  uint8_t stop_pending_mask;      /* joints still to confirm position mode */
-  uint32_t stop_attempts;
-  bool stop_requested;
-  /* state estimate */
-  bool have_state;
-  jc_joint_state state;           /* DH frame */
-  double act_pos_deg[JC_NJ];      /* last actuator positions (0x14 word 0) */
-  double q_prev_rad[JC_NJ];
-  /* commands */
-  double tau_cmd_Nm[JC_NJ];       /* last command encoded (DH) */
-  double tau_stop_from_Nm[JC_NJ]; /* command at the start of the stop (fallback ramp) */
-  jc_controller stop_ctrl;        /* "hold" with cfg.gains: the stop's brake */
-  bool stop_braking;              /* stop: still braking (s = 0) */
-  uint64_t ramp_cycle0;           /* stop: cycle the torque ramp began */
-  double tau_meas_filt_Nm[JC_NJ]; /* gravity phase: filtered measured torque */
-  double entry_offset_Nm[JC_NJ];  /* RUN: entry torque minus g(q), faded out */
-  double payload_est_kg;          /* payload the model carries (estimated or configured) */
-  double g_last_Nm[JC_NJ];        /* last finite g(q) */
-  /* Time inside RUN and the stop ramp counts cycles x period_ns, not the wall
+/* ---- the runtime context, MuJoCo's mjModel / mjData split in one struct: a
+ * constant part, written by jc_runtime_init only, and the data of each stage of
+ * the sequence, each field naming the functions that write it (all others only
+ * read). Fixed arrays only; the port declares it (static). */
+
+/* Where the sequence is. */
+typedef struct jc_rt_seq_data {
+  jc_phase phase;                 /* the start-up steps, jc_rt_begin_stop, jc_rt_stop,
+                                     jc_rt_stop_switch, jc_runtime_request_stop */
+  uint64_t cycle;                 /* jc_runtime_step_startup, jc_runtime_cycle: one per call that
+                                     steps (cycles and start-up steps so far) */
+  uint32_t phase_cycles;          /* step_gravity: cycles spent in the gravity phase */
+  uint32_t phase_misses;          /* step_gravity: of them with a missing reply set */
+  uint8_t torque_mask;            /* joints believed to be in torque mode: step_switch sets it,
+                                     jc_rt_check_events and jc_rt_stop_switch clear bits */
+  bool stop_requested;            /* jc_runtime_request_stop */
+  /* Time inside RUN and the stop counts cycles x period_ns, not the wall
    * clock: identical in realtime, and right in lockstep where cycles run
    * faster than real time. */
-  uint64_t run_cycle0;
-  uint64_t stop_cycle0;
+  uint64_t run_cycle0;            /* step_switch: cycle RUN began (the trajectory's t = 0) */
+} jc_rt_seq_data;
+
+/* State estimate, DH frame: jc_rt_update_state (jc_rt_estimate in the cycle, the
+ * start-up steps before) unless a field says otherwise. */
+typedef struct jc_rt_estimate_data {
+  bool have_state;                /* a complete set was read once (also step_discover) */
+  jc_joint_state state;
+  double act_pos_deg[JC_NJ];      /* last actuator positions (0x14 word 0) */
+  double q_prev_rad[JC_NJ];
   uint64_t q_sample_cycle[JC_NJ]; /* cycle of each joint's last sample (eq 3.15 h) */
-  int64_t last_cycle_ns;
-  jc_reference ref;
-  jc_task_track task_track;       /* flange pose error of this cycle (task trajectories) */
-  bool task_track_valid;          /* task_track computed this cycle */
-  jc_cycle_record last;           /* the record of the last cycle */
+  uint8_t implausible_mask;       /* joints whose last reply failed the plausibility check */
+  uint8_t status_position_mask;   /* joints whose last 0x17 showed position mode (see
+                                     mode_status_word_0x17); jc_rt_check_events clears it */
+  uint32_t consecutive_bad[JC_NJ];/* cycles in a row without a usable reply set (missing or
+                                     implausible): N of them -> COMM_LOSS. jc_rt_estimate and
+                                     step_gravity; step_switch clears it */
+  double g_last_Nm[JC_NJ];        /* jc_rt_update_gravity: last finite g(q) */
+  double tau_meas_filt_Nm[JC_NJ]; /* step_gravity: filtered measured torque */
+} jc_rt_estimate_data;
+
+/* Control in RUN, and the command. */
+typedef struct jc_rt_control_data {
+  jc_controller ctrl;             /* bound by jc_runtime_init, reset by step_switch, stepped by
+                                     jc_rt_run */
+  jc_trajectory traj;             /* bound by jc_runtime_init, planned by step_switch (on the
+                                     runtime's model), evaluated by jc_rt_run */
+  jc_reference ref;               /* jc_rt_run in RUN; outside it the state at rest
+                                     (jc_runtime_cycle, jc_runtime_step_startup) */
+  double tau_cmd_Nm[JC_NJ];       /* last command encoded (DH): step_gravity, jc_rt_run, jc_rt_stop */
+  double entry_offset_Nm[JC_NJ];  /* step_switch: entry torque minus g(q), faded out in RUN */
+  jc_task_track task_track;       /* jc_rt_run: flange pose error of this cycle (task trajectories) */
+  bool task_track_valid;          /* jc_rt_run sets it, jc_runtime_cycle clears it each cycle */
+} jc_rt_control_data;
+
+/* The controlled stop: jc_rt_begin_stop, jc_rt_stop (brake, ramp), jc_rt_stop_switch. */
+typedef struct jc_rt_stop_data {
+  jc_controller ctrl;             /* "hold" with cfg.gains, the brake: bound by jc_runtime_init,
+                                     reset by jc_rt_begin_stop, stepped by jc_rt_stop */
+  uint8_t pending_mask;           /* joints still to confirm position mode (also
+                                     jc_rt_check_events on a late confirmation) */
+  uint32_t attempts;              /* jc_rt_stop_switch: 0x203(0) sent so far */
+  double tau_from_Nm[JC_NJ];      /* command at the start of the stop (fallback ramp) */
+  bool braking;                   /* still braking (s = 0) */
+  uint64_t cycle0;                /* cycle the stop began */
+  uint64_t ramp_cycle0;           /* cycle the torque ramp began */
+} jc_rt_stop_data;
+
+/* What is published: jc_rt_fill_record, jc_runtime_cycle, jc_runtime_step_startup. */
+typedef struct jc_rt_record_data {
+  jc_recorder recorder;           /* the flight recorder */
+  jc_cycle_record last;           /* the record of the last start-up step or cycle */
+  int64_t last_cycle_ns;          /* t_ns of the last record (its period) */
+} jc_rt_record_data;
+
+typedef struct jc_runtime {
+  /* ---- constants: jc_runtime_init (limits: cfg.limits) */
+  jc_config cfg;
+  char config_error[64];          /* which field jc_runtime_init rejected */
+  jc_model_t model;               /* the payload alone is written once more, by the payload
+                                     estimate at the switch to RUN (outside the cycle) */
+  double payload_est_kg;          /* payload the model carries (configured; estimated as above) */
+  jc_joint_map jmap;
+  jc_clock clock;                 /* the port's clock: every time the runtime reads */
+  /* ---- data of the stages */
+  jc_rt_seq_data seq;
+  jc_supervisor sv;               /* jc_rt_goto, jc_rt_fault */
+  jc_bus_master bm;               /* the bus master's own: written by jc_bm_* only */
+  jc_model_data_t mdata;          /* the model's scratch: whoever calls the model */
+  jc_rt_estimate_data est;
+  jc_rt_control_data ctl;
+  jc_rt_stop_data stop;
+  jc_rt_record_data record;
 } jc_runtime;
 
 /* Validates cfg (on error writes config_error and returns JC_RT_ERR_CONFIG;
