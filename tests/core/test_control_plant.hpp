@@ -194,7 +194,7 @@ inline RunResult run(const RunCfg& rc) {
   jc_joint_state s{};
   std::memcpy(s.q_rad, q0, sizeof(q0));
   jc_controller_reset(&c, &s);
-  jc_trajectory_start(&tr, q0);
+  jc_trajectory_start(&tr, &cm, q0);
 
   jc_reference ref;
   std::memset(&ref, 0, sizeof(ref));

@@ -19,6 +19,18 @@ Eigen::Matrix<double, 6, 6> jac(const double q[6]) {
   return Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(J);
 }
 
+// The model the trajectories plan on: the nominal arm (kinematics only).
+const jc_ctrl_model* nominal() {
+  static jc_model_t m;
+  static jc_model_data_t d;
+  static const jc_ctrl_model cm = [] {
+    jc_model_init(&m, nullptr);
+    jc_model_data_reset(&d);
+    return jc_ctrl_model{&m, &d};
+  }();
+  return &cm;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------- registry, validation
@@ -94,7 +106,7 @@ TEST(ControlTask, CubicIsEq51FromFkOfHome) {
   ASSERT_EQ(jc_trajectory_init(&tr, "task_cubic", &tp), JC_CTRL_OK);
   double q0[6];
   home_q(q0);
-  jc_trajectory_start(&tr, q0);
+  jc_trajectory_start(&tr, nominal(), q0);
   ASSERT_EQ(tr.plan.status, JC_CTRL_OK);
   std::printf("IK of eq 5.1-5.2 from HOME: worst residual %.4f, at t_f %.4f (m + rad)\n",
               tr.plan.ik_residual_max, tr.plan.ik_residual_end);
@@ -186,7 +198,7 @@ TEST(ControlTask, LiteralX0AndQuinticScaling) {
   ASSERT_EQ(jc_trajectory_init(&tr, "task_quintic", &tp), JC_CTRL_OK);
   double q0[6];
   home_q(q0);
-  jc_trajectory_start(&tr, q0);
+  jc_trajectory_start(&tr, nominal(), q0);
   ASSERT_EQ(tr.plan.status, JC_CTRL_OK);
   jc_reference r;
   jc_trajectory_eval(&tr, 0.0, &r);
@@ -207,7 +219,7 @@ TEST(ControlTask, LiteralX0AndQuinticScaling) {
   for (int j = 0; j < 6; ++j) tp.q_f_rad[j] = q0[j] + (j % 2 ? 0.3 : -0.4);
   tp.q_f_rad[3] += 2 * kPi;  // one turn more: the short way is taken
   ASSERT_EQ(jc_trajectory_init(&tr, "quintic", &tp), JC_CTRL_OK);
-  jc_trajectory_start(&tr, q0);
+  jc_trajectory_start(&tr, nominal(), q0);
   jc_trajectory_eval(&tr, 4.0, &r);
   EXPECT_FALSE(r.task_valid);
   for (int j = 0; j < 6; ++j) {
@@ -240,7 +252,7 @@ TEST(ControlTask, UnreachableTargetFaultsAtTheFirstCycle) {
   ASSERT_EQ(jc_trajectory_init(&tr, "task_cubic", &tp), JC_CTRL_OK);
   double q0[6];
   home_q(q0);
-  jc_trajectory_start(&tr, q0);
+  jc_trajectory_start(&tr, nominal(), q0);
   EXPECT_EQ(tr.plan.status, JC_CTRL_ERR_PARAMS);
   jc_reference r;
   jc_trajectory_eval(&tr, 0.1, &r);
@@ -259,4 +271,41 @@ TEST(ControlTask, UnreachableTargetFaultsAtTheFirstCycle) {
   jc_controller_reset(&c, &s);
   double tau[6];
   EXPECT_EQ(jc_controller_step(&c, &cm, &s, &r, tau), JC_CTRL_ERR_NONFINITE);
+}
+
+TEST(ControlTask, PlanIsTheSameOnAnyModelOfTheArm) {
+  // The plan is kinematics only: made on a model carrying a payload, with scratch
+  // left over from other calls, it is bit for bit the plan of a fresh nominal model.
+  for (const char* name : {"task_cubic", "task_quintic"}) {
+    jc_traj_params tp;
+    jc_traj_params_default(&tp);
+    double q0[6];
+    home_q(q0);
+    jc_trajectory fresh, used;
+    ASSERT_EQ(jc_trajectory_init(&fresh, name, &tp), JC_CTRL_OK);
+    ASSERT_EQ(jc_trajectory_init(&used, name, &tp), JC_CTRL_OK);
+    jc_trajectory_start(&fresh, nominal(), q0);
+    jc_model_t m;
+    jc_model_data_t d;
+    jcm_payload_t pay{1.3, {0.01, -0.02, 0.07}};
+    ASSERT_EQ(jc_model_init(&m, &pay), JCM_OK);
+    jc_model_data_reset(&d);
+    const double qx[6] = {0.3, 2.0, -1.0, 0.5, 2.5, -0.7}, qdx[6] = {1, -1, 0.5, 2, -2, 1};
+    double M[36], tau[6];
+    jc_model_mass_matrix(&m, &d, qx, M);
+    jc_model_rnea(&m, &d, qx, qdx, qdx, tau);
+    const jc_ctrl_model cm{&m, &d};
+    jc_trajectory_start(&used, &cm, q0);
+    ASSERT_EQ(fresh.plan.status, JC_CTRL_OK) << name;
+    EXPECT_EQ(std::memcmp(&fresh.plan, &used.plan, sizeof(fresh.plan)), 0) << name;
+  }
+  // No model: a task trajectory stays unplanned (NaN at eval, refused downstream).
+  jc_traj_params tp;
+  jc_traj_params_default(&tp);
+  jc_trajectory tr;
+  ASSERT_EQ(jc_trajectory_init(&tr, "task_cubic", &tp), JC_CTRL_OK);
+  double q0[6];
+  home_q(q0);
+  jc_trajectory_start(&tr, nullptr, q0);
+  EXPECT_EQ(tr.plan.status, JC_CTRL_ERR_PARAMS);
 }

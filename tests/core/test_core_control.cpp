@@ -76,7 +76,7 @@ TEST(CoreControl, SinusoidStartsAtRestAndDerivativesAreConsistent) {
   jc_trajectory t;
   ASSERT_EQ(jc_trajectory_init(&t, "sinusoid", &p), JC_CTRL_OK);
   const double q0[6] = {0.1, -0.2, 0.3, 1.0, -1.0, 2.0};
-  jc_trajectory_start(&t, q0);
+  jc_trajectory_start(&t, nullptr, q0);
   jc_reference r0, ra, rb;
   jc_trajectory_eval(&t, 0.0, &r0);
   for (int j = 0; j < 6; ++j) {
@@ -110,7 +110,7 @@ TEST(CoreControl, SinusoidPhaseZeroIsEq53) {
   jc_trajectory t;
   ASSERT_EQ(jc_trajectory_init(&t, "sinusoid", &p), JC_CTRL_OK);
   const double q0[6] = {0, 0, 0, 0, 0, 0};
-  jc_trajectory_start(&t, q0);
+  jc_trajectory_start(&t, nullptr, q0);
   jc_reference r;
   jc_trajectory_eval(&t, 1.3, &r);
   const double w = 2 * M_PI / 8.0;
@@ -232,7 +232,7 @@ void closed_loop(double plant_payload_kg, double model_payload_kg, double* rms_d
   jc_trajectory_init(&t, "sinusoid", &p);
   // HOME-like pose in DH radians.
   double q[6] = {-4.8, 1.9, 2.4, 4.2, -1.7, 2.9}, qd[6] = {0, 0, 0, 0, 0, 0};
-  jc_trajectory_start(&t, q);
+  jc_trajectory_start(&t, nullptr, q);
   jc_joint_state s{};
   jc_ctrl_model cm{&ctrl_model, &cd};
   double sq[6] = {}, mx[6] = {};

@@ -96,9 +96,9 @@ jc_ctrl_status jc_trajectory_init(jc_trajectory *t, const char *name, const jc_t
   return t->ops->init(t);
 }
 
-void jc_trajectory_start(jc_trajectory *t, const double q0_rad[JC_NJ]) {
+void jc_trajectory_start(jc_trajectory *t, const jc_ctrl_model *m, const double q0_rad[JC_NJ]) {
   memcpy(t->q0_rad, q0_rad, sizeof(t->q0_rad));
-  if (t->ops != NULL && t->ops->start != NULL) t->ops->start(t); /* plans from q0 */
+  if (t->ops != NULL && t->ops->start != NULL) t->ops->start(t, m); /* plans from q0 */
 }
 
 void jc_trajectory_eval(const jc_trajectory *t, double t_s, jc_reference *ref) {

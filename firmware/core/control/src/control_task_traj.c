@@ -16,7 +16,8 @@
  *
  * The task trajectories also give a joint reference (q, qd, qdd), so the joint
  * controllers and the supervisor's tracking limit see where the arm should be: at
- * start (outside the cycle) the inverse kinematics is solved at JC_TRAJ_KNOTS knots,
+ * start (outside the cycle, on the caller's model) the inverse kinematics is solved
+ * at JC_TRAJ_KNOTS knots,
  * each warm-started from the previous one, and eval interpolates the knots with
  * cubic Hermite splines (q and qd at each knot; qd from J^-1 X'). */
 #include "control_task_internal.h"
@@ -175,24 +176,25 @@ static double ik_solve(const jc_model_t *mdl, jc_model_data_t *d, const double x
   return res;
 }
 
-static void task_start(jc_trajectory *t, bool quintic) {
+/* Plans on the caller's model: kinematics only (FK, Jacobian), which no payload
+ * changes, and every scratch value used is computed here first, so the plan does
+ * not depend on what the scratch held before. */
+static void task_start(jc_trajectory *t, const jc_ctrl_model *m, bool quintic) {
   jc_traj_task_plan *pl = &t->plan;
-  jc_model_t mdl;
-  jc_model_data_t d;
   pl->status = JC_CTRL_ERR_PARAMS;
   pl->ik_residual_max = 0.0;
-  /* Kinematics only: the payload does not matter, the nominal model is enough. */
-  if (jc_model_init(&mdl, NULL) != JCM_OK) return;
-  jc_model_data_reset(&d);
+  if (m == NULL || m->model == NULL || m->data == NULL) return;
+  const jc_model_t *mdl = m->model;
+  jc_model_data_t *d = m->data;
   if (!jc_ctrl_finite(t->q0_rad, JC_NJ)) return;
   if (t->params.start_from_fk) {
     double T[16], R[9];
-    jc_model_fk(&mdl, &d, t->q0_rad, T);
+    jc_model_fk(mdl, d, t->q0_rad, T);
     for (unsigned r = 0; r < 3; ++r) {
       pl->x0_m[r] = T[4 * r + 3];
       for (unsigned c = 0; c < 3; ++c) R[3 * r + c] = T[4 * r + c];
     }
-    jc_model_R_to_euler_xyz(&d, R, pl->euler0_rad);
+    jc_model_R_to_euler_xyz(d, R, pl->euler0_rad);
   } else {
     memcpy(pl->x0_m, t->params.x_0_m, sizeof(pl->x0_m));
     memcpy(pl->euler0_rad, t->params.euler_0_rad, sizeof(pl->euler0_rad));
@@ -204,14 +206,14 @@ static void task_start(jc_trajectory *t, bool quintic) {
     jc_reference r;
     memset(&r, 0, sizeof(r));
     task_path(t, quintic, (double)k * h, &r);
-    const double res = ik_solve(&mdl, &d, r.x_m, r.R_base_ee, q);
+    const double res = ik_solve(mdl, d, r.x_m, r.R_base_ee, q);
     if (!(res <= pl->ik_residual_max)) pl->ik_residual_max = res; /* also catches NaN */
     pl->ik_residual_end = res;
     memcpy(pl->q_knot_rad[k], q, sizeof(q));
     /* qd = J^-1 [v; w] (lightly damped). */
     double J[36], tw[6] = {r.v_m_s[0], r.v_m_s[1], r.v_m_s[2],
                            r.w_rad_s[0], r.w_rad_s[1], r.w_rad_s[2]};
-    jc_model_jacobian(&mdl, &d, q, JCM_FRAME_BASE, J);
+    jc_model_jacobian(mdl, d, q, JCM_FRAME_BASE, J);
     if (!jc_task_dls_solve6(J, 1e-4, tw, pl->qd_knot_rad_s[k])) return;
   }
   for (unsigned k = 0; k < JC_TRAJ_KNOTS; ++k)
@@ -255,8 +257,8 @@ static void task_eval(const jc_trajectory *t, bool quintic, double t_s, jc_refer
   }
 }
 
-static void cubic_start(jc_trajectory *t) { task_start(t, false); }
-static void quintic_task_start(jc_trajectory *t) { task_start(t, true); }
+static void cubic_start(jc_trajectory *t, const jc_ctrl_model *m) { task_start(t, m, false); }
+static void quintic_task_start(jc_trajectory *t, const jc_ctrl_model *m) { task_start(t, m, true); }
 static void cubic_eval(const jc_trajectory *t, double t_s, jc_reference *ref) { task_eval(t, false, t_s, ref); }
 static void quintic_task_eval(const jc_trajectory *t, double t_s, jc_reference *ref) {
   task_eval(t, true, t_s, ref);

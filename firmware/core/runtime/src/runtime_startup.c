@@ -228,7 +228,10 @@ static jc_step step_switch(jc_runtime *rt) {
   jc_rt_goto(rt, JC_STATE_RUNNING, JC_REASON_TORQUE_MODE, RT_NO_JOINT);
   rt->seq.phase = JC_PHASE_RUN;
   jc_controller_reset(&rt->ctl.ctrl, &rt->est.state);
-  jc_trajectory_start(&rt->ctl.traj, rt->est.state.q_rad);
+  /* The plan is made on the runtime's model (before the payload estimate: the
+   * plan is kinematics only, which a payload does not change). */
+  const jc_ctrl_model cm = {&rt->model, &rt->mdata};
+  jc_trajectory_start(&rt->ctl.traj, &cm, rt->est.state.q_rad);
   if (rt->cfg.estimate_payload) estimate_payload(rt);
   /* The torque the arm was entered with (measured) minus the model's g(q): the
    * controller takes it over gradually instead of in one step. */

@@ -287,8 +287,9 @@ typedef struct jc_trajectory_ops {
   void (*eval)(const struct jc_trajectory *t, double t_s, jc_reference *ref);
   /* Optional (NULL: nothing): run by jc_trajectory_start after q0 is set, for
    * trajectories that plan from the start pose (the task trajectories solve their
-   * inverse kinematics here, once, outside the cycle). */
-  void (*start)(struct jc_trajectory *t);
+   * inverse kinematics here, once, outside the cycle, on m: the caller's model and
+   * its scratch). */
+  void (*start)(struct jc_trajectory *t, const jc_ctrl_model *m);
 } jc_trajectory_ops;
 
 /* ---- task-space trajectories: plan made at start ---- */
@@ -317,7 +318,10 @@ const jc_trajectory_ops *jc_trajectory_find(const char *name);
 size_t jc_trajectory_count(void);
 const jc_trajectory_ops *jc_trajectory_at(size_t i);
 jc_ctrl_status jc_trajectory_init(jc_trajectory *t, const char *name, const jc_traj_params *p);
-void jc_trajectory_start(jc_trajectory *t, const double q0_rad[JC_NJ]);
+/* Sets the start pose and plans from it on m (kinematics only: the payload does not
+ * matter). m may be NULL for the trajectories that plan nothing ("hold", "sinusoid",
+ * "quintic"); a task trajectory started without one stays unplanned (eval: NaN). */
+void jc_trajectory_start(jc_trajectory *t, const jc_ctrl_model *m, const double q0_rad[JC_NJ]);
 void jc_trajectory_eval(const jc_trajectory *t, double t_s, jc_reference *ref);
 
 /* ---------------------------------------------------------------- math */
