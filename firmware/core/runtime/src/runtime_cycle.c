@@ -15,6 +15,10 @@ void jc_rt_fault(jc_runtime *rt, jc_reason reason, uint8_t joint) {
   jc_rt_begin_stop(rt);
 }
 
+jc_reason jc_rt_send_fault(jc_act_status st) {
+  return st == JC_ACT_ERR_ENCODE ? JC_REASON_ENCODE : JC_REASON_BUS_IO;
+}
+
 jc_act_status jc_rt_send_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ]) {
   static const uint16_t expect[JC_ACT_MAX_REPLIES] = {RS_CMD_SEND_ALL_VALUES_1, RS_CMD_SEND_ALL_VALUES_2,
                                                       RS_CMD_SEND_ALL_VALUES_3};
@@ -109,7 +113,8 @@ jc_step jc_runtime_cycle(jc_runtime *rt, jc_cycle_record *rec) {
    * mode goes out on the next one, with g(q) applied. */
   const int64_t compute_ns = jc_rt_now_ns(rt) - io.tc_ns;
   if (ph == JC_PHASE_RUN || ph == JC_PHASE_STOP_RAMP) {
-    if (jc_rt_send_torque(rt, rt->ctl.tau_cmd_Nm) != JC_ACT_OK) jc_rt_fault(rt, JC_REASON_BUS_IO, RT_NO_JOINT);
+    const jc_act_status ss = jc_rt_send_torque(rt, rt->ctl.tau_cmd_Nm);
+    if (ss != JC_ACT_OK) jc_rt_fault(rt, jc_rt_send_fault(ss), RT_NO_JOINT);
   } else if (ph == JC_PHASE_STOP_SWITCH) {
     jc_rt_stop_switch(rt);
   }

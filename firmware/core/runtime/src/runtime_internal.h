@@ -51,6 +51,9 @@ bool jc_rt_plausible(const jc_runtime *rt, unsigned j, const rs_motion_state_t *
 /* Encodes 0x14 with tau_dh_Nm (already limited) to every joint and opens the
  * exchange. */
 jc_act_status jc_rt_send_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ]);
+/* The fault a failed exchange (jc_rt_send_torque, jc_bm_exchange) stands for:
+ * ENCODE for a message refused by rs485_proto or the bus master, else BUS_IO. */
+jc_reason jc_rt_send_fault(jc_act_status st);
 /* g(q) of the current state into rt->g_last_Nm if q is finite. */
 void jc_rt_update_gravity(jc_runtime *rt);
 /* Fills a telemetry record from the runtime's current state. */

@@ -9,18 +9,25 @@
 static uint8_t joint_addr(unsigned j) { return (uint8_t)(RS_ADDR_JOINT_FIRST + j); }
 
 /* One request to all six and the collection of one reply each. Returns the
- * mask of joints that answered with expect; *io_ok false on a seam error. */
+ * mask of joints that answered with expect; *io_ok false if the exchange failed
+ * (*why: BUS_IO for the seam, ENCODE for a message the bus master refused). */
 static uint8_t request_all(jc_runtime *rt, const rs_msg_t msgs[JC_NJ], uint8_t mask, uint16_t expect,
-                           bool *io_ok) {
+                           bool *io_ok, jc_reason *why) {
   *io_ok = true;
-  if (jc_bm_exchange(&rt->bm, msgs, mask, &expect, 1u) != JC_ACT_OK) {
+  *why = JC_REASON_NONE;
+  const jc_act_status xs = jc_bm_exchange(&rt->bm, msgs, mask, &expect, 1u);
+  if (xs != JC_ACT_OK) {
     *io_ok = false;
+    *why = jc_rt_send_fault(xs);
     return 0u;
   }
   int64_t deadline = jc_bm_write_ns(&rt->bm) + rt->cfg.startup_timeout_ns;
   jc_act_status st = JC_ACT_OK;
   uint8_t done = jc_bm_collect(&rt->bm, deadline, &st);
-  if (st == JC_ACT_ERR_IO) *io_ok = false;
+  if (st == JC_ACT_ERR_IO) {
+    *io_ok = false;
+    *why = JC_REASON_BUS_IO;
+  }
   return done;
 }
 
@@ -32,9 +39,11 @@ static jc_step fail(jc_runtime *rt, jc_reason r, uint8_t joint) {
 static jc_step step_discover(jc_runtime *rt) {
   rs_msg_t msgs[JC_NJ];
   bool io_ok;
-  for (unsigned j = 0; j < JC_NJ; ++j) rs_enc_get_actual_position(&msgs[j], joint_addr(j));
-  uint8_t done = request_all(rt, msgs, RT_ALL_JOINTS, RS_CMD_SEND_ACTUALPOSITION, &io_ok);
-  if (!io_ok) return fail(rt, JC_REASON_BUS_IO, RT_NO_JOINT);
+  jc_reason why;
+  for (unsigned j = 0; j < JC_NJ; ++j)
+    if (rs_enc_get_actual_position(&msgs[j], joint_addr(j)) != RS_OK) return fail(rt, JC_REASON_ENCODE, (uint8_t)j);
+  uint8_t done = request_all(rt, msgs, RT_ALL_JOINTS, RS_CMD_SEND_ACTUALPOSITION, &io_ok, &why);
+  if (!io_ok) return fail(rt, why, RT_NO_JOINT);
   if (done != RT_ALL_JOINTS) return fail(rt, JC_REASON_DISCOVERY_TIMEOUT, jc_rt_first_joint((uint8_t)~done & RT_ALL_JOINTS));
   uint8_t bad = jc_rt_update_state(rt, RT_ALL_JOINTS, RS_CMD_SEND_ACTUALPOSITION);
   if (bad != RT_NO_JOINT) return fail(rt, JC_REASON_NONFINITE, bad);
@@ -78,12 +87,13 @@ static jc_step step_check_pose(jc_runtime *rt) {
 static jc_step step_safety_config(jc_runtime *rt) {
   rs_msg_t msgs[JC_NJ];
   bool io_ok;
+  jc_reason why;
   for (unsigned j = 0; j < JC_NJ; ++j) {
     rs_torque_safety_t ts = {rt->cfg.torque_safety_max_Nm[j], rt->cfg.torque_safety_factor, 0u};
-    rs_enc_torque_safety(&msgs[j], joint_addr(j), &ts);
+    if (rs_enc_torque_safety(&msgs[j], joint_addr(j), &ts) != RS_OK) return fail(rt, JC_REASON_ENCODE, (uint8_t)j);
   }
-  uint8_t done = request_all(rt, msgs, RT_ALL_JOINTS, RS_CMD_ACK, &io_ok);
-  if (!io_ok) return fail(rt, JC_REASON_BUS_IO, RT_NO_JOINT);
+  uint8_t done = request_all(rt, msgs, RT_ALL_JOINTS, RS_CMD_ACK, &io_ok, &why);
+  if (!io_ok) return fail(rt, why, RT_NO_JOINT);
   if (done != RT_ALL_JOINTS)
     return fail(rt, JC_REASON_SAFETY_CONFIG_TIMEOUT, jc_rt_first_joint((uint8_t)~done & RT_ALL_JOINTS));
   rt->seq.phase = rt->cfg.torque_inactivity_ms > 0.0f ? JC_PHASE_INACTIVITY_CONFIG : JC_PHASE_GRAVITY;
@@ -95,14 +105,15 @@ static jc_step step_safety_config(jc_runtime *rt) {
 static jc_step step_inactivity(jc_runtime *rt) {
   rs_msg_t msgs[JC_NJ];
   bool io_ok;
+  jc_reason why;
   for (unsigned j = 0; j < JC_NJ; ++j) {
     rs_torque_params1_t p = {rt->cfg.torque_params1_velocity_limit_filter,
                              rt->cfg.torque_params1_feedforward_filter, rt->cfg.torque_inactivity_ms,
                              rt->cfg.torque_params1_error_resend_ms, 0u};
-    rs_enc_torque_params1(&msgs[j], joint_addr(j), &p);
+    if (rs_enc_torque_params1(&msgs[j], joint_addr(j), &p) != RS_OK) return fail(rt, JC_REASON_ENCODE, (uint8_t)j);
   }
-  uint8_t done = request_all(rt, msgs, RT_ALL_JOINTS, RS_CMD_ACK, &io_ok);
-  if (!io_ok) return fail(rt, JC_REASON_BUS_IO, RT_NO_JOINT);
+  uint8_t done = request_all(rt, msgs, RT_ALL_JOINTS, RS_CMD_ACK, &io_ok, &why);
+  if (!io_ok) return fail(rt, why, RT_NO_JOINT);
   if (done != RT_ALL_JOINTS)
     return fail(rt, JC_REASON_INACTIVITY_CONFIG_TIMEOUT, jc_rt_first_joint((uint8_t)~done & RT_ALL_JOINTS));
   rt->seq.phase = JC_PHASE_GRAVITY;
@@ -135,7 +146,8 @@ static jc_step step_gravity(jc_runtime *rt) {
                   &lim);
   if (lim.fault != JC_REASON_NONE) return fail(rt, lim.fault, lim.fault_joint);
   memcpy(rt->ctl.tau_cmd_Nm, lim.tau_cmd_Nm, sizeof(rt->ctl.tau_cmd_Nm));
-  if (jc_rt_send_torque(rt, rt->ctl.tau_cmd_Nm) != JC_ACT_OK) return fail(rt, JC_REASON_BUS_IO, RT_NO_JOINT);
+  const jc_act_status ss = jc_rt_send_torque(rt, rt->ctl.tau_cmd_Nm);
+  if (ss != JC_ACT_OK) return fail(rt, jc_rt_send_fault(ss), RT_NO_JOINT);
   jc_act_status st = JC_ACT_OK;
   uint8_t done = jc_bm_collect(&rt->bm, jc_bm_write_ns(&rt->bm) + rt->cfg.startup_timeout_ns, &st);
   if (st == JC_ACT_ERR_IO) return fail(rt, JC_REASON_BUS_IO, RT_NO_JOINT);
@@ -167,9 +179,12 @@ static jc_step step_gravity(jc_runtime *rt) {
 static jc_step step_validate(jc_runtime *rt) {
   rs_msg_t msgs[JC_NJ];
   bool io_ok;
-  for (unsigned j = 0; j < JC_NJ; ++j) rs_enc_torque_validation_request(&msgs[j], joint_addr(j));
-  uint8_t done = request_all(rt, msgs, RT_ALL_JOINTS, RS_CMD_SEND_TORQUE_VALIDATION, &io_ok);
-  if (!io_ok) return fail(rt, JC_REASON_BUS_IO, RT_NO_JOINT);
+  jc_reason why;
+  for (unsigned j = 0; j < JC_NJ; ++j)
+    if (rs_enc_torque_validation_request(&msgs[j], joint_addr(j)) != RS_OK)
+      return fail(rt, JC_REASON_ENCODE, (uint8_t)j);
+  uint8_t done = request_all(rt, msgs, RT_ALL_JOINTS, RS_CMD_SEND_TORQUE_VALIDATION, &io_ok, &why);
+  if (!io_ok) return fail(rt, why, RT_NO_JOINT);
   if (jc_rt_check_events(rt)) return JC_STEP_FAILED;
   if (done != RT_ALL_JOINTS)
     return fail(rt, JC_REASON_VALIDATION_TIMEOUT, jc_rt_first_joint((uint8_t)~done & RT_ALL_JOINTS));
@@ -211,11 +226,14 @@ static void estimate_payload(jc_runtime *rt) {
 static jc_step step_switch(jc_runtime *rt) {
   rs_msg_t msgs[JC_NJ];
   bool io_ok;
-  for (unsigned j = 0; j < JC_NJ; ++j) rs_enc_switch_mode_request(&msgs[j], joint_addr(j), RS_CTRL_MODE_TORQUE);
+  jc_reason why;
+  for (unsigned j = 0; j < JC_NJ; ++j)
+    if (rs_enc_switch_mode_request(&msgs[j], joint_addr(j), RS_CTRL_MODE_TORQUE) != RS_OK)
+      return fail(rt, JC_REASON_ENCODE, (uint8_t)j);
   /* From here on any actuator may be in torque mode: a failure must run the stop. */
   rt->seq.torque_mask = RT_ALL_JOINTS;
-  uint8_t done = request_all(rt, msgs, RT_ALL_JOINTS, RS_CMD_SWITCH_CONTROL_MODE_REPLY, &io_ok);
-  if (!io_ok) return fail(rt, JC_REASON_BUS_IO, RT_NO_JOINT);
+  uint8_t done = request_all(rt, msgs, RT_ALL_JOINTS, RS_CMD_SWITCH_CONTROL_MODE_REPLY, &io_ok, &why);
+  if (!io_ok) return fail(rt, why, RT_NO_JOINT);
   if (jc_rt_check_events(rt)) return JC_STEP_FAILED;
   if (done != RT_ALL_JOINTS)
     return fail(rt, JC_REASON_SWITCH_TIMEOUT, jc_rt_first_joint((uint8_t)~done & RT_ALL_JOINTS));

@@ -65,10 +65,17 @@ void jc_rt_stop(jc_runtime *rt, jc_rt_cycle_io *io) {
 void jc_rt_stop_switch(jc_runtime *rt) {
   rs_msg_t msgs[JC_NJ];
   const uint16_t expect = RS_CMD_SWITCH_CONTROL_MODE_REPLY;
+  uint8_t refused = 0u;
   for (unsigned j = 0; j < JC_NJ; ++j)
-    rs_enc_switch_mode_request(&msgs[j], (uint8_t)(RS_ADDR_JOINT_FIRST + j), RS_CTRL_MODE_POSITION);
+    if (rs_enc_switch_mode_request(&msgs[j], (uint8_t)(RS_ADDR_JOINT_FIRST + j), RS_CTRL_MODE_POSITION) != RS_OK)
+      refused |= (uint8_t)(1u << j);
   rt->stop.attempts++;
-  if (jc_bm_exchange(&rt->bm, msgs, rt->stop.pending_mask, &expect, 1u) == JC_ACT_OK) {
+  /* A request rs485_proto refuses is a fault (the stop goes on for the others:
+   * that actuator's own watchdog is what leaves torque mode then). */
+  refused &= rt->stop.pending_mask;
+  if (refused != 0u) jc_rt_fault(rt, JC_REASON_ENCODE, jc_rt_first_joint(refused));
+  const jc_act_status xs = jc_bm_exchange(&rt->bm, msgs, (uint8_t)(rt->stop.pending_mask & ~refused), &expect, 1u);
+  if (xs == JC_ACT_OK) {
     jc_act_status st = JC_ACT_OK;
     uint8_t done = jc_bm_collect(&rt->bm, jc_bm_write_ns(&rt->bm) + rt->cfg.startup_timeout_ns, &st);
     for (unsigned j = 0; j < JC_NJ; ++j) {
@@ -80,6 +87,8 @@ void jc_rt_stop_switch(jc_runtime *rt) {
         rt->seq.torque_mask &= (uint8_t)~(1u << j);
       }
     }
+  } else if (xs == JC_ACT_ERR_ENCODE) {
+    jc_rt_fault(rt, JC_REASON_ENCODE, RT_NO_JOINT);
   } else {
     jc_bm_count_io_error(&rt->bm);
   }
@@ -88,7 +97,12 @@ void jc_rt_stop_switch(jc_runtime *rt) {
     /* Keep every actuator fed (g(q), current position) until the next attempt:
      * a torque-mode actuator must not starve, and in lockstep only motion
      * commands advance the simulator that holds a late reply. */
-    if (jc_rt_send_torque(rt, rt->ctl.tau_cmd_Nm) != JC_ACT_OK) jc_bm_count_io_error(&rt->bm);
+    const jc_act_status fs = jc_rt_send_torque(rt, rt->ctl.tau_cmd_Nm);
+    if (fs == JC_ACT_ERR_ENCODE) {
+      jc_rt_fault(rt, JC_REASON_ENCODE, RT_NO_JOINT);
+    } else if (fs != JC_ACT_OK) {
+      jc_bm_count_io_error(&rt->bm);
+    }
     return;
   }
   if (rt->stop.pending_mask == 0u) {
