@@ -87,6 +87,7 @@ void FakeArm::step_physics() {
 static void put(std::vector<rs_msg_t>& out, const rs_msg_t& m) { out.push_back(m); }
 
 int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
+  if (fail_writes) return -1;  // the seam fails: nothing reaches the arm
   writes++;
   std::vector<rs_msg_t> in;
   rs_msg_t tmp[32];

@@ -76,6 +76,7 @@ class FakeArm {
   int refuse_switch_joint = -1;       // 0x204 = 1 to 0x203(1)
   int ignore_stop_joint = -1;         // never answers 0x203(0)
   int late_stop_joint = -1;           // answers 0x203(0) only with the next 0x14 burst
+  bool fail_writes = false;           // the bus seam's write returns an error
   int implausible_joint = -1;         // 0x15 position +1000 deg (a flipped exponent bit)
   uint64_t implausible_from = 0, implausible_to = 0;  // batches [from, to)
 

@@ -1,11 +1,33 @@
 // Runtime + fake arm, paced by the virtual clock at the configured period.
+//
+// Like tests/model's fixture, every Harness fails its test on any event counter
+// that is not zero at the end (per-joint missing, late, corrupt, 0x30 errors,
+// nonfinite; the bus's unattributed messages, seam errors and skipped bytes; the
+// model's events), unless the test declared that counter with expect(): a fault
+// injection says what it provokes, and nothing else may show.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <memory>
+#include <string>
 
 #include "fake_arm.hpp"
 
 namespace fake {
+
+// Counters a test may declare (bit set).
+enum Counter : unsigned {
+  kMissing = 1u << 0,       // jc_act_counters.missing (consecutive_missing follows it)
+  kLate = 1u << 1,          // jc_act_counters.late
+  kCorrupt = 1u << 2,       // jc_act_counters.corrupt
+  kErrors = 1u << 3,        // jc_act_counters.errors (0x30)
+  kNonfinite = 1u << 4,     // jc_act_counters.nonfinite
+  kUnattributed = 1u << 5,  // jc_bus_master: valid messages from no joint
+  kSeamErrors = 1u << 6,    // jc_bus_master: io_errors
+  kCorruptBytes = 1u << 7,  // jc_bm_corrupt_bytes (garbage, CRC failures)
+  kModel = 1u << 8,         // the model scratch's events (saturations, not SPD, orientation near pi)
+};
 
 struct Harness {
   FakeArm arm;
@@ -13,8 +35,39 @@ struct Harness {
   std::unique_ptr<jc_runtime> rt{new jc_runtime()};
   int64_t t_next = 0;
   std::vector<jc_cycle_record> records;
+  unsigned expected = 0u;  // counters the test provokes on purpose
 
   Harness() { jc_config_default(&cfg); }
+  Harness(const Harness&) = delete;
+  Harness& operator=(const Harness&) = delete;
+  ~Harness() { expect_no_unexpected_counters(); }
+
+  // Declares counters that may be non-zero (they are the test's subject).
+  void expect(unsigned counters) { expected |= counters; }
+
+  void expect_no_unexpected_counters() const {
+    const jc_bus_master* bm = jc_runtime_bus(rt.get());
+    auto check = [this](unsigned kind, const char* what, uint64_t value) {
+      if ((expected & kind) == 0u) {
+        EXPECT_EQ(value, 0u) << "unexpected counter " << what;
+      }
+    };
+    for (unsigned j = 0; j < 6; ++j) {
+      const jc_act_counters* c = jc_runtime_counters(rt.get(), j);
+      const std::string at = " (joint " + std::to_string(j) + ")";
+      check(kMissing, ("missing" + at).c_str(), c->missing);
+      check(kLate, ("late" + at).c_str(), c->late);
+      check(kCorrupt, ("corrupt" + at).c_str(), c->corrupt);
+      check(kErrors, ("errors" + at).c_str(), c->errors);
+      check(kNonfinite, ("nonfinite" + at).c_str(), c->nonfinite);
+    }
+    check(kUnattributed, "unattributed", bm->unattributed);
+    check(kSeamErrors, "io_errors", bm->io_errors);
+    check(kCorruptBytes, "corrupt bytes", jc_bm_corrupt_bytes(bm));
+    check(kModel, "model n_saturations", rt->mdata.n_saturations);
+    check(kModel, "model n_not_spd", rt->mdata.n_not_spd);
+    check(kModel, "model n_singular_orientation", rt->mdata.n_singular_orientation);
+  }
 
   // Copies the fake's joint conventions into the config and initialises.
   jc_rt_status init() {

@@ -1,6 +1,7 @@
 // Runtime against the in-process fake arm: start-up, cycle tagging, the
 // communication rules, faults and the controlled stop, and the final limit
 // check seen from the bytes on the bus.
+#include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -89,6 +90,7 @@ TEST(CoreRuntime, StartupSucceedsAndEntersTorqueMode) {
 
 TEST(CoreRuntime, StartupFailsDiscoveryNamingTheSilentActuator) {
   Harness h;
+  h.expect(fake::kMissing);
   h.arm.silent_joint = 3;
   h.arm.silent_in_startup = true;
   ASSERT_EQ(h.init(), JC_RT_OK);
@@ -163,6 +165,7 @@ TEST(CoreRuntime, StartupFailsGravityMismatch) {
 
 TEST(CoreRuntime, StartupFailsSafetyConfigNotAcknowledged) {
   Harness h;
+  h.expect(fake::kMissing);
   h.arm.no_ack_joint = 2;
   ASSERT_EQ(h.init(), JC_RT_OK);
   EXPECT_EQ(h.startup(), JC_STEP_FAILED);
@@ -172,6 +175,7 @@ TEST(CoreRuntime, StartupFailsSafetyConfigNotAcknowledged) {
 
 TEST(CoreRuntime, StartupFailsInactivityConfigNotAcknowledged) {
   Harness h;
+  h.expect(fake::kMissing);
   h.cfg.torque_inactivity_ms = 501.0f;
   ASSERT_EQ(h.init(), JC_RT_OK);
   // The fake acknowledges 0x208 and 0x214 alike; make it ignore both for joint 4
@@ -208,6 +212,7 @@ TEST(CoreRuntime, StartupFailsValidationRefused) {
 
 TEST(CoreRuntime, StartupFailsValidationTimeout) {
   Harness h;
+  h.expect(fake::kMissing);
   ASSERT_EQ(h.init(), JC_RT_OK);
   jc_step r = JC_STEP_BUSY;
   while (r == JC_STEP_BUSY && jc_runtime_phase(h.rt.get()) != JC_PHASE_VALIDATE) {
@@ -241,6 +246,7 @@ TEST(CoreRuntime, StartupSwitchRefusedStopsTheOthers) {
 
 TEST(CoreRuntime, StartupFailsSwitchTimeout) {
   Harness h;
+  h.expect(fake::kMissing);
   ASSERT_EQ(h.init(), JC_RT_OK);
   jc_step r = JC_STEP_BUSY;
   while (r == JC_STEP_BUSY && jc_runtime_phase(h.rt.get()) != JC_PHASE_SWITCH_TORQUE) {
@@ -263,6 +269,7 @@ TEST(CoreRuntime, StartupFailsSwitchTimeout) {
 
 TEST(CoreRuntime, StartupFailsGravityPhaseMisses) {
   Harness h;
+  h.expect(fake::kMissing);
   h.arm.silent_joint = 4;
   h.arm.silent_from = 0;  // answers discovery and handshakes? no: silent from batch 0 on
   ASSERT_EQ(h.init(), JC_RT_OK);
@@ -334,6 +341,7 @@ TEST(CoreRuntime, LateReplyFromThePreviousCycleIsNeverUsed) {
   // deadline) carrying a +30 deg position; they must be counted late and never
   // appear in the state.
   Harness h;
+  h.expect(fake::kLate | fake::kMissing);
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
   h.arm.delay_joint = 2;
@@ -353,6 +361,7 @@ TEST(CoreRuntime, StaleReplyLandingAfterTheNextWriteLosesToTheFreshOne) {
   // after the next write, just before that write's own replies. Both sets are
   // in the same window; the later (fresh) one must win.
   Harness h;
+  h.expect(fake::kLate | fake::kMissing);
   h.arm.latency_ns = 300000;
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
@@ -382,6 +391,7 @@ TEST(CoreRuntime, ReorderedRepliesAreMatchedBySource) {
 
 TEST(CoreRuntime, OneMissingReplyReusesTheLastCommand) {
   Harness h;
+  h.expect(fake::kMissing);
   h.arm.physics = true;
   h.cfg.trajectory[0] = '\0';
   std::strcpy(h.cfg.trajectory, "sinusoid");
@@ -412,6 +422,7 @@ TEST(CoreRuntime, OneMissingReplyReusesTheLastCommand) {
 
 TEST(CoreRuntime, NConsecutiveMissesStopTheArm) {
   Harness h;
+  h.expect(fake::kMissing);
   h.cfg.max_consecutive_misses = 4;
   h.cfg.stop_ramp_ns = 20000000;
   ASSERT_EQ(h.init(), JC_RT_OK);
@@ -448,6 +459,7 @@ TEST(CoreRuntime, NConsecutiveMissesStopTheArm) {
 
 TEST(CoreRuntime, NanMeasurementFaultsAndStops) {
   Harness h;
+  h.expect(fake::kNonfinite);
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
   h.arm.nan_joint = 2;
@@ -464,6 +476,7 @@ TEST(CoreRuntime, NanMeasurementFaultsAndStops) {
 
 TEST(CoreRuntime, ErrorReportFaultsAndSendsTheStopSequence) {
   Harness h;
+  h.expect(fake::kErrors | fake::kMissing);
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
   h.arm.error_joint = 4;
@@ -525,6 +538,7 @@ TEST(CoreRuntime, SilentModeFallbackUnseenWithoutTheStatusOption) {
 
 TEST(CoreRuntime, StopCompletesWhenOneActuatorNeverConfirms) {
   Harness h;
+  h.expect(fake::kMissing);
   h.cfg.stop_ramp_ns = 10000000;
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
@@ -542,6 +556,7 @@ TEST(CoreRuntime, StopCompletesWhenOneActuatorNeverConfirms) {
 
 TEST(CoreRuntime, CorruptBytesAreCountedAndTolerated) {
   Harness h;
+  h.expect(fake::kCorruptBytes | fake::kMissing);
   h.cfg.framing = RS_FRAMING_FRAMED;
   h.cfg.max_consecutive_misses = 20;
   ASSERT_EQ(h.init(), JC_RT_OK);
@@ -591,6 +606,7 @@ TEST(CoreRuntime, LimitFunctionHoldsAgainstGarbageUpstreamTorques) {
   int faults = 0;
   for (int run = 0; run < 40; ++run) {
     Harness h;
+    h.expect(fake::kCorrupt | fake::kMissing);
     h.arm.physics = true;
     for (unsigned j = 0; j < 6; ++j) {
       h.cfg.limits.tau_max_Nm[j] = j < 3 ? 12.0 : 3.6;  // nominal torques
@@ -612,6 +628,7 @@ TEST(CoreRuntime, LimitFunctionHoldsAgainstGarbageUpstreamTorques) {
 
 TEST(CoreRuntime, FlightRecorderHoldsTheLastCyclesOnAFault) {
   Harness h;
+  h.expect(fake::kErrors | fake::kMissing);
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
   h.arm.error_joint = 1;
@@ -707,6 +724,7 @@ TEST(CoreRuntime, FiniteDifferenceVelocityEq315And316) {
 
 TEST(CoreRuntime, ImpossibleReadingIsCorruptNotData) {
   Harness h;
+  h.expect(fake::kCorrupt | fake::kMissing);
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
   const double q_true = h.rt->est.state.q_rad[2];
@@ -722,6 +740,7 @@ TEST(CoreRuntime, ImpossibleReadingIsCorruptNotData) {
 
 TEST(CoreRuntime, PersistentImpossibleReadingsStopTheArm) {
   Harness h;
+  h.expect(fake::kCorrupt | fake::kMissing);
   h.cfg.max_consecutive_misses = 3;
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
@@ -737,6 +756,7 @@ TEST(CoreRuntime, PersistentImpossibleReadingsStopTheArm) {
 TEST(CoreRuntime, LateStopConfirmationIsAcceptedWhileKeptFed) {
   // Lockstep-like: joint 2 answers 0x203(0) only with the next motion burst.
   Harness h;
+  h.expect(fake::kMissing);
   h.cfg.stop_ramp_ns = 10000000;
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
@@ -761,6 +781,7 @@ TEST(CoreRuntime, StartupFailsWhenGravityExceedsTheTorqueLimit) {
 
 TEST(CoreRuntime, StartupFailsOnAnImpossibleReading) {
   Harness h;
+  h.expect(fake::kCorrupt | fake::kMissing);
   ASSERT_EQ(h.init(), JC_RT_OK);
   // At discovery there is no previous sample, so the velocity word is what can
   // be impossible: 100 rad/s = 5730 deg/s, far above 3x the no-load speed.
@@ -773,7 +794,8 @@ TEST(CoreRuntime, StartupFailsOnAnImpossibleReading) {
 TEST(CoreRuntime, BusWriteErrorFailsStartupWithItsReason) {
   Harness h;
   ASSERT_EQ(h.init(), JC_RT_OK);
-  h.rt->bm.bus.write = [](void*, const uint8_t*, size_t) -> int32_t { return -1; };
+  h.arm.fail_writes = true;
+  h.expect(fake::kSeamErrors);
   EXPECT_EQ(h.startup(), JC_STEP_FAILED);
   EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_BUS_IO);
 }
@@ -1037,4 +1059,57 @@ TEST(CoreRuntime, TaskTrajectoryNonFinitePoseFaults) {
   EXPECT_EQ(r.state, JC_STATE_FAULT);
   EXPECT_EQ(r.fault, JC_REASON_NONFINITE) << jc_reason_name(r.fault);
   EXPECT_TRUE(r.all_position_mode);
+}
+
+TEST(CoreRuntime, HarnessFailsOnAnUndeclaredCounter) {
+  // The fixture's own check: a silent actuator's missing replies, undeclared, fail
+  // the test; declared, they do not.
+  EXPECT_NONFATAL_FAILURE(
+      {
+        Harness h;
+        h.arm.silent_joint = 3;
+        h.arm.silent_in_startup = true;
+        EXPECT_EQ(h.init(), JC_RT_OK);
+        EXPECT_EQ(h.startup(), JC_STEP_FAILED);
+      },
+      "unexpected counter missing (joint 3)");
+  Harness h;
+  h.expect(fake::kMissing);
+  h.arm.silent_joint = 3;
+  h.arm.silent_in_startup = true;
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  EXPECT_EQ(h.startup(), JC_STEP_FAILED);
+}
+
+TEST(CoreRuntime, RefusedEncodeFailsStartupWithItsReasonAndSendsNoTorque) {
+  // A codec configuration rs485_proto refuses (set behind init's check): the
+  // first 0x14 cannot be encoded, which is ENCODE, not a bus error.
+  Harness h;
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  h.rt->cfg.codec.reply_flag_word = 2;
+  EXPECT_EQ(h.startup(), JC_STEP_FAILED);
+  EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_ENCODE);
+  EXPECT_STREQ(jc_reason_name(JC_REASON_ENCODE), "ENCODE");
+  EXPECT_EQ(jc_runtime_phase(h.rt.get()), JC_PHASE_RELEASED);
+  EXPECT_EQ(h.arm.batches, 0u);
+  for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(h.arm.torque_requests[j], 0);
+}
+
+TEST(CoreRuntime, RefusedEncodeInRunFaultsAndStillSwitchesBack) {
+  // The same in RUN: ENCODE, no 0x14 goes out any more, and the stop still
+  // returns every actuator to position mode (0x203 encodes without the codec).
+  Harness h;
+  h.cfg.stop_ramp_ns = 10000000;
+  h.cfg.stop_brake_ns = 0;
+  h.expect(fake::kMissing);  // the cycle after a refused 0x14 has no replies
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  ASSERT_EQ(h.startup(), JC_STEP_READY);
+  h.cycles(10);
+  const uint64_t b0 = h.arm.batches;
+  h.rt->cfg.codec.reply_flag_word = 2;
+  h.cycles(200);
+  EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_ENCODE);
+  EXPECT_EQ(jc_runtime_phase(h.rt.get()), JC_PHASE_RELEASED);
+  EXPECT_EQ(h.arm.batches, b0);
+  for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(h.arm.mode[j], 0) << j;
 }
