@@ -1,6 +1,7 @@
 // Runtime against the in-process fake arm: start-up, cycle tagging, the
 // communication rules, faults and the controlled stop, and the final limit
 // check seen from the bytes on the bus.
+#include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -89,6 +90,7 @@ TEST(CoreRuntime, StartupSucceedsAndEntersTorqueMode) {
 
 TEST(CoreRuntime, StartupFailsDiscoveryNamingTheSilentActuator) {
   Harness h;
+  h.expect(fake::kMissing);
   h.arm.silent_joint = 3;
   h.arm.silent_in_startup = true;
   ASSERT_EQ(h.init(), JC_RT_OK);
@@ -163,6 +165,7 @@ TEST(CoreRuntime, StartupFailsGravityMismatch) {
 
 TEST(CoreRuntime, StartupFailsSafetyConfigNotAcknowledged) {
   Harness h;
+  h.expect(fake::kMissing);
   h.arm.no_ack_joint = 2;
   ASSERT_EQ(h.init(), JC_RT_OK);
   EXPECT_EQ(h.startup(), JC_STEP_FAILED);
@@ -172,6 +175,7 @@ TEST(CoreRuntime, StartupFailsSafetyConfigNotAcknowledged) {
 
 TEST(CoreRuntime, StartupFailsInactivityConfigNotAcknowledged) {
   Harness h;
+  h.expect(fake::kMissing);
   h.cfg.torque_inactivity_ms = 501.0f;
   ASSERT_EQ(h.init(), JC_RT_OK);
   // The fake acknowledges 0x208 and 0x214 alike; make it ignore both for joint 4
@@ -208,6 +212,7 @@ TEST(CoreRuntime, StartupFailsValidationRefused) {
 
 TEST(CoreRuntime, StartupFailsValidationTimeout) {
   Harness h;
+  h.expect(fake::kMissing);
   ASSERT_EQ(h.init(), JC_RT_OK);
   jc_step r = JC_STEP_BUSY;
   while (r == JC_STEP_BUSY && jc_runtime_phase(h.rt.get()) != JC_PHASE_VALIDATE) {
@@ -241,6 +246,7 @@ TEST(CoreRuntime, StartupSwitchRefusedStopsTheOthers) {
 
 TEST(CoreRuntime, StartupFailsSwitchTimeout) {
   Harness h;
+  h.expect(fake::kMissing);
   ASSERT_EQ(h.init(), JC_RT_OK);
   jc_step r = JC_STEP_BUSY;
   while (r == JC_STEP_BUSY && jc_runtime_phase(h.rt.get()) != JC_PHASE_SWITCH_TORQUE) {
@@ -263,6 +269,7 @@ TEST(CoreRuntime, StartupFailsSwitchTimeout) {
 
 TEST(CoreRuntime, StartupFailsGravityPhaseMisses) {
   Harness h;
+  h.expect(fake::kMissing);
   h.arm.silent_joint = 4;
   h.arm.silent_from = 0;  // answers discovery and handshakes? no: silent from batch 0 on
   ASSERT_EQ(h.init(), JC_RT_OK);
@@ -334,12 +341,13 @@ TEST(CoreRuntime, LateReplyFromThePreviousCycleIsNeverUsed) {
   // deadline) carrying a +30 deg position; they must be counted late and never
   // appear in the state.
   Harness h;
+  h.expect(fake::kLate | fake::kMissing);
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
   h.arm.delay_joint = 2;
   h.arm.delay_at = h.arm.batches + 20;
   h.arm.delay_ns = 2500000;
-  const double q_true = h.rt->state.q_rad[2];
+  const double q_true = h.rt->est.state.q_rad[2];
   h.cycles(100);
   EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_RUNNING);
   const jc_act_counters* c = jc_runtime_counters(h.rt.get(), 2);
@@ -353,13 +361,14 @@ TEST(CoreRuntime, StaleReplyLandingAfterTheNextWriteLosesToTheFreshOne) {
   // after the next write, just before that write's own replies. Both sets are
   // in the same window; the later (fresh) one must win.
   Harness h;
+  h.expect(fake::kLate | fake::kMissing);
   h.arm.latency_ns = 300000;
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
   h.arm.delay_joint = 0;
   h.arm.delay_at = h.arm.batches + 10;
   h.arm.delay_ns = 2000000 + 50000 - 300000;
-  const double q_true = h.rt->state.q_rad[0];
+  const double q_true = h.rt->est.state.q_rad[0];
   h.cycles(50);
   EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_RUNNING);
   EXPECT_EQ(jc_runtime_counters(h.rt.get(), 0)->late, h.cfg.replies_per_cmd);
@@ -382,6 +391,7 @@ TEST(CoreRuntime, ReorderedRepliesAreMatchedBySource) {
 
 TEST(CoreRuntime, OneMissingReplyReusesTheLastCommand) {
   Harness h;
+  h.expect(fake::kMissing);
   h.arm.physics = true;
   h.cfg.trajectory[0] = '\0';
   std::strcpy(h.cfg.trajectory, "sinusoid");
@@ -412,6 +422,7 @@ TEST(CoreRuntime, OneMissingReplyReusesTheLastCommand) {
 
 TEST(CoreRuntime, NConsecutiveMissesStopTheArm) {
   Harness h;
+  h.expect(fake::kMissing);
   h.cfg.max_consecutive_misses = 4;
   h.cfg.stop_ramp_ns = 20000000;
   ASSERT_EQ(h.init(), JC_RT_OK);
@@ -448,6 +459,7 @@ TEST(CoreRuntime, NConsecutiveMissesStopTheArm) {
 
 TEST(CoreRuntime, NanMeasurementFaultsAndStops) {
   Harness h;
+  h.expect(fake::kNonfinite);
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
   h.arm.nan_joint = 2;
@@ -464,6 +476,7 @@ TEST(CoreRuntime, NanMeasurementFaultsAndStops) {
 
 TEST(CoreRuntime, ErrorReportFaultsAndSendsTheStopSequence) {
   Harness h;
+  h.expect(fake::kErrors | fake::kMissing);
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
   h.arm.error_joint = 4;
@@ -525,6 +538,7 @@ TEST(CoreRuntime, SilentModeFallbackUnseenWithoutTheStatusOption) {
 
 TEST(CoreRuntime, StopCompletesWhenOneActuatorNeverConfirms) {
   Harness h;
+  h.expect(fake::kMissing);
   h.cfg.stop_ramp_ns = 10000000;
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
@@ -542,6 +556,7 @@ TEST(CoreRuntime, StopCompletesWhenOneActuatorNeverConfirms) {
 
 TEST(CoreRuntime, CorruptBytesAreCountedAndTolerated) {
   Harness h;
+  h.expect(fake::kCorruptBytes | fake::kMissing);
   h.cfg.framing = RS_FRAMING_FRAMED;
   h.cfg.max_consecutive_misses = 20;
   ASSERT_EQ(h.init(), JC_RT_OK);
@@ -591,6 +606,7 @@ TEST(CoreRuntime, LimitFunctionHoldsAgainstGarbageUpstreamTorques) {
   int faults = 0;
   for (int run = 0; run < 40; ++run) {
     Harness h;
+    h.expect(fake::kCorrupt | fake::kMissing);
     h.arm.physics = true;
     for (unsigned j = 0; j < 6; ++j) {
       h.cfg.limits.tau_max_Nm[j] = j < 3 ? 12.0 : 3.6;  // nominal torques
@@ -600,7 +616,7 @@ TEST(CoreRuntime, LimitFunctionHoldsAgainstGarbageUpstreamTorques) {
     }
     ASSERT_EQ(h.init(), JC_RT_OK);
     ASSERT_EQ(h.startup(), JC_STEP_READY);
-    h.rt->ctrl.ops = &k_garbage;
+    h.rt->ctl.ctrl.ops = &k_garbage;
     g_garbage.rng.seed(static_cast<uint64_t>(run));
     h.cycles(300);
     if (jc_runtime_fault(h.rt.get()) == JC_REASON_NONFINITE) faults++;
@@ -612,6 +628,7 @@ TEST(CoreRuntime, LimitFunctionHoldsAgainstGarbageUpstreamTorques) {
 
 TEST(CoreRuntime, FlightRecorderHoldsTheLastCyclesOnAFault) {
   Harness h;
+  h.expect(fake::kErrors | fake::kMissing);
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
   h.arm.error_joint = 1;
@@ -628,7 +645,7 @@ TEST(CoreRuntime, FlightRecorderHoldsTheLastCyclesOnAFault) {
     }
     prev = c->cycle;
   }
-  EXPECT_EQ(jc_recorder_at(r, JC_RECORDER_LEN - 1)->cycle, h.rt->cycle);
+  EXPECT_EQ(jc_recorder_at(r, JC_RECORDER_LEN - 1)->cycle, h.rt->seq.cycle);
   // The fault is inside the window.
   bool running_seen = false, fault_seen = false;
   for (size_t i = 0; i < jc_recorder_count(r); ++i) {
@@ -694,22 +711,23 @@ TEST(CoreRuntime, FiniteDifferenceVelocityEq315And316) {
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
   // At rest (position mode in start-up) eq 3.16 held the estimate at 0.
-  for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(h.rt->state.qd_rad_s[j], 0.0) << j;
+  for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(h.rt->est.state.qd_rad_s[j], 0.0) << j;
   h.cycles(1500);  // 3 s into the sinusoid: joints moving at up to A w = 0.27 rad/s
   ASSERT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_RUNNING);
   // The estimate is a backward difference over one period of float32
   // positions: within 5e-3 rad/s of the true rate one step earlier.
   for (unsigned j = 0; j < 6; ++j) {
-    EXPECT_NEAR(h.rt->state.qd_rad_s[j], h.arm.qd[j], 5e-3) << j;
+    EXPECT_NEAR(h.rt->est.state.qd_rad_s[j], h.arm.qd[j], 5e-3) << j;
     EXPECT_GT(std::fabs(h.arm.qd[j]), 0.05) << j;
   }
 }
 
 TEST(CoreRuntime, ImpossibleReadingIsCorruptNotData) {
   Harness h;
+  h.expect(fake::kCorrupt | fake::kMissing);
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
-  const double q_true = h.rt->state.q_rad[2];
+  const double q_true = h.rt->est.state.q_rad[2];
   h.arm.implausible_joint = 2;
   h.arm.implausible_from = h.arm.batches + 10;
   h.arm.implausible_to = h.arm.batches + 12;  // two cycles: below the miss limit
@@ -722,6 +740,7 @@ TEST(CoreRuntime, ImpossibleReadingIsCorruptNotData) {
 
 TEST(CoreRuntime, PersistentImpossibleReadingsStopTheArm) {
   Harness h;
+  h.expect(fake::kCorrupt | fake::kMissing);
   h.cfg.max_consecutive_misses = 3;
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
@@ -737,6 +756,7 @@ TEST(CoreRuntime, PersistentImpossibleReadingsStopTheArm) {
 TEST(CoreRuntime, LateStopConfirmationIsAcceptedWhileKeptFed) {
   // Lockstep-like: joint 2 answers 0x203(0) only with the next motion burst.
   Harness h;
+  h.expect(fake::kMissing);
   h.cfg.stop_ramp_ns = 10000000;
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
@@ -761,6 +781,7 @@ TEST(CoreRuntime, StartupFailsWhenGravityExceedsTheTorqueLimit) {
 
 TEST(CoreRuntime, StartupFailsOnAnImpossibleReading) {
   Harness h;
+  h.expect(fake::kCorrupt | fake::kMissing);
   ASSERT_EQ(h.init(), JC_RT_OK);
   // At discovery there is no previous sample, so the velocity word is what can
   // be impossible: 100 rad/s = 5730 deg/s, far above 3x the no-load speed.
@@ -773,7 +794,8 @@ TEST(CoreRuntime, StartupFailsOnAnImpossibleReading) {
 TEST(CoreRuntime, BusWriteErrorFailsStartupWithItsReason) {
   Harness h;
   ASSERT_EQ(h.init(), JC_RT_OK);
-  h.rt->bm.bus.write = [](void*, const uint8_t*, size_t) -> int32_t { return -1; };
+  h.arm.fail_writes = true;
+  h.expect(fake::kSeamErrors);
   EXPECT_EQ(h.startup(), JC_STEP_FAILED);
   EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_BUS_IO);
 }
@@ -804,7 +826,7 @@ TEST(CoreRuntime, UnmodelledPayloadEntersOnTheMeasuredTorque) {
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY) << jc_reason_name(jc_runtime_fault(h.rt.get()));
   double max_off = 0;
-  for (unsigned j = 0; j < 6; ++j) max_off = std::max(max_off, std::fabs(h.rt->entry_offset_Nm[j]));
+  for (unsigned j = 0; j < 6; ++j) max_off = std::max(max_off, std::fabs(h.rt->ctl.entry_offset_Nm[j]));
   EXPECT_GT(max_off, 0.7);  // the payload is visible at entry
   // During the blend (0.5 s) the arm stays where it entered; afterwards the
   // law alone carries the load (soft at the wrist, see core_control's test).
@@ -915,7 +937,7 @@ TaskRun run_task_ref(bool task_valid, double dz_m, double rot_rad) {
   std::strcpy(h.cfg.trajectory, "hold");
   EXPECT_EQ(h.init(), JC_RT_OK);
   EXPECT_EQ(h.startup(), JC_STEP_READY);
-  const double* q0 = h.rt->state.q_rad;
+  const double* q0 = h.rt->est.state.q_rad;
   std::memset(&g_task_ref, 0, sizeof g_task_ref);
   std::memcpy(g_task_ref.q_rad, q0, sizeof g_task_ref.q_rad);
   g_task_ref.q_rad[3] += 2.0 * fake::kPi;
@@ -937,7 +959,7 @@ TaskRun run_task_ref(bool task_valid, double dz_m, double rot_rad) {
       g_task_ref.R_base_ee[3 * r + k] = v;  // R(q0) Rz(rot)
     }
   }
-  h.rt->traj.ops = &k_task_ref;
+  h.rt->ctl.traj.ops = &k_task_ref;
   h.cycles(200);
   TaskRun out{};
   out.pos_err_norm_min_m = out.rot_err_min_rad = 1e9;
@@ -1037,4 +1059,57 @@ TEST(CoreRuntime, TaskTrajectoryNonFinitePoseFaults) {
   EXPECT_EQ(r.state, JC_STATE_FAULT);
   EXPECT_EQ(r.fault, JC_REASON_NONFINITE) << jc_reason_name(r.fault);
   EXPECT_TRUE(r.all_position_mode);
+}
+
+TEST(CoreRuntime, HarnessFailsOnAnUndeclaredCounter) {
+  // The fixture's own check: a silent actuator's missing replies, undeclared, fail
+  // the test; declared, they do not.
+  EXPECT_NONFATAL_FAILURE(
+      {
+        Harness h;
+        h.arm.silent_joint = 3;
+        h.arm.silent_in_startup = true;
+        EXPECT_EQ(h.init(), JC_RT_OK);
+        EXPECT_EQ(h.startup(), JC_STEP_FAILED);
+      },
+      "unexpected counter missing (joint 3)");
+  Harness h;
+  h.expect(fake::kMissing);
+  h.arm.silent_joint = 3;
+  h.arm.silent_in_startup = true;
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  EXPECT_EQ(h.startup(), JC_STEP_FAILED);
+}
+
+TEST(CoreRuntime, RefusedEncodeFailsStartupWithItsReasonAndSendsNoTorque) {
+  // A codec configuration rs485_proto refuses (set behind init's check): the
+  // first 0x14 cannot be encoded, which is ENCODE, not a bus error.
+  Harness h;
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  h.rt->cfg.codec.reply_flag_word = 2;
+  EXPECT_EQ(h.startup(), JC_STEP_FAILED);
+  EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_ENCODE);
+  EXPECT_STREQ(jc_reason_name(JC_REASON_ENCODE), "ENCODE");
+  EXPECT_EQ(jc_runtime_phase(h.rt.get()), JC_PHASE_RELEASED);
+  EXPECT_EQ(h.arm.batches, 0u);
+  for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(h.arm.torque_requests[j], 0);
+}
+
+TEST(CoreRuntime, RefusedEncodeInRunFaultsAndStillSwitchesBack) {
+  // The same in RUN: ENCODE, no 0x14 goes out any more, and the stop still
+  // returns every actuator to position mode (0x203 encodes without the codec).
+  Harness h;
+  h.cfg.stop_ramp_ns = 10000000;
+  h.cfg.stop_brake_ns = 0;
+  h.expect(fake::kMissing);  // the cycle after a refused 0x14 has no replies
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  ASSERT_EQ(h.startup(), JC_STEP_READY);
+  h.cycles(10);
+  const uint64_t b0 = h.arm.batches;
+  h.rt->cfg.codec.reply_flag_word = 2;
+  h.cycles(200);
+  EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_ENCODE);
+  EXPECT_EQ(jc_runtime_phase(h.rt.get()), JC_PHASE_RELEASED);
+  EXPECT_EQ(h.arm.batches, b0);
+  for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(h.arm.mode[j], 0) << j;
 }
