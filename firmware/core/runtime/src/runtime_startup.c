@@ -72,7 +72,7 @@ static jc_step step_check_pose(jc_runtime *rt) {
   jc_rt_update_gravity(rt);
   if (c->gravity_check_tol_Nm > 0.0) {
     /* Torque-mode entry is refused unless measured and applied torques agree
-     * (kinova-rs485.md): catch a non-neutral pose here, with a clear reason. */
+     * (docs/protocol.md, "Torque-mode entry"): catch a non-neutral pose here, with a clear reason. */
     for (unsigned j = 0; j < JC_NJ; ++j) {
       double e = rt->est.state.tau_meas_Nm[j] - rt->est.g_last_Nm[j];
       if (e > c->gravity_check_tol_Nm || e < -c->gravity_check_tol_Nm)
