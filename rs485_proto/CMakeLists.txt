@@ -4,7 +4,9 @@ add_library(jaco_rs485_proto STATIC
   src/rs_msg.c
   src/rs_codec.c
   src/rs_link.c
-  src/rs_plan.c)
+  src/rs_plan.c
+  src/rs_text.c
+  src/rs_text_num.c)
 add_library(jaco::rs485_proto ALIAS jaco_rs485_proto)
 target_include_directories(jaco_rs485_proto PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

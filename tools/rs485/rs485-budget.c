@@ -3,7 +3,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "rs_text.h"
+#include "rs_tool.h"
 
 static const char *const kProg = "rs485-budget";
 

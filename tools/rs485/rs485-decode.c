@@ -2,44 +2,54 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "rs_text.h"
+#include "rs_tool.h"
 
 static const char *const kProg = "rs485-decode";
 
 static void usage(void) {
   printf("usage: %s [--input hex|bin] [--framing raw|framed] [--json] [--reply-flag-word none|1] [--strict]\n"
          "Reads a bus capture on stdin and prints one line per valid message in the\n"
-         "rs485 text syntax (docs/protocol.md), then a summary of bad bytes.\n"
+         "rs485 text format (docs/text-format.md), then a summary of bad bytes.\n"
          "  --input hex     hex digits, any whitespace, '#' comments (default)\n"
          "  --input bin     raw bytes, e.g. from a USB-RS485 dongle in listen-only mode\n"
          "  --framing F     raw (default: bare 20-byte messages) or framed (sync+len+CRC)\n"
-         "  --json          one JSON object per line, then {\"summary\":{...}}\n"
+         "  --json          one {\"msg\":{...}} line per message (docs/text-format.md),\n"
+         "                  then {\"summary\":{...}}\n"
          "  --reply-flag-word W  0x14 reply-count flag word: none (default) or 1\n"
          "  --strict        exit 1 if any byte was skipped\n"
          "Exit: 0 ok, 1 bad input (or skipped bytes with --strict), 2 bad arguments.\n",
          kProg);
 }
 
-static void emit(const rs_msg_t *m, const rs_codec_cfg_t *cfg, bool json) {
+/* One message: its text line, or with --json the log line {"msg":<JSON object>}
+ * (docs/text-format.md; a tool with a clock adds "t" to the same envelope). */
+static bool emit(const rs_msg_t *m, const rs_codec_cfg_t *cfg, bool json) {
+  char line[RS_TEXT_JSON_MAX > RS_TEXT_LINE_MAX ? RS_TEXT_JSON_MAX : RS_TEXT_LINE_MAX];
+  const rs_status_t st = json ? rs_text_json(m, cfg, line, sizeof line, NULL)
+                              : rs_text_line(m, cfg, true, line, sizeof line, NULL);
+  if (st != RS_OK) {
+    fprintf(stderr, "%s: cannot format a message: %s\n", kProg, rs_status_name(st));
+    return false;
+  }
   if (json) {
-    rs_text_json(stdout, m, cfg);
-    fputc('\n', stdout);
+    printf("{\"msg\":%s}\n", line);
   } else {
-    char line[RS_TEXT_LINE_MAX];
-    rs_text_format(m, cfg, true, line, sizeof line);
     puts(line);
   }
+  return true;
 }
 
-static void feed(rs_stream_t *s, const uint8_t *p, size_t n, const rs_codec_cfg_t *cfg, bool json) {
+static bool feed(rs_stream_t *s, const uint8_t *p, size_t n, const rs_codec_cfg_t *cfg, bool json) {
   rs_msg_t out[16];
   while (n > 0) {
     size_t used = 0, k = 0;
-    if (rs_stream_feed(s, p, n, out, 16, &used, &k) != RS_OK) return;
-    for (size_t i = 0; i < k; ++i) emit(&out[i], cfg, json);
+    if (rs_stream_feed(s, p, n, out, 16, &used, &k) != RS_OK) return true;
+    for (size_t i = 0; i < k; ++i)
+      if (!emit(&out[i], cfg, json)) return false;
     p += used;
     n -= used;
   }
+  return true;
 }
 
 int main(int argc, char **argv) {
@@ -89,9 +99,9 @@ int main(int argc, char **argv) {
         fprintf(stderr, "%s: %s\n", kProg, err);
         return 1;
       }
-      feed(&s, bytes, (size_t)nb, &cfg, json);
-    } else {
-      feed(&s, (const uint8_t *)in, n, &cfg, json);
+      if (!feed(&s, bytes, (size_t)nb, &cfg, json)) return 1;
+    } else if (!feed(&s, (const uint8_t *)in, n, &cfg, json)) {
+      return 1;
     }
   }
   if (ferror(stdin)) {
@@ -106,6 +116,6 @@ int main(int argc, char **argv) {
     }
   }
   rs_stream_finish(&s);
-  rs_text_summary(stdout, rs_stream_get_stats(&s), json);
+  rs_tool_summary(stdout, rs_stream_get_stats(&s), json);
   return strict && s.stats.bytes_skipped > 0 ? 1 : 0;
 }

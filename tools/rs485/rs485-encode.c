@@ -2,13 +2,13 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "rs_text.h"
+#include "rs_tool.h"
 
 static const char *const kProg = "rs485-encode";
 
 static void usage(void) {
   printf("usage: %s [--output hex|bin] [--framing raw|framed] [--allow-implausible]\n"
-         "Reads messages in the rs485 text syntax (docs/protocol.md) on stdin, one per\n"
+         "Reads messages in the rs485 text format (docs/text-format.md) on stdin, one per\n"
          "line, and writes them as a capture: hex (one frame per line, default) or bin.\n"
          "  line: CMD SRC>DST [DATA...]   e.g. 0014 00>10 f:90 u:0 f:1.5 u:0x06d60100\n"
          "  DATA: 2 hex digits | f:<float32> | u:<uint32> | h:<int16>; '#' starts a comment\n"
@@ -50,7 +50,7 @@ int main(int argc, char **argv) {
     }
     rs_msg_t m;
     char err[160];
-    const int r = rs_text_parse(line, &m, err, sizeof err);
+    const int r = rs_tool_parse_line(line, &m, err, sizeof err);
     if (r < 0) {
       fprintf(stderr, "%s: line %zu: %s\n", kProg, lineno, err);
       return 1;

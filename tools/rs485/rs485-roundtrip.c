@@ -5,7 +5,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "rs_text.h"
+#include "rs_tool.h"
 
 static const char *const kProg = "rs485-roundtrip";
 #define NMSG 24u
@@ -99,8 +99,9 @@ static bool roundtrip(rs_framing_t f, uint32_t cycles, bool verbose, rs_stream_s
     for (size_t i = 0; i < NMSG; ++i) {
       if (!rs_msg_equal(&want[i], &got[i])) {
         char a[RS_TEXT_LINE_MAX], b[RS_TEXT_LINE_MAX];
-        rs_text_format(&want[i], NULL, false, a, sizeof a);
-        rs_text_format(&got[i], NULL, false, b, sizeof b);
+        /* RS_TEXT_LINE_MAX holds every line: the status is always RS_OK. */
+        (void)rs_text_line(&want[i], NULL, false, a, sizeof a, NULL);
+        (void)rs_text_line(&got[i], NULL, false, b, sizeof b, NULL);
         fprintf(stderr, "%s: %s: cycle %" PRIu32 " message %zu differs\n  want %s\n  got  %s\n", kProg,
                 rs_framing_name(f), c, i, a, b);
         ++mismatches;
@@ -109,7 +110,7 @@ static bool roundtrip(rs_framing_t f, uint32_t cycles, bool verbose, rs_stream_s
     if (verbose && c == 0) {
       for (size_t i = 0; i < NMSG; ++i) {
         char line[RS_TEXT_LINE_MAX];
-        rs_text_format(&got[i], NULL, true, line, sizeof line);
+        (void)rs_text_line(&got[i], NULL, true, line, sizeof line, NULL);
         printf("  %s\n", line);
       }
     }

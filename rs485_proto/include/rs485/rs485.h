@@ -4,6 +4,7 @@
  *   rs_codec.h  typed payload codecs
  *   rs_link.h   raw / framed link framing, CRC-16, streaming decoder
  *   rs_plan.h   bus plan of one cycle and its time budget
+ *   rs_text.h   the text format of a message (text line, JSON object)
  * Everything is freestanding C11 with the rs_ prefix; see docs/protocol.md.
  */
 #ifndef RS485_RS485_H
@@ -13,5 +14,6 @@
 #include "rs485/rs_link.h"
 #include "rs485/rs_msg.h"
 #include "rs485/rs_plan.h"
+#include "rs485/rs_text.h"
 
 #endif /* RS485_RS485_H */

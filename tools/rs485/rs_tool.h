@@ -1,18 +1,18 @@
 /*
- * rs_text.h - the one text syntax for bus messages shared by the rs485-*
- * tools (documented in docs/protocol.md, "Text syntax"), decoded fields,
- * JSON output, hex capture input and option parsing helpers. Hosted C.
+ * rs_tool.h - the hosted half of the rs485-* tools: the parser of the text
+ * line (the other way of rs_text_line in rs485_proto, docs/text-format.md),
+ * hex capture input, the summary line and option helpers. Hosted C.
  *
  *   line := [ CMD SP SRC '>' DST { SP DATA } ] [ '#' comment ]
  *   CMD  := 1..4 hex digits (0014) or a command name (ACK, SEND_ALL_VALUES_1)
  *   SRC, DST := 1..2 hex digits
  *   DATA := 2 hex digits (one byte) | f:<float32> | u:<uint32> | h:<int16>
  *           (little-endian, at most 16 bytes in total; missing bytes are 0)
- * rs485-decode prints "0014 00>10 <16 bytes in 4 groups>  # NAME key=value ..."
- * which parses back to the same message.
+ * rs485-decode prints rs_text_line's "0014 00>10 <16 bytes in 4 groups>  # NAME
+ * key=value ...", which parses back to the same message.
  */
-#ifndef RS485_TOOLS_RS_TEXT_H
-#define RS485_TOOLS_RS_TEXT_H
+#ifndef RS485_TOOLS_RS_TOOL_H
+#define RS485_TOOLS_RS_TOOL_H
 
 #include <stdbool.h>
 #include <stddef.h>
@@ -25,36 +25,9 @@
 extern "C" {
 #endif
 
-/* One decoded field of a message, with its unit in the key name. */
-typedef enum rs_field_kind { RS_FIELD_F32, RS_FIELD_U32, RS_FIELD_I32, RS_FIELD_BOOL, RS_FIELD_STR } rs_field_kind_t;
-typedef struct rs_field {
-  const char *key;
-  rs_field_kind_t kind;
-  float f;
-  uint32_t u;
-  int32_t i;
-  bool b;
-  const char *s;
-} rs_field_t;
-
-#define RS_TEXT_MAX_FIELDS 16
-#define RS_TEXT_LINE_MAX 512
-
-/* Decoded fields of msg per its command (none for commands without a typed
- * codec). Returns the number of fields written (<= cap). */
-size_t rs_text_fields(const rs_msg_t *msg, const rs_codec_cfg_t *cfg, rs_field_t *out, size_t cap);
-
-/* "0014 00>10 00 00 b4 42  ...  # NAME k=v ..." (fields when with_fields). */
-void rs_text_format(const rs_msg_t *msg, const rs_codec_cfg_t *cfg, bool with_fields, char *buf, size_t cap);
-
-/* One JSON object (no newline): "cmd", "cmd_hex", "name", "src", "dst",
- * "data", the decoded fields, and "nonfinite_words" when any float word is
- * NaN/inf (those fields print as null). */
-void rs_text_json(FILE *f, const rs_msg_t *msg, const rs_codec_cfg_t *cfg);
-
-/* Parse one line. Returns 1 with *msg filled, 0 for a blank/comment line,
- * -1 with a reason in err. No plausibility check (see rs_msg_validate). */
-int rs_text_parse(const char *line, rs_msg_t *msg, char *err, size_t errcap);
+/* Parse one text line (at most RS_TEXT_LINE_MAX - 1 characters). Returns 1
+ * with *msg filled, 0 for a blank/comment line, -1 with a reason in err. No plausibility check (see rs_msg_validate). */
+int rs_tool_parse_line(const char *line, rs_msg_t *msg, char *err, size_t errcap);
 
 /* Streaming hex capture parser: hex digit pairs with any whitespace between
  * bytes; '#' starts a comment to the end of the line. */
@@ -80,10 +53,10 @@ bool rs_opt_hexbin(const char *prog, const char *opt, const char *val, bool *hex
 int rs_usage_error(const char *prog, const char *msg, const char *opt);
 
 /* Stats summary line "# summary: bytes N messages N skipped N ...". */
-void rs_text_summary(FILE *f, const rs_stream_stats_t *st, bool json);
+void rs_tool_summary(FILE *f, const rs_stream_stats_t *st, bool json);
 
 #ifdef __cplusplus
 }
 #endif
 
-#endif /* RS485_TOOLS_RS_TEXT_H */
+#endif /* RS485_TOOLS_RS_TOOL_H */
