@@ -4,7 +4,7 @@ if(NOT TARGET jaco::rs485_proto)
   return()
 endif()
 
-foreach(m msg codec link plan)
+foreach(m msg codec link plan text)
   jaco_add_test(NAME rs485_${m} SOURCES test_rs_${m}.cpp LIBS jaco::rs485_proto
     LABELS rs485 TIMEOUT 120)
 endforeach()

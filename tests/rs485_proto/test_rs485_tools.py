@@ -8,6 +8,8 @@ bad arguments exit 2 naming the option. Exits non-zero on the first failure.
 import argparse
 import json
 import os
+import random
+import struct
 import subprocess
 import sys
 
@@ -36,23 +38,29 @@ def test_decode_json():
     rc, out, err = run("rs485-decode", ["--input", "hex", "--json"], cap)
     check(rc == 0, "decode exit 0 (got %d: %s)" % (rc, err))
     lines = [json.loads(l) for l in out.decode().splitlines() if l.strip()]
-    msgs = [l for l in lines if "summary" not in l]
+    check(all(set(l) in ({"msg"}, {"summary"}) for l in lines), "every line is {\"msg\":...} or {\"summary\":...}")
+    msgs = [l["msg"] for l in lines if "msg" in l]
     summ = [l["summary"] for l in lines if "summary" in l]
     if not check(len(msgs) == 5, "5 messages decoded (got %d)" % len(msgs)):
         return
+    check(all(m["v"] == 1 for m in msgs), "format version 1 on every message")
+    check(all(list(m) == ["v", "cmd", "name", "src", "dst", "words", "fields"] for m in msgs),
+          "message keys in the documented order")
     m14, m15, m16, m30, m204 = msgs
+    f14, f15, f16, f30, f204 = (m["fields"] for m in msgs)
     check(m14["cmd"] == 0x14 and m14["name"] == "GET_POSITION_COMMAND_ALL_VALUES", "0x14 cmd/name")
     check(m14["src"] == 0 and m14["dst"] == 0x10, "0x14 addresses")
-    check(m14["position_deg"] == 90 and m14["torque_Nm"] == 1.5, "0x14 position/torque")
-    check(m14["torque_kp"] == 1750 and m14["control_mode"] == 1 and m14["damping"] == 0,
+    check(m14["words"] == [0x42B40000, 0, 0x3FC00000, 0x06D60100], "0x14 raw words")
+    check(f14["position_deg"] == 90 and f14["torque_Nm"] == 1.5, "0x14 position/torque")
+    check(f14["torque_kp"] == 1750 and f14["control_mode"] == 1 and f14["damping"] == 0,
           "0x14 kp/mode/damping")
     check(m15["cmd"] == 0x15 and m15["src"] == 0x12 and m15["dst"] == 0, "0x15 header")
-    check(m15["current_A"] == 0.5 and m15["position_deg"] == -45.25, "0x15 current/position")
-    check(m15["velocity_degps"] == 10 and m15["torque_Nm"] == -2, "0x15 velocity/torque")
-    check(m16["optical_position_deg"] == 180 and m16["accel_y_raw"] == -1000, "0x16 fields")
-    check(near(m16["temperature_degC"], 35.5, 1e-5), "0x16 temperature_degC")
-    check(m30["error_type"] == 9 and m30["error_name"] == "TORQUE", "0x30 error fields")
-    check(m204["value"] == 257 and m204["state"] == "torque", "0x204 state")
+    check(f15["current_A"] == 0.5 and f15["position_deg"] == -45.25, "0x15 current/position")
+    check(f15["velocity_degps"] == 10 and f15["torque_Nm"] == -2, "0x15 velocity/torque")
+    check(f16["optical_position_deg"] == 180 and f16["accel_y_raw"] == -1000, "0x16 fields")
+    check(near(f16["temperature_degC"], 35.5, 1e-5), "0x16 temperature_degC")
+    check(f30["error_type"] == 9 and f30["error_name"] == "TORQUE", "0x30 error fields")
+    check(f204["value"] == 257 and f204["state"] == "torque", "0x204 state")
     check(len(summ) == 1 and summ[0]["skipped"] == 3 and summ[0]["messages"] == 5,
           "summary counts 3 skipped bytes (got %s)" % summ)
 
@@ -93,7 +101,7 @@ def test_roundtrip_framings():
             check(nbytes == 8 * size, "%s/%s: 8 frames of %d bytes" % (framing, fmt, size))
             rc, out, err = run("rs485-decode", ["--framing", framing, "--input", fmt, "--json", "--strict"], cap)
             check(rc == 0, "decode %s/%s strict (%s)" % (framing, fmt, err))
-            msgs = [json.loads(l) for l in out.decode().splitlines() if "summary" not in l]
+            msgs = [json.loads(l)["msg"] for l in out.decode().splitlines() if "summary" not in l]
             check([m["cmd"] for m in msgs] == [0x208, 0x3F, 0x14, 0x201, 0x202, 0x203, 0x204, 0x16],
                   "%s/%s: command sequence" % (framing, fmt))
             if framing == "framed" and fmt == "bin":
@@ -102,20 +110,66 @@ def test_roundtrip_framings():
                 bad[2 * 25 + 10] ^= 0x04
                 rc, out, _ = run("rs485-decode", ["--framing", "framed", "--input", "bin", "--json"], bytes(bad))
                 lines = [json.loads(l) for l in out.decode().splitlines()]
-                check(len([l for l in lines if "summary" not in l]) == 7, "framed bit flip drops one frame")
+                check(len([l for l in lines if "msg" in l]) == 7, "framed bit flip drops one frame")
                 check(lines[-1]["summary"]["crc_failures"] >= 1, "framed bit flip counted as CRC failure")
                 rc, _, _ = run("rs485-decode", ["--framing", "framed", "--input", "bin", "--strict"], bytes(bad))
                 check(rc == 1, "--strict exits 1 on skipped bytes")
+
+
+def test_random_messages():
+    # Random plausible messages through both forms of the text format: the text line
+    # re-encodes to the same bytes, the JSON words are the data words, and every finite
+    # float field reads back to the float32 of its word (nine significant digits).
+    rng = random.Random(20240)
+    cmds = [0x01, 0x10, 0x14, 0x15, 0x16, 0x17, 0x3F, 0x208, 0x203, 0x204, 0x30, 0x214, 0x215]
+    to_actuator = {0x01, 0x10, 0x14, 0x208, 0x203, 0x214, 0x215}
+    frames = []
+    for _ in range(3000):
+        c = rng.choice(cmds)
+        a = 0x10 + rng.randrange(6)
+        src, dst = (0, a) if c in to_actuator else (a, 0)
+        words = [rng.getrandbits(32) if rng.random() < 0.5 else
+                 struct.unpack("<I", struct.pack("<f", rng.uniform(-1, 1) * 10.0 ** rng.randint(-40, 38)))[0]
+                 for _ in range(4)]
+        frames.append(struct.pack("<HBB4I", c, src, dst, *words))
+    cap = "\n".join(f.hex(" ") for f in frames).encode()
+    rc, text, err = run("rs485-decode", ["--strict"], cap)
+    check(rc == 0, "random messages decode strictly (%s)" % err)
+    rc, hexout, err = run("rs485-encode", [], text)
+    check(rc == 0 and bytes.fromhex(hexout.decode()) == b"".join(frames),
+          "random messages: text line -> encode gives the same bytes (%s)" % err)
+    rc, out, _ = run("rs485-decode", ["--json"], cap)
+    msgs = [json.loads(l)["msg"] for l in out.decode().splitlines() if '"msg"' in l]
+    check(len(msgs) == len(frames), "random messages: one JSON line each")
+    # Fields that are one data word read as float32 (others are integers or derived).
+    float_words = {"position_deg", "torque_Nm", "current_A", "velocity_degps", "pwm_raw", "optical_position_deg",
+                   "max_torque_Nm", "safety_factor", "velocity_limit_filter", "feedforward_filter",
+                   "inactivity_time_ms", "error_resend_time_ms", "switch_threshold", "position_limit_distance",
+                   "error_deadband", "torque_brake"}
+    bad = checked = 0
+    for f, m in zip(frames, msgs):
+        words = list(struct.unpack("<4I", f[4:]))
+        if m["words"] != words or m["cmd"] != struct.unpack("<H", f[:2])[0]:
+            bad += 1
+        for k, v in m["fields"].items():
+            if k in float_words and v is not None:
+                checked += 1
+                if struct.unpack("<I", struct.pack("<f", float(v)))[0] not in words:
+                    bad += 1
+    check(checked > 3000 and bad == 0,
+          "random messages: words and %d float fields read back exactly (%d bad)" % (checked, bad))
 
 
 def test_nonfinite_json():
     # 0x15 with current NaN (7fc00000) and torque +inf (7f800000).
     cap = b"15 00 10 00 00 00 c0 7f 00 00 80 3f 00 00 00 00 00 00 80 7f"
     rc, out, _ = run("rs485-decode", ["--json"], cap)
-    m = json.loads(out.decode().splitlines()[0])
-    check(rc == 0 and m["current_A"] is None and m["torque_Nm"] is None, "non-finite floats print as null")
+    m = json.loads(out.decode().splitlines()[0])["msg"]
+    f = m["fields"]
+    check(rc == 0 and f["current_A"] is None and f["torque_Nm"] is None, "non-finite floats print as null")
     check(m["nonfinite_words"] == [0, 3], "nonfinite_words lists words 0 and 3")
-    check(m["position_deg"] == 1.0, "finite neighbours intact")
+    check(m["words"] == [0x7FC00000, 0x3F800000, 0, 0x7F800000], "raw words keep the non-finite bits")
+    check(f["position_deg"] == 1.0, "finite neighbours intact")
 
 
 def test_bad_lines():
@@ -196,7 +250,7 @@ def main():
     a = ap.parse_args()
     BIN, CAPS = a.bin, a.captures
     for t in (test_decode_json, test_decode_text_and_reencode, test_encode_golden, test_roundtrip_framings,
-              test_nonfinite_json, test_bad_lines, test_bad_args, test_budget, test_roundtrip_tool):
+              test_random_messages, test_nonfinite_json, test_bad_lines, test_bad_args, test_budget, test_roundtrip_tool):
         t()
     if FAILURES:
         print("%d check(s) failed" % len(FAILURES))
