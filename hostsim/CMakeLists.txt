@@ -17,6 +17,9 @@ configure_file(${JACO_HOSTSIM_MODEL_DIR}/jaco2.urdf
 add_library(hostsim_lib STATIC
   src/arm.cpp
   src/actuator.cpp
+  src/dispatch.cpp
+  src/faults.cpp
+  src/record.cpp
   src/sim.cpp
   src/render.cpp)
 add_library(jaco::hostsim_lib ALIAS hostsim_lib)

@@ -1,4 +1,6 @@
-// hostsim sim: bus emulation, link pacing, lockstep, faults, record, truth.
+// hostsim sim: the stepping loop (realtime and lockstep), reply timing, physics and truth
+// glue, and the pty link. The protocol is in dispatch.cpp, faults in faults.cpp, the
+// command record in record.cpp, pictures in render.cpp.
 #include "hostsim/sim.hpp"
 
 #include <fcntl.h>
@@ -17,7 +19,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <deque>
-#include <sstream>
 
 #include <lcm/lcm.h>
 
@@ -26,15 +27,16 @@ extern "C" {
 }
 #include "hostsim/proto.hpp"
 
+#include "hostsim/dispatch.hpp"
+#include "hostsim/faults.hpp"
+#include "hostsim/record.hpp"
 #include "hostsim/render.hpp"
-#include "hostsim/rng.hpp"
 
 namespace hostsim {
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr uint32_t kFaultSilent = 1, kFaultNan = 2, kFaultStuck = 4, kFaultOverheat = 8, kFaultLate = 16;
 
 double mono_s() {
   timespec ts;
@@ -42,113 +44,7 @@ double mono_s() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-bool is_motion(uint16_t cmd) {
-  return cmd == RS_CMD_GET_ACTUALPOSITION || cmd == RS_CMD_GET_POSITION_COMMAND ||
-         cmd == RS_CMD_GET_POSITION_COMMAND_ALL_VALUES || cmd == RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND;
-}
-
-bool parse_double(const std::string& s, double* v) {
-  if (s.empty()) return false;
-  char* end = nullptr;
-  errno = 0;
-  *v = std::strtod(s.c_str(), &end);
-  return errno == 0 && end && *end == '\0' && std::isfinite(*v);
-}
-
-std::string hex(unsigned v) {
-  char b[16];
-  std::snprintf(b, sizeof b, "0x%02X", v);
-  return b;
-}
-
-void json_num(std::ostringstream& o, double v) {
-  if (std::isfinite(v)) {
-    char b[40];
-    std::snprintf(b, sizeof b, "%.9g", v);
-    o << b;
-  } else {
-    o << "null";
-  }
-}
-
 }  // namespace
-
-bool parse_fault(const std::string& spec, FaultSpec* out, std::string* err) {
-  auto bad = [&](const std::string& why) {
-    if (err) *err = "bad --fault '" + spec + "': " + why;
-    return false;
-  };
-  FaultSpec f;
-  const size_t colon = spec.find(':');
-  const std::string kind = spec.substr(0, colon);
-  if (kind == "drop") f.kind = FaultSpec::kDrop;
-  else if (kind == "corrupt") f.kind = FaultSpec::kCorrupt;
-  else if (kind == "late") f.kind = FaultSpec::kLate;
-  else if (kind == "silent") f.kind = FaultSpec::kSilent;
-  else if (kind == "nan") f.kind = FaultSpec::kNan;
-  else if (kind == "overheat") f.kind = FaultSpec::kOverheat;
-  else if (kind == "stuck") f.kind = FaultSpec::kStuck;
-  else return bad("unknown kind (drop, corrupt, late, silent, nan, overheat, stuck)");
-  bool have_rate = false, have_us = false, have_joint = false;
-  if (colon != std::string::npos) {
-    std::stringstream ss(spec.substr(colon + 1));
-    std::string kv;
-    while (std::getline(ss, kv, ',')) {
-      const size_t eq = kv.find('=');
-      if (eq == std::string::npos) return bad("expected key=value, got '" + kv + "'");
-      const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
-      double d = 0;
-      if (k == "field") {
-        if (v != "position" && v != "velocity" && v != "torque" && v != "current")
-          return bad("field is position, velocity, torque or current");
-        f.field = v;
-        continue;
-      }
-      if (!parse_double(v, &d)) return bad("value of " + k + " is not a number");
-      if (k == "rate") {
-        if (d < 0 || d > 1) return bad("rate must be in [0, 1]");
-        f.rate = d;
-        have_rate = true;
-      } else if (k == "joint") {
-        if (d != std::floor(d) || d < 1 || d > 6) return bad("joint must be 1..6");
-        f.joint = static_cast<int>(d) - 1;
-        have_joint = true;
-      } else if (k == "t") {
-        if (d < 0) return bad("t must be >= 0");
-        f.t_s = d;
-      } else if (k == "us") {
-        if (d < 0 || d > 1e6) return bad("us must be in [0, 1e6]");
-        f.us = d;
-        have_us = true;
-      } else if (k == "temp") {
-        if (d < -40 || d > 200) return bad("temp must be in [-40, 200] C");
-        f.temp_C = d;
-      } else {
-        return bad("unknown key '" + k + "'");
-      }
-    }
-  }
-  switch (f.kind) {
-    case FaultSpec::kDrop:
-    case FaultSpec::kCorrupt:
-      if (!have_rate) return bad("needs rate=");
-      break;
-    case FaultSpec::kLate:
-      if (!have_us) return bad("needs us=");
-      break;
-    case FaultSpec::kNan:
-      if (!have_joint) return bad("needs joint=");
-      if (f.field.empty()) f.field = "torque";
-      break;
-    case FaultSpec::kSilent:
-    case FaultSpec::kOverheat:
-    case FaultSpec::kStuck:
-      if (!have_joint) return bad("needs joint=");
-      break;
-  }
-  *out = f;
-  return true;
-}
 
 // A reply burst to be sent: for motion commands the content is built when it is due (after
 // the step, with the state then); other replies are built when the command arrives.
@@ -162,15 +58,13 @@ struct Job {
   std::vector<rs_msg_t> msgs;
 };
 
-struct Finger {
-  double pos_deg = 0, cmd_deg = 0;
-};
-
 struct Sim::Impl {
   SimOptions opt;
   Arm arm;
   std::array<Actuator, 6> act;
   std::array<Finger, 3> finger;
+  Faults faults;
+  Dispatch dispatch{act, finger, arm, faults};
   rs_stream_t rx{};
   rs_codec_cfg_t codec{};
   SimStats stats;
@@ -190,15 +84,8 @@ struct Sim::Impl {
   uint16_t marked = 0;
   double last_rx_wall = 0;
   bool partial = false;
-  // faults
-  std::vector<FaultSpec> faults;
-  std::vector<bool> fault_on;
-  std::array<uint32_t, 6> fault_bits{};
-  std::array<std::string, 6> nan_field;
-  std::array<double, 9> late_us{};
-  Rng fault_rng{1};
   // outputs
-  FILE* record = nullptr;
+  Record record;
   lcm_t* lcm = nullptr;
   std::unique_ptr<Renderer> renderer;
   double next_frame_s = 0;
@@ -209,58 +96,14 @@ struct Sim::Impl {
   ~Impl() {
     if (master >= 0) close(master);
     if (symlinked) unlink(opt.link_path.c_str());
-    if (record) std::fclose(record);
     if (lcm) lcm_destroy(lcm);
   }
 
   double now() const { return arm.time_s(); }
 
-  // ------------------------------------------------------------------ faults
-  void update_faults() {
-    const double t = now();
-    for (size_t i = 0; i < faults.size(); ++i) {
-      if (fault_on[i] || t < faults[i].t_s) continue;
-      fault_on[i] = true;
-      const FaultSpec& f = faults[i];
-      for (int j = 0; j < 6; ++j) {
-        if (f.joint >= 0 && f.joint != j) continue;
-        const size_t ju = static_cast<size_t>(j);
-        switch (f.kind) {
-          case FaultSpec::kSilent: fault_bits[ju] |= kFaultSilent; break;
-          case FaultSpec::kNan:
-            fault_bits[ju] |= kFaultNan;
-            nan_field[ju] = f.field;
-            break;
-          case FaultSpec::kStuck:
-            fault_bits[ju] |= kFaultStuck;
-            act[ju].set_stuck(true);
-            break;
-          case FaultSpec::kOverheat:
-            fault_bits[ju] |= kFaultOverheat;
-            act[ju].force_overheat(f.temp_C);
-            break;
-          case FaultSpec::kLate:
-            fault_bits[ju] |= kFaultLate;
-            late_us[ju] += f.us;
-            break;
-          default: break;
-        }
-      }
-      if (f.kind == FaultSpec::kLate && f.joint < 0)
-        for (size_t k = 6; k < 9; ++k) late_us[k] += f.us;
-    }
-  }
-
-  bool active_rate(FaultSpec::Kind k, int joint, double* rate) const {
-    double r = 0;
-    for (size_t i = 0; i < faults.size(); ++i)
-      if (fault_on[i] && faults[i].kind == k && (faults[i].joint < 0 || faults[i].joint == joint))
-        r = std::max(r, faults[i].rate);
-    *rate = r;
-    return r > 0;
-  }
-
   // ------------------------------------------------------------------ physics
+  void update_faults() { faults.update(now(), &act); }
+
   void step_physics() {
     update_faults();
     const double t = now();
@@ -332,7 +175,7 @@ struct Sim::Impl {
       t.robot_position_deg[j] = (arm.q_rad()[j] * 180.0 / kPi - p.robot_offset_deg) / p.robot_sign;
       t.mode[j] = act[j].mode() == ActMode::kTorque ? 1 : 0;
       t.errors[j] = act[j].errors();
-      t.faults[j] = fault_bits[j];
+      t.faults[j] = faults.bits(j);
       t.temp_frame_C[j] = act[j].temp_frame_C();
       t.temp_winding_C[j] = act[j].temp_winding_C();
     }
@@ -374,112 +217,20 @@ struct Sim::Impl {
   }
 
   // ------------------------------------------------------------------ replies
-  void motion_replies(const Job& jb, std::vector<rs_msg_t>* out) {
-    const uint8_t a = jb.addr;
-    rs_msg_t m;
-    if (rs_addr_is_finger(a)) {
-      const Finger& f = finger[a - RS_ADDR_FINGER_FIRST];
-      rs_motion_state_t ms{0.0f, static_cast<float>(f.pos_deg), 0.0f, 0.0f, 0};
-      if (jb.cmd == RS_CMD_GET_ACTUALPOSITION && rs_enc_actual_position(&m, a, &ms) == RS_OK) out->push_back(m);
-      if (jb.cmd == RS_CMD_GET_POSITION_COMMAND) {
-        rs_position_current_t pc{{static_cast<float>(f.pos_deg), 0.0f, 0.0f, 0.0f}, 0};
-        if (rs_enc_position_current(&m, a, &pc) == RS_OK) out->push_back(m);
-      }
-      if (jb.cmd == RS_CMD_GET_POSITION_COMMAND_ALL_VALUES || jb.cmd == RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND) {
-        if (rs_enc_all_values_1(&m, a, &ms) == RS_OK) out->push_back(m);
-      }
-      return;
-    }
-    const size_t j = a - RS_ADDR_JOINT_FIRST;
-    Actuator& ac = act[j];
-    ActReading r = ac.read();
-    if (fault_bits[j] & kFaultNan) {
-      const double nan = std::nan("");
-      if (nan_field[j] == "position") r.position_deg = nan;
-      if (nan_field[j] == "velocity") r.velocity_degps = nan;
-      if (nan_field[j] == "torque") r.torque_Nm = nan;
-      if (nan_field[j] == "current") r.current_A = nan;
-    }
-    if (opt.torque_sign_flip & (1u << j)) r.torque_Nm = -r.torque_Nm;
-    rs_motion_state_t ms{static_cast<float>(r.current_A), static_cast<float>(r.position_deg),
-                         static_cast<float>(r.velocity_degps), static_cast<float>(r.torque_Nm), 0};
-    switch (jb.cmd) {
-      case RS_CMD_GET_ACTUALPOSITION:
-        if (rs_enc_actual_position(&m, a, &ms) == RS_OK) out->push_back(m);
-        break;
-      case RS_CMD_GET_POSITION_COMMAND: {
-        rs_position_current_t pc{{ms.position_deg, ms.current_A, ms.velocity_degps, ms.torque_Nm}, 0};
-        if (rs_enc_position_current(&m, a, &pc) == RS_OK) out->push_back(m);
-        break;
-      }
-      case RS_CMD_GET_POSITION_COMMAND_ALL_VALUES:
-      case RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND: {
-        if (rs_enc_all_values_1(&m, a, &ms) == RS_OK) out->push_back(m);
-        if (jb.cmd == RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND) break;  // fewer replies
-        rs_all_values_2_t v2{};
-        v2.pwm_raw = static_cast<float>(r.pwm);
-        v2.optical_position_deg = ms.position_deg;
-        // Accelerometer at rest: the reaction to gravity, +1 g up, in the link frame.
-        const Eigen::Vector3d g_link = arm.R_base_link(static_cast<int>(j)).transpose() * Eigen::Vector3d(0, 0, 1);
-        for (int k = 0; k < 3; ++k)
-          v2.accel_raw[k] = static_cast<int16_t>(std::lround(std::max(-30.0, std::min(30.0, g_link[k])) * 1000.0));
-        v2.temperature_raw = static_cast<int16_t>(std::lround(std::max(-300.0, std::min(300.0, r.temp_frame_C)) * 100.0));
-        if (rs_enc_all_values_2(&m, a, &v2) == RS_OK) out->push_back(m);
-        if (jb.extended) {
-          // 0x17 is not public beyond "motor current and absolute position"; hostsim fills:
-          // f32[0] current (A), f32[1] position (deg), f32[2] winding temperature (C),
-          // u32[3] status: bit 0 torque mode, bits 16..31 latched error bits >> 0.
-          rs_all_values_3_t v3{};
-          v3.word_raw[0] = rs_f32_to_bits(ms.current_A);
-          v3.word_raw[1] = rs_f32_to_bits(ms.position_deg);
-          v3.word_raw[2] = rs_f32_to_bits(static_cast<float>(r.temp_winding_C));
-          v3.word_raw[3] = (ac.mode() == ActMode::kTorque ? 1u : 0u) | ((ac.errors() & 0xFFFFu) << 16);
-          if (rs_enc_all_values_3(&m, a, &v3) == RS_OK) out->push_back(m);
-        }
-        break;
-      }
-      default: break;
-    }
-    error_reports(j, out);
-  }
-
-  void error_reports(size_t j, std::vector<rs_msg_t>* out) {
-    const uint32_t e = act[j].errors();
-    for (uint32_t type = 1; type < RS_ERROR_TYPE_COUNT; ++type) {
-      if (!(e & (1u << type))) continue;
-      rs_error_report_t er{type, true, 0, 0, 0};
-      rs_msg_t m;
-      if (rs_enc_error_report(&m, static_cast<uint8_t>(RS_ADDR_JOINT_FIRST + j), &er) == RS_OK) out->push_back(m);
-    }
-  }
-
-  void ack(uint8_t a, uint16_t cmd, bool ok, std::vector<rs_msg_t>* out) {
-    rs_ack_t v{cmd, {0, 0, 0}};
-    rs_msg_t m;
-    if (rs_enc_ack(&m, ok ? RS_CMD_ACK : RS_CMD_NACK, a, &v) == RS_OK) out->push_back(m);
-  }
-
+  // Encodes a burst of replies onto the line, through the reply faults.
   void send_msgs(uint8_t addr, const std::vector<rs_msg_t>& msgs) {
     const int joint = rs_addr_is_joint(addr) ? addr - RS_ADDR_JOINT_FIRST : -1;
-    double drop = 0, corrupt = 0;
-    active_rate(FaultSpec::kDrop, joint, &drop);
-    active_rate(FaultSpec::kCorrupt, joint, &corrupt);
+    const double drop = faults.reply_rate(FaultSpec::kDrop, joint);
+    const double corrupt = faults.reply_rate(FaultSpec::kCorrupt, joint);
     for (const rs_msg_t& m : msgs) {
-      if (drop > 0 && fault_rng.uniform() < drop) {
+      if (drop > 0 && faults.drop_reply(drop)) {
         ++stats.replies_dropped;
         continue;
       }
       uint8_t buf[RS_FRAME_MAX];
       size_t n = 0;
       if (rs_frame_encode(static_cast<rs_framing_t>(opt.framing), &m, buf, sizeof buf, &n) != RS_OK) continue;
-      if (corrupt > 0) {
-        for (size_t k = 0; k < n; ++k) {
-          if (fault_rng.uniform() < corrupt) {
-            buf[k] ^= static_cast<uint8_t>(1u << (fault_rng.next_u64() % 8));
-            ++stats.bytes_corrupted;
-          }
-        }
-      }
+      if (corrupt > 0) stats.bytes_corrupted += faults.corrupt(corrupt, buf, n);
       // An idle line starts sending now.
       if (opt.mode == SimMode::kRealtime && tx_head >= tx.size()) tx_free_at = std::max(tx_free_at, mono_s());
       tx.insert(tx.end(), buf, buf + n);
@@ -492,7 +243,7 @@ struct Sim::Impl {
       send_msgs(jb.addr, jb.msgs);
     } else {
       std::vector<rs_msg_t> msgs;
-      motion_replies(jb, &msgs);
+      dispatch.motion_replies(jb.addr, jb.cmd, jb.extended, &msgs);
       send_msgs(jb.addr, msgs);
     }
   }
@@ -517,47 +268,15 @@ struct Sim::Impl {
     flush_due();
   }
 
+  // ------------------------------------------------------------------ commands
   void record_cmd(const rs_msg_t& m) {
-    if (!record) return;
-    std::ostringstream o;
-    o << "{\"t\":";
-    json_num(o, now());
-    o << ",\"addr\":\"" << hex(m.dst) << "\",\"cmd\":\"" << hex(m.cmd) << "\",\"name\":\"" << rs_cmd_name(m.cmd) << "\"";
+    if (!record.is_open()) return;
+    const char* mode = nullptr;
     if (rs_addr_is_joint(m.dst))
-      o << ",\"mode\":\"" << (act[m.dst - RS_ADDR_JOINT_FIRST].mode() == ActMode::kTorque ? "torque" : "position") << "\"";
-    if (m.cmd == RS_CMD_GET_POSITION_COMMAND_ALL_VALUES || m.cmd == RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND) {
-      rs_pos_torque_cmd_t c{};
-      if (rs_dec_pos_torque_cmd(&m, &c, &codec) == RS_OK) {
-        o << ",\"position_deg\":";
-        json_num(o, c.position_deg);
-        o << ",\"torque_Nm\":";
-        json_num(o, c.torque_Nm);
-      }
-    } else if (m.cmd == RS_CMD_GET_POSITION_COMMAND) {
-      rs_position_cmd_t c{};
-      if (rs_dec_position_cmd(&m, &c) == RS_OK) {
-        o << ",\"position_deg\":";
-        json_num(o, c.position_deg);
-      }
-    } else if (m.cmd == RS_CMD_SEND_TORQUE_CONFIG_SAFETY) {
-      rs_torque_safety_t c{};
-      if (rs_dec_torque_safety(&m, &c) == RS_OK) {
-        o << ",\"max_torque_Nm\":";
-        json_num(o, c.max_torque_Nm);
-      }
-    }
-    o << ",\"words\":[";
-    for (unsigned w = 0; w < 4; ++w) {
-      uint32_t u = 0;
-      rs_msg_get_u32(&m, w, &u);
-      o << (w ? "," : "") << u;
-    }
-    o << "]}\n";
-    const std::string s = o.str();
-    std::fwrite(s.data(), 1, s.size(), record);
+      mode = act[m.dst - RS_ADDR_JOINT_FIRST].mode() == ActMode::kTorque ? "torque" : "position";
+    record.write(now(), mode, m, codec);
   }
 
-  // ------------------------------------------------------------------ commands
   void handle(const rs_msg_t& m) {
     ++stats.msgs_rx;
     update_faults();  // a fault due at t applies to commands arriving at t
@@ -570,31 +289,32 @@ struct Sim::Impl {
     const bool joint = rs_addr_is_joint(a);
     const size_t j = joint ? a - RS_ADDR_JOINT_FIRST : 0;
     const size_t idx = a - RS_ADDR_JOINT_FIRST;
-    const bool motion = is_motion(m.cmd);
+    const bool motion = is_motion_cmd(m.cmd);
     const bool lock = opt.mode == SimMode::kLockstep;
     const bool in_set = joint && motion && (opt.cycle_set & (1u << j));
 
     // Lockstep: a second motion command to the same joint starts the next cycle.
     if (lock && in_set && (marked & (1u << j))) close_cycle();
 
-    if (joint && (fault_bits[j] & kFaultSilent)) {
+    if (joint && faults.silent(j)) {
       ++stats.silent_swallowed;
     } else {
       Job jb;
       jb.addr = a;
       jb.cmd = m.cmd;
-      const double lat_s = (opt.reply_latency_us[idx] + late_us[idx]) * 1e-6;
+      const double late_us = faults.late_us(idx);
+      const double lat_s = (opt.reply_latency_us[idx] + late_us) * 1e-6;
       jb.due_s = now() + lat_s;
       const uint64_t late_cycles =
-          static_cast<uint64_t>(std::ceil(late_us[idx] * 1e-6 / opt.bus_period_s - 1e-9));
+          static_cast<uint64_t>(std::ceil(late_us * 1e-6 / opt.bus_period_s - 1e-9));
       if (motion) {
-        apply_motion(m, joint, j, a, &jb);
+        if (!dispatch.apply_motion(m, now(), &jb.extended)) ++stats.bad_position_words;
         // Lockstep: replies follow the step that closes this cycle (+ late cycles); a motion
         // command outside the cycle set is answered at once with the current state.
         jb.due_cycle = stats.cycles + (in_set ? 1 : 0) + late_cycles;
       } else {
         jb.prebuilt = true;
-        apply_setting(m, joint, j, a, &jb.msgs);
+        dispatch.apply_setting(m, now(), &jb.msgs);
         jb.due_cycle = stats.cycles + late_cycles;
       }
       jobs.push_back(std::move(jb));
@@ -604,116 +324,6 @@ struct Sim::Impl {
       marked = static_cast<uint16_t>(marked | (1u << j));
       partial = true;
       if ((marked & opt.cycle_set) == opt.cycle_set) close_cycle();
-    }
-  }
-
-  void apply_motion(const rs_msg_t& m, bool joint, size_t j, uint8_t a, Job* jb) {
-    if (m.cmd == RS_CMD_GET_POSITION_COMMAND) {
-      rs_position_cmd_t c{};
-      if (rs_dec_position_cmd(&m, &c) != RS_OK) return;
-      if (!c.words_equal) {
-        // Kinova's header: both words must be equal. A mismatch is a firmware bug: the
-        // setpoint is ignored and a command error is latched, so the firmware sees it.
-        ++stats.bad_position_words;
-        if (joint) act[j].command_position(std::nan(""));
-        return;
-      }
-      if (joint) act[j].command_position(c.position_deg);
-      else if (std::isfinite(c.position_deg)) finger[a - RS_ADDR_FINGER_FIRST].cmd_deg = std::max(0.0, std::min(120.0, static_cast<double>(c.position_deg)));
-    } else if (m.cmd == RS_CMD_GET_POSITION_COMMAND_ALL_VALUES || m.cmd == RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND) {
-      rs_pos_torque_cmd_t c{};
-      if (rs_dec_pos_torque_cmd(&m, &c, &codec) != RS_OK) return;
-      if (codec.reply_flag_word != RS_REPLY_FLAG_NONE && c.reply_flag_known) jb->extended = c.extended_reply;
-      if (joint) {
-        if (act[j].mode() == ActMode::kPosition) act[j].command_position(c.position_deg);
-        act[j].command_torque(c.torque_Nm, now());
-      } else if (std::isfinite(c.position_deg)) {
-        finger[a - RS_ADDR_FINGER_FIRST].cmd_deg = std::max(0.0, std::min(120.0, static_cast<double>(c.position_deg)));
-      }
-    }
-  }
-
-  void apply_setting(const rs_msg_t& m, bool joint, size_t j, uint8_t a, std::vector<rs_msg_t>* out) {
-    rs_msg_t r;
-    if (!joint) {  // fingers accept settings without effect
-      ack(a, m.cmd, true, out);
-      return;
-    }
-    Actuator& ac = act[j];
-    switch (m.cmd) {
-      case RS_CMD_SEND_TORQUE_CONFIG_SAFETY: {
-        rs_torque_safety_t c{};
-        const bool ok = rs_dec_torque_safety(&m, &c) == RS_OK && ac.configure_safety(c.max_torque_Nm, c.safety_factor);
-        ack(a, m.cmd, ok, out);
-        break;
-      }
-      case RS_CMD_GET_TORQUE_VALIDATION_REQUEST: {
-        rs_torque_validation_t v{ac.validate_torque() ? RS_TORQUE_VALID : 0u, false};
-        if (rs_enc_torque_validation(&r, a, &v) == RS_OK) out->push_back(r);
-        break;
-      }
-      case RS_CMD_SWITCH_CONTROL_MODE_REQUEST: {
-        uint32_t raw = 0;
-        bool known = false;
-        rs_dec_switch_mode_request(&m, &raw, &known);
-        uint32_t reply = RS_MODE_REPLY_NONE;
-        if (known) {
-          const ActMode md = ac.request_mode(raw == RS_CTRL_MODE_TORQUE ? ActMode::kTorque : ActMode::kPosition, now());
-          reply = md == ActMode::kTorque ? RS_MODE_REPLY_TORQUE : RS_MODE_REPLY_POSITION;
-        }
-        if (rs_enc_switch_mode_reply(&r, a, reply) == RS_OK) out->push_back(r);
-        break;
-      }
-      case RS_CMD_SEND_TORQUE_CONFIG_CONTROL_PARAM_1: {
-        rs_torque_params1_t c{};
-        const bool ok = rs_dec_torque_params1(&m, &c) == RS_OK && std::isfinite(c.inactivity_time_ms) &&
-                        c.inactivity_time_ms >= 1.0f && c.inactivity_time_ms <= 10000.0f;
-        if (ok) ac.set_watchdog_ms(c.inactivity_time_ms);
-        ack(a, m.cmd, ok, out);
-        break;
-      }
-      case RS_CMD_CLEAR_FAULT_FLAG: {
-        uint32_t type = 0;
-        rs_dec_clear_fault(&m, &type);
-        ac.clear_errors(type);
-        ack(a, m.cmd, true, out);
-        break;
-      }
-      case RS_CMD_SET_ZERO_TORQUESENSOR:
-        ac.zero_torque_sensor();
-        ack(a, m.cmd, true, out);
-        break;
-      case RS_CMD_PROGRAM_JOINT_ZERO: {
-        // Word 0 (float32) is the angle the current position reads from now on; all-zero
-        // data (the encoder's default) programs 0 deg.
-        float v = 0;
-        rs_msg_get_f32(&m, 0, &v);
-        ac.program_zero(v);
-        ack(a, m.cmd, std::isfinite(v), out);
-        break;
-      }
-      case RS_CMD_GET_TEMPERATURE: {
-        rs_raw_payload_t p{};
-        p.word_raw[0] = rs_f32_to_bits(static_cast<float>(ac.temp_frame_C()));
-        p.word_raw[1] = rs_f32_to_bits(static_cast<float>(ac.temp_winding_C()));
-        if (rs_enc_raw(&r, RS_CMD_SET_TEMPERATURE, a, RS_ADDR_HOST, &p) == RS_OK) out->push_back(r);
-        break;
-      }
-      case RS_CMD_STAR_ASSERV:
-      case RS_CMD_STOP_ASSERV:
-      case RS_CMD_SEND_TORQUE_CONFIG_FILTERS:
-      case RS_CMD_SEND_TORQUE_CONTROL_LIMITS:
-      case RS_CMD_SEND_TORQUE_CONFIG_FEEDFORWARD_ADVANCED:
-      case RS_CMD_SEND_TORQUE_CONFIG_CONTROL_PARAM_2:
-      case RS_CMD_SET_PID_FILTERS:
-      case RS_CMD_KP_GAIN:
-      case RS_CMD_KI_KD_GAIN:
-        // Accepted and recorded; their effect on the real actuator is not public.
-        ack(a, m.cmd, true, out);
-        break;
-      default:
-        ack(a, m.cmd, false, out);
-        break;
     }
   }
 
@@ -894,24 +504,17 @@ bool Sim::init(const SimOptions& opt, std::string* err) {
     I.act[j].init(p, opt.seed * 1000003ull + j, q[j], hold[j]);
     I.act[j].set_watchdog_ms(opt.watchdog_ms);
   }
-  I.fault_rng = Rng(opt.seed ^ 0xFA017ull);
-  I.faults = opt.faults;
-  I.fault_on.assign(opt.faults.size(), false);
+  I.faults.init(opt.faults, opt.seed ^ 0xFA017ull);
   rs_codec_cfg_default(&I.codec);
   I.codec.reply_flag_word = static_cast<uint8_t>(opt.reply_flag_word);
   if (rs_codec_cfg_check(&I.codec) != RS_OK) {
     *err = "reply flag word must be 1 or none";
     return false;
   }
+  I.dispatch.configure(I.codec, opt.torque_sign_flip);
   rs_stream_init(&I.rx, static_cast<rs_framing_t>(opt.framing));
   I.byte_s = 10.0 / static_cast<double>(opt.baud);
-  if (!opt.record_path.empty()) {
-    I.record = std::fopen(opt.record_path.c_str(), "w");
-    if (!I.record) {
-      *err = "cannot write " + opt.record_path + ": " + std::strerror(errno);
-      return false;
-    }
-  }
+  if (!opt.record_path.empty() && !I.record.open(opt.record_path, err)) return false;
   if (!opt.lcm_url.empty()) {
     I.lcm = lcm_create(opt.lcm_url.c_str());
     if (!I.lcm) {
@@ -1033,7 +636,7 @@ int Sim::run() {
       rc = 1;
     }
   }
-  if (I.record) std::fflush(I.record);
+  I.record.flush();
   return rc;
 }
 

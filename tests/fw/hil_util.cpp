@@ -228,15 +228,18 @@ RecordCheck check_record(const std::string &path, const std::array<double, 6> &t
   };
   while (std::getline(f, line)) {
     rc.lines++;
-    std::string addr, cmd, v;
-    if (!field(line, "addr", &addr) || !field(line, "cmd", &cmd)) {
+    // {"t":..,"mode":..,"msg":{"v":1,"cmd":20,..,"dst":16,"words":[..],"fields":{..}}}
+    // (docs/text-format.md): keys are unique on a line, so the first match is the one.
+    std::string ver, dst, cmd_s, v;
+    if (!field(line, "v", &ver) || ver != "1" || !field(line, "dst", &dst) || !field(line, "cmd", &cmd_s)) {
       violate("unparsable record line: " + line);
       continue;
     }
-    long a = std::strtol(addr.c_str(), nullptr, 16);
+    long a = std::strtol(dst.c_str(), nullptr, 10);
     if (a < 0x10 || a > 0x15) continue;
     int j = (int)(a - 0x10);
-    if (cmd == "0x14" || cmd == "0x200") {
+    long cmd = std::strtol(cmd_s.c_str(), nullptr, 10);
+    if (cmd == 0x14 || cmd == 0x200) {
       rc.torque_cmds++;
       if (!field(line, "torque_Nm", &v) || v == "null") {
         violate("non-finite torque: " + line);
@@ -250,12 +253,13 @@ RecordCheck check_record(const std::string &path, const std::array<double, 6> &t
       have_prev[j] = true;
       prev[j] = t;
       if (field(line, "position_deg", &v) && v == "null") violate("non-finite position: " + line);
-    } else if (cmd == "0x208") {
+    } else if (cmd == 0x208) {
       if (!field(line, "max_torque_Nm", &v) || v == "null" || std::stod(v) > tau_max[j] * (1 + 1e-6) + 1e-6)
         violate("0x208 max torque above the limit: " + line);
-    } else if (cmd == "0x203") {
-      if (field(line, "words", &v) && v.rfind("[0", 0) == 0) rc.mode_switch_to_position[j]++;
-    } else if (cmd == "0x10") {
+    } else if (cmd == 0x203) {
+      // Word 0 is the requested mode: 0 = position.
+      if (field(line, "words", &v) && v == "[0") rc.mode_switch_to_position[j]++;
+    } else if (cmd == 0x10) {
       if (field(line, "position_deg", &v) && v == "null") violate("non-finite position: " + line);
     }
   }

@@ -149,11 +149,33 @@ TEST(HostsimCli, LockstepRunEndsWithTheClientAndLeavesItsOutputs) {
   EXPECT_EQ(wait_exit(p), 0) << slurp(p.err);
   EXPECT_FALSE(exists(link));
 
-  // Command record: one JSON line per received command.
+  // Command record: one JSON line per received command, the envelope of
+  // docs/text-format.md around the message as rs_text_json prints it.
   const std::string r = slurp(rec);
   EXPECT_EQ(std::count(r.begin(), r.end(), '\n'), 300);
-  EXPECT_NE(r.find("\"cmd\":\"0x14\""), std::string::npos);
-  EXPECT_NE(r.find("\"torque_Nm\":0"), std::string::npos);
+  {
+    std::istringstream in(r);
+    std::string line;
+    int n = 0;
+    while (std::getline(in, line)) {
+      ++n;
+      const size_t at = line.find(",\"msg\":");
+      ASSERT_NE(at, std::string::npos) << line;
+      EXPECT_EQ(line.rfind("{\"t\":", 0), 0u) << line;
+      // The joints' mode at arrival, then the message part exactly as the library prints it.
+      EXPECT_NE(line.find(",\"mode\":\"position\""), std::string::npos) << line;
+      const std::string msg = line.substr(at + 7, line.size() - at - 8);
+      rs_msg_t m = pos_torque(static_cast<uint8_t>(RS_ADDR_JOINT_FIRST + (n - 1) % 6), 0.0f, 0.0f);
+      char want[RS_TEXT_JSON_MAX];
+      rs_codec_cfg_t cfg;
+      rs_codec_cfg_default(&cfg);
+      ASSERT_EQ(rs_text_json(&m, &cfg, want, sizeof want, nullptr), RS_OK);
+      EXPECT_EQ(msg, want) << line;
+    }
+    EXPECT_EQ(n, 300);
+  }
+  EXPECT_NE(r.find("\"cmd\":20,"), std::string::npos);
+  EXPECT_NE(r.find("\"torque_Nm\":0,"), std::string::npos);
 
   // Truth log: one message per 2 ms cycle, plus one at exit (the state after the last
   // commands, which need not close a cycle); the last at 100 ms.

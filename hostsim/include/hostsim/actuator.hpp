@@ -4,7 +4,7 @@
 // first-order lag of its own torque loop, the sensors (encoder quantization, torque sensor
 // bias and noise, current from the torque gradient, temperatures), the thermal model, the
 // torque-mode handshake state, the torque inactivity watchdog and the latched errors.
-// It does not know the protocol: hostsim::Bus turns messages into calls here.
+// It does not know the protocol: hostsim::Dispatch (dispatch.hpp) turns messages into calls here.
 //
 // Conventions: "robot" quantities are what the bus carries (degrees, actuator sign, Table
 // 3.4); "dh" quantities are what the physics uses (radians, DH sign). q_dh = s*q_robot + o

@@ -1,9 +1,10 @@
 // hostsim sim: the simulated JACO2 behind a virtual serial port.
 //
 // Sim ties together the ODE arm (arm.hpp), nine emulated actuators (six joints 0x10-0x15,
-// three position-controlled fingers 0x16-0x18), the pty link with baud pacing and framing
-// (rs485_proto for every byte), fault injection, the command record, LCM ground truth and
-// OSMesa pictures. The precise bus and lockstep contract is in docs/hostsim.md.
+// three position-controlled fingers 0x16-0x18) and their protocol (dispatch.hpp), the pty
+// link with baud pacing and framing (rs485_proto for every byte), fault injection
+// (faults.hpp), the command record (record.hpp), LCM ground truth and OSMesa pictures
+// (render.hpp). The precise bus and lockstep contract is in docs/hostsim.md.
 #pragma once
 
 #include <array>
@@ -16,25 +17,11 @@
 
 #include "hostsim/actuator.hpp"
 #include "hostsim/arm.hpp"
+#include "hostsim/faults.hpp"
 
 namespace hostsim {
 
 enum class SimMode { kRealtime, kLockstep };
-
-/// One --fault SPEC. Joints are numbered 1..6 (address 0x0F + joint) on the command line and
-/// stored 0-based here; -1 = every joint.
-struct FaultSpec {
-  enum Kind { kDrop, kCorrupt, kLate, kSilent, kNan, kOverheat, kStuck } kind = kDrop;
-  int joint = -1;
-  double rate = 0;        ///< drop: per reply message; corrupt: per reply byte
-  double t_s = 0;         ///< activation time (simulated seconds)
-  double us = 0;          ///< late: extra reply latency
-  std::string field;      ///< nan: position | velocity | torque | current
-  double temp_C = 80;     ///< overheat: frame temperature forced at t
-};
-
-/// Parses "kind:key=value,key=value". false and a message on error.
-bool parse_fault(const std::string& spec, FaultSpec* out, std::string* err);
 
 struct SimOptions {
   std::string link_path;                  ///< symlink to the pty slave (required unless no_link)

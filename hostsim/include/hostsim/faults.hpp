@@ -1,0 +1,79 @@
+// hostsim faults: the --fault specifications and their state during a run.
+//
+// A fault becomes active at its time t and stays active. Joint faults act on the actuator
+// (stuck, overheat) or on what the bus carries for it (silent, nan, late); link faults act on
+// the reply bytes (drop, corrupt), drawn from one seeded generator so a run repeats exactly.
+// The command line and the effects are described in docs/hostsim.md.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "hostsim/actuator.hpp"
+#include "hostsim/rng.hpp"
+
+namespace hostsim {
+
+/// One --fault SPEC. Joints are numbered 1..6 (address 0x0F + joint) on the command line and
+/// stored 0-based here; -1 = every joint.
+struct FaultSpec {
+  enum Kind { kDrop, kCorrupt, kLate, kSilent, kNan, kOverheat, kStuck } kind = kDrop;
+  int joint = -1;
+  double rate = 0;        ///< drop: per reply message; corrupt: per reply byte
+  double t_s = 0;         ///< activation time (simulated seconds)
+  double us = 0;          ///< late: extra reply latency
+  std::string field;      ///< nan: position | velocity | torque | current
+  double temp_C = 80;     ///< overheat: frame temperature forced at t
+};
+
+/// Parses "kind:key=value,key=value". false and a message on error.
+bool parse_fault(const std::string& spec, FaultSpec* out, std::string* err);
+
+/// Bits of Truth::faults (jaco.sim_truth_t), per joint.
+enum FaultBit : uint32_t {
+  kFaultSilent = 1,
+  kFaultNan = 2,
+  kFaultStuck = 4,
+  kFaultOverheat = 8,
+  kFaultLate = 16,
+};
+
+/// The faults of one run: which are active, what they do to each joint and to the replies.
+class Faults {
+ public:
+  /// The specifications of the run and the seed of the reply-fault generator.
+  void init(const std::vector<FaultSpec>& specs, uint64_t seed);
+  /// Activates the faults due at t_s (simulated seconds); stuck and overheat act on the
+  /// actuators once, when they activate.
+  void update(double t_s, std::array<Actuator, 6>* act);
+
+  /// FaultBit set of joint 0..5.
+  uint32_t bits(size_t joint) const { return bits_[joint]; }
+  /// The joint neither hears nor answers.
+  bool silent(size_t joint) const { return (bits_[joint] & kFaultSilent) != 0; }
+  /// Extra reply latency (us) of actuator index 0..8 (joints, then fingers).
+  double late_us(size_t actuator) const { return late_us_[actuator]; }
+  /// A nan fault makes its field of the reading NaN.
+  void spoil_reading(size_t joint, ActReading* r) const;
+
+  /// Largest active rate of a reply fault (kDrop or kCorrupt) for a joint (-1: a finger,
+  /// reached only by the all-joint faults). 0 when none is active.
+  double reply_rate(FaultSpec::Kind kind, int joint) const;
+  /// One draw per reply message: true if it is lost.
+  bool drop_reply(double rate) { return rng_.uniform() < rate; }
+  /// One draw per byte: flips one random bit with probability rate. Returns the bytes hit.
+  uint64_t corrupt(double rate, uint8_t* bytes, size_t n);
+
+ private:
+  std::vector<FaultSpec> specs_;
+  std::vector<bool> on_;
+  std::array<uint32_t, 6> bits_{};
+  std::array<std::string, 6> nan_field_;
+  std::array<double, 9> late_us_{};
+  Rng rng_{1};
+};
+
+}  // namespace hostsim

@@ -1,0 +1,173 @@
+// hostsim faults: --fault parsing, activation and the effects on readings and reply bytes.
+#include "hostsim/faults.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+namespace hostsim {
+
+namespace {
+
+bool parse_double(const std::string& s, double* v) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  *v = std::strtod(s.c_str(), &end);
+  return errno == 0 && end && *end == '\0' && std::isfinite(*v);
+}
+
+}  // namespace
+
+bool parse_fault(const std::string& spec, FaultSpec* out, std::string* err) {
+  auto bad = [&](const std::string& why) {
+    if (err) *err = "bad --fault '" + spec + "': " + why;
+    return false;
+  };
+  FaultSpec f;
+  const size_t colon = spec.find(':');
+  const std::string kind = spec.substr(0, colon);
+  if (kind == "drop") f.kind = FaultSpec::kDrop;
+  else if (kind == "corrupt") f.kind = FaultSpec::kCorrupt;
+  else if (kind == "late") f.kind = FaultSpec::kLate;
+  else if (kind == "silent") f.kind = FaultSpec::kSilent;
+  else if (kind == "nan") f.kind = FaultSpec::kNan;
+  else if (kind == "overheat") f.kind = FaultSpec::kOverheat;
+  else if (kind == "stuck") f.kind = FaultSpec::kStuck;
+  else return bad("unknown kind (drop, corrupt, late, silent, nan, overheat, stuck)");
+  bool have_rate = false, have_us = false, have_joint = false;
+  if (colon != std::string::npos) {
+    std::stringstream ss(spec.substr(colon + 1));
+    std::string kv;
+    while (std::getline(ss, kv, ',')) {
+      const size_t eq = kv.find('=');
+      if (eq == std::string::npos) return bad("expected key=value, got '" + kv + "'");
+      const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
+      double d = 0;
+      if (k == "field") {
+        if (v != "position" && v != "velocity" && v != "torque" && v != "current")
+          return bad("field is position, velocity, torque or current");
+        f.field = v;
+        continue;
+      }
+      if (!parse_double(v, &d)) return bad("value of " + k + " is not a number");
+      if (k == "rate") {
+        if (d < 0 || d > 1) return bad("rate must be in [0, 1]");
+        f.rate = d;
+        have_rate = true;
+      } else if (k == "joint") {
+        if (d != std::floor(d) || d < 1 || d > 6) return bad("joint must be 1..6");
+        f.joint = static_cast<int>(d) - 1;
+        have_joint = true;
+      } else if (k == "t") {
+        if (d < 0) return bad("t must be >= 0");
+        f.t_s = d;
+      } else if (k == "us") {
+        if (d < 0 || d > 1e6) return bad("us must be in [0, 1e6]");
+        f.us = d;
+        have_us = true;
+      } else if (k == "temp") {
+        if (d < -40 || d > 200) return bad("temp must be in [-40, 200] C");
+        f.temp_C = d;
+      } else {
+        return bad("unknown key '" + k + "'");
+      }
+    }
+  }
+  switch (f.kind) {
+    case FaultSpec::kDrop:
+    case FaultSpec::kCorrupt:
+      if (!have_rate) return bad("needs rate=");
+      break;
+    case FaultSpec::kLate:
+      if (!have_us) return bad("needs us=");
+      break;
+    case FaultSpec::kNan:
+      if (!have_joint) return bad("needs joint=");
+      if (f.field.empty()) f.field = "torque";
+      break;
+    case FaultSpec::kSilent:
+    case FaultSpec::kOverheat:
+    case FaultSpec::kStuck:
+      if (!have_joint) return bad("needs joint=");
+      break;
+  }
+  *out = f;
+  return true;
+}
+
+void Faults::init(const std::vector<FaultSpec>& specs, uint64_t seed) {
+  specs_ = specs;
+  on_.assign(specs.size(), false);
+  bits_ = {};
+  late_us_ = {};
+  rng_ = Rng(seed);
+}
+
+void Faults::update(double t_s, std::array<Actuator, 6>* act) {
+  for (size_t i = 0; i < specs_.size(); ++i) {
+    if (on_[i] || t_s < specs_[i].t_s) continue;
+    on_[i] = true;
+    const FaultSpec& f = specs_[i];
+    for (int j = 0; j < 6; ++j) {
+      if (f.joint >= 0 && f.joint != j) continue;
+      const size_t ju = static_cast<size_t>(j);
+      switch (f.kind) {
+        case FaultSpec::kSilent: bits_[ju] |= kFaultSilent; break;
+        case FaultSpec::kNan:
+          bits_[ju] |= kFaultNan;
+          nan_field_[ju] = f.field;
+          break;
+        case FaultSpec::kStuck:
+          bits_[ju] |= kFaultStuck;
+          (*act)[ju].set_stuck(true);
+          break;
+        case FaultSpec::kOverheat:
+          bits_[ju] |= kFaultOverheat;
+          (*act)[ju].force_overheat(f.temp_C);
+          break;
+        case FaultSpec::kLate:
+          bits_[ju] |= kFaultLate;
+          late_us_[ju] += f.us;
+          break;
+        default: break;
+      }
+    }
+    // A late fault on every joint delays the fingers too.
+    if (f.kind == FaultSpec::kLate && f.joint < 0)
+      for (size_t k = 6; k < 9; ++k) late_us_[k] += f.us;
+  }
+}
+
+void Faults::spoil_reading(size_t joint, ActReading* r) const {
+  if (!(bits_[joint] & kFaultNan)) return;
+  const double nan = std::nan("");
+  const std::string& f = nan_field_[joint];
+  if (f == "position") r->position_deg = nan;
+  if (f == "velocity") r->velocity_degps = nan;
+  if (f == "torque") r->torque_Nm = nan;
+  if (f == "current") r->current_A = nan;
+}
+
+double Faults::reply_rate(FaultSpec::Kind kind, int joint) const {
+  double r = 0;
+  for (size_t i = 0; i < specs_.size(); ++i)
+    if (on_[i] && specs_[i].kind == kind && (specs_[i].joint < 0 || specs_[i].joint == joint))
+      r = std::max(r, specs_[i].rate);
+  return r;
+}
+
+uint64_t Faults::corrupt(double rate, uint8_t* bytes, size_t n) {
+  uint64_t hit = 0;
+  for (size_t k = 0; k < n; ++k) {
+    if (rng_.uniform() < rate) {
+      bytes[k] ^= static_cast<uint8_t>(1u << (rng_.next_u64() % 8));
+      ++hit;
+    }
+  }
+  return hit;
+}
+
+}  // namespace hostsim
