@@ -25,3 +25,7 @@ if(TARGET jaco::hostsim_lib)
   jaco_add_test(NAME hostsim_actuator SOURCES test_hostsim_actuator.cpp
     LIBS jaco::hostsim_lib LABELS hostsim TIMEOUT 60)
 endif()
+if(TARGET jaco::hostsim_lib AND TARGET jaco::model_double)
+  jaco_add_test(NAME hostsim_arm_constants SOURCES test_hostsim_arm_constants.cpp
+    LIBS jaco::hostsim_lib jaco::model_double LABELS hostsim TIMEOUT 60)
+endif()
