@@ -6,7 +6,8 @@ if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
   return()
 endif()
 add_executable(fuzz_rs485_decoder fuzz_rs485_decoder.c
-  ../src/rs_msg.c ../src/rs_codec.c ../src/rs_link.c ../src/rs_plan.c)
+  ../src/rs_msg.c ../src/rs_codec.c ../src/rs_link.c ../src/rs_plan.c
+  ../src/rs_text.c ../src/rs_text_num.c)
 target_include_directories(fuzz_rs485_decoder PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../include)
 target_compile_options(fuzz_rs485_decoder PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
 target_link_options(fuzz_rs485_decoder PRIVATE -fsanitize=fuzzer,address,undefined)

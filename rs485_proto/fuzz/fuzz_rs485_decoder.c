@@ -78,6 +78,13 @@ static void exercise_decoders(const rs_msg_t *m) {
   CHECK(ok <= 1);
   CHECK(rs_cmd_find(m->cmd) != NULL);
   CHECK(strcmp(rs_cmd_name(m->cmd), "UNKNOWN") != 0);
+  /* Both text forms fit their documented buffers and report their length. */
+  char text[RS_TEXT_JSON_MAX];
+  size_t len = 0;
+  CHECK(rs_text_line(m, &cfg, true, text, RS_TEXT_LINE_MAX, &len) == RS_OK);
+  CHECK(len == strlen(text));
+  CHECK(rs_text_json(m, NULL, text, sizeof text, &len) == RS_OK);
+  CHECK(len == strlen(text) && text[0] == '{' && text[len - 1] == '}');
 }
 
 static void check_message(rs_framing_t f, const rs_msg_t *m) {
