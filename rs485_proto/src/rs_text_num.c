@@ -41,38 +41,28 @@ static uint32_t big_divmod(big_t *b, uint32_t d) {
   return (uint32_t)r;
 }
 
-/* Bounded writer: copies what fits, remembers whether everything did. */
-typedef struct out {
-  char *buf;
-  size_t cap;
-  size_t len;
-  bool full;
-} out_t;
+/* Each formatter builds its text in a local buffer that always holds it (at most
+ * 15 characters: "-1.23456789e-38") and copies it out once, bounded by cap. */
+typedef struct num {
+  char c[RS_TEXT_NUM_MAX];
+  size_t n;
+} num_t;
 
-static void put_c(out_t *o, char c) {
-  if (o->len + 1u < o->cap) {
-    o->buf[o->len++] = c;
-  } else {
-    o->full = true;
+static void put_c(num_t *t, char c) { t->c[t->n++] = c; }
+
+static void put_s(num_t *t, const char *s) {
+  while (*s != '\0') put_c(t, *s++);
+}
+
+static rs_status_t copy_out(const num_t *t, char *buf, size_t cap, size_t *len_out) {
+  if (buf == NULL) return RS_ERR_NULL;
+  const size_t n = cap == 0u ? 0u : (t->n < cap ? t->n : cap - 1u);
+  if (cap > 0u) {
+    memcpy(buf, t->c, n);
+    buf[n] = '\0';
   }
-}
-
-static rs_status_t finish(out_t *o, size_t *len_out) {
-  if (o->cap > 0u) o->buf[o->len] = '\0';
-  if (len_out != NULL) *len_out = o->len;
-  return o->full ? RS_ERR_BUF_TOO_SMALL : RS_OK;
-}
-
-static rs_status_t start(out_t *o, char *buf, size_t cap) {
-  o->buf = buf;
-  o->cap = cap;
-  o->len = 0;
-  o->full = cap == 0u;
-  return buf == NULL ? RS_ERR_NULL : RS_OK;
-}
-
-static void put_s(out_t *o, const char *s) {
-  while (*s != '\0') put_c(o, *s++);
+  if (len_out != NULL) *len_out = n;
+  return n == t->n && cap > 0u ? RS_OK : RS_ERR_BUF_TOO_SMALL;
 }
 
 /* Decimal digits of b (destroyed), most significant first; returns the count. */
@@ -94,21 +84,19 @@ static size_t big_digits(big_t *b, char *dig) {
 }
 
 rs_status_t rs_text_f32(float value, char *buf, size_t cap, size_t *len_out) {
-  out_t o;
-  const rs_status_t st = start(&o, buf, cap);
-  if (st != RS_OK) return st;
+  num_t o = {{0}, 0};
   const uint32_t bits = rs_f32_to_bits(value);
   const bool neg = (bits >> 31) != 0u;
   const uint32_t biased = (bits >> 23) & 0xFFu;
   const uint32_t frac = bits & 0x7FFFFFu;
   if (biased == 0xFFu) {
     put_s(&o, frac != 0u ? "nan" : (neg ? "-inf" : "inf"));
-    return finish(&o, len_out);
+    return copy_out(&o, buf, cap, len_out);
   }
   if (neg) put_c(&o, '-');
   if (biased == 0u && frac == 0u) {
     put_c(&o, '0');
-    return finish(&o, len_out);
+    return copy_out(&o, buf, cap, len_out);
   }
   const uint32_t m = biased == 0u ? frac : (frac | 0x800000u);
   const int e = biased == 0u ? -149 : (int)biased - 150;
@@ -175,13 +163,11 @@ rs_status_t rs_text_f32(float value, char *buf, size_t cap, size_t *len_out) {
     for (int i = -1; i > x10; --i) put_c(&o, '0');
     for (size_t i = 0; i < nd; ++i) put_c(&o, dig[i]);
   }
-  return finish(&o, len_out);
+  return copy_out(&o, buf, cap, len_out);
 }
 
 rs_status_t rs_text_u32(uint32_t value, char *buf, size_t cap, size_t *len_out) {
-  out_t o;
-  const rs_status_t st = start(&o, buf, cap);
-  if (st != RS_OK) return st;
+  num_t o = {{0}, 0};
   char rev[10];
   size_t n = 0;
   do {
@@ -189,28 +175,24 @@ rs_status_t rs_text_u32(uint32_t value, char *buf, size_t cap, size_t *len_out) 
     value /= 10u;
   } while (value != 0u);
   while (n > 0u) put_c(&o, rev[--n]);
-  return finish(&o, len_out);
+  return copy_out(&o, buf, cap, len_out);
 }
 
 rs_status_t rs_text_i32(int32_t value, char *buf, size_t cap, size_t *len_out) {
   if (value >= 0) return rs_text_u32((uint32_t)value, buf, cap, len_out);
-  out_t o;
-  const rs_status_t st = start(&o, buf, cap);
-  if (st != RS_OK) return st;
+  num_t o = {{0}, 0};
   put_c(&o, '-');
   /* The magnitude as unsigned: -INT32_MIN does not fit an int32. */
-  char num[RS_TEXT_NUM_MAX];
-  (void)rs_text_u32(0u - (uint32_t)value, num, sizeof num, NULL);
-  put_s(&o, num);
-  return finish(&o, len_out);
+  char mag[RS_TEXT_NUM_MAX];
+  (void)rs_text_u32(0u - (uint32_t)value, mag, sizeof mag, NULL);
+  put_s(&o, mag);
+  return copy_out(&o, buf, cap, len_out);
 }
 
 rs_status_t rs_text_hex(uint32_t value, unsigned min_digits, char *buf, size_t cap, size_t *len_out) {
   static const char kHex[] = "0123456789abcdef";
   if (min_digits < 1u || min_digits > 8u) return RS_ERR_ARG;
-  out_t o;
-  const rs_status_t st = start(&o, buf, cap);
-  if (st != RS_OK) return st;
+  num_t o = {{0}, 0};
   char rev[8];
   size_t n = 0;
   do {
@@ -219,5 +201,5 @@ rs_status_t rs_text_hex(uint32_t value, unsigned min_digits, char *buf, size_t c
   } while (value != 0u);
   while (n < min_digits) rev[n++] = '0';
   while (n > 0u) put_c(&o, rev[--n]);
-  return finish(&o, len_out);
+  return copy_out(&o, buf, cap, len_out);
 }
