@@ -1,10 +1,11 @@
 # The OS-free core, one folder per module:
+#   math/      pi, finiteness, sqrt, angle wrapping, Cholesky (jaco/core_math.h)
 #   model/     kinematics and dynamics, one source in double / float32 / fixed point
 #   control/   control laws and trajectories
 #   safety/    supervisor state machine and the final limit check
 #   actuator/  bus master and actuator manager (talks to a bus seam, not to an OS)
 #   runtime/   one 2 ms cycle: read the actuators, compute, check limits, command them
-foreach(d model control safety actuator runtime)
+foreach(d math model control safety actuator runtime)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt)
     add_subdirectory(${d})
   endif()
