@@ -24,7 +24,7 @@ foreach(kind double float fixed)
   add_library(jaco::model_${kind} ALIAS jaco_model_${kind})
   target_include_directories(jaco_model_${kind} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  target_link_libraries(jaco_model_${kind} PUBLIC jaco::arm)
+  target_link_libraries(jaco_model_${kind} PUBLIC jaco::arm PRIVATE jaco::core_math)
   target_compile_definitions(jaco_model_${kind} PRIVATE JCM_SCALAR=${_id})
   # Freestanding core: no libm, no OS. -ffp-contract=off is global (bit-exact float).
   target_compile_options(jaco_model_${kind} PRIVATE -ffreestanding

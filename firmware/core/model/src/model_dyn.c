@@ -209,7 +209,22 @@ void JCM_N(mass_matrix)(const jcm_model *m, jcm_data *d, const jr q[JC_NJ], jr M
 #undef ROT_A
 
 /* ---------------- Cholesky ---------------- */
-/* A = L L^T (n x n, row-major, stride n); L lower. JCM_ERR_NOT_SPD on a non-positive pivot. */
+/* A = L L^T (n x n, row-major, stride n); L lower. JCM_ERR_NOT_SPD on a non-positive pivot.
+   chol_solve: L L^T x = b in place for nrhs right-hand sides stored as columns of B
+   (n x nrhs). The double build runs the core's kernel (jaco/core_math.h), the one the
+   controllers use; float and fixed run the same arithmetic through the scalar macros. */
+#if JCM_SCALAR == JCM_SCALAR_DOUBLE
+static jcm_status_t chol(jcm_data *d, int n, const jr *A, jr *L) {
+  if (jcu_chol_factor(L, A, (unsigned)n, 0.0)) return JCM_OK;
+  ++d->n_not_spd;
+  return JCM_ERR_NOT_SPD;
+}
+
+static void chol_solve(jcm_data *d, int n, const jr *L, jr *B, int nrhs) {
+  (void)d;
+  jcu_chol_solve(B, L, (unsigned)n, (unsigned)nrhs);
+}
+#else
 static jcm_status_t chol(jcm_data *d, int n, const jr *A, jr *L) {
   for (int i = 0; i < n * n; ++i) L[i] = JZERO;
   for (int j = 0; j < n; ++j) {
@@ -230,7 +245,6 @@ static jcm_status_t chol(jcm_data *d, int n, const jr *A, jr *L) {
   return JCM_OK;
 }
 
-/* Solve L L^T x = b in place for nrhs right-hand sides stored as columns of B (n x nrhs). */
 static void chol_solve(jcm_data *d, int n, const jr *L, jr *B, int nrhs) {
   for (int c = 0; c < nrhs; ++c) {
     for (int i = 0; i < n; ++i) {
@@ -245,6 +259,7 @@ static void chol_solve(jcm_data *d, int n, const jr *L, jr *B, int nrhs) {
     }
   }
 }
+#endif
 
 static jcm_status_t range_status(const jcm_data *d, uint32_t nsat0) {
   return d->n_saturations != nsat0 ? JCM_ERR_RANGE : JCM_OK;

@@ -5,10 +5,6 @@
  */
 #include "model_scalar.h"
 
-#define DEG2RAD JR_C(0.017453292519943295769)
-#define RAD2DEG JR_C(57.295779513082320877)
-#define PI_R JR_C(3.14159265358979323846)
-
 /* Table 3.4: q_DH = sign * q_robot + offset (degrees). */
 #define SIGN_OF(s, o) JR_C(s),
 #define OFFSET_OF(s, o) JR_C(o),
@@ -44,7 +40,7 @@ void JCM_N(robot_deg_to_dh_rad)(jcm_data *d, const jr robot_deg[JC_NJ], jr q_rad
     /* pi/180 in Q20 has a 3e-5 relative error: scale with a Q30 constant instead. */
     q_rad[i] = jx_sat(((int64_t)wrap_deg(deg) * 18740330LL + (1LL << 29)) >> 30, JSAT);
 #else
-    q_rad[i] = JMUL(wrap_deg(deg), DEG2RAD);
+    q_rad[i] = JMUL(wrap_deg(deg), JR_DEG2RAD);
 #endif
   }
 }
@@ -52,7 +48,7 @@ void JCM_N(robot_deg_to_dh_rad)(jcm_data *d, const jr robot_deg[JC_NJ], jr q_rad
 void JCM_N(dh_rad_to_robot_deg)(jcm_data *d, const jr q_rad[JC_NJ], jr robot_deg[JC_NJ]) {
   (void)d; /* used by the fixed build's saturation counter */
   for (int i = 0; i < JC_NJ; ++i) {
-    jr deg = JSUB(JMUL(jm_wrap_pi(q_rad[i]), RAD2DEG), k_robot_offset_deg[i]);
+    jr deg = JSUB(JMUL(jm_wrap_pi(q_rad[i]), JR_RAD2DEG), k_robot_offset_deg[i]);
     deg = JMUL(deg, k_robot_sign[i]);
     deg = wrap_deg(deg);
     if (deg < JZERO) deg = JADD(deg, JR_C(360.0));
@@ -214,7 +210,7 @@ void JCM_N(angle_axis_error)(jcm_data *d, const jr Rc[9], const jr Rd[9], jr r[3
     return;
   }
   jr nu[3];
-  if (theta > JSUB(PI_R, AA_THRESHOLD)) {
+  if (theta > JSUB(JR_PI, AA_THRESHOLD)) {
     /* Near pi the antisymmetric part vanishes: the axis comes from the symmetric part
        (R + R^T)/2 - cos(theta) I = (1 - cos(theta)) nu nu^T, its largest column. */
     ++d->n_singular_orientation;
@@ -235,7 +231,7 @@ void JCM_N(angle_axis_error)(jcm_data *d, const jr Rc[9], const jr Rd[9], jr r[3
     for (int k = 0; k < 3; ++k) nu[k] = jm_div(col[k], cn, JSAT);
     if (JV_DOT(nu, v) < JZERO)
       for (int k = 0; k < 3; ++k) nu[k] = JNEG(nu[k]);
-    theta = JSUB(PI_R, AA_THRESHOLD); /* the largest accepted angle */
+    theta = JSUB(JR_PI, AA_THRESHOLD); /* the largest accepted angle */
   } else {
     for (int k = 0; k < 3; ++k) nu[k] = jm_div(v[k], vn, JSAT);
   }

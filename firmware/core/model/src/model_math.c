@@ -11,39 +11,37 @@
 /* ------------------------------ double and float ------------------------------ */
 #if JCM_SCALAR == JCM_SCALAR_DOUBLE
 #define N_ATAN 13 /* t^1 .. t^25 on |t| <= tan(pi/12): next term < 1.4e-17 */
-typedef uint64_t jbits;
 #else
 #define N_ATAN 7 /* t^1 .. t^13 */
-typedef uint32_t jbits;
 #endif
-#define PI_R JR_C(3.14159265358979323846)
-#define TWO_PI_R JR_C(6.28318530717958647692)
-#define PIO2_R JR_C(1.57079632679489661923)
-#define PIO6_R JR_C(0.52359877559829887308)
+#define TWO_PI_R JR_C(2.0 * JC_PI)
+#define PIO2_R JR_C(JC_PI / 2.0)
+#define PIO6_R JR_C(0.52359877559829887308) /* pi/6 rounded once: JC_PI / 6 is 1 ulp off */
 #define SQRT3_R JR_C(1.73205080756887729353)
 #define TAN_PIO12 JR_C(0.26794919243112270647)
 
 /* jm_sincos: the inline kernel of model_trig.h, exported for the other sources. */
 void jm_sincos(jr x, jr *s, jr *c) { jm_sincos_inl(x, s, c); }
 
+#if JCM_SCALAR == JCM_SCALAR_DOUBLE
+/* The core's sqrt (jaco/core_math.h), so the controllers and this build run one kernel;
+   NaN reads as 0 here like in the other builds. */
+jr jm_sqrt(jr x) { return x > JZERO ? jcu_sqrt(x) : JZERO; }
+#else
 jr jm_sqrt(jr x) {
   if (!(x > JZERO)) return JZERO;
   /* Initial guess from the exponent (halve the biased exponent), then Newton steps, each
-     doubling the correct digits: guess within 6% -> 4 steps for double, 3 for float. */
-  jbits b;
+     doubling the correct digits: guess within 6% -> 3 steps for float (the double build's
+     jcu_sqrt does the same in 4). */
+  uint32_t b;
   memcpy(&b, &x, sizeof b);
-#if JCM_SCALAR == JCM_SCALAR_DOUBLE
-  b = (b >> 1) + ((jbits)0x1FF8 << 48);
-  const int steps = 4;
-#else
-  b = (b >> 1) + ((jbits)0x1FC << 20);
-  const int steps = 3;
-#endif
+  b = (b >> 1) + ((uint32_t)0x1FC << 20);
   jr y;
   memcpy(&y, &b, sizeof y);
-  for (int i = 0; i < steps; ++i) y = JR_C(0.5) * (y + x / y);
+  for (int i = 0; i < 3; ++i) y = JR_C(0.5) * (y + x / y);
   return y;
 }
+#endif
 
 static const jr k_atan[13] = {JR_C(1.0 / 25), JR_C(-1.0 / 23), JR_C(1.0 / 21), JR_C(-1.0 / 19),
                               JR_C(1.0 / 17), JR_C(-1.0 / 15), JR_C(1.0 / 13), JR_C(-1.0 / 11),
@@ -66,7 +64,7 @@ jr jm_atan2(jr y, jr x) {
   for (int i = first + 1; i < 13; ++i) p = p * t2 + k_atan[i];
   jr a = off + t * p;
   if (swap) a = PIO2_R - a;
-  if (x < JZERO) a = PI_R - a;
+  if (x < JZERO) a = JR_PI - a;
   return y < JZERO ? -a : a;
 }
 
@@ -76,8 +74,8 @@ jr jm_wrap_pi(jr x) {
   jr kf = x / TWO_PI_R;
   int32_t k = (int32_t)(kf < JZERO ? kf - JR_C(0.5) : kf + JR_C(0.5));
   jr r = x - (jr)k * TWO_PI_R;
-  if (r > PI_R) r -= TWO_PI_R;
-  if (!(r > -PI_R)) r += TWO_PI_R;
+  if (r > JR_PI) r -= TWO_PI_R;
+  if (!(r > -JR_PI)) r += TWO_PI_R;
   return r;
 }
 

@@ -27,6 +27,7 @@
 #error "JCM_SCALAR must be set by the build"
 #endif
 
+#include "jaco/core_math.h" /* JC_PI; the double build's sqrt and Cholesky */
 #include "jaco/model.h"
 
 #define JCM__CAT3(a, b, c) a##b##c
@@ -111,6 +112,10 @@ static inline int32_t jx_dot3(int32_t a, int32_t b, int32_t c, int32_t e, int32_
 
 #define JZERO JR_C(0.0)
 #define JONE JR_C(1.0)
+/* The core's angle constants (jaco/core_math.h) in this build's scalar. */
+#define JR_PI JR_C(JC_PI)
+#define JR_DEG2RAD JR_C(JC_DEG2RAD)
+#define JR_RAD2DEG JR_C(JC_RAD2DEG)
 #define JABS(a) ((a) < JZERO ? JNEG(a) : (a))
 
 /* ---- scalar math (model_math.c), own implementations: no libm, bit-portable ---- */
