@@ -19,7 +19,7 @@ add_library(jaco_core_control STATIC
 add_library(jaco::core_control ALIAS jaco_core_control)
 target_include_directories(jaco_core_control PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(jaco_core_control PUBLIC jaco::model_double)
+target_link_libraries(jaco_core_control PUBLIC jaco::model_double PRIVATE jaco::core_math)
 jaco_strict_warnings(jaco_core_control)
 if(CMAKE_CROSSCOMPILING)
   target_compile_options(jaco_core_control PRIVATE -ffreestanding)

@@ -6,7 +6,6 @@
  * One recursive Newton-Euler pass with qdd = w yields exactly M w + C qd + g,
  * so the law costs one RNEA (no explicit M, no matrix product). */
 #include "control_internal.h"
-#include "control_task_internal.h" /* jc_task_friction_ff */
 
 void jc_ctrl_gains_default(jc_ctrl_gains *g) {
   static const double kp[JC_NJ] = {32.5, 40.5, 55.0, 65.0, 70.0, 850.0};
@@ -19,17 +18,17 @@ void jc_ctrl_gains_default(jc_ctrl_gains *g) {
 
 static jc_ctrl_status pd_init(jc_controller *c) {
   for (unsigned j = 0; j < JC_NJ; ++j) {
-    if (!jc_ctrl_is_finite(c->gains.kp_1_s2[j]) || c->gains.kp_1_s2[j] < 0.0 ||
-        !jc_ctrl_is_finite(c->gains.kd_1_s[j]) || c->gains.kd_1_s[j] < 0.0)
+    if (!jcu_is_finite(c->gains.kp_1_s2[j]) || c->gains.kp_1_s2[j] < 0.0 ||
+        !jcu_is_finite(c->gains.kd_1_s[j]) || c->gains.kd_1_s[j] < 0.0)
       return JC_CTRL_ERR_GAINS;
-    if (!jc_ctrl_is_finite(c->gains.armature_kgm2[j]) || c->gains.armature_kgm2[j] < 0.0 ||
+    if (!jcu_is_finite(c->gains.armature_kgm2[j]) || c->gains.armature_kgm2[j] < 0.0 ||
         c->gains.armature_kgm2[j] > 10.0)
       return JC_CTRL_ERR_GAINS;
-    if (!jc_ctrl_is_finite(c->gains.fric_coulomb_Nm[j]) || c->gains.fric_coulomb_Nm[j] < 0.0 ||
-        !jc_ctrl_is_finite(c->gains.fric_viscous_Nms_rad[j]) || c->gains.fric_viscous_Nms_rad[j] < 0.0)
+    if (!jcu_is_finite(c->gains.fric_coulomb_Nm[j]) || c->gains.fric_coulomb_Nm[j] < 0.0 ||
+        !jcu_is_finite(c->gains.fric_viscous_Nms_rad[j]) || c->gains.fric_viscous_Nms_rad[j] < 0.0)
       return JC_CTRL_ERR_GAINS;
   }
-  if (c->gains.friction_ff && !(c->gains.fric_eps_rad_s > 0.0 && jc_ctrl_is_finite(c->gains.fric_eps_rad_s)))
+  if (c->gains.friction_ff && !(c->gains.fric_eps_rad_s > 0.0 && jcu_is_finite(c->gains.fric_eps_rad_s)))
     return JC_CTRL_ERR_GAINS;
   return JC_CTRL_OK;
 }
@@ -43,7 +42,7 @@ static jc_ctrl_status pd_law(const jc_controller *c, const jc_ctrl_model *m,
                              const double qd_d[JC_NJ], const double qdd_d[JC_NJ],
                              double tau_Nm[JC_NJ]) {
   if (m == NULL || m->model == NULL || m->data == NULL) return JC_CTRL_ERR_NULL;
-  if (!jc_ctrl_finite(s->q_rad, JC_NJ) || !jc_ctrl_finite(s->qd_rad_s, JC_NJ))
+  if (!jcu_all_finite(s->q_rad, JC_NJ) || !jcu_all_finite(s->qd_rad_s, JC_NJ))
     return JC_CTRL_ERR_NONFINITE;
   double w[JC_NJ];
   for (unsigned j = 0; j < JC_NJ; ++j) {
@@ -57,7 +56,7 @@ static jc_ctrl_status pd_law(const jc_controller *c, const jc_ctrl_model *m,
    * friction; computed torque's stiffness M(q) Kp is tiny at the wrist, so
    * unmodelled Coulomb friction costs degrees there). The reference, not the
    * measured rate: no chatter at rest, where the PD holds against stiction. */
-  if (c->gains.friction_ff) jc_task_friction_ff(&c->gains, qd_d, tau_Nm);
+  if (c->gains.friction_ff) jc_ctrl_friction_ff(&c->gains, qd_d, tau_Nm);
   return JC_CTRL_OK;
 }
 

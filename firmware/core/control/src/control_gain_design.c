@@ -4,13 +4,13 @@
 #include "control_task_internal.h"
 
 static bool bad_w(double w, double dt) {
-  return !jc_ctrl_is_finite(w) || !(w > 0.0) || !jc_ctrl_is_finite(dt) || !(dt > 0.0) ||
+  return !jcu_is_finite(w) || !(w > 0.0) || !jcu_is_finite(dt) || !(dt > 0.0) ||
          w * dt > JC_GAIN_MAX_W_DT;
 }
 
 jc_ctrl_status jc_gain_pd(double w_rad_s, double zeta, double m, double dt_s, double *kp, double *kd) {
   if (kp == NULL || kd == NULL) return JC_CTRL_ERR_NULL;
-  if (bad_w(w_rad_s, dt_s) || !jc_ctrl_is_finite(zeta) || zeta < 0.0 || !jc_ctrl_is_finite(m) || !(m > 0.0))
+  if (bad_w(w_rad_s, dt_s) || !jcu_is_finite(zeta) || zeta < 0.0 || !jcu_is_finite(m) || !(m > 0.0))
     return JC_CTRL_ERR_PARAMS;
   *kp = m * w_rad_s * w_rad_s;     /* s^2 + 2 zeta w s + w^2 */
   *kd = m * 2.0 * zeta * w_rad_s;
@@ -19,7 +19,7 @@ jc_ctrl_status jc_gain_pd(double w_rad_s, double zeta, double m, double dt_s, do
 
 jc_ctrl_status jc_gain_pid(double w_rad_s, double m, double dt_s, double *kp, double *ki, double *kd) {
   if (kp == NULL || ki == NULL || kd == NULL) return JC_CTRL_ERR_NULL;
-  if (bad_w(w_rad_s, dt_s) || !jc_ctrl_is_finite(m) || !(m > 0.0)) return JC_CTRL_ERR_PARAMS;
+  if (bad_w(w_rad_s, dt_s) || !jcu_is_finite(m) || !(m > 0.0)) return JC_CTRL_ERR_PARAMS;
   /* m s^3 + Kd s^2 + Kp s + Ki = m (s + w)^3 */
   *kd = m * 3.0 * w_rad_s;
   *kp = m * 3.0 * w_rad_s * w_rad_s;
@@ -46,7 +46,7 @@ jc_ctrl_status jc_gain_design_task(const jc_ctrl_model *m, const double q_rad[JC
                                    jc_ctrl_gains *g) {
   if (m == NULL || m->model == NULL || m->data == NULL || q_rad == NULL || g == NULL)
     return JC_CTRL_ERR_NULL;
-  if (!jc_ctrl_finite(q_rad, JC_NJ)) return JC_CTRL_ERR_NONFINITE;
+  if (!jcu_all_finite(q_rad, JC_NJ)) return JC_CTRL_ERR_NONFINITE;
   /* The Jacobian-transpose laws see the flange's task inertia Lambda; its diagonal
    * is the mass each axis of the PID pushes (position: per base axis; orientation:
    * the mean of the rotational diagonal, as the orientation axes move with the

@@ -6,25 +6,15 @@
 #include <string.h>
 
 #include "jaco/control.h"
+#include "jaco/core_math.h"
 
 extern const jc_controller_ops jc_ctrl_ops_ct_joint_pd;
 extern const jc_controller_ops jc_ctrl_ops_hold;
 extern const jc_trajectory_ops jc_traj_ops_hold;
 extern const jc_trajectory_ops jc_traj_ops_sinusoid;
 
-static inline bool jc_ctrl_is_finite(double x) { return (x - x) == 0.0; }
-
-static inline bool jc_ctrl_finite(const double *v, unsigned n) {
-  for (unsigned i = 0; i < n; ++i)
-    if (!jc_ctrl_is_finite(v[i])) return false;
-  return true;
-}
-
-static inline double jc_ctrl_nan(void) {
-  const uint64_t bits = 0x7FF8000000000000ull;
-  double d;
-  memcpy(&d, &bits, sizeof d);
-  return d;
-}
+/* Coulomb + viscous friction feed-forward on the velocity qd (adds to tau): the joint and
+ * the task-space laws share it (jaco/control.h, fric_*). */
+void jc_ctrl_friction_ff(const jc_ctrl_gains *g, const double qd[JC_NJ], double tau_Nm[JC_NJ]);
 
 #endif

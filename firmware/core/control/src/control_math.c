@@ -5,17 +5,17 @@
  * bad, so non-finite input and |x| beyond the exact reduction give NaN here. */
 #include "control_internal.h"
 
-static bool in_range(double x) { return (x - x) == 0.0 && x <= 1e6 && x >= -1e6; }
+static bool in_range(double x) { return jcu_is_finite(x) && x <= 1e6 && x >= -1e6; }
 
 double jc_sin(double x) {
-  if (!in_range(x)) return jc_ctrl_nan();
+  if (!in_range(x)) return jcu_nan();
   double s, c;
   jcm_d_m_sincos(x, &s, &c);
   return s;
 }
 
 double jc_cos(double x) {
-  if (!in_range(x)) return jc_ctrl_nan();
+  if (!in_range(x)) return jcu_nan();
   double s, c;
   jcm_d_m_sincos(x, &s, &c);
   return c;

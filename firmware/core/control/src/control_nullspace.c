@@ -48,7 +48,7 @@ jc_ctrl_status jc_ctrl_nullspace_project(const jc_ctrl_model *m, const jc_ctrl_g
   if (m == NULL || m->model == NULL || m->data == NULL || g == NULL || q_rad == NULL ||
       tau0_Nm == NULL || tau_N_Nm == NULL)
     return JC_CTRL_ERR_NULL;
-  if (!jc_ctrl_finite(q_rad, JC_NJ) || !jc_ctrl_finite(tau0_Nm, JC_NJ))
+  if (!jcu_all_finite(q_rad, JC_NJ) || !jcu_all_finite(tau0_Nm, JC_NJ))
     return JC_CTRL_ERR_NONFINITE;
   double J[36], mu_l = 0.0;
   bool damped = false;

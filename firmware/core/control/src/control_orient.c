@@ -47,7 +47,7 @@ void jc_task_orient_error(const jc_ctrl_model *m, const jc_ctrl_gains *g, const 
     double theta = 0.0;
     jc_model_angle_axis_error(m->data, R_c, R_d, e_rad, &theta);
     if (m->data->n_singular_orientation != n_sing) st->n_orient_singular++;
-    double n = jc_t_sqrt(e_rad[0] * e_rad[0] + e_rad[1] * e_rad[1] + e_rad[2] * e_rad[2]);
+    double n = jcu_sqrt(e_rad[0] * e_rad[0] + e_rad[1] * e_rad[1] + e_rad[2] * e_rad[2]);
     if (g->orient_aa_soft && n > 0.0) {
       /* Continuous dead band: shift by the 0.03 rad threshold instead of stepping. */
       const double k = n > JC_T_AA_THRESHOLD_RAD ? (n - JC_T_AA_THRESHOLD_RAD) / n : 0.0;

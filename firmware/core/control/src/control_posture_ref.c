@@ -108,7 +108,7 @@ static jc_ctrl_status pr_step(jc_controller *c, const jc_ctrl_model *m, const jc
    * Coulomb friction: the model lacks the rotor inertia). qd_r holds Kd (v_d - v),
    * i.e. the measured velocity with a gain of ~(1 + Kd): over a real bus (sensor lag)
    * fric_eps_rad_s must be wide enough that the sign does not chatter (docs). */
-  if (g->friction_ff) jc_task_friction_ff(g, st->qd_ref_rad_s, tau_Nm);
+  if (g->friction_ff) jc_ctrl_friction_ff(g, st->qd_ref_rad_s, tau_Nm);
   st->n_steps++;
   return JC_CTRL_OK;
 }

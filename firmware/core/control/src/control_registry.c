@@ -80,9 +80,9 @@ jc_ctrl_status jc_controller_step(jc_controller *c, const jc_ctrl_model *m,
                                   const jc_joint_state *s, const jc_reference *ref,
                                   double tau_Nm[JC_NJ]) {
   jc_ctrl_status st = c->ops->step(c, m, s, ref, tau_Nm);
-  if (st == JC_CTRL_OK && !jc_ctrl_finite(tau_Nm, JC_NJ)) st = JC_CTRL_ERR_NONFINITE;
+  if (st == JC_CTRL_OK && !jcu_all_finite(tau_Nm, JC_NJ)) st = JC_CTRL_ERR_NONFINITE;
   if (st != JC_CTRL_OK) {
-    for (unsigned j = 0; j < JC_NJ; ++j) tau_Nm[j] = jc_ctrl_nan();
+    for (unsigned j = 0; j < JC_NJ; ++j) tau_Nm[j] = jcu_nan();
   }
   return st;
 }

@@ -3,22 +3,6 @@
  * feed-forward, saturation and validation. */
 #include "control_task_internal.h"
 
-double jc_t_sqrt(double x) {
-  if (x != x) return x;
-  if (x <= 0.0) return 0.0;
-  if (!jc_ctrl_is_finite(x)) return x;
-  /* Seed: halve the binary exponent (within a factor 2 of the root), then Newton;
-   * 7 steps take a 2x error to full double precision (quadratic convergence). */
-  uint64_t bits;
-  memcpy(&bits, &x, sizeof bits);
-  const int64_t e = (int64_t)((bits >> 52) & 0x7FFu) - 1023;
-  uint64_t sb = (uint64_t)((e / 2) + 1023) << 52;
-  double r;
-  memcpy(&r, &sb, sizeof r);
-  for (int i = 0; i < 7; ++i) r = 0.5 * (r + x / r);
-  return r;
-}
-
 void jc_t_mat_vec(const double *A, unsigned rows, unsigned cols, const double *x, double *y) {
   for (unsigned r = 0; r < rows; ++r) {
     double acc = 0.0;
@@ -87,7 +71,7 @@ static bool inv3_spd(const double S[9], double Si[9], double *det_out) {
   const double A = d * f - e * e, B = c * e - b * f, C = b * e - c * d;
   const double det = a * A + b * B + c * C;
   *det_out = det;
-  if (!(det > 0.0) || !jc_ctrl_is_finite(det)) return false;
+  if (!(det > 0.0) || !jcu_is_finite(det)) return false;
   const double D = a * f - c * c, E = b * c - a * e, F = a * d - b * b;
   const double k = 1.0 / det;
   Si[0] = A * k; Si[1] = B * k; Si[2] = C * k;
@@ -128,7 +112,7 @@ double jc_task_dls_pinv(const double A[18], const double *Winv, const jc_ctrl_ga
   *damped = false;
   *ok = false;
   memset(X, 0, 18 * sizeof(double));
-  if (!(tr3 > 0.0) || !jc_ctrl_is_finite(tr3)) return 0.0;
+  if (!(tr3 > 0.0) || !jcu_is_finite(tr3)) return 0.0;
   double Si[9], det;
   (void)inv3_spd(S, Si, &det);
   double mu = det / (tr3 * tr3 * tr3);
@@ -153,41 +137,11 @@ double jc_task_dls_pinv(const double A[18], const double *Winv, const jc_ctrl_ga
   return mu;
 }
 
-static bool chol6(const double A[36], double l2, double L[36]) {
-  memset(L, 0, 36 * sizeof(double));
-  for (unsigned i = 0; i < 6; ++i) {
-    for (unsigned j = 0; j <= i; ++j) {
-      double s = A[6 * i + j] + (i == j ? l2 : 0.0);
-      for (unsigned k = 0; k < j; ++k) s -= L[6 * i + k] * L[6 * j + k];
-      if (i == j) {
-        if (!(s > 0.0) || !jc_ctrl_is_finite(s)) return false;
-        L[6 * i + i] = jc_t_sqrt(s);
-      } else {
-        L[6 * i + j] = s / L[6 * j + j];
-      }
-    }
-  }
-  return true;
-}
-
-static void chol6_solve(const double L[36], const double b[6], double x[6]) {
-  double y[6];
-  for (unsigned i = 0; i < 6; ++i) {
-    double s = b[i];
-    for (unsigned k = 0; k < i; ++k) s -= L[6 * i + k] * y[k];
-    y[i] = s / L[6 * i + i];
-  }
-  for (unsigned ii = 6; ii-- > 0;) {
-    double s = y[ii];
-    for (unsigned k = ii + 1; k < 6; ++k) s -= L[6 * k + ii] * x[k];
-    x[ii] = s / L[6 * ii + ii];
-  }
-}
-
 bool jc_task_spd_solve6(const double A[36], double l2, const double b[6], double x[6]) {
   double L[36];
-  if (!chol6(A, l2, L)) return false;
-  chol6_solve(L, b, x);
+  if (!jcu_chol_factor(L, A, 6, l2)) return false;
+  for (unsigned i = 0; i < 6; ++i) x[i] = b[i];
+  jcu_chol_solve(x, L, 6, 1);
   return true;
 }
 
@@ -206,22 +160,19 @@ bool jc_task_dls_solve6(const double J[36], double l2, const double x[6], double
 
 bool jc_task_spd_inverse6(const double A[36], double Ainv[36]) {
   double L[36];
-  if (!chol6(A, 0.0, L)) return false;
-  for (unsigned c = 0; c < 6; ++c) {
-    double e[6] = {0, 0, 0, 0, 0, 0}, x[6];
-    e[c] = 1.0;
-    chol6_solve(L, e, x);
-    for (unsigned r = 0; r < 6; ++r) Ainv[6 * r + c] = x[r];
-  }
+  if (!jcu_chol_factor(L, A, 6, 0.0)) return false;
+  /* the columns of the identity, solved in place */
+  for (unsigned i = 0; i < 36; ++i) Ainv[i] = (i % 7u == 0u) ? 1.0 : 0.0;
+  jcu_chol_solve(Ainv, L, 6, 6);
   return true;
 }
 
-void jc_task_friction_ff(const jc_ctrl_gains *g, const double qd[JC_NJ], double tau_Nm[JC_NJ]) {
+void jc_ctrl_friction_ff(const jc_ctrl_gains *g, const double qd[JC_NJ], double tau_Nm[JC_NJ]) {
   /* qd / sqrt(qd^2 + eps^2): a smooth sign, so the feed-forward fades out at rest
    * instead of chattering between +-Fc on the velocity noise. */
   const double e2 = g->fric_eps_rad_s * g->fric_eps_rad_s;
   for (unsigned j = 0; j < JC_NJ; ++j) {
-    const double sgn = qd[j] / jc_t_sqrt(qd[j] * qd[j] + e2);
+    const double sgn = qd[j] / jcu_sqrt(qd[j] * qd[j] + e2);
     tau_Nm[j] += g->fric_coulomb_Nm[j] * sgn + g->fric_viscous_Nms_rad[j] * qd[j];
   }
 }
@@ -234,7 +185,7 @@ void jc_task_bias(const jc_ctrl_model *m, const jc_ctrl_gains *g, const double q
   } else {
     jc_model_gravity(m->model, m->data, q, tau_Nm);
   }
-  if (g->friction_ff) jc_task_friction_ff(g, qd, tau_Nm);
+  if (g->friction_ff) jc_ctrl_friction_ff(g, qd, tau_Nm);
   /* Speed governor (see jaco/control.h): damping beyond qd_soft only. */
   for (unsigned j = 0; j < JC_NJ; ++j) {
     const double v = g->jt_qd_soft_rad_s[j];
@@ -245,7 +196,7 @@ void jc_task_bias(const jc_ctrl_model *m, const jc_ctrl_gains *g, const double q
 
 bool jc_task_sat3(double v[3], double vmax) {
   if (!(vmax > 0.0)) return false;
-  const double n = jc_t_sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  const double n = jcu_sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
   if (n <= vmax) return false;
   const double k = vmax / n;
   for (unsigned i = 0; i < 3; ++i) v[i] *= k;
@@ -254,7 +205,7 @@ bool jc_task_sat3(double v[3], double vmax) {
 
 static bool nonneg(const double *v, unsigned n) {
   for (unsigned i = 0; i < n; ++i)
-    if (!jc_ctrl_is_finite(v[i]) || v[i] < 0.0) return false;
+    if (!jcu_is_finite(v[i]) || v[i] < 0.0) return false;
   return true;
 }
 
@@ -271,14 +222,14 @@ jc_ctrl_status jc_task_check_gains(const jc_ctrl_gains *g) {
       !nonneg(g->fric_viscous_Nms_rad, JC_NJ))
     return JC_CTRL_ERR_GAINS;
   for (unsigned j = 0; j < JC_NJ; ++j)
-    if (!jc_ctrl_is_finite(g->pr_qd_max_rad_s[j]) || !(g->pr_qd_max_rad_s[j] > 0.0))
+    if (!jcu_is_finite(g->pr_qd_max_rad_s[j]) || !(g->pr_qd_max_rad_s[j] > 0.0))
       return JC_CTRL_ERR_GAINS;
   const double sc[] = {g->jt_f_max_N, g->jt_mu_max_Nm, g->task_i_pos_max_m_s,
                        g->task_i_ori_max_rad_s, g->dls_mu0, g->dls_lambda_rel, g->fric_eps_rad_s};
   if (!nonneg(sc, sizeof(sc) / sizeof(sc[0]))) return JC_CTRL_ERR_GAINS;
   /* mu lives in [0, 1]; the period is what the integrals assume (0 < dt <= 0.1 s). */
   if (g->dls_mu0 > 1.0) return JC_CTRL_ERR_GAINS;
-  if (!jc_ctrl_is_finite(g->period_s) || !(g->period_s > 0.0) || g->period_s > 0.1)
+  if (!jcu_is_finite(g->period_s) || !(g->period_s > 0.0) || g->period_s > 0.1)
     return JC_CTRL_ERR_GAINS;
   /* With Coulomb feed-forward on, eps = 0 would be a hard sign (chatter at rest). */
   if (g->friction_ff && !(g->fric_eps_rad_s > 0.0)) return JC_CTRL_ERR_GAINS;
@@ -294,14 +245,14 @@ jc_ctrl_status jc_task_check_inputs(const jc_ctrl_model *m, const jc_joint_state
                                     const jc_reference *ref) {
   if (m == NULL || m->model == NULL || m->data == NULL || s == NULL || ref == NULL)
     return JC_CTRL_ERR_NULL;
-  if (!jc_ctrl_finite(s->q_rad, JC_NJ) || !jc_ctrl_finite(s->qd_rad_s, JC_NJ))
+  if (!jcu_all_finite(s->q_rad, JC_NJ) || !jcu_all_finite(s->qd_rad_s, JC_NJ))
     return JC_CTRL_ERR_NONFINITE;
   if (ref->task_valid) {
-    if (!jc_ctrl_finite(ref->x_m, 3) || !jc_ctrl_finite(ref->R_base_ee, 9) ||
-        !jc_ctrl_finite(ref->v_m_s, 3) || !jc_ctrl_finite(ref->w_rad_s, 3))
+    if (!jcu_all_finite(ref->x_m, 3) || !jcu_all_finite(ref->R_base_ee, 9) ||
+        !jcu_all_finite(ref->v_m_s, 3) || !jcu_all_finite(ref->w_rad_s, 3))
       return JC_CTRL_ERR_NONFINITE;
-  } else if (!jc_ctrl_finite(ref->q_rad, JC_NJ) || !jc_ctrl_finite(ref->qd_rad_s, JC_NJ) ||
-             !jc_ctrl_finite(ref->qdd_rad_s2, JC_NJ)) {
+  } else if (!jcu_all_finite(ref->q_rad, JC_NJ) || !jcu_all_finite(ref->qd_rad_s, JC_NJ) ||
+             !jcu_all_finite(ref->qdd_rad_s2, JC_NJ)) {
     return JC_CTRL_ERR_NONFINITE;
   }
   return JC_CTRL_OK;

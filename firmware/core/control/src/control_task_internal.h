@@ -17,9 +17,6 @@ extern const jc_trajectory_ops jc_traj_ops_quintic;
 
 #define JC_T_AA_THRESHOLD_RAD 0.03 /* the thesis's angle-axis threshold (section 4.1.2) */
 
-/* sqrt without libm (Newton from an exponent-halved seed); 0 for x <= 0, NaN for NaN. */
-double jc_t_sqrt(double x);
-
 /* Measured flange state: pose, base-frame Jacobian, twist (base frame). */
 typedef struct jc_task_meas {
   double p_m[3];
@@ -67,8 +64,6 @@ bool jc_task_dls_solve6(const double J[36], double l2, const double x[6], double
  * speed governor's damping (jt_qd_soft_rad_s, jt_kd_soft_Nms_rad). */
 void jc_task_bias(const jc_ctrl_model *m, const jc_ctrl_gains *g, const double q[JC_NJ],
                   const double qd[JC_NJ], double tau_Nm[JC_NJ]);
-/* Coulomb + viscous feed-forward only (adds to tau). */
-void jc_task_friction_ff(const jc_ctrl_gains *g, const double qd[JC_NJ], double tau_Nm[JC_NJ]);
 
 /* Saturates |v| (3-vector) to vmax (vmax <= 0: no limit); true if it did. */
 bool jc_task_sat3(double v[3], double vmax);

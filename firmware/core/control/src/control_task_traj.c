@@ -21,8 +21,6 @@
  * cubic Hermite splines (q and qd at each knot; qd from J^-1 X'). */
 #include "control_task_internal.h"
 
-#define PI 3.14159265358979323846
-
 void jc_traj_params_default_task(jc_traj_params *p) {
   /* eq 5.2 */
   static const double x0[3] = {0.212444, -0.257293, 0.506643};
@@ -39,12 +37,6 @@ void jc_traj_params_default_task(jc_traj_params *p) {
   static const double qh[JC_NJ] = {1.4835298641951802, 1.3526301702956054, 2.5743606466916362,
                                         -2.0821777976415813, -1.6982053824680385, 2.8902652413026098};
   memcpy(p->q_f_rad, qh, sizeof(qh));
-}
-
-static double wrap_pi(double a) {
-  while (a > PI) a -= 2.0 * PI;
-  while (a <= -PI) a += 2.0 * PI;
-  return a;
 }
 
 /* Time scaling s(u), s', s'' (per second) for u = t / tf clamped to [0, 1]. */
@@ -114,7 +106,7 @@ static void task_path(const jc_trajectory *t, bool quintic, double t_s, jc_refer
   double e[3], ed[3], edd[3];
   for (unsigned i = 0; i < 3; ++i) {
     const double dx = p->x_f_m[i] - pl->x0_m[i];
-    const double de = wrap_pi(p->euler_f_rad[i] - pl->euler0_rad[i]);
+    const double de = jcu_wrap_pi(p->euler_f_rad[i] - pl->euler0_rad[i]);
     ref->x_m[i] = pl->x0_m[i] + dx * s;
     ref->v_m_s[i] = dx * sd;
     ref->a_m_s2[i] = dx * sdd;
@@ -130,10 +122,10 @@ static void task_path(const jc_trajectory *t, bool quintic, double t_s, jc_refer
 
 static jc_ctrl_status task_init(jc_trajectory *t) {
   const jc_traj_params *p = &t->params;
-  if (!jc_ctrl_is_finite(p->duration_s) || !(p->duration_s > 0.0) || p->duration_s > 3600.0)
+  if (!jcu_is_finite(p->duration_s) || !(p->duration_s > 0.0) || p->duration_s > 3600.0)
     return JC_CTRL_ERR_PARAMS;
-  if (!jc_ctrl_finite(p->x_f_m, 3) || !jc_ctrl_finite(p->euler_f_rad, 3) ||
-      !jc_ctrl_finite(p->x_0_m, 3) || !jc_ctrl_finite(p->euler_0_rad, 3))
+  if (!jcu_all_finite(p->x_f_m, 3) || !jcu_all_finite(p->euler_f_rad, 3) ||
+      !jcu_all_finite(p->x_0_m, 3) || !jcu_all_finite(p->euler_0_rad, 3))
     return JC_CTRL_ERR_PARAMS;
   /* The JACO2 reaches 0.9 m; a target beyond 1 m of the base is a unit error. */
   for (unsigned i = 0; i < 3; ++i)
@@ -156,8 +148,8 @@ static double ik_solve(const jc_model_t *mdl, jc_model_data_t *d, const double x
     }
     jc_model_quat_error(d, Rc, R_d, eo); /* flange frame; defined everywhere */
     jc_t_R_vec(Rc, eo, e + 3);
-    res = jc_t_sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) +
-          jc_t_sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5]);
+    res = jcu_sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) +
+          jcu_sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5]);
     if (res < 1e-11) break;
     jc_model_jacobian(mdl, d, q, JCM_FRAME_BASE, J);
     /* dq = J^T (J J^T + l2 I)^-1 e (Levenberg-Marquardt). l = 0.01 is small against
@@ -184,7 +176,7 @@ static void task_start(jc_trajectory *t, bool quintic) {
   /* Kinematics only: the payload does not matter, the nominal model is enough. */
   if (jc_model_init(&mdl, NULL) != JCM_OK) return;
   jc_model_data_reset(&d);
-  if (!jc_ctrl_finite(t->q0_rad, JC_NJ)) return;
+  if (!jcu_all_finite(t->q0_rad, JC_NJ)) return;
   if (t->params.start_from_fk) {
     double T[16], R[9];
     jc_model_fk(&mdl, &d, t->q0_rad, T);
@@ -215,7 +207,7 @@ static void task_start(jc_trajectory *t, bool quintic) {
     if (!jc_task_dls_solve6(J, 1e-4, tw, pl->qd_knot_rad_s[k])) return;
   }
   for (unsigned k = 0; k < JC_TRAJ_KNOTS; ++k)
-    if (!jc_ctrl_finite(pl->q_knot_rad[k], JC_NJ) || !jc_ctrl_finite(pl->qd_knot_rad_s[k], JC_NJ))
+    if (!jcu_all_finite(pl->q_knot_rad[k], JC_NJ) || !jcu_all_finite(pl->qd_knot_rad_s[k], JC_NJ))
       return;
   if (pl->ik_residual_max < 0.05) pl->status = JC_CTRL_OK;
 }
@@ -225,7 +217,7 @@ static void task_eval(const jc_trajectory *t, bool quintic, double t_s, jc_refer
   task_path(t, quintic, t_s, ref);
   if (pl->status != JC_CTRL_OK) {
     /* Unplanned or unreachable: NaN, which the controller and limits refuse. */
-    const double nan = jc_ctrl_nan();
+    const double nan = jcu_nan();
     for (unsigned j = 0; j < JC_NJ; ++j) ref->q_rad[j] = ref->qd_rad_s[j] = ref->qdd_rad_s2[j] = nan;
     ref->x_m[0] = nan;
     return;
@@ -265,9 +257,9 @@ static void quintic_task_eval(const jc_trajectory *t, double t_s, jc_reference *
 /* ---- quintic in joint space ---- */
 static jc_ctrl_status qj_init(jc_trajectory *t) {
   const jc_traj_params *p = &t->params;
-  if (!jc_ctrl_is_finite(p->duration_s) || !(p->duration_s > 0.0) || p->duration_s > 3600.0)
+  if (!jcu_is_finite(p->duration_s) || !(p->duration_s > 0.0) || p->duration_s > 3600.0)
     return JC_CTRL_ERR_PARAMS;
-  if (!jc_ctrl_finite(p->q_f_rad, JC_NJ)) return JC_CTRL_ERR_PARAMS;
+  if (!jcu_all_finite(p->q_f_rad, JC_NJ)) return JC_CTRL_ERR_PARAMS;
   return JC_CTRL_OK;
 }
 
@@ -275,7 +267,7 @@ static void qj_eval(const jc_trajectory *t, double t_s, jc_reference *ref) {
   double s, sd, sdd;
   scaling(true, t_s, t->params.duration_s, &s, &sd, &sdd);
   for (unsigned j = 0; j < JC_NJ; ++j) {
-    const double dq = wrap_pi(t->params.q_f_rad[j] - t->q0_rad[j]);
+    const double dq = jcu_wrap_pi(t->params.q_f_rad[j] - t->q0_rad[j]);
     ref->q_rad[j] = t->q0_rad[j] + dq * s;
     ref->qd_rad_s[j] = dq * sd;
     ref->qdd_rad_s2[j] = dq * sdd;

@@ -1,13 +1,10 @@
 /* Trajectories: hold and the joint sinusoid of eq 5.3 (see jaco/control.h). */
 #include "control_internal.h"
 
-#define PI 3.14159265358979323846
-#define DEG (PI / 180.0)
-
 void jc_traj_params_default(jc_traj_params *p) {
-  for (unsigned j = 0; j < JC_NJ; ++j) p->amplitude_rad[j] = 20.0 * DEG;
+  for (unsigned j = 0; j < JC_NJ; ++j) p->amplitude_rad[j] = 20.0 * JC_DEG2RAD;
   p->period_s = 8.0;
-  p->phase_rad = -PI / 2.0;
+  p->phase_rad = -JC_PI / 2.0;
   jc_traj_params_default_task(p); /* task-space and quintic trajectories */
 }
 
@@ -28,12 +25,12 @@ static void hold_eval(const jc_trajectory *t, double t_s, jc_reference *ref) {
 
 static jc_ctrl_status sin_init(jc_trajectory *t) {
   const jc_traj_params *p = &t->params;
-  if (!jc_ctrl_is_finite(p->period_s) || p->period_s <= 0.0 || !jc_ctrl_is_finite(p->phase_rad))
+  if (!jcu_is_finite(p->period_s) || p->period_s <= 0.0 || !jcu_is_finite(p->phase_rad))
     return JC_CTRL_ERR_PARAMS;
   for (unsigned j = 0; j < JC_NJ; ++j) {
     /* |A| above 90 deg is no longer "around the start pose". */
-    if (!jc_ctrl_is_finite(p->amplitude_rad[j]) || p->amplitude_rad[j] > PI / 2.0 ||
-        p->amplitude_rad[j] < -PI / 2.0)
+    if (!jcu_is_finite(p->amplitude_rad[j]) || p->amplitude_rad[j] > JC_PI / 2.0 ||
+        p->amplitude_rad[j] < -JC_PI / 2.0)
       return JC_CTRL_ERR_PARAMS;
   }
   return JC_CTRL_OK;
@@ -41,7 +38,7 @@ static jc_ctrl_status sin_init(jc_trajectory *t) {
 
 static void sin_eval(const jc_trajectory *t, double t_s, jc_reference *ref) {
   const jc_traj_params *p = &t->params;
-  const double w = 2.0 * PI / p->period_s;
+  const double w = 2.0 * JC_PI / p->period_s;
   const double ph = w * t_s + p->phase_rad;
   const double s = jc_sin(ph), c = jc_cos(ph), s0 = jc_sin(p->phase_rad);
   for (unsigned j = 0; j < JC_NJ; ++j) {
