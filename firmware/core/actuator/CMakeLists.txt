@@ -9,7 +9,7 @@ add_library(jaco_core_actuator STATIC
 add_library(jaco::core_actuator ALIAS jaco_core_actuator)
 target_include_directories(jaco_core_actuator PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(jaco_core_actuator PUBLIC jaco::model_double jaco::rs485_proto)
+target_link_libraries(jaco_core_actuator PUBLIC jaco::model_double jaco::rs485_proto PRIVATE jaco::core_math)
 jaco_strict_warnings(jaco_core_actuator)
 if(CMAKE_CROSSCOMPILING)
   target_compile_options(jaco_core_actuator PRIVATE -ffreestanding)

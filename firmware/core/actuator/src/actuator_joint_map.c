@@ -2,14 +2,10 @@
 #include <string.h>
 
 #include "jaco/actuator.h"
+#include "jaco/core_math.h"
 
 /* The bus's joint addresses (rs485_proto) and the arm's joints are the same six. */
 _Static_assert(JC_NJ == RS_NUM_JOINTS, "one actuator address per joint");
-
-#define PI 3.14159265358979323846
-#define DEG (PI / 180.0)
-
-static bool is_finite(double x) { return (x - x) == 0.0; }
 
 const char *jc_act_status_name(jc_act_status s) {
   switch (s) {
@@ -31,20 +27,13 @@ void jc_joint_map_cfg_default(jc_joint_map_cfg *cfg) {
   }
 }
 
-/* Wrap to (-pi, pi] (only for small differences of the model's wrapped output). */
-static double wrap_pi(double a) {
-  while (a > PI) a -= 2.0 * PI;
-  while (a <= -PI) a += 2.0 * PI;
-  return a;
-}
-
 jc_act_status jc_joint_map_init(jc_joint_map *jm, const jc_joint_map_cfg *cfg,
                                 jc_model_data_t *d) {
   if (jm == NULL || cfg == NULL || d == NULL) return JC_ACT_ERR_NULL;
   for (unsigned j = 0; j < JC_NJ; ++j) {
     if ((cfg->sign[j] != 1 && cfg->sign[j] != -1) ||
         (cfg->torque_meas_sign[j] != 1 && cfg->torque_meas_sign[j] != -1) ||
-        !is_finite(cfg->zero_offset_deg[j]) || cfg->zero_offset_deg[j] > 3600.0 ||
+        !jcu_is_finite(cfg->zero_offset_deg[j]) || cfg->zero_offset_deg[j] > 3600.0 ||
         cfg->zero_offset_deg[j] < -3600.0)
       return JC_ACT_ERR_CONFIG;
   }
@@ -57,10 +46,10 @@ jc_act_status jc_joint_map_init(jc_joint_map *jm, const jc_joint_map_cfg *cfg,
   jc_model_robot_deg_to_dh_rad(d, zero, q0);
   jc_model_robot_deg_to_dh_rad(d, ten, q10);
   for (unsigned j = 0; j < JC_NJ; ++j) {
-    double sigma = wrap_pi(q10[j] - q0[j]) > 0.0 ? 1.0 : -1.0;
+    double sigma = jcu_wrap_pi(q10[j] - q0[j]) > 0.0 ? 1.0 : -1.0;
     double s = (double)cfg->sign[j] * sigma;
-    jm->pos_scale_rad_per_deg[j] = s * DEG;
-    jm->pos_offset_rad[j] = q0[j] + sigma * cfg->zero_offset_deg[j] * DEG;
+    jm->pos_scale_rad_per_deg[j] = s * JC_DEG2RAD;
+    jm->pos_offset_rad[j] = q0[j] + sigma * cfg->zero_offset_deg[j] * JC_DEG2RAD;
     jm->tau_cmd_scale[j] = s;
     jm->tau_meas_scale[j] = s * (double)cfg->torque_meas_sign[j];
     jm->sigma[j] = sigma;
@@ -90,5 +79,5 @@ double jc_joint_map_tau_cmd_actuator_Nm(const jc_joint_map *jm, unsigned j, doub
 }
 
 double jc_joint_map_robot_deg_to_q_rad(const jc_joint_map *jm, unsigned j, double robot_deg) {
-  return jm->sigma[j] * robot_deg * DEG + jm->robot0_rad[j];
+  return jm->sigma[j] * robot_deg * JC_DEG2RAD + jm->robot0_rad[j];
 }

@@ -3,9 +3,6 @@
 
 #include "runtime_internal.h"
 
-#define PI 3.14159265358979323846
-#define DEG (PI / 180.0)
-
 const char *jc_rt_status_name(jc_rt_status s) {
   switch (s) {
     case JC_RT_OK: return "OK";
@@ -91,7 +88,7 @@ jc_rt_status jc_config_set_position_limits_robot_deg(jc_config *cfg, const doubl
   jc_joint_map_cfg_default(&id);
   if (jc_joint_map_init(&jm, &id, &d) != JC_ACT_OK) return JC_RT_ERR_CONFIG;
   for (unsigned j = 0; j < JC_NJ; ++j) {
-    if (!rt_finite(min_robot_deg[j]) || !rt_finite(max_robot_deg[j]) ||
+    if (!jcu_is_finite(min_robot_deg[j]) || !jcu_is_finite(max_robot_deg[j]) ||
         !(min_robot_deg[j] < max_robot_deg[j]))
       return JC_RT_ERR_CONFIG;
     double a = jc_joint_map_robot_deg_to_q_rad(&jm, j, min_robot_deg[j]);
@@ -107,8 +104,6 @@ static bool name_ok(const char *s) {
     if (s[i] == '\0') return i > 0u;
   return false;
 }
-
-static bool ffinite(float x) { return (x - x) == 0.0f; }
 
 /* The name of the first invalid field, or NULL. */
 static const char *check_config(const jc_config *c) {
@@ -132,7 +127,7 @@ static const char *check_config(const jc_config *c) {
     default: return "limits.track_rot_err_max_rad";
   }
   for (unsigned j = 0; j < JC_NJ; ++j) {
-    if (!ffinite(c->torque_safety_max_Nm[j]) || c->torque_safety_max_Nm[j] <= 0.0f ||
+    if (!jcu_is_finite_f(c->torque_safety_max_Nm[j]) || c->torque_safety_max_Nm[j] <= 0.0f ||
         /* float32 on the wire: 6.8 rounds up to 6.8000002, allow that rounding */
         (double)c->torque_safety_max_Nm[j] > (j < 3u ? JC_ARM_PEAK_TORQUE_BIG_NM : JC_ARM_PEAK_TORQUE_SMALL_NM) * (1.0 + 1e-6))
       return "torque_safety_max_Nm";
@@ -140,33 +135,33 @@ static const char *check_config(const jc_config *c) {
      * limits allow is clamped there and reported as error 9. */
     if ((double)c->torque_safety_max_Nm[j] < c->limits.tau_max_Nm[j] * (1.0 - 1e-6))
       return "torque_safety_max_Nm (below limits.tau_max_Nm)";
-    if (!rt_finite(c->start_pose_robot_deg[j])) return "start_pose_robot_deg";
-    if (!rt_finite(c->gains.kp_1_s2[j]) || c->gains.kp_1_s2[j] < 0.0) return "gains.kp";
-    if (!rt_finite(c->gains.kd_1_s[j]) || c->gains.kd_1_s[j] < 0.0) return "gains.kd";
+    if (!jcu_is_finite(c->start_pose_robot_deg[j])) return "start_pose_robot_deg";
+    if (!jcu_is_finite(c->gains.kp_1_s2[j]) || c->gains.kp_1_s2[j] < 0.0) return "gains.kp";
+    if (!jcu_is_finite(c->gains.kd_1_s[j]) || c->gains.kd_1_s[j] < 0.0) return "gains.kd";
   }
-  if (!ffinite(c->torque_safety_factor) || c->torque_safety_factor <= 0.0f) return "torque_safety_factor";
-  if (!ffinite(c->torque_inactivity_ms) || c->torque_inactivity_ms < 0.0f ||
+  if (!jcu_is_finite_f(c->torque_safety_factor) || c->torque_safety_factor <= 0.0f) return "torque_safety_factor";
+  if (!jcu_is_finite_f(c->torque_inactivity_ms) || c->torque_inactivity_ms < 0.0f ||
       c->torque_inactivity_ms > 60000.0f)
     return "torque_inactivity_ms";
-  if (!ffinite(c->torque_params1_velocity_limit_filter) ||
-      !ffinite(c->torque_params1_feedforward_filter) || !ffinite(c->torque_params1_error_resend_ms))
+  if (!jcu_is_finite_f(c->torque_params1_velocity_limit_filter) ||
+      !jcu_is_finite_f(c->torque_params1_feedforward_filter) || !jcu_is_finite_f(c->torque_params1_error_resend_ms))
     return "torque_params1";
-  if (!rt_finite(c->start_pose_tol_deg) || c->start_pose_tol_deg <= 0.0) return "start_pose_tol_deg";
-  if (!rt_finite(c->gravity_check_tol_Nm) || c->gravity_check_tol_Nm < 0.0) return "gravity_check_tol_Nm";
+  if (!jcu_is_finite(c->start_pose_tol_deg) || c->start_pose_tol_deg <= 0.0) return "start_pose_tol_deg";
+  if (!jcu_is_finite(c->gravity_check_tol_Nm) || c->gravity_check_tol_Nm < 0.0) return "gravity_check_tol_Nm";
   if (c->max_consecutive_misses < 1u) return "max_consecutive_misses";
   if (c->mode_status_word_0x17 < -1 || c->mode_status_word_0x17 > 3 || c->mode_status_torque_bit > 31u ||
       (c->mode_status_word_0x17 >= 0 && c->replies_per_cmd != 3u))
     return "mode_status_word_0x17";
   if (c->stop_ramp_ns < 0 || c->stop_ramp_ns > 60000000000) return "stop_ramp_ns";
   if (c->stop_brake_ns < 0 || c->stop_brake_ns > 60000000000) return "stop_brake_ns";
-  if (!rt_finite(c->stop_rest_rad_s) || c->stop_rest_rad_s <= 0.0) return "stop_rest_rad_s";
+  if (!jcu_is_finite(c->stop_rest_rad_s) || c->stop_rest_rad_s <= 0.0) return "stop_rest_rad_s";
   if (c->entry_blend_ns < 0 || c->entry_blend_ns > 60000000000) return "entry_blend_ns";
   for (unsigned j = 0; j < JC_NJ; ++j)
-    if (!rt_finite(c->gravity_meas_max_dev_Nm[j]) || c->gravity_meas_max_dev_Nm[j] <= 0.0)
+    if (!jcu_is_finite(c->gravity_meas_max_dev_Nm[j]) || c->gravity_meas_max_dev_Nm[j] <= 0.0)
       return "gravity_meas_max_dev_Nm";
   if (c->stop_switch_attempts < 1u || c->stop_switch_attempts > 100u) return "stop_switch_attempts";
   if (c->vel_source != JC_VEL_ACTUATOR && c->vel_source != JC_VEL_FINITE_DIFF) return "vel_source";
-  if (!rt_finite(c->fd_hold_eps_rad) || c->fd_hold_eps_rad < 0.0) return "fd_hold_eps_rad";
+  if (!jcu_is_finite(c->fd_hold_eps_rad) || c->fd_hold_eps_rad < 0.0) return "fd_hold_eps_rad";
   if (!name_ok(c->controller) || jc_controller_find(c->controller) == NULL) return "controller";
   if (!name_ok(c->trajectory) || jc_trajectory_find(c->trajectory) == NULL) return "trajectory";
   /* The hold controller ignores the reference: pairing it with a moving

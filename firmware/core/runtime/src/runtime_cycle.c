@@ -112,10 +112,10 @@ uint8_t jc_rt_update_state(jc_runtime *rt, uint8_t mask, uint16_t motion_cmd) {
 }
 
 void jc_rt_update_gravity(jc_runtime *rt) {
-  if (!jc_all_finite(rt->state.q_rad, JC_NJ)) return;
+  if (!jcu_all_finite(rt->state.q_rad, JC_NJ)) return;
   double g[JC_NJ];
   jc_model_gravity(&rt->model, &rt->mdata, rt->state.q_rad, g);
-  if (jc_all_finite(g, JC_NJ)) memcpy(rt->g_last_Nm, g, sizeof(g));
+  if (jcu_all_finite(g, JC_NJ)) memcpy(rt->g_last_Nm, g, sizeof(g));
 }
 
 jc_act_status jc_rt_send_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ]) {

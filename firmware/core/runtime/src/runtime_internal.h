@@ -2,12 +2,12 @@
 #ifndef JACO_RUNTIME_INTERNAL_H
 #define JACO_RUNTIME_INTERNAL_H
 
+#include "jaco/core_math.h"
 #include "jaco/runtime.h"
 
 #define RT_ALL_JOINTS 0x3Fu
 #define RT_NO_JOINT 0xFFu
 
-static inline bool rt_finite(double x) { return (x - x) == 0.0; }
 
 /* Latches a fault (first reason kept) and starts the stop sequence if any
  * actuator may be in torque mode, else releases. */

@@ -3,8 +3,6 @@
 
 #include "runtime_internal.h"
 
-#define PI 3.14159265358979323846
-#define DEG (PI / 180.0)
 
 static uint8_t joint_addr(unsigned j) { return (uint8_t)(RS_ADDR_JOINT_FIRST + j); }
 
@@ -70,7 +68,7 @@ static jc_step step_check_pose(jc_runtime *rt) {
     for (unsigned j = 0; j < JC_NJ; ++j) {
       double q_start = jc_joint_map_robot_deg_to_q_rad(&rt->jmap, j, c->start_pose_robot_deg[j]);
       double e = rt->state.q_rad[j] - q_start;
-      if (e > c->start_pose_tol_deg * DEG || e < -c->start_pose_tol_deg * DEG)
+      if (e > c->start_pose_tol_deg * JC_DEG2RAD || e < -c->start_pose_tol_deg * JC_DEG2RAD)
         return fail(rt, JC_REASON_POSE_MISMATCH, (uint8_t)j);
     }
   }

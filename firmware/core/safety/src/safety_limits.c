@@ -1,16 +1,8 @@
 /* The final limit check: every torque command passes here before encoding. */
 #include <string.h>
 
+#include "jaco/core_math.h"
 #include "jaco/safety.h"
-
-/* Finite iff x - x == 0: NaN - NaN and inf - inf are NaN (no libm needed). */
-static bool is_finite(double x) { return (x - x) == 0.0; }
-
-bool jc_all_finite(const double *v, size_t n) {
-  for (size_t i = 0; i < n; ++i)
-    if (!is_finite(v[i])) return false;
-  return true;
-}
 
 static double clamp(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
 
@@ -23,7 +15,7 @@ void jc_limits_default(jc_limits_cfg *cfg) {
      * cycle), slow enough that one bad cycle cannot kick the arm. */
     cfg->tau_rate_Nm_per_cycle[j] = big ? 0.5 : 0.25;
     cfg->qd_max_rad_s[j] =
-        (big ? JC_ARM_NO_LOAD_SPEED_BIG_DPS : JC_ARM_NO_LOAD_SPEED_SMALL_DPS) * (3.14159265358979323846 / 180.0);
+        (big ? JC_ARM_NO_LOAD_SPEED_BIG_DPS : JC_ARM_NO_LOAD_SPEED_SMALL_DPS) * JC_DEG2RAD;
     /* The actuators' own software range after start-up: +-27.7 turns
      * (Appendix E/F); they report unwrapped angles, never folded. */
     cfg->q_min_rad[j] = -174.0;  /* 27.7 turns = 174.05 rad, rounded in */
@@ -40,18 +32,18 @@ void jc_limits_default(jc_limits_cfg *cfg) {
 int jc_limits_validate(const jc_limits_cfg *cfg) {
   for (unsigned j = 0; j < JC_NJ; ++j) {
     double peak = j < 3u ? JC_ARM_PEAK_TORQUE_BIG_NM : JC_ARM_PEAK_TORQUE_SMALL_NM;
-    if (!is_finite(cfg->tau_max_Nm[j]) || cfg->tau_max_Nm[j] <= 0.0 || cfg->tau_max_Nm[j] > peak)
+    if (!jcu_is_finite(cfg->tau_max_Nm[j]) || cfg->tau_max_Nm[j] <= 0.0 || cfg->tau_max_Nm[j] > peak)
       return 1;
-    if (!is_finite(cfg->tau_rate_Nm_per_cycle[j]) || cfg->tau_rate_Nm_per_cycle[j] <= 0.0)
+    if (!jcu_is_finite(cfg->tau_rate_Nm_per_cycle[j]) || cfg->tau_rate_Nm_per_cycle[j] <= 0.0)
       return 2;
-    if (!is_finite(cfg->qd_max_rad_s[j]) || cfg->qd_max_rad_s[j] <= 0.0) return 3;
-    if (!is_finite(cfg->q_min_rad[j]) || !is_finite(cfg->q_max_rad[j]) ||
+    if (!jcu_is_finite(cfg->qd_max_rad_s[j]) || cfg->qd_max_rad_s[j] <= 0.0) return 3;
+    if (!jcu_is_finite(cfg->q_min_rad[j]) || !jcu_is_finite(cfg->q_max_rad[j]) ||
         !(cfg->q_min_rad[j] < cfg->q_max_rad[j]))
       return 4;
-    if (!is_finite(cfg->track_err_max_rad[j]) || cfg->track_err_max_rad[j] <= 0.0) return 5;
+    if (!jcu_is_finite(cfg->track_err_max_rad[j]) || cfg->track_err_max_rad[j] <= 0.0) return 5;
   }
-  if (!is_finite(cfg->track_pos_err_max_m) || cfg->track_pos_err_max_m <= 0.0) return 6;
-  if (!is_finite(cfg->track_rot_err_max_rad) || cfg->track_rot_err_max_rad <= 0.0) return 7;
+  if (!jcu_is_finite(cfg->track_pos_err_max_m) || cfg->track_pos_err_max_m <= 0.0) return 6;
+  if (!jcu_is_finite(cfg->track_rot_err_max_rad) || cfg->track_rot_err_max_rad <= 0.0) return 7;
   return 0;
 }
 
@@ -79,12 +71,12 @@ void jc_limits_apply_task(const jc_limits_cfg *cfg, const double tau_in_Nm[JC_NJ
 
   /* Non-finite inputs are faults first: they outrank every other reason. */
   for (unsigned j = 0; j < JC_NJ; ++j) {
-    if (!is_finite(tau_in_Nm[j])) {
+    if (!jcu_is_finite(tau_in_Nm[j])) {
       out->flags |= JC_LIM_TAU_NONFINITE;
       set_fault(out, JC_REASON_NONFINITE, j);
     }
-    if (check_state && (!is_finite(q_rad[j]) || !is_finite(qd_rad_s[j]) ||
-                        (q_ref_rad != NULL && !is_finite(q_ref_rad[j])))) {
+    if (check_state && (!jcu_is_finite(q_rad[j]) || !jcu_is_finite(qd_rad_s[j]) ||
+                        (q_ref_rad != NULL && !jcu_is_finite(q_ref_rad[j])))) {
       out->flags |= JC_LIM_STATE_NONFINITE;
       set_fault(out, JC_REASON_NONFINITE, j);
     }
@@ -92,7 +84,7 @@ void jc_limits_apply_task(const jc_limits_cfg *cfg, const double tau_in_Nm[JC_NJ
   bool task_ok = false;
   if (check_state && task != NULL) {
     const double *e = task->pos_err_m;
-    task_ok = is_finite(e[0]) && is_finite(e[1]) && is_finite(e[2]) && is_finite(task->rot_err_rad);
+    task_ok = jcu_is_finite(e[0]) && jcu_is_finite(e[1]) && jcu_is_finite(e[2]) && jcu_is_finite(task->rot_err_rad);
     if (!task_ok) {
       out->flags |= JC_LIM_STATE_NONFINITE;
       set_fault(out, JC_REASON_NONFINITE, 0xFFu);
@@ -104,9 +96,9 @@ void jc_limits_apply_task(const jc_limits_cfg *cfg, const double tau_in_Nm[JC_NJ
     const double rate = cfg->tau_rate_Nm_per_cycle[j];
     /* The previous command is the anchor of the rate limit; bound it too so
      * the output is within the magnitude limit even if a caller got it wrong. */
-    double prev = is_finite(tau_prev_Nm[j]) ? clamp(tau_prev_Nm[j], -tmax, tmax) : 0.0;
+    double prev = jcu_is_finite(tau_prev_Nm[j]) ? clamp(tau_prev_Nm[j], -tmax, tmax) : 0.0;
     double t = tau_in_Nm[j];
-    if (!is_finite(t)) t = prev;
+    if (!jcu_is_finite(t)) t = prev;
     if (t > tmax || t < -tmax) {
       out->flags |= JC_LIM_TAU_CLAMPED;
       t = clamp(t, -tmax, tmax);
@@ -117,7 +109,7 @@ void jc_limits_apply_task(const jc_limits_cfg *cfg, const double tau_in_Nm[JC_NJ
     }
     out->tau_cmd_Nm[j] = clamp(t, -tmax, tmax);
 
-    if (!check_state || !is_finite(q_rad[j]) || !is_finite(qd_rad_s[j])) continue;
+    if (!check_state || !jcu_is_finite(q_rad[j]) || !jcu_is_finite(qd_rad_s[j])) continue;
     if (qd_rad_s[j] > cfg->qd_max_rad_s[j] || qd_rad_s[j] < -cfg->qd_max_rad_s[j]) {
       out->flags |= JC_LIM_VELOCITY;
       set_fault(out, JC_REASON_VELOCITY_LIMIT, j);
@@ -126,7 +118,7 @@ void jc_limits_apply_task(const jc_limits_cfg *cfg, const double tau_in_Nm[JC_NJ
       out->flags |= JC_LIM_POSITION;
       set_fault(out, JC_REASON_POSITION_LIMIT, j);
     }
-    if (q_ref_rad != NULL && is_finite(q_ref_rad[j])) {
+    if (q_ref_rad != NULL && jcu_is_finite(q_ref_rad[j])) {
       double e = q_ref_rad[j] - q_rad[j];
       if (e > cfg->track_err_max_rad[j] || e < -cfg->track_err_max_rad[j]) {
         out->flags |= JC_LIM_TRACKING;

@@ -195,9 +195,6 @@ void jc_limits_apply_task(const jc_limits_cfg *cfg, const double tau_in_Nm[JC_NJ
                           const double qd_rad_s[JC_NJ], const double *q_ref_rad,
                           const jc_task_track *task, bool check_state, jc_limit_out *out);
 
-/* True if every element is finite (no NaN, no inf). */
-bool jc_all_finite(const double *v, size_t n);
-
 /* ---------------------------------------------------------------- telemetry + recorder */
 
 /* One cycle as the port publishes it and the flight recorder keeps it. */
