@@ -10,7 +10,7 @@ endif()
 # Everything but main() in a library, so tests can check option handling.
 add_library(jaco_fw_app STATIC src/fw_options.c src/fw_stats.c src/fw_telemetry.c)
 target_include_directories(jaco_fw_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(jaco_fw_app PUBLIC jaco::core_runtime jaco::port_posix jaco_lcmtypes m)
+target_link_libraries(jaco_fw_app PUBLIC jaco::core_runtime jaco::core_math jaco::port_posix jaco_lcmtypes m)
 jaco_warnings(jaco_fw_app)
 
 add_executable(jaco-fw src/fw_main.c)

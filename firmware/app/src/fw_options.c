@@ -6,8 +6,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define PI 3.14159265358979323846
-#define RAD2DEG (180.0 / PI)
+#include "jaco/core_math.h"
+
+#define RAD2DEG JC_RAD2DEG /* options in degrees, the core in rad */
 
 static const char *const k_framing[] = {"raw", "framed", NULL};
 static const char *const k_clock[] = {"realtime", "lockstep", NULL};

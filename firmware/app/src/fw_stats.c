@@ -3,7 +3,7 @@
 #include <math.h>
 #include <string.h>
 
-#define RAD2DEG (180.0 / 3.14159265358979323846)
+#include "jaco/core_math.h"
 
 void fw_hist_reset(fw_hist *h)
 {
@@ -80,7 +80,7 @@ void fw_stats_add_record(fw_stats *s, const jc_cycle_record *r)
   }
   fw_hist_add(&s->compute, r->compute_ns);
   for (unsigned j = 0; j < JC_NJ; j++) {
-    double e = (r->q_ref_rad[j] - r->q_rad[j]) * RAD2DEG;
+    double e = (r->q_ref_rad[j] - r->q_rad[j]) * JC_RAD2DEG;
     s->err_sq_sum_deg2[j] += e * e;
     if (fabs(e) > s->err_max_deg[j]) {
       s->err_max_deg[j] = fabs(e);
