@@ -1,10 +1,20 @@
-/* Scalar helpers of jaco/core_math.h: finiteness of a vector, sqrt, angle wrapping. */
+/* Scalar helpers of jaco/core_math.h: finiteness of a vector, NaN, sqrt, angle wrapping. */
 #include "jaco/core_math.h"
+
+#include <stdint.h>
+#include <string.h>
 
 bool jcu_all_finite(const double *v, size_t n) {
   for (size_t i = 0; i < n; ++i)
     if (!jcu_is_finite(v[i])) return false;
   return true;
+}
+
+double jcu_nan(void) {
+  const uint64_t bits = 0x7FF8000000000000ull;
+  double d;
+  memcpy(&d, &bits, sizeof d);
+  return d;
 }
 
 double jcu_sqrt(double x) {

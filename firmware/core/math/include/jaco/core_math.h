@@ -18,8 +18,6 @@
 
 #include <stdbool.h>
 #include <stddef.h>
-#include <stdint.h>
-#include <string.h>
 
 #define JC_PI 3.14159265358979323846
 #define JC_DEG2RAD (JC_PI / 180.0) /* rad per degree */
@@ -33,13 +31,9 @@ static inline bool jcu_is_finite_f(float x) { return (x - x) == 0.0f; }
 /* True if every one of the n elements is finite (true for n == 0). */
 bool jcu_all_finite(const double *v, size_t n);
 
-/* A quiet NaN (0x7FF8000000000000). */
-static inline double jcu_nan(void) {
-  const uint64_t bits = 0x7FF8000000000000ull;
-  double d;
-  memcpy(&d, &bits, sizeof d);
-  return d;
-}
+/* A quiet NaN (0x7FF8000000000000). Out of line: the model's fixed build includes this
+ * header with -mgeneral-regs-only, where no inline function may return a double. */
+double jcu_nan(void);
 
 /* sqrt(x) for x > 0 (Newton from an exponent-halved seed, 4 steps: the result of the
  * model's double build, within 1 ulp of the correctly rounded root for normal x);
