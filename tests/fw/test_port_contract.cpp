@@ -5,6 +5,8 @@
 // records SIGTERM/SIGINT. The pty pair is the fixture (what hostsim offers).
 #include <gtest/gtest.h>
 
+#include "pty_pair.hpp"
+
 #include <fcntl.h>
 #include <pty.h>
 #include <unistd.h>
@@ -23,37 +25,6 @@ extern "C" {
 
 namespace {
 
-struct Pty {
-  int master = -1;
-  std::string slave_path;
-  Pty()
-  {
-    int slave = -1;
-    char name[256];
-    if (openpty(&master, &slave, name, nullptr, nullptr) == 0) {
-      slave_path = name;
-      close(slave);
-      fcntl(master, F_SETFL, fcntl(master, F_GETFL) | O_NONBLOCK);
-    }
-  }
-  ~Pty()
-  {
-    if (master >= 0) close(master);
-  }
-  // Reads from the master until n bytes or 500 ms.
-  std::vector<uint8_t> take(size_t n) const
-  {
-    std::vector<uint8_t> v(n);
-    size_t got = 0;
-    int64_t until = port_clock_now_ns() + 500000000;
-    while (got < n && port_clock_now_ns() < until) {
-      ssize_t r = read(master, v.data() + got, n - got);
-      if (r > 0) got += (size_t)r;
-    }
-    v.resize(got);
-    return v;
-  }
-};
 
 TEST(PortContractClock, MonotonicAndWaitsForAbsoluteDeadlines)
 {

@@ -2,6 +2,8 @@
 // reads and writes against absolute deadlines, rate fallback, hang-up.
 #include <gtest/gtest.h>
 
+#include "pty_pair.hpp"
+
 #include <fcntl.h>
 #include <pty.h>
 #include <unistd.h>
@@ -15,25 +17,6 @@ extern "C" {
 }
 
 namespace {
-
-struct Pty {
-  int master = -1;
-  std::string slave_path;
-  Pty()
-  {
-    int slave = -1;
-    char name[256];
-    if (openpty(&master, &slave, name, nullptr, nullptr) == 0) {
-      slave_path = name;
-      close(slave);  // the port opens it by path, like jaco-fw does
-      fcntl(master, F_SETFL, fcntl(master, F_GETFL) | O_NONBLOCK);
-    }
-  }
-  ~Pty()
-  {
-    if (master >= 0) close(master);
-  }
-};
 
 TEST(PortSerial, OpensPtyRawAndReportsIt)
 {
