@@ -55,9 +55,10 @@ typedef enum rs_status {
 const char *rs_status_name(rs_status_t st);
 
 /* ------------------------------------------------------------- addresses */
-/* The allowed address set is explicit (kinova-rs485.md): the host (Kinova API
- * and this controller) is 0x00, the six joints 0x10..0x15 (base to wrist),
- * the three finger actuators 0x16..0x18. Nothing else is plausible. */
+/* The allowed address set is explicit (docs/protocol.md, "Addresses and
+ * validation"): the host (Kinova API and this controller) is 0x00, the six
+ * joints 0x10..0x15 (base to wrist), the three finger actuators 0x16..0x18.
+ * Nothing else is plausible. */
 #define RS_ADDR_HOST 0x00u
 #define RS_ADDR_JOINT_FIRST 0x10u
 #define RS_ADDR_JOINT_LAST 0x15u
