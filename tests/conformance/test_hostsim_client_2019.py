@@ -11,9 +11,10 @@ expects of the real arm:
      reply is read, each answered by 0x3F;
   3. torque-mode entry: test torques (0x200) then 0x203(1) without any 0x201,
      repeated until every joint answers 0x204 = 257;
-  4. torque loop: 0x200 with the torques the arm reported at the neutral pose,
-     each answered by exactly one 0x15 (position, velocity, torque plausible);
-     timed like the client: write six, sleep 1250 us, read what is there;
+  4. torque loop: 0x200 with the torques the arm reported at the neutral pose
+     (plus a PD that keeps the arm on that unstable pose), each answered by
+     exactly one 0x15 (position, velocity, torque plausible); timed like the
+     client: write six, sleep 1250 us, read what is there;
   5. exit: 0x203(0) -> 0x204 = 1; then a position move with 0x10, answered by
      0x11 read like 0x02 (position f32[1], torque f32[3]), converging.
 
@@ -40,6 +41,11 @@ READ_AFTER_S = 0.00125      # the client's fixed sleep between write and read
 # cycles whose six replies are all there at 1250 us is measured and printed;
 # only a loose floor is asserted here (the tight figure is a benchmark's).
 ALL_REPLIES_FLOOR = 0.25
+# The arm's torque sensor reads a bias at rest, so the reported neutral torques
+# alone let a joint creep, and the candle is unstable under gravity: a PD
+# around the neutral pose, stiffer than gravity there, keeps the arm on it.
+HOLD_KP_NM_DEG = (1.0, 1.0, 1.0, 0.05, 0.05, 0.05)
+HOLD_KD_NM_DEGS = (0.1, 0.1, 0.1, 0.002, 0.002, 0.002)
 MOVE_DEG = 10.0
 MOVE_TOL_DEG = 0.5
 MOVE_TIME_S = 4.0
@@ -64,6 +70,13 @@ def by_joint(msgs):
         if m.src in out:
             out[m.src].append(m)
     return out
+
+
+def hold_torque(k, tau0, p, v):
+    """Holding torque of joint index k: the neutral-pose torque plus a weak PD, Nm."""
+    t = tau0 + HOLD_KP_NM_DEG[k] * (NEUTRAL_DEG - p) - HOLD_KD_NM_DEGS[k] * v
+    lim = 0.5 * PEAK_TORQUE_NM[k]
+    return f32_round(max(-lim, min(lim, t)))
 
 
 def headers_ok(msgs, cmd):
@@ -105,6 +118,7 @@ def run(c, port):
             len(got) == 6 and headers_ok(got, SEND_ACTUALPOSITION) and all(len(j[a]) == 1 for a in JOINTS),
             " ".join(repr(m) for m in got))
     pos = {a: NEUTRAL_DEG for a in JOINTS}
+    vel = {a: 0.0 for a in JOINTS}
     tau0 = {a: 0.0 for a in JOINTS}
     for a in JOINTS:
         if j[a]:
@@ -146,7 +160,8 @@ def run(c, port):
             w3 = torque_word3(ABR_KP[k], ABR_CONTROL_MODE, 0)
             if a in switched:
                 # A joint already in torque mode holds the arm: its neutral torque.
-                cmds.append(Msg(POS_TORQUE, HOST, a, words(pos[a], 0, f32_round(tau0[a]), w3)))
+                tau = hold_torque(k, tau0[a], pos[a], vel[a])
+                cmds.append(Msg(POS_TORQUE, HOST, a, words(pos[a], 0, tau, w3)))
             else:
                 # Test torque: torque word 0, the measured torque as an integer in word 1.
                 cmds.append(Msg(POS_TORQUE, HOST, a, words(pos[a], int(tau0[a]), 0.0, w3)))
@@ -156,8 +171,8 @@ def run(c, port):
         for m in got:
             if m.cmd == ALL_VALUES_1 and m.src in JOINTS and m.dst == HOST:
                 replies_200 += 1
-                if finite(m.f32(1)):
-                    pos[m.src] = m.f32(1)
+                if finite(m.f32(1), m.f32(2)):
+                    pos[m.src], vel[m.src] = m.f32(1), m.f32(2)
             else:
                 extra_200 += 1
         ask = [a for a in JOINTS if a not in switched]
@@ -191,7 +206,8 @@ def run(c, port):
         cmds = []
         for k, a in enumerate(JOINTS):
             w3 = torque_word3(ABR_KP[k], ABR_CONTROL_MODE, 0)
-            cmds.append(Msg(POS_TORQUE, HOST, a, words(pos[a], 0, f32_round(tau0[a]), w3)))
+            tau = hold_torque(k, tau0[a], pos[a], vel[a])
+            cmds.append(Msg(POS_TORQUE, HOST, a, words(pos[a], 0, tau, w3)))
         port.send(cmds)
         t_write = time.monotonic()
         while time.monotonic() - t_write < READ_AFTER_S:
@@ -207,8 +223,8 @@ def run(c, port):
                 if not (finite(p, v, t) and abs(p - NEUTRAL_DEG) < 5.0 and abs(v) < 30.0
                         and abs(t) <= PEAK_TORQUE_NM[k]):
                     bad.append("cycle %d %r p=%.3f v=%.3f t=%.3f" % (cyc, m, p, v, t))
-                if finite(p):
-                    pos[m.src] = p
+                if finite(p, v):
+                    pos[m.src], vel[m.src] = p, v
             else:
                 others.append(m)
         all_six += len(seen) == 6
