@@ -31,6 +31,7 @@ Written from the notes only: nothing of the project's code is used.
 import argparse
 import os
 import select
+import shutil
 import struct
 import subprocess
 import sys
@@ -303,6 +304,10 @@ def main():
     for name, plan, profile, extra in cases:
         if args.case in ("all", name):
             run_case(c, args.fw, name + ": ", plan, profile, extra, tmp)
+    if c.failed():
+        print("outputs kept in " + tmp)
+    else:
+        shutil.rmtree(tmp, ignore_errors=True)
     return c.finish()
 
 

@@ -22,6 +22,7 @@ Written from the notes only: nothing of the project's code is used.
 """
 import argparse
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -106,6 +107,10 @@ def main():
     c.check("hostsim exits 0 on SIGTERM", rc == 0, "exit %s" % rc)
     if c.failed():
         print("hostsim output:\n" + open(os.path.join(tmp, "hostsim.txt")).read())
+    if c.failed():
+        print("outputs kept in " + tmp)
+    else:
+        shutil.rmtree(tmp, ignore_errors=True)
     return c.finish()
 
 
