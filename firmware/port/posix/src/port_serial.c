@@ -79,6 +79,34 @@ static int read_latency_timer(int fd)
   return ms;
 }
 
+/* Arbitrary rate through BOTHER on an fd whose termios already carry the
+ * nearest standard constant (if any); a pty may reject BOTHER, which is
+ * harmless there (no wire), but on a real UART a rate it cannot make is
+ * fatal. Fills baud_bother and baud_actual. */
+static port_status_t apply_rate(port_serial_t *s, int fd, uint32_t baud, bool have_standard)
+{
+  s->info.baud_bother = false;
+  s->info.baud_actual = 0;
+  int e = port_termios2_set_baud(fd, baud);
+  if (e == 0) {
+    s->info.baud_bother = true;
+  } else if (!s->info.is_pty && !have_standard) {
+    s->last_errno = e;
+    return PORT_ERR_BAUD;
+  }
+  uint32_t actual = 0;
+  if (!s->info.is_pty && port_termios2_get_baud(fd, &actual) == 0) {
+    s->info.baud_actual = actual;
+    /* UART dividers round; more than 2 % off breaks 8N1 framing. */
+    double ratio = (double)actual / (double)baud;
+    if (actual != 0 && (ratio < 0.98 || ratio > 1.02)) {
+      s->last_errno = EINVAL;
+      return PORT_ERR_BAUD;
+    }
+  }
+  return PORT_OK;
+}
+
 port_status_t port_serial_open(port_serial_t *s, const char *path, uint32_t baud)
 {
   if (!s) {
@@ -128,26 +156,10 @@ port_status_t port_serial_open(port_serial_t *s, const char *path, uint32_t baud
   }
   s->info.baud_standard = (std != 0);
 
-  /* Arbitrary rate through BOTHER; a pty may reject it, which is harmless
-   * there (no wire), but on a real UART a rate it cannot make is fatal. */
-  int e = port_termios2_set_baud(fd, baud);
-  if (e == 0) {
-    s->info.baud_bother = true;
-  } else if (!s->info.is_pty && std == 0) {
-    s->last_errno = e;
+  port_status_t rst = apply_rate(s, fd, baud, std != 0);
+  if (rst != PORT_OK) {
     close(fd);
-    return PORT_ERR_BAUD;
-  }
-  uint32_t actual = 0;
-  if (!s->info.is_pty && port_termios2_get_baud(fd, &actual) == 0) {
-    s->info.baud_actual = actual;
-    /* UART dividers round; more than 2 % off breaks 8N1 framing. */
-    double ratio = (double)actual / (double)baud;
-    if (actual != 0 && (ratio < 0.98 || ratio > 1.02)) {
-      s->last_errno = EINVAL;
-      close(fd);
-      return PORT_ERR_BAUD;
-    }
+    return rst;
   }
 
   /* FTDI low latency: the driver then flushes its RX buffer every 1 ms. */
@@ -175,6 +187,35 @@ void port_serial_close(port_serial_t *s)
     close(s->fd);
     s->fd = -1;
   }
+}
+
+port_status_t port_serial_set_baud(port_serial_t *s, uint32_t baud)
+{
+  if (!s || s->fd < 0 || baud == 0) {
+    return PORT_ERR_ARG;
+  }
+  struct termios t;
+  if (tcgetattr(s->fd, &t) != 0) {
+    s->last_errno = errno;
+    return PORT_ERR_LINE_SETUP;
+  }
+  speed_t std = standard_speed(baud);
+  if (std != 0) {
+    cfsetispeed(&t, std);
+    cfsetospeed(&t, std);
+  }
+  if (tcsetattr(s->fd, TCSANOW, &t) != 0) {
+    s->last_errno = errno;
+    return PORT_ERR_LINE_SETUP;
+  }
+  s->info.baud_standard = (std != 0);
+  port_status_t st = apply_rate(s, s->fd, baud, std != 0);
+  if (st != PORT_OK) {
+    return st;
+  }
+  /* Bytes received at the old rate are noise at the new one. */
+  (void)tcflush(s->fd, TCIFLUSH);
+  return PORT_OK;
 }
 
 port_status_t port_serial_flush_input(port_serial_t *s)

@@ -59,6 +59,13 @@ typedef struct {
  * stays -1, s->last_errno says why, and nothing was written to the line. */
 port_status_t port_serial_open(port_serial_t *s, const char *path, uint32_t baud);
 
+/* Changes the rate of an open port (same rules as port_serial_open: BOTHER,
+ * read back within 2 %) and discards what arrived at the old rate. For a
+ * listener that tries candidate rates (rs485-sniff --baud auto) without
+ * re-opening, which would drop the exclusive lock and toggle modem lines.
+ * Nothing is written to the line. */
+port_status_t port_serial_set_baud(port_serial_t *s, uint32_t baud);
+
 /* Closes the port (drains nothing: the caller has finished its stop sequence). */
 void port_serial_close(port_serial_t *s);
 
