@@ -19,6 +19,16 @@ if(TARGET rs485-decode AND TARGET rs485-encode AND TARGET rs485-budget AND TARGE
   set_tests_properties(rs485_tools PROPERTIES TIMEOUT 120 LABELS rs485)
 endif()
 
+# The sniffer: usage errors, bit-level synthesised captures for detection,
+# live listening over a pty pair.
+if(TARGET rs485-sniff AND TARGET rs485-decode AND TARGET rs485-encode)
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+  add_test(NAME rs485_sniff
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_rs485_sniff.py
+      --bin $<TARGET_FILE_DIR:rs485-sniff>)
+  set_tests_properties(rs485_sniff PROPERTIES TIMEOUT 180 LABELS rs485)
+endif()
+
 # libFuzzer run in the fuzz tree (built by scripts/test.sh with clang-14).
 set(JACO_FUZZ_BUILD_DIR "" CACHE PATH "Build tree configured with JACO_BUILD_FUZZ=ON")
 set(JACO_FUZZ_SECONDS "60" CACHE STRING "Seconds per fuzz run")

@@ -4,7 +4,7 @@ if(NOT TARGET jaco::rs485_proto)
   return()
 endif()
 
-add_library(jaco_rs485_tool STATIC rs_tool.c)
+add_library(jaco_rs485_tool STATIC rs_tool.c rs_tool_capture.c rs_tool_sniff.c)
 add_library(jaco::rs485_tool ALIAS jaco_rs485_tool)
 target_include_directories(jaco_rs485_tool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(jaco_rs485_tool PUBLIC jaco::rs485_proto)
@@ -15,3 +15,11 @@ foreach(tool rs485-decode rs485-encode rs485-budget rs485-roundtrip)
   target_link_libraries(${tool} PRIVATE jaco::rs485_tool)
   jaco_warnings(${tool})
 endforeach()
+
+# The sniffer reads the dongle through the Linux port's serial line
+# (termios2/BOTHER, as jaco-fw does).
+if(TARGET jaco::port_posix)
+  add_executable(rs485-sniff rs485-sniff.c)
+  target_link_libraries(rs485-sniff PRIVATE jaco::rs485_tool jaco::port_posix)
+  jaco_warnings(rs485-sniff)
+endif()

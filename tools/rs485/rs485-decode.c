@@ -1,4 +1,5 @@
 /* rs485-decode: capture on stdin -> one line (or JSON object) per message. */
+#include <inttypes.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -7,11 +8,16 @@
 static const char *const kProg = "rs485-decode";
 
 static void usage(void) {
-  printf("usage: %s [--input hex|bin] [--framing raw|framed] [--json] [--reply-flag-word none|1] [--strict]\n"
+  printf("usage: %s [--input hex|bin|capture] [--framing raw|framed] [--json] [--reply-flag-word none|1]\n"
+         "       [--strict] [--idle-ms N]\n"
          "Reads a bus capture on stdin and prints one line per valid message in the\n"
          "rs485 text format (docs/text-format.md), then a summary of bad bytes.\n"
          "  --input hex     hex digits, any whitespace, '#' comments (default)\n"
          "  --input bin     raw bytes, e.g. from a USB-RS485 dongle in listen-only mode\n"
+         "  --input capture rs485-sniff --capture file: timed reads; each message gets its\n"
+         "                  time as rs485-sniff prints it, the summary adds pairs and reply\n"
+         "                  gaps; the capture's framing line applies unless --framing is given\n"
+         "  --idle-ms N     capture: a pause of N ms between reads realigns (default 20; 0 off)\n"
          "  --framing F     raw (default: bare 20-byte messages) or framed (sync+len+CRC)\n"
          "  --json          one {\"msg\":{...}} line per message (docs/text-format.md),\n"
          "                  then {\"summary\":{...}}\n"
@@ -52,8 +58,90 @@ static bool feed(rs_stream_t *s, const uint8_t *p, size_t n, const rs_codec_cfg_
   return true;
 }
 
+/* A message of a capture: prefixed by its read() time as rs485-sniff prints it. */
+static bool emit_timed(const rs_msg_t *m, const rs_codec_cfg_t *cfg, bool json, uint64_t t_us) {
+  char line[RS_TEXT_JSON_MAX > RS_TEXT_LINE_MAX ? RS_TEXT_JSON_MAX : RS_TEXT_LINE_MAX];
+  const rs_status_t st = json ? rs_text_json(m, cfg, line, sizeof line, NULL)
+                              : rs_text_line(m, cfg, true, line, sizeof line, NULL);
+  if (st != RS_OK) {
+    fprintf(stderr, "%s: cannot format a message: %s\n", kProg, rs_status_name(st));
+    return false;
+  }
+  if (json) printf("{\"t_us\":%" PRIu64 ",\"msg\":%s}\n", t_us, line);
+  else printf("(%" PRIu64 ".%06" PRIu64 ") %s\n", t_us / 1000000u, t_us % 1000000u, line);
+  return true;
+}
+
+/* --input capture: timed reads from rs485-sniff --capture. The same idle
+ * rule and pairing as the live sniffer, so both print the same lines. */
+static int decode_capture(rs_framing_t framing, bool framing_given, const rs_codec_cfg_t *cfg, bool json,
+                          uint32_t idle_ms, bool strict) {
+  static char line[RS_CAPTURE_LINE_MAX + 2];
+  static rs_capture_rec_t rec;
+  static rs_sniff_t z;
+  rs_sniff_init(&z);
+  rs_stream_t s;
+  (void)rs_stream_init(&s, framing);
+  size_t lineno = 0;
+  uint64_t last = 0, chunk = 0;
+  bool data_seen = false;
+  while (fgets(line, sizeof line, stdin) != NULL) {
+    ++lineno;
+    const size_t len = strlen(line);
+    if (len == sizeof line - 1 && line[len - 1] != '\n') {
+      fprintf(stderr, "%s: line %zu: longer than %u characters\n", kProg, lineno, RS_CAPTURE_LINE_MAX);
+      return 1;
+    }
+    if (lineno == 1) {
+      if (!rs_capture_is_magic(line)) {
+        fprintf(stderr, "%s: not a capture: the first line must be '%s'\n", kProg, RS_CAPTURE_MAGIC);
+        return 1;
+      }
+      continue;
+    }
+    char err[160];
+    if (rs_capture_parse_line(line, lineno, &rec, err, sizeof err) < 0) {
+      fprintf(stderr, "%s: %s\n", kProg, err);
+      return 1;
+    }
+    if (rec.kind == RS_CAPTURE_FRAMING) {
+      if (data_seen) {
+        fprintf(stderr, "%s: line %zu: the framing changes after data\n", kProg, lineno);
+        return 1;
+      }
+      if (!framing_given) (void)rs_stream_init(&s, rec.framing);
+    } else if (rec.kind == RS_CAPTURE_BAUD) {
+      rs_stream_idle(&s); /* bytes at another rate do not continue a message */
+    } else if (rec.kind == RS_CAPTURE_DATA) {
+      data_seen = true;
+      ++chunk;
+      if (idle_ms && last && rec.t_us > last && rec.t_us - last > (uint64_t)idle_ms * 1000u) rs_stream_idle(&s);
+      last = rec.t_us;
+      for (size_t i = 0; i < rec.n; ++i) {
+        rs_msg_t m;
+        if (!rs_stream_push(&s, rec.bytes[i], &m)) continue;
+        if (!emit_timed(&m, cfg, json, rec.t_us)) return 1;
+        rs_sniff_msg(&z, &m, rec.t_us, chunk);
+      }
+    }
+  }
+  if (ferror(stdin)) {
+    fprintf(stderr, "%s: read error on stdin\n", kProg);
+    return 1;
+  }
+  if (lineno == 0) {
+    fprintf(stderr, "%s: empty input: not a capture\n", kProg);
+    return 1;
+  }
+  rs_stream_finish(&s);
+  rs_sniff_close(&z);
+  rs_sniff_summary(stdout, rs_stream_get_stats(&s), &z, last, json);
+  return strict && s.stats.bytes_skipped > 0 ? 1 : 0;
+}
+
 int main(int argc, char **argv) {
-  bool hex = true, json = false, strict = false;
+  bool hex = true, json = false, strict = false, capture = false, framing_given = false;
+  uint32_t idle_ms = 20;
   rs_framing_t framing = RS_FRAMING_RAW;
   rs_codec_cfg_t cfg;
   rs_codec_cfg_default(&cfg);
@@ -64,10 +152,15 @@ int main(int argc, char **argv) {
       usage();
       return 0;
     } else if (strcmp(a, "--input") == 0) {
-      if (!rs_opt_hexbin(kProg, a, v, &hex)) return 2;
+      capture = v != NULL && strcmp(v, "capture") == 0;
+      if (!capture && !rs_opt_hexbin(kProg, a, v, &hex)) return 2;
       ++i;
     } else if (strcmp(a, "--framing") == 0) {
       if (!rs_opt_framing(kProg, a, v, &framing)) return 2;
+      framing_given = true;
+      ++i;
+    } else if (strcmp(a, "--idle-ms") == 0) {
+      if (!rs_opt_u32(kProg, a, v, 0, 60000, &idle_ms)) return 2;
       ++i;
     } else if (strcmp(a, "--reply-flag-word") == 0) {
       if (v == NULL) return rs_usage_error(kProg, "missing value (none or 1)", a);
@@ -83,6 +176,8 @@ int main(int argc, char **argv) {
       return rs_usage_error(kProg, "unknown option", a);
     }
   }
+
+  if (capture) return decode_capture(framing, framing_given, &cfg, json, idle_ms, strict);
 
   rs_stream_t s;
   (void)rs_stream_init(&s, framing);

@@ -85,6 +85,16 @@ int rs_tool_parse_line(const char *line_in, rs_msg_t *msg, char *err, size_t err
   if (hash != NULL) *hash = '\0';
 
   size_t pos = 0;
+  /* rs485-sniff's "(SECONDS.MICROS) " prefix: the time is not part of the message. */
+  while (line[pos] != '\0' && isspace((unsigned char)line[pos])) ++pos;
+  if (line[pos] == '(') {
+    const char *close = strchr(&line[pos], ')');
+    if (close == NULL) {
+      set_err(err, errcap, "'(' of a time prefix without ')'");
+      return -1;
+    }
+    pos = (size_t)(close - line) + 1u;
+  }
   const char *tok;
   size_t n = next_token(line, &pos, &tok);
   if (n == 0) return 0;
