@@ -5,7 +5,8 @@ if(NOT TARGET jaco::model_double OR NOT TARGET jaco::rs485_proto)
 endif()
 add_library(jaco_core_actuator STATIC
   src/actuator_joint_map.c
-  src/actuator_bus_master.c)
+  src/actuator_bus_master.c
+  src/actuator_bus_guard.c)
 add_library(jaco::core_actuator ALIAS jaco_core_actuator)
 target_include_directories(jaco_core_actuator PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -9,7 +9,8 @@ add_library(jaco_core_runtime STATIC
   src/runtime_cycle.c
   src/runtime_estimate.c
   src/runtime_run.c
-  src/runtime_stop.c)
+  src/runtime_stop.c
+  src/runtime_monitor.c)
 add_library(jaco::core_runtime ALIAS jaco_core_runtime)
 target_include_directories(jaco_core_runtime PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

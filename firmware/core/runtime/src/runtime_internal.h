@@ -34,6 +34,10 @@ void jc_rt_stop_switch(jc_runtime *rt);
 /* Starts the stop sequence (RELEASED at once if nothing is in torque mode). */
 void jc_rt_begin_stop(jc_runtime *rt);
 
+/* runtime_startup.c: discovery, 0x01 -> 0x02 from all six and its checks
+ * (also the read-only monitor's first step): BUSY in POSITION_HOLD, or FAILED. */
+jc_step jc_rt_discover(jc_runtime *rt);
+
 /* ---- shared by the stages and the start-up steps */
 /* Lowest joint in mask, or RT_NO_JOINT. */
 uint8_t jc_rt_first_joint(uint8_t mask);

@@ -302,3 +302,6 @@ static jc_step step_dispatch(jc_runtime *rt) {
     default: return JC_STEP_FAILED;
   }
 }
+
+/* The read-only monitor discovers with exactly the start-up's step. */
+jc_step jc_rt_discover(jc_runtime *rt) { return step_discover(rt); }

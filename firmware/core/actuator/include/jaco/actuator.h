@@ -78,6 +78,43 @@ typedef struct jc_clock {
   int64_t (*now_ns)(void *ctx);
 } jc_clock;
 
+/* ---------------------------------------------------------------- bus guard */
+
+/* A jc_bus in front of another that writes only requests on an allow-list: the
+ * last check before the bytes reach the port, so a bug anywhere above it (the
+ * runtime, the program) cannot put anything else on the bus. A write passes
+ * only if it is whole frames of the configured framing, each the exact encoding
+ * of a plausible message (rs_msg_validate) from the host to a joint whose
+ * command is on the list (and, where the rule says so, whose 16 data bytes are
+ * zero). Anything else is refused as a whole: nothing of it is written, the
+ * write returns -1 and the refusal is counted. Reads pass through. */
+typedef struct jc_guard_rule {
+  uint16_t cmd;        /* allowed request */
+  bool zero_data;      /* the data bytes must all be 0 */
+} jc_guard_rule;
+
+typedef struct jc_bus_guard {
+  jc_bus inner;                  /* the port's seam */
+  rs_framing_t framing;
+  const jc_guard_rule *rules;    /* not copied: constant for the guard's life */
+  size_t n_rules;
+  uint32_t writes_passed;
+  uint32_t msgs_passed;
+  uint32_t writes_refused;
+  /* The first refused message, for the report (cmd 0xFFFF: not a whole,
+   * plausible message at all). */
+  bool refused_any;
+  uint16_t first_refused_cmd;
+  uint8_t first_refused_dst;
+} jc_bus_guard;
+
+jc_act_status jc_bus_guard_init(jc_bus_guard *g, const jc_bus *inner, rs_framing_t framing,
+                                const jc_guard_rule *rules, size_t n_rules);
+/* The seam to hand on (ctx = g; g must outlive it). */
+jc_bus jc_bus_guard_seam(jc_bus_guard *g);
+/* true if g would write buf (the check of every write, without writing). */
+bool jc_bus_guard_allows(const jc_bus_guard *g, const uint8_t *buf, size_t len);
+
 /* ---------------------------------------------------------------- joint map */
 
 /* Explicit per-joint mapping between what an actuator reports and the model:

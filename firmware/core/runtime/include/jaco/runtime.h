@@ -252,6 +252,16 @@ typedef struct jc_rt_record_data {
   int64_t last_cycle_ns;          /* t_ns of the last record (its period) */
 } jc_rt_record_data;
 
+/* The read-only monitor: jc_runtime_init_monitor, jc_runtime_monitor. */
+typedef struct jc_rt_monitor_data {
+  jc_bus_guard *guard;            /* NULL: not a monitor runtime (init_monitor sets it) */
+  bool discovered;                /* the first step (discovery) passed */
+  uint64_t polls;                 /* polls written */
+  uint32_t implausible[JC_NJ];    /* polls whose reply failed the plausibility check */
+  uint32_t nonfinite[JC_NJ];      /* polls whose reply carried NaN/inf */
+  uint32_t error_polls[JC_NJ];    /* polls during which a 0x30 arrived */
+} jc_rt_monitor_data;
+
 typedef struct jc_runtime {
   /* ---- constants: jc_runtime_init (limits: cfg.limits) */
   jc_config cfg;
@@ -270,6 +280,7 @@ typedef struct jc_runtime {
   jc_rt_control_data ctl;
   jc_rt_stop_data stop;
   jc_rt_record_data record;
+  jc_rt_monitor_data mon;
 } jc_runtime;
 
 /* Validates cfg (on error writes config_error and returns JC_RT_ERR_CONFIG;
@@ -310,6 +321,70 @@ const jc_bus_master *jc_runtime_bus(const jc_runtime *rt);
 /* The record of the last start-up step or cycle (start-up steps are recorded
  * too, in the flight recorder and here, for publishing). */
 const jc_cycle_record *jc_runtime_last_record(const jc_runtime *rt);
+
+/* ---- the read-only bus monitor (runtime_monitor.c)
+ *
+ * Discovery and polling, never torque mode: for a first look at a real arm
+ * (docs/bringup.md). Every write of a monitor runtime goes through a jc_bus_guard
+ * with the monitor's allow-list, set up by jc_runtime_init_monitor itself, so
+ * neither a bug in the monitor nor a start-up or cycle call on this runtime can
+ * put anything else on the bus.
+ *
+ *   jc_runtime_init_monitor(rt, &guard, &cfg, &bus, &clock);
+ *   jc_runtime_monitor(rt, timeout, &s, &rec);            // discovery
+ *   while (jc_runtime_monitor(rt, timeout, &s, &rec) == JC_STEP_BUSY) {
+ *     print / publish s and rec; wait for the next poll (realtime);
+ *     if (signal or duration) jc_runtime_request_stop(rt);
+ *   }
+ */
+
+/* The allow-list: GET_ACTUALPOSITION (0x01) with zero data, to a joint. Only
+ * requests whose read-only nature the public sources establish are on it
+ * (docs/bringup.md, "The monitor's allow-list", says why 0x27, 0x29 and 0x2E are
+ * not). Returns the number of rules; *rules points at constant storage. */
+size_t jc_monitor_allow_list(const jc_guard_rule **rules);
+
+/* jc_runtime_init with guard (allow-list above) in front of bus. guard must
+ * outlive rt. Nothing is sent. */
+jc_rt_status jc_runtime_init_monitor(jc_runtime *rt, jc_bus_guard *guard, const jc_config *cfg,
+                                     const jc_bus *bus, const jc_clock *clock);
+
+/* One poll as the actuators reported it (actuator frame, 0x02: no joint map). */
+typedef struct jc_monitor_sample {
+  uint64_t poll;                  /* 0 = discovery, then 1, 2, ... */
+  int64_t t_ns;                   /* clock at the start of the step */
+  uint8_t replied_mask;           /* joints whose 0x02 arrived, finite and plausible */
+  uint8_t missing_mask;           /* joints without a 0x02 by the deadline */
+  uint8_t implausible_mask;       /* 0x02 outside physical bounds (not used) */
+  uint8_t nonfinite_mask;         /* 0x02 with NaN/inf (not used) */
+  uint8_t error_mask;             /* joints that sent 0x30 since the last poll */
+  uint32_t error_type[JC_NJ];     /* its error type (rs_error_type_name), where error_mask */
+  uint8_t mode_report_mask;       /* joints that sent an unsolicited 0x204 */
+  uint32_t mode_report[JC_NJ];    /* its word 0 (257 torque, 1 position) */
+  uint8_t pose_limit_mask;        /* joints outside the soft position limits (a start-up
+                                     would refuse: POSE_LIMIT) */
+  /* Valid where replied_mask (else the last valid value, or 0). */
+  double current_A[JC_NJ];
+  double position_deg[JC_NJ];     /* as reported, unwrapped */
+  double velocity_deg_s[JC_NJ];
+  double torque_Nm[JC_NJ];
+  /* DH torque minus the model's g(q) at the measured pose: what the start-up's
+   * gravity check (startup.gravity_check_tol_Nm) would test. */
+  double gravity_dev_Nm[JC_NJ];
+} jc_monitor_sample;
+
+/* One step of a monitor runtime. The first is discovery, exactly the start-up's
+ * (0x01 -> 0x02 from all six, within startup_timeout_ns; DISCOVERY_TIMEOUT,
+ * NONFINITE, IMPLAUSIBLE, BUS_IO, ENCODE): BUSY in POSITION_HOLD, or FAILED
+ * (FAULT). Every later call is one poll: 0x01 to all six, replies collected
+ * until the write + poll_timeout_ns; BUSY. A poll does not fault on what the arm
+ * answers (missing, implausible or NaN replies, 0x30, 0x204 are reported in out
+ * and counted); a failed write faults: MONITOR_REFUSED if the guard refused it,
+ * else BUS_IO. After jc_runtime_request_stop: DONE, SAFE, nothing sent. Not a
+ * monitor runtime: FAILED, nothing sent. out and rec may be NULL; rec is also
+ * pushed to the flight recorder (reference = measured, commands 0). */
+jc_step jc_runtime_monitor(jc_runtime *rt, int64_t poll_timeout_ns, jc_monitor_sample *out,
+                           jc_cycle_record *rec);
 
 #ifdef __cplusplus
 }

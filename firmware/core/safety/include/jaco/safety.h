@@ -79,7 +79,10 @@ typedef enum jc_reason {
   JC_REASON_BUS_IO = 48,             /* the bus seam returned an error */
   JC_REASON_STOP_INCOMPLETE = 49,    /* an actuator never confirmed position mode */
   JC_REASON_TASK_TRACKING_LIMIT = 50, /* flange pose error above the task tracking limit */
-  JC_REASON_ENCODE = 51              /* rs485_proto refused to encode a message the runtime built */
+  JC_REASON_ENCODE = 51,             /* rs485_proto refused to encode a message the runtime built */
+  /* 75-79: the read-only bus monitor (jc_runtime_monitor) */
+  JC_REASON_MONITOR_REFUSED = 75     /* the monitor's allow-list guard refused a request: nothing
+                                        of it was sent (a bug above the guard) */
 } jc_reason;
 
 const char *jc_state_name(jc_state s);   /* "RUNNING"...; "?" for unknown values */
