@@ -23,6 +23,13 @@ if(TARGET jaco-fw AND TARGET jaco-hostsim)
   set_tests_properties(fw_hil PROPERTIES RUN_SERIAL TRUE)
 endif()
 
+if(TARGET fw_hil_util)
+  jaco_add_test(NAME fw_monitor SOURCES test_fw_monitor.cpp LIBS fw_hil_util LABELS fw hil TIMEOUT 300)
+  add_dependencies(test_fw_monitor jaco-fw jaco-hostsim)
+  # Lockstep replies are awaited against wall-clock deadlines (as fw_hil).
+  set_tests_properties(fw_monitor PROPERTIES RUN_SERIAL TRUE)
+endif()
+
 if(TARGET jaco-fw AND TARGET jaco-hostsim)
   add_library(fw_rt_probe MODULE rt_probe_shim.c)
   target_link_libraries(fw_rt_probe PRIVATE ${CMAKE_DL_LIBS})

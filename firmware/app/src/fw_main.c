@@ -17,6 +17,7 @@
 #include <string.h>
 #include <sys/prctl.h>
 
+#include "fw_monitor.h"
 #include "fw_options.h"
 #include "fw_stats.h"
 #include "fw_telemetry.h"
@@ -175,6 +176,10 @@ int main(int argc, char **argv)
   if (o.print_config) {
     fw_options_print_ini(&o, stdout);
     return FW_EXIT_OK;
+  }
+  if (o.monitor) {
+    /* Read-only: its own loop, no torque mode, no real-time scheduling. */
+    return fw_monitor_run(&o, &cfg);
   }
 
   /* The core validates everything before anything is opened. */

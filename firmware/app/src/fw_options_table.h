@@ -268,6 +268,13 @@ FW_KEY(BOOL, "rt", "lock_memory", NULL, rt_lock_memory, APP, -, -, -, true,
 FW_KEY(BOOL, "rt", "allow_non_rt", "allow-non-rt", allow_non_rt, APP, -, -, -, false,
        "run torque control even when real-time set-up failed (never on a real arm)")
 
+FW_KEY(BOOL, "monitor", "enabled", "monitor", monitor, APP, -, -, -, false,
+       "read-only bus monitor: discovery, then 0x01 polls only, never torque mode (docs/bringup.md)")
+FW_KEY(DBL, "monitor", "rate_hz", "monitor-rate", monitor_rate_hz, APP, -, 1, 1000, 50.0,
+       "monitor polls per second (realtime clock; lockstep: back to back)")
+FW_KEY(INT, "monitor", "print_every", NULL, monitor_print_every, APP, -, 0, 1000000, 0,
+       "monitor: one line every N polls (0: every rate_hz polls, about once a second)")
+
 #undef FW_KEY
 #undef FW_AXIS
 #undef FW_JOINT
