@@ -54,3 +54,10 @@ endif()
 if(TARGET jaco_fw_app)
   jaco_add_test(NAME fw_stats SOURCES test_fw_stats.cpp LIBS jaco_fw_app LABELS fw TIMEOUT 60)
 endif()
+
+# docs/bringup.md's troubleshooting table covers every reason name.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME fw_bringup_doc
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_bringup_doc.py
+    ${CMAKE_SOURCE_DIR}/firmware/core/safety/src/safety_names.c ${CMAKE_SOURCE_DIR}/docs/bringup.md)
+set_tests_properties(fw_bringup_doc PROPERTIES TIMEOUT 30 LABELS "fw;docs")
