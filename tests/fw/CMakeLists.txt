@@ -28,6 +28,13 @@ if(TARGET jaco-fw AND TARGET jaco-hostsim)
   set_tests_properties(fw_hil_matrix PROPERTIES RUN_SERIAL TRUE)
 endif()
 
+if(TARGET fw_hil_util)
+  jaco_add_test(NAME fw_monitor SOURCES test_fw_monitor.cpp LIBS fw_hil_util LABELS fw hil TIMEOUT 300)
+  add_dependencies(test_fw_monitor jaco-fw jaco-hostsim)
+  # Lockstep replies are awaited against wall-clock deadlines (as fw_hil).
+  set_tests_properties(fw_monitor PROPERTIES RUN_SERIAL TRUE)
+endif()
+
 if(TARGET jaco-fw AND TARGET jaco-hostsim)
   add_library(fw_rt_probe MODULE rt_probe_shim.c)
   target_link_libraries(fw_rt_probe PRIVATE ${CMAKE_DL_LIBS})
@@ -52,3 +59,10 @@ endif()
 if(TARGET jaco_fw_app)
   jaco_add_test(NAME fw_stats SOURCES test_fw_stats.cpp LIBS jaco_fw_app LABELS fw TIMEOUT 60)
 endif()
+
+# docs/bringup.md's troubleshooting table covers every reason name.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME fw_bringup_doc
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_bringup_doc.py
+    ${CMAKE_SOURCE_DIR}/firmware/core/safety/src/safety_names.c ${CMAKE_SOURCE_DIR}/docs/bringup.md)
+set_tests_properties(fw_bringup_doc PROPERTIES TIMEOUT 30 LABELS "fw;docs")
