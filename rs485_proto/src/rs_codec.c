@@ -170,7 +170,9 @@ rs_status_t rs_enc_pos_torque_cmd(rs_msg_t *msg, uint16_t cmd, uint8_t dst,
   st = start_req(msg, cmd, dst);
   if (st != RS_OK) return st;
   set_f32(msg, 0, v->position_deg);
-  if (c.reply_flag_word != RS_REPLY_FLAG_NONE) {
+  if (cmd == RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND) {
+    set_u32(msg, 1, v->word1_raw);
+  } else if (c.reply_flag_word != RS_REPLY_FLAG_NONE) {
     set_u32(msg, c.reply_flag_word, v->extended_reply ? c.reply_flag_extended : c.reply_flag_short);
   }
   set_f32(msg, 2, v->torque_Nm);
@@ -197,7 +199,7 @@ rs_status_t rs_dec_pos_torque_cmd(const rs_msg_t *msg, rs_pos_torque_cmd_t *out,
   out->damping = (uint8_t)(w3 & 0xFFu);
   out->extended_reply = false;
   out->reply_flag_known = false;
-  if (c.reply_flag_word != RS_REPLY_FLAG_NONE) {
+  if (c.reply_flag_word != RS_REPLY_FLAG_NONE && msg->cmd == RS_CMD_GET_POSITION_COMMAND_ALL_VALUES) {
     const uint32_t f = get_u32(msg, c.reply_flag_word);
     if (f == c.reply_flag_extended) {
       out->extended_reply = true;

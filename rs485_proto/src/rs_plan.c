@@ -71,6 +71,39 @@ rs_status_t rs_plan_torque(rs_plan_t *plan, unsigned n_replies) {
   return st;
 }
 
+rs_status_t rs_plan_torque_0x200(rs_plan_t *plan) {
+  static const uint16_t k_reply = RS_CMD_SEND_ALL_VALUES_1;
+  if (plan == NULL) return RS_ERR_NULL;
+  rs_status_t st = rs_plan_init(plan);
+  for (unsigned j = 0; j < RS_NUM_JOINTS && st == RS_OK; ++j) {
+    st = rs_plan_add(plan, (uint8_t)(RS_ADDR_JOINT_FIRST + j), RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND,
+                     &k_reply, 1u);
+  }
+  return st;
+}
+
+rs_status_t rs_plan_round_robin(rs_plan_t *plan, unsigned rr_joint, unsigned n_replies) {
+  static const uint16_t k_replies[3] = {RS_CMD_SEND_ALL_VALUES_1, RS_CMD_SEND_ALL_VALUES_2,
+                                        RS_CMD_SEND_ALL_VALUES_3};
+  if (plan == NULL) return RS_ERR_NULL;
+  if (rr_joint >= RS_NUM_JOINTS || (n_replies != 2u && n_replies != 3u)) return RS_ERR_ARG;
+  rs_status_t st = rs_plan_init(plan);
+  for (unsigned j = 0; j < RS_NUM_JOINTS && st == RS_OK; ++j) {
+    const uint8_t addr = (uint8_t)(RS_ADDR_JOINT_FIRST + j);
+    if (j == rr_joint) {
+      st = rs_plan_add(plan, addr, RS_CMD_GET_POSITION_COMMAND_ALL_VALUES, k_replies, n_replies);
+    } else {
+      st = rs_plan_add(plan, addr, RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND, k_replies, 1u);
+    }
+  }
+  return st;
+}
+
+size_t rs_plan_cmd_count(const rs_plan_t *plan) {
+  if (plan == NULL) return 0;
+  return plan->n_entries < RS_PLAN_MAX_ENTRIES ? plan->n_entries : RS_PLAN_MAX_ENTRIES;
+}
+
 size_t rs_plan_msg_count(const rs_plan_t *plan) {
   if (plan == NULL) return 0;
   size_t n = 0;
@@ -112,6 +145,26 @@ rs_status_t rs_uart_format_from_name(const char *name, rs_uart_format_t *out) {
   return RS_OK;
 }
 
+const char *rs_duplex_name(rs_duplex_t d) {
+  switch (d) {
+    case RS_DUPLEX_HALF: return "half";
+    case RS_DUPLEX_FULL: return "full";
+  }
+  return "invalid";
+}
+
+rs_status_t rs_duplex_from_name(const char *name, rs_duplex_t *out) {
+  if (name == NULL || out == NULL) return RS_ERR_NULL;
+  if (strcmp(name, "half") == 0) {
+    *out = RS_DUPLEX_HALF;
+  } else if (strcmp(name, "full") == 0) {
+    *out = RS_DUPLEX_FULL;
+  } else {
+    return RS_ERR_PARSE;
+  }
+  return RS_OK;
+}
+
 void rs_budget_params_default(rs_budget_params_t *p) {
   if (p == NULL) return;
   p->baud = 0;
@@ -120,42 +173,106 @@ void rs_budget_params_default(rs_budget_params_t *p) {
   p->rate_Hz = 500u;
   p->margin_permille = 200u;
   p->gap_ns_per_msg = 0u;
+  p->duplex = RS_DUPLEX_HALF;
+  p->latency_ns = 0u;
 }
 
 static uint64_t div_ceil_u64(uint64_t a, uint64_t b) { return a / b + ((a % b) != 0u ? 1u : 0u); }
 
+/* Times below are kept in ns x baud ("scaled"): a bit is 1e9 scaled units
+ * and a nanosecond is `baud` units, so wire time and fixed delays add up
+ * exactly; the result is rounded up to whole ns once. The largest value,
+ * 45 messages x (25 bytes x 11 bits x 1e9 + 1 s of gap x 1e8 baud) plus 1 s
+ * of latency, is 4.6e18 < 2^64. */
+static bool params_ok(const rs_plan_t *plan, const rs_budget_params_t *p) {
+  return p->baud != 0u && p->baud <= RS_BUDGET_MAX_BAUD && p->gap_ns_per_msg <= RS_BUDGET_MAX_DELAY_NS &&
+         p->latency_ns <= RS_BUDGET_MAX_DELAY_NS && rs_uart_bits_per_byte(p->format) != 0u && rs_frame_size(p->framing) != 0u &&
+         (p->duplex == RS_DUPLEX_HALF || p->duplex == RS_DUPLEX_FULL) && plan->n_entries <= RS_PLAN_MAX_ENTRIES;
+}
+
+/* Cycle time of plan at baud (scaled units), and each direction's share. */
+static uint64_t bus_time_scaled(const rs_plan_t *plan, const rs_budget_params_t *p, uint32_t baud,
+                                uint64_t *out_scaled, uint64_t *in_scaled) {
+  const uint64_t msg_bits = (uint64_t)rs_frame_size(p->framing) * rs_uart_bits_per_byte(p->format);
+  const uint64_t msg = msg_bits * NS_PER_S + (uint64_t)p->gap_ns_per_msg * baud;
+  const uint64_t latency = (uint64_t)p->latency_ns * baud;
+  uint64_t cmd_end = 0u, reply_end = 0u, in_total = 0u;
+  for (size_t i = 0; i < plan->n_entries; ++i) {
+    const uint64_t replies = (uint64_t)plan->entry[i].n_replies * msg;
+    cmd_end += msg;
+    in_total += replies;
+    if (replies == 0u) continue;
+    /* Full duplex: this actuator starts once its own message is in (plus the
+     * latency) and the return line is free. */
+    const uint64_t start = cmd_end + latency > reply_end ? cmd_end + latency : reply_end;
+    reply_end = start + replies;
+  }
+  if (out_scaled != NULL) *out_scaled = cmd_end;
+  if (in_scaled != NULL) *in_scaled = in_total;
+  if (p->duplex == RS_DUPLEX_HALF) return cmd_end + (in_total > 0u ? latency + in_total : 0u);
+  return cmd_end > reply_end ? cmd_end : reply_end;
+}
+
+uint64_t rs_budget_bus_time_ns(const rs_plan_t *plan, const rs_budget_params_t *p) {
+  if (plan == NULL || p == NULL || !params_ok(plan, p)) return 0u;
+  return div_ceil_u64(bus_time_scaled(plan, p, p->baud, NULL, NULL), p->baud);
+}
+
+/* The allowed bus time of a rate with the margin, as rs_budget_compute has it. */
+static uint64_t allowed_ns_at(uint64_t rate_Hz, uint32_t margin_permille) {
+  return (NS_PER_S / rate_Hz) * (1000u - margin_permille) / 1000u;
+}
+
 rs_status_t rs_budget_compute(const rs_plan_t *plan, const rs_budget_params_t *p, rs_budget_t *out) {
   if (plan == NULL || p == NULL || out == NULL) return RS_ERR_NULL;
-  const unsigned bpb = rs_uart_bits_per_byte(p->format);
-  const size_t fsize = rs_frame_size(p->framing);
-  if (p->baud == 0u || p->rate_Hz == 0u || p->margin_permille >= 1000u || bpb == 0u || fsize == 0u)
-    return RS_ERR_ARG;
-  if (plan->n_entries > RS_PLAN_MAX_ENTRIES) return RS_ERR_ARG;
+  if (p->rate_Hz == 0u || p->margin_permille >= 1000u || !params_ok(plan, p)) return RS_ERR_ARG;
 
   memset(out, 0, sizeof *out);
+  const unsigned bpb = rs_uart_bits_per_byte(p->format);
   const size_t msgs = rs_plan_msg_count(plan);
   out->msgs_per_cycle = (uint32_t)msgs;
-  out->bytes_per_cycle = (uint32_t)(msgs * fsize);
+  out->bytes_per_cycle = (uint32_t)(msgs * rs_frame_size(p->framing));
   out->bits_per_cycle = out->bytes_per_cycle * bpb;
 
-  const uint64_t bits = out->bits_per_cycle;
-  const uint64_t gaps_ns = (uint64_t)msgs * p->gap_ns_per_msg;
-  const uint64_t wire_ns = div_ceil_u64(bits * NS_PER_S, p->baud);
-  out->bus_time_ns = wire_ns + gaps_ns;
+  uint64_t out_s = 0u, in_s = 0u;
+  const uint64_t bus_s = bus_time_scaled(plan, p, p->baud, &out_s, &in_s);
+  out->bus_time_ns = div_ceil_u64(bus_s, p->baud);
+  out->out_ns = div_ceil_u64(out_s, p->baud);
+  out->in_ns = div_ceil_u64(in_s, p->baud);
   out->period_ns = NS_PER_S / p->rate_Hz;
-  out->allowed_ns = out->period_ns * (1000u - p->margin_permille) / 1000u;
+  out->allowed_ns = allowed_ns_at(p->rate_Hz, p->margin_permille);
   out->headroom_ns = (int64_t)out->allowed_ns - (int64_t)out->bus_time_ns;
   out->fits = out->bus_time_ns <= out->allowed_ns;
   const uint64_t load = div_ceil_u64(out->bus_time_ns * 1000u, out->period_ns);
   out->load_permille = load > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)load;
-  out->bits_per_s = bits * p->rate_Hz;
+  out->bits_per_s = (uint64_t)out->bits_per_cycle * p->rate_Hz;
 
-  /* Least baud with bits / baud <= allowed - gaps. */
-  if (out->allowed_ns > gaps_ns) {
-    const uint64_t mb = div_ceil_u64(bits * NS_PER_S, out->allowed_ns - gaps_ns);
-    out->min_baud = mb > 0xFFFFFFFFu ? 0u : (uint32_t)mb;
-  } else {
+  /* Least baud that fits: the bus time only falls as the baud rises, so a
+   * bisection over the baud finds it (exact for either duplex model). */
+  if (div_ceil_u64(bus_time_scaled(plan, p, RS_BUDGET_MAX_BAUD, NULL, NULL), RS_BUDGET_MAX_BAUD) >
+      out->allowed_ns) {
     out->min_baud = 0u;
+  } else {
+    uint32_t lo = 1u, hi = RS_BUDGET_MAX_BAUD; /* hi fits */
+    while (lo < hi) {
+      const uint32_t mid = lo + (hi - lo) / 2u;
+      if (div_ceil_u64(bus_time_scaled(plan, p, mid, NULL, NULL), mid) <= out->allowed_ns) {
+        hi = mid;
+      } else {
+        lo = mid + 1u;
+      }
+    }
+    out->min_baud = hi;
+  }
+
+  /* Highest whole rate whose allowed time still holds the bus time. */
+  if (out->bus_time_ns == 0u) {
+    out->max_rate_Hz = 0xFFFFFFFFu;
+  } else {
+    uint64_t r = NS_PER_S * (1000u - p->margin_permille) / (1000u * out->bus_time_ns);
+    while (r > 0u && allowed_ns_at(r, p->margin_permille) < out->bus_time_ns) r--;
+    while (r < NS_PER_S && allowed_ns_at(r + 1u, p->margin_permille) >= out->bus_time_ns) r++;
+    out->max_rate_Hz = (uint32_t)r;
   }
   return RS_OK;
 }

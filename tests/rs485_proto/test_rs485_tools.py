@@ -211,6 +211,9 @@ def test_bad_args():
         ("rs485-budget", ["--baud", "1000000", "--replies", "4"], "--replies"),
         ("rs485-budget", ["--baud", "1000000", "--format", "7N1"], "--format"),
         ("rs485-budget", [], "--baud"),
+        ("rs485-budget", ["--baud", "1000000", "--plan", "0x15"], "--plan"),
+        ("rs485-budget", ["--baud", "1000000", "--duplex", "simplex"], "--duplex"),
+        ("rs485-budget", ["--baud", "1000000", "--latency-us", "-1"], "--latency-us"),
         ("rs485-roundtrip", ["--cycles", "0"], "--cycles"),
         ("rs485-roundtrip", ["-x"], "-x"),
     ]:
@@ -221,15 +224,50 @@ def test_bad_args():
         check(rc == 0 and b"usage:" in out, "%s --help" % tool)
 
 
+def budget_block(text, plan):
+    """The lines of one plan's block in rs485-budget's output."""
+    out, inside = [], False
+    for line in text.splitlines():
+        if line.startswith("plan "):
+            inside = line.startswith("plan %s:" % plan)
+        elif inside:
+            out.append(line.strip())
+    return out
+
+
 def test_budget():
     rc, out, _ = run("rs485-budget", ["--baud", "3000000"])
     text = out.decode()
-    check(rc == 0 and "bytes/cycle: 480" in text and "fits: yes" in text, "budget 3 Mbaud fits, 480 bytes")
-    check("min baud for this margin: 3000000" in text, "budget min baud 3 M")
+    b200, b14, brr = budget_block(text, "0x200"), budget_block(text, "0x14"), budget_block(text, "round_robin")
+    check(rc == 0, "budget 3 Mbaud: every plan fits (rc %d)" % rc)
+    # 0x200: 12 messages, 240 bytes, 0.8 ms half duplex, 7 x 66.7 us full duplex, 1 kHz at most.
+    check("bytes/cycle: 240" in b200 and "half duplex: bus time/cycle: 800.0 us" in b200,
+          "budget 0x200: 240 bytes, 800 us half duplex")
+    check("full duplex: bus time/cycle: 466.7 us" in b200, "budget 0x200: 466.7 us full duplex")
+    check("half duplex: max control rate at this baud and margin: 1000 Hz" in b200, "budget 0x200: 1 kHz at most")
+    check("half duplex: min baud for this margin: 1500000" in b200, "budget 0x200 min baud 1.5 M")
+    check(any(l.startswith("half duplex: headroom: 800.0 us of 1600.0 us allowed; margin 60.0 %") for l in b200),
+          "budget 0x200 margin 60 %")
+    # 0x14 with three replies: 480 bytes, fits with zero headroom, 500 Hz at most.
+    check("bytes/cycle: 480" in b14 and "half duplex: fits: yes" in b14, "budget 0x14 fits, 480 bytes")
+    check("half duplex: min baud for this margin: 3000000" in b14, "budget 0x14 min baud 3 M")
+    check("half duplex: max control rate at this baud and margin: 500 Hz" in b14, "budget 0x14: 500 Hz at most")
+    check("full duplex: bus time/cycle: 1266.7 us" in b14, "budget 0x14: 19 messages full duplex")
+    check("bytes/cycle: 280" in brr and "full duplex: bus time/cycle: 600.0 us" in brr,
+          "budget round robin: 280 bytes, 9 messages full duplex")
     rc, out, _ = run("rs485-budget", ["--baud", "2000000"])
-    check(rc == 1 and "fits: no" in out.decode(), "budget 2 Mbaud does not fit -> exit 1")
+    text = out.decode()
+    check(rc == 1 and "half duplex: fits: no" in budget_block(text, "0x14"), "budget 2 Mbaud: 0x14 does not fit -> exit 1")
+    check("half duplex: fits: yes" in budget_block(text, "0x200"), "budget 2 Mbaud: 0x200 fits")
+    rc, out, _ = run("rs485-budget", ["--baud", "2000000", "--plan", "0x200", "--latency-us", "100"])
+    text = out.decode()
+    check(rc == 0 and "plan 0x14:" not in text and "half duplex: bus time/cycle: 1300.0 us" in text,
+          "budget --plan 0x200 at 2 Mbaud, 100 us latency: 1.3 ms, only that plan")
+    rc, out, _ = run("rs485-budget", ["--baud", "3000000", "--plan", "0x200", "--duplex", "full", "--rate", "1000"])
+    text = out.decode()
+    check(rc == 0 and "half duplex" not in text and "full duplex: fits: yes" in text, "budget --duplex full only")
     rc, out, _ = run("rs485-budget", ["--baud", "4000000", "--framing", "framed", "--format", "8E1",
-                                      "--replies", "2"])
+                                      "--replies", "2", "--plan", "0x14"])
     check(rc == 0 and "bytes/cycle: 450" in out.decode() and "bits/cycle: 4950" in out.decode(),
           "budget framed 8E1 2 replies: 450 bytes, 4950 bits")
 

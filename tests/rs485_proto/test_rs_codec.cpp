@@ -153,6 +153,37 @@ TEST(RsCodec, PosTorqueFieldPacking) {
   EXPECT_EQ(rs_enc_pos_torque_cmd(&m, RS_CMD_GET_POSITION_COMMAND, 0x15, &v, nullptr), RS_ERR_ARG);
 }
 
+// 0x200 (abr_jaco2 2019) to 0x11: joint 2's Kp 1500 = 0x05dc, mode 1, damping 0
+// -> word 3 = 0x05dc0100; word 1 is the caller's (here 3, the integer measured
+// torque of a start-up test torque), never the 0x14 reply flag.
+TEST(RsCodec, Cmd0x200WordOneIsRawNeverTheReplyFlag) {
+  rs_codec_cfg_t cfg;
+  rs_codec_cfg_default(&cfg);
+  cfg.reply_flag_word = 1;
+  rs_pos_torque_cmd_t v{};
+  v.position_deg = 180.0f;  // 43340000
+  v.torque_Nm = 0.0f;
+  v.torque_kp = 1500;
+  v.control_mode = 1;
+  v.extended_reply = true;
+  v.word1_raw = 3;
+  rs_msg_t m;
+  const rs_codec_cfg_t *cfgs[] = {nullptr, &cfg};
+  for (const rs_codec_cfg_t *c : cfgs) {
+    ASSERT_EQ(rs_enc_pos_torque_cmd(&m, RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND, 0x11, &v, c), RS_OK);
+    EXPECT_EQ(msg_hex(m), norm("00 02 00 11  00 00 34 43  03 00 00 00  00 00 00 00  00 01 dc 05"));
+    rs_pos_torque_cmd_t d{};
+    ASSERT_EQ(rs_dec_pos_torque_cmd(&m, &d, c), RS_OK);
+    EXPECT_EQ(d.word1_raw, 3u);
+    EXPECT_EQ(d.torque_kp, 1500);
+    EXPECT_EQ(d.control_mode, 1);
+    EXPECT_FALSE(d.reply_flag_known);
+  }
+  // The same value in 0x14 is ignored there: word 1 is the flag (or 0).
+  ASSERT_EQ(rs_enc_pos_torque_cmd(&m, RS_CMD_GET_POSITION_COMMAND_ALL_VALUES, 0x11, &v, nullptr), RS_OK);
+  EXPECT_EQ(msg_hex(m), norm("14 00 00 11  00 00 34 43  00 00 00 00  00 00 00 00  00 01 dc 05"));
+}
+
 TEST(RsCodec, PosTorqueReplyFlagWord) {
   rs_codec_cfg_t cfg;
   rs_codec_cfg_default(&cfg);

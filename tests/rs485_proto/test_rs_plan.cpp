@@ -179,3 +179,138 @@ TEST(RsPlan, UartNames) {
   EXPECT_EQ(rs_uart_format_from_name("8O1", &f), RS_ERR_PARSE);
   EXPECT_STREQ(rs_uart_format_name(RS_UART_8N2), "8N2");
 }
+
+TEST(RsPlan, Plan0x200OneReplyEach) {
+  rs_plan_t plan;
+  ASSERT_EQ(rs_plan_torque_0x200(&plan), RS_OK);
+  ASSERT_EQ(plan.n_entries, 6u);
+  for (size_t i = 0; i < 6; ++i) {
+    EXPECT_EQ(plan.entry[i].addr, 0x10 + i);
+    EXPECT_EQ(plan.entry[i].cmd, 0x200);
+    ASSERT_EQ(plan.entry[i].n_replies, 1);
+    EXPECT_EQ(plan.entry[i].reply_cmd[0], 0x15);
+  }
+  EXPECT_EQ(rs_plan_msg_count(&plan), 12u);
+  EXPECT_EQ(rs_plan_cmd_count(&plan), 6u);
+  EXPECT_FALSE(rs_plan_expects(&plan, 0x12, 0x16, nullptr));
+  EXPECT_EQ(rs_plan_torque_0x200(nullptr), RS_ERR_NULL);
+}
+
+TEST(RsPlan, RoundRobinGivesOneJointTheFullReplySet) {
+  rs_plan_t plan;
+  for (unsigned rr = 0; rr < 6; ++rr) {
+    ASSERT_EQ(rs_plan_round_robin(&plan, rr, 3), RS_OK);
+    ASSERT_EQ(plan.n_entries, 6u);
+    for (unsigned i = 0; i < 6; ++i) {
+      EXPECT_EQ(plan.entry[i].cmd, i == rr ? 0x14 : 0x200) << rr << " " << i;
+      EXPECT_EQ(plan.entry[i].n_replies, i == rr ? 3 : 1) << rr << " " << i;
+    }
+    EXPECT_TRUE(rs_plan_expects(&plan, (uint8_t)(0x10 + rr), 0x17, nullptr));
+    EXPECT_EQ(rs_plan_msg_count(&plan), 14u);  // 6 commands + 5 + 3 replies
+  }
+  ASSERT_EQ(rs_plan_round_robin(&plan, 2, 2), RS_OK);
+  EXPECT_EQ(rs_plan_msg_count(&plan), 13u);
+  EXPECT_EQ(rs_plan_round_robin(&plan, 6, 3), RS_ERR_ARG);
+  EXPECT_EQ(rs_plan_round_robin(&plan, 0, 1), RS_ERR_ARG);
+  EXPECT_EQ(rs_plan_round_robin(&plan, 0, 4), RS_ERR_ARG);
+}
+
+TEST(RsPlan, Budget0x200HalfDuplex) {
+  // 12 messages x 20 bytes = 240 bytes x 10 bits = 2400 bits; 3 Mbaud: 0.8 ms.
+  rs_plan_t plan;
+  ASSERT_EQ(rs_plan_torque_0x200(&plan), RS_OK);
+  rs_budget_t b;
+  auto p = params(3000000);
+  ASSERT_EQ(rs_budget_compute(&plan, &p, &b), RS_OK);
+  EXPECT_EQ(b.msgs_per_cycle, 12u);
+  EXPECT_EQ(b.bytes_per_cycle, 240u);
+  EXPECT_EQ(b.bits_per_cycle, 2400u);
+  EXPECT_EQ(b.bus_time_ns, 800000u);
+  EXPECT_EQ(b.out_ns, 400000u);
+  EXPECT_EQ(b.in_ns, 400000u);
+  EXPECT_EQ(b.headroom_ns, 800000);
+  EXPECT_EQ(b.load_permille, 400u);
+  EXPECT_EQ(b.min_baud, 1500000u);  // 2400 bits / 1.6 ms
+  // 1.6 ms allowed needs a period of 1 ms: 1 kHz exactly (1001 Hz: 799.2 us).
+  EXPECT_EQ(b.max_rate_Hz, 1000u);
+  p.rate_Hz = 1000;
+  ASSERT_EQ(rs_budget_compute(&plan, &p, &b), RS_OK);
+  EXPECT_TRUE(b.fits);
+  EXPECT_EQ(b.headroom_ns, 0);
+  p.rate_Hz = 1001;
+  ASSERT_EQ(rs_budget_compute(&plan, &p, &b), RS_OK);
+  EXPECT_FALSE(b.fits);
+
+  // One turnaround latency after the master's last byte: 100 us -> 900 us,
+  // 888 Hz (888: 1126126 ns period, 900900 allowed; 889: 899887 < 900000).
+  p = params(3000000);
+  p.latency_ns = 100000;
+  ASSERT_EQ(rs_budget_compute(&plan, &p, &b), RS_OK);
+  EXPECT_EQ(b.bus_time_ns, 900000u);
+  EXPECT_EQ(b.max_rate_Hz, 888u);
+  // 2400 bits in 1.6 ms - 0.1 ms.
+  EXPECT_EQ(b.min_baud, 1600000u);
+}
+
+TEST(RsPlan, BudgetFullDuplex) {
+  // T = one message = 200 bits = 66.667 us at 3 Mbaud.
+  rs_plan_t plan;
+  rs_budget_t b;
+  auto p = params(3000000);
+  p.duplex = RS_DUPLEX_FULL;
+  // 0x200: reply i follows command i: the last reply ends at 7 T = 466.667 us.
+  ASSERT_EQ(rs_plan_torque_0x200(&plan), RS_OK);
+  ASSERT_EQ(rs_budget_compute(&plan, &p, &b), RS_OK);
+  EXPECT_EQ(b.bytes_per_cycle, 240u);
+  EXPECT_EQ(b.bus_time_ns, 466667u);
+  EXPECT_EQ(b.min_baud, 875000u);      // 7 x 200 bits / 1.6 ms
+  EXPECT_EQ(b.max_rate_Hz, 1714u);     // 1714: 466744 ns allowed; 1715: 466472
+  p.latency_ns = 100000;               // each reply 100 us later: 7 T + 100 us
+  ASSERT_EQ(rs_budget_compute(&plan, &p, &b), RS_OK);
+  EXPECT_EQ(b.bus_time_ns, 566667u);
+  EXPECT_EQ(rs_budget_bus_time_ns(&plan, &p), 566667u);
+
+  // 0x14, 3 replies: the replies queue (18 T) behind the first command: 19 T.
+  p.latency_ns = 0;
+  ASSERT_EQ(rs_plan_torque(&plan, 3), RS_OK);
+  ASSERT_EQ(rs_budget_compute(&plan, &p, &b), RS_OK);
+  EXPECT_EQ(b.bus_time_ns, 1266667u);
+  EXPECT_EQ(b.max_rate_Hz, 631u);
+  EXPECT_TRUE(b.fits);
+  p.duplex = RS_DUPLEX_HALF;
+  ASSERT_EQ(rs_budget_compute(&plan, &p, &b), RS_OK);
+  EXPECT_EQ(b.bus_time_ns, 1600000u);
+  EXPECT_EQ(b.max_rate_Hz, 500u);
+
+  // Round robin: 14 messages; half 2800 bits = 933.334 us; full 9 T = 600 us
+  // wherever the 0x14 joint sits (longer direction 8 T plus one message).
+  for (unsigned rr = 0; rr < 6; ++rr) {
+    ASSERT_EQ(rs_plan_round_robin(&plan, rr, 3), RS_OK);
+    p.duplex = RS_DUPLEX_HALF;
+    ASSERT_EQ(rs_budget_compute(&plan, &p, &b), RS_OK);
+    EXPECT_EQ(b.bytes_per_cycle, 280u);
+    EXPECT_EQ(b.bus_time_ns, 933334u);
+    p.duplex = RS_DUPLEX_FULL;
+    ASSERT_EQ(rs_budget_compute(&plan, &p, &b), RS_OK);
+    EXPECT_EQ(b.bus_time_ns, 600000u) << rr;
+  }
+  p.duplex = static_cast<rs_duplex_t>(7);
+  EXPECT_EQ(rs_budget_compute(&plan, &p, &b), RS_ERR_ARG);
+  EXPECT_EQ(rs_budget_bus_time_ns(&plan, &p), 0u);
+  p = params(RS_BUDGET_MAX_BAUD + 1u);
+  EXPECT_EQ(rs_budget_compute(&plan, &p, &b), RS_ERR_ARG);
+  p = params(3000000);
+  p.latency_ns = RS_BUDGET_MAX_DELAY_NS + 1u;
+  EXPECT_EQ(rs_budget_compute(&plan, &p, &b), RS_ERR_ARG);
+}
+
+TEST(RsPlan, DuplexNames) {
+  rs_duplex_t d;
+  ASSERT_EQ(rs_duplex_from_name("full", &d), RS_OK);
+  EXPECT_EQ(d, RS_DUPLEX_FULL);
+  ASSERT_EQ(rs_duplex_from_name("half", &d), RS_OK);
+  EXPECT_EQ(d, RS_DUPLEX_HALF);
+  EXPECT_EQ(rs_duplex_from_name("both", &d), RS_ERR_PARSE);
+  EXPECT_STREQ(rs_duplex_name(RS_DUPLEX_FULL), "full");
+  EXPECT_STREQ(rs_duplex_name(static_cast<rs_duplex_t>(5)), "invalid");
+}

@@ -111,13 +111,19 @@ rs_status_t rs_enc_position_current(rs_msg_t *msg, uint8_t src, const rs_positio
 rs_status_t rs_dec_position_current(const rs_msg_t *msg, rs_position_current_t *out);
 
 /* ------------------------------------------------ 0x14 position and torque */
-/* 0x14 used as position-and-torque command (abr_jaco2):
+/* 0x14 used as position-and-torque command (abr_jaco2), and 0x200
+ * SEND_POSITION_AND_TORQUE_COMMAND (abr_jaco2 2019: "alternative to 0x14,
+ * fewer return messages": one reply, 0x15) in the same layout:
  *   float32[0] position (deg, the actuator's current position),
  *   float32[2] torque command (Nm),
  *   uint32[3]  (torque Kp U16 << 16) | (control mode U8 << 8) | damping U8,
- *   word 1     0, or the reply-count flag if cfg->reply_flag_word == 1.
+ *   word 1     0x14: 0, or the reply-count flag if cfg->reply_flag_word == 1;
+ *              0x200: word1_raw as given (0 in the cycle; abr_jaco2's entry
+ *              test torques put the measured torque there as an integer).
+ *              0x200 has one reply whatever the flag: it never carries it.
  * Units of Kp and damping are unknown (abr_jaco2 uses Kp 1000..1750 as
- * "1.75 * 1000"). The same layout is accepted for 0x200. */
+ * "1.75 * 1000"; with 0x200 per joint 1000, 1500, 1000, 1750, 1750, 1750,
+ * mode 0x01, damping 0). */
 typedef struct rs_pos_torque_cmd {
   float position_deg;
   float torque_Nm;
@@ -128,7 +134,8 @@ typedef struct rs_pos_torque_cmd {
                               (only meaningful when the flag word is set) */
   bool reply_flag_known;   /* decode only: flag word configured and its value
                               matched one of the two configured values */
-  uint32_t word1_raw;      /* decode only: raw word 1 */
+  uint32_t word1_raw;      /* decode: raw word 1; encode: word 1 of 0x200
+                              (ignored for 0x14) */
   uint8_t nonfinite_mask;  /* decode only (words 0 and 2 checked) */
 } rs_pos_torque_cmd_t;
 /* cfg may be NULL for the defaults. cmd is 0x14 or 0x200. */

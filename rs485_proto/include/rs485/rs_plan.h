@@ -6,10 +6,24 @@
  * a baud rate and UART format, and says whether it fits the control period
  * with a given margin. Integer arithmetic only (bits, nanoseconds).
  *
- * The standard torque plan (abr_jaco2's loop): 0x14 to each joint 0x10..0x15,
- * replies 0x15, 0x16 (+ 0x17 with three replies). Three replies: 24 messages
- * = 480 bytes = 4,800 bits per cycle at 8N1, i.e. 2.4 Mbit/s at 500 Hz
- * before margin, gaps and framing.
+ * The plans of the torque cycle (docs/protocol.md, "Bus plans"):
+ *  - 0x14 (abr_jaco2 before 2019): 0x14 to each joint 0x10..0x15, replies
+ *    0x15, 0x16 (+ 0x17 with three replies). Three replies: 24 messages = 480
+ *    bytes = 4,800 bits per cycle at 8N1, i.e. 2.4 Mbit/s at 500 Hz before
+ *    margin, gaps and framing.
+ *  - 0x200 (abr_jaco2 at its 2019 head, the latest client that ran on real
+ *    arms): 0x200 to each joint, one reply 0x15 each: 12 messages = 240 bytes.
+ *  - round robin: the 0x200 plan in which one joint per cycle gets 0x14 with
+ *    its full reply set instead (that joint's 0x16/0x17 every sixth cycle).
+ *
+ * Duplex. Whether the arm's bus is half duplex (one talker at a time) or full
+ * duplex is not public; the budget models both:
+ *  - half: the master's messages back to back, one turnaround latency after
+ *    its last byte, then every reply back to back;
+ *  - full: each actuator answers (after the latency) as soon as its own
+ *    message is in, while the master is still sending to the next one; the
+ *    replies queue on the return line. The cycle then takes at most the longer
+ *    direction plus one message (plus the latency).
  */
 #ifndef RS485_RS_PLAN_H
 #define RS485_RS_PLAN_H
@@ -51,8 +65,16 @@ rs_status_t rs_plan_add(rs_plan_t *plan, uint8_t addr, uint16_t cmd,
 /* Standard torque plan: 0x14 to joints 0x10..0x15, n_replies 2 (0x15, 0x16)
  * or 3 (0x15, 0x16, 0x17); RS_ERR_ARG otherwise. */
 rs_status_t rs_plan_torque(rs_plan_t *plan, unsigned n_replies);
+/* 0x200 plan: 0x200 (SEND_POSITION_AND_TORQUE_COMMAND) to joints 0x10..0x15,
+ * one reply 0x15 each. */
+rs_status_t rs_plan_torque_0x200(rs_plan_t *plan);
+/* Round-robin plan: the 0x200 plan, except joint rr_joint (0..5), which gets
+ * 0x14 with n_replies (2 or 3) replies; RS_ERR_ARG otherwise. */
+rs_status_t rs_plan_round_robin(rs_plan_t *plan, unsigned rr_joint, unsigned n_replies);
 /* Commands plus replies per cycle. */
 size_t rs_plan_msg_count(const rs_plan_t *plan);
+/* Commands (host -> actuators) per cycle; replies are the difference. */
+size_t rs_plan_cmd_count(const rs_plan_t *plan);
 /* Index of the entry for addr, or -1 (for matching replies to the plan). */
 int rs_plan_find(const rs_plan_t *plan, uint8_t addr);
 /* True if the plan expects reply_cmd from addr; *slot_out (may be NULL) gets
@@ -72,8 +94,23 @@ const char *rs_uart_format_name(rs_uart_format_t fmt);
 /* "8N1" / "8E1" / "8N2"; RS_ERR_PARSE otherwise. */
 rs_status_t rs_uart_format_from_name(const char *name, rs_uart_format_t *out);
 
+/* How the replies share the wire with the commands (see the top of this file). */
+typedef enum rs_duplex {
+  RS_DUPLEX_HALF = 0, /* commands, one latency, then the replies */
+  RS_DUPLEX_FULL = 1  /* each actuator answers right after its own message */
+} rs_duplex_t;
+/* "half" / "full"; "invalid" otherwise. */
+const char *rs_duplex_name(rs_duplex_t d);
+/* "half" / "full"; RS_ERR_PARSE otherwise. */
+rs_status_t rs_duplex_from_name(const char *name, rs_duplex_t *out);
+
+/* Ranges the budget accepts (beyond them its integer arithmetic could overflow;
+ * no UART on this bus comes near them). */
+#define RS_BUDGET_MAX_BAUD 100000000u       /* bit/s */
+#define RS_BUDGET_MAX_DELAY_NS 1000000000u  /* gap per message, latency */
+
 typedef struct rs_budget_params {
-  uint32_t baud;            /* bit/s, > 0 */
+  uint32_t baud;            /* bit/s, 1..RS_BUDGET_MAX_BAUD */
   rs_uart_format_t format;
   rs_framing_t framing;
   uint32_t rate_Hz;         /* control rate, > 0 (500) */
@@ -81,9 +118,14 @@ typedef struct rs_budget_params {
                                (200 = 20 %) */
   uint32_t gap_ns_per_msg;  /* idle time per message (driver turnaround,
                                inter-frame gap); 0 = back to back */
+  rs_duplex_t duplex;       /* half (default) or full */
+  uint32_t latency_ns;      /* actuator reply latency: end of the request it
+                               answers -> first reply byte (half: once, after
+                               the master's last byte); 0 = none */
 } rs_budget_params_t;
 
-/* 8N1, raw, 500 Hz, 20 % margin, no gap; baud 0 (must be set). */
+/* 8N1, raw, 500 Hz, 20 % margin, no gap, half duplex, no latency; baud 0
+ * (must be set). */
 void rs_budget_params_default(rs_budget_params_t *p);
 
 typedef struct rs_budget {
@@ -98,10 +140,22 @@ typedef struct rs_budget {
   bool fits;                 /* bus_time_ns <= allowed_ns */
   uint64_t bits_per_s;       /* bits_per_cycle * rate: the payload rate */
   uint32_t min_baud;         /* least baud that fits with the margin;
-                                0 if gaps alone exceed the allowed time */
+                                0 if none up to RS_BUDGET_MAX_BAUD does
+                                (gaps and latency alone take the time) */
+  uint64_t out_ns;           /* wire time of the commands alone (+ their gaps) */
+  uint64_t in_ns;            /* wire time of the replies alone (+ their gaps) */
+  uint32_t max_rate_Hz;      /* highest control rate (whole Hz) at which the
+                                plan fits with the margin at this baud
+                                (UINT32_MAX for an empty plan) */
 } rs_budget_t;
 
-/* RS_ERR_ARG for baud 0, rate 0, margin >= 1000, bad format or framing. */
+/* Cycle time on the bus of plan under p's baud, format, framing, gaps,
+ * latency and duplex model (rate and margin unused), ns rounded up; 0 on
+ * invalid arguments. */
+uint64_t rs_budget_bus_time_ns(const rs_plan_t *plan, const rs_budget_params_t *p);
+/* RS_ERR_ARG for baud 0 or above the maximum, rate 0, margin >= 1000, a gap or
+ * latency above RS_BUDGET_MAX_DELAY_NS, bad format, framing or duplex. bus_time_ns follows the duplex model; bytes and bits count both
+ * directions. */
 rs_status_t rs_budget_compute(const rs_plan_t *plan, const rs_budget_params_t *p,
                               rs_budget_t *out);
 
