@@ -110,13 +110,13 @@ int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
     received.push_back(m);
     if (!rs_addr_is_joint(m.dst)) continue;
     const unsigned j = m.dst - RS_ADDR_JOINT_FIRST;
-    const bool is14 = m.cmd == RS_CMD_GET_POSITION_COMMAND_ALL_VALUES;
+    const bool is14 = m.cmd == RS_CMD_GET_POSITION_COMMAND_ALL_VALUES || m.cmd == RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND;
     if (is14) has14 = true;
     if (static_cast<int>(j) == silent_joint && (silent_in_startup || batch >= silent_from)) {
       if (is14) {
         rs_pos_torque_cmd_t c;
         rs_dec_pos_torque_cmd(&m, &c, nullptr);
-        sent14.push_back({batch, j, c.position_deg, c.torque_Nm});
+        sent14.push_back({batch, j, c.position_deg, c.torque_Nm, m.cmd, c.torque_kp, c.control_mode});
       }
       if (m.cmd == RS_CMD_SWITCH_CONTROL_MODE_REQUEST) {
         uint32_t v;
@@ -177,13 +177,15 @@ int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
         }
         break;
       }
-      case RS_CMD_GET_POSITION_COMMAND_ALL_VALUES: {
+      case RS_CMD_GET_POSITION_COMMAND_ALL_VALUES:
+      case RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND: {
         rs_pos_torque_cmd_t c;
         rs_dec_pos_torque_cmd(&m, &c, nullptr);
-        sent14.push_back({batch, j, c.position_deg, c.torque_Nm});
+        sent14.push_back({batch, j, c.position_deg, c.torque_Nm, m.cmd, c.torque_kp, c.control_mode});
         last_cmd_act_[j] = static_cast<double>(c.torque_Nm);
         if (mode[j] == 1) tau_applied[j] = tau_dh_from_act(j, static_cast<double>(c.torque_Nm));
         torque_joints.push_back(j);
+        only_0x15_[j] = m.cmd == RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND;
         break;
       }
       default:
@@ -217,12 +219,14 @@ int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
       if (ji == nan_joint && batch >= nan_at) s.torque_Nm = std::numeric_limits<float>::quiet_NaN();
       rs_enc_all_values_1(&r, src, &s);
       dst.push_back(r);
-      rs_all_values_2_t v2{};
-      v2.temperature_raw = 3000;
-      rs_enc_all_values_2(&r, src, &v2);
-      dst.push_back(r);
+      if (!only_0x15_[j]) {
+        rs_all_values_2_t v2{};
+        v2.temperature_raw = static_cast<int16_t>(3000 + 10 * static_cast<int>(j));  // 30.0 + 0.1 j degC
+        rs_enc_all_values_2(&r, src, &v2);
+        dst.push_back(r);
+      }
       if (ji == fallback_joint && batch == fallback_at) mode[j] = 0;
-      if (replies == 3) {
+      if (replies == 3 && !only_0x15_[j]) {
         rs_all_values_3_t v3{};
         v3.word_raw[3] = mode[j] == 1 ? 1u : 0u;  // status, bit 0: torque mode (hostsim's layout)
         rs_enc_all_values_3(&r, src, &v3);

@@ -26,11 +26,14 @@ constexpr double kDeg = kPi / 180.0;
 constexpr std::array<double, 6> kSigma = {-1, 1, 1, 1, 1, 1};
 constexpr std::array<double, 6> kOffsetDeg = {0, -90, 90, 0, -180, 90};
 
-struct Sent14 {        // one 0x14 as the fake decoded it
+struct Sent14 {        // one torque command (0x14 or 0x200) as the fake decoded it
   uint64_t batch;      // index of the write it came in
   unsigned joint;
   float position_deg;
   float torque_Nm;     // actuator frame
+  uint16_t cmd;        // 0x14 or 0x200
+  uint16_t torque_kp;  // word 3 fields
+  uint8_t control_mode;
 };
 
 class FakeArm {
@@ -43,7 +46,7 @@ class FakeArm {
 
   // Configuration (set before start-up).
   rs_framing_t framing = RS_FRAMING_RAW;
-  unsigned replies = 3;               // 0x15, 0x16 (+0x17)
+  unsigned replies = 3;               // to 0x14: 0x15, 0x16 (+0x17); 0x200 gets 0x15 alone
   int64_t latency_ns = 200000;        // write -> replies readable
   bool physics = false;               // integrate forward dynamics in torque mode
   void set_payload(double kg);        // point mass 5 cm beyond the flange (the runtime's model may not know)
@@ -86,7 +89,7 @@ class FakeArm {
   void set_robot_deg(const std::array<double, 6>& robot_deg);
 
   // Records.
-  uint64_t batches = 0;               // writes that carried 0x14
+  uint64_t batches = 0;               // writes that carried 0x14 or 0x200
   std::vector<Sent14> sent14;
   std::vector<rs_msg_t> received;     // every message the host sent
   std::array<int, 6> stop_requests{}; // 0x203(0) per joint
@@ -118,6 +121,7 @@ class FakeArm {
   jcm_d_data_t data_;
   std::mt19937_64 rng_{12345};
   std::array<int64_t, 6> fifo_until_{};
+  std::array<bool, 6> only_0x15_{};   // the joint's last torque command was 0x200
   bool late_stop_pending_ = false;
   std::array<double, 6> last_cmd_act_{};
 };

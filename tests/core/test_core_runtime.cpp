@@ -50,6 +50,11 @@ void expect_all_commands_within_limits(const Harness& h) {
 
 int count_stop_requests(const FakeArm& a, unsigned j) { return a.stop_requests[j]; }
 
+// Replies in one joint's set of the bare plan: 0x200 has one (0x15), 0x14 replies_per_cmd.
+unsigned replies_per_set(const jc_config& c) {
+  return c.plan_command == RS_CMD_GET_POSITION_COMMAND_ALL_VALUES ? c.replies_per_cmd : 1u;
+}
+
 }  // namespace
 
 TEST(CoreRuntime, StartupSucceedsAndEntersTorqueMode) {
@@ -352,7 +357,7 @@ TEST(CoreRuntime, LateReplyFromThePreviousCycleIsNeverUsed) {
   EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_RUNNING);
   const jc_act_counters* c = jc_runtime_counters(h.rt.get(), 2);
   EXPECT_EQ(c->missing, 1u);
-  EXPECT_EQ(c->late, h.cfg.replies_per_cmd);
+  EXPECT_EQ(c->late, replies_per_set(h.cfg));
   for (const jc_cycle_record& r : h.records) ASSERT_NEAR(r.q_rad[2], q_true, 1e-3) << r.cycle;
 }
 
@@ -371,7 +376,7 @@ TEST(CoreRuntime, StaleReplyLandingAfterTheNextWriteLosesToTheFreshOne) {
   const double q_true = h.rt->est.state.q_rad[0];
   h.cycles(50);
   EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_RUNNING);
-  EXPECT_EQ(jc_runtime_counters(h.rt.get(), 0)->late, h.cfg.replies_per_cmd);
+  EXPECT_EQ(jc_runtime_counters(h.rt.get(), 0)->late, replies_per_set(h.cfg));
   EXPECT_EQ(jc_runtime_counters(h.rt.get(), 0)->missing, 1u);
   for (const jc_cycle_record& r : h.records) ASSERT_NEAR(r.q_rad[0], q_true, 1e-3) << r.cycle;
 }
@@ -508,6 +513,7 @@ TEST(CoreRuntime, ModeFallbackFaultsAndStops) {
 
 TEST(CoreRuntime, SilentModeFallbackSeenInThe0x17Status) {
   Harness h;
+  h.cfg.plan_command = RS_CMD_GET_POSITION_COMMAND_ALL_VALUES;  // the bare 0x200 plan has no 0x17
   h.cfg.mode_status_word_0x17 = 3;
   h.cfg.mode_status_torque_bit = 0;
   ASSERT_EQ(h.init(), JC_RT_OK);
@@ -1112,4 +1118,154 @@ TEST(CoreRuntime, RefusedEncodeInRunFaultsAndStillSwitchesBack) {
   EXPECT_EQ(jc_runtime_phase(h.rt.get()), JC_PHASE_RELEASED);
   EXPECT_EQ(h.arm.batches, b0);
   for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(h.arm.mode[j], 0) << j;
+}
+
+// ---------------------------------------------------------------- bus plans
+
+namespace {
+// Torque commands of each batch (write), in joint order.
+std::vector<std::vector<Sent14>> by_batch(const FakeArm& a, uint64_t from_batch) {
+  std::vector<std::vector<Sent14>> out;
+  for (const Sent14& s : a.sent14) {
+    if (s.batch < from_batch) continue;
+    const size_t i = static_cast<size_t>(s.batch - from_batch);
+    if (out.size() <= i) out.resize(i + 1);
+    out[i].push_back(s);
+  }
+  return out;
+}
+}  // namespace
+
+TEST(CoreRuntime, DefaultPlanIs0x200WithAbrFieldsAndNoTemperature) {
+  Harness h;
+  EXPECT_EQ(h.cfg.plan_command, RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND);
+  EXPECT_FALSE(h.cfg.plan_round_robin);
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  ASSERT_EQ(h.startup(), JC_STEP_READY);
+  const uint64_t b0 = h.arm.batches;
+  h.cycles(60);
+  const uint16_t kp[6] = {1000, 1500, 1000, 1750, 1750, 1750};
+  size_t n = 0;
+  for (const Sent14& s : h.arm.sent14) {
+    ASSERT_EQ(s.cmd, RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND) << "batch " << s.batch;
+    EXPECT_EQ(s.torque_kp, kp[s.joint]) << s.joint;
+    EXPECT_EQ(s.control_mode, 1u) << s.joint;
+    n += s.batch >= b0;
+  }
+  EXPECT_EQ(n, 6u * 60u);
+  // One 0x15 per joint and nothing missing (the fixture checks the counters):
+  // every cycle after the first (which has no exchange to collect yet) had all
+  // six state updates; no 0x16 ever, so no temperature.
+  for (size_t i = 0; i < h.records.size(); ++i) {
+    const jc_cycle_record& r = h.records[i];
+    if (i > 0) {
+      EXPECT_EQ(r.replied_mask, 0x3Fu) << r.cycle;
+    }
+    for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(r.temperature_cycle[j], 0u) << r.cycle;
+  }
+  jc_runtime_request_stop(h.rt.get());
+  ASSERT_TRUE(h.finish());
+  EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_SAFE);
+  expect_all_commands_within_limits(h);
+}
+
+TEST(CoreRuntime, Plan0x14KeepsItsFieldsAndCarriesTheTemperatureEveryCycle) {
+  Harness h;
+  h.cfg.plan_command = RS_CMD_GET_POSITION_COMMAND_ALL_VALUES;
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  ASSERT_EQ(h.startup(), JC_STEP_READY);
+  h.cycles(30);
+  for (const Sent14& s : h.arm.sent14) {
+    ASSERT_EQ(s.cmd, RS_CMD_GET_POSITION_COMMAND_ALL_VALUES);
+    EXPECT_EQ(s.torque_kp, h.cfg.torque_kp);
+    EXPECT_EQ(s.control_mode, h.cfg.control_mode);
+  }
+  for (size_t i = 1; i < h.records.size(); ++i) {  // the first collects nothing yet
+    const jc_cycle_record& r = h.records[i];
+    for (unsigned j = 0; j < 6; ++j) {
+      EXPECT_EQ(r.temperature_cycle[j], r.cycle) << j;
+      EXPECT_FLOAT_EQ(r.temperature_degC[j], 30.0f + 0.1f * static_cast<float>(j)) << j;
+    }
+  }
+}
+
+TEST(CoreRuntime, RoundRobinSendsOne0x14ACycleInTurnAndEachTemperatureEverySixth) {
+  Harness h;
+  h.cfg.plan_round_robin = true;
+  h.cfg.mode_status_word_0x17 = 3;  // 0x17 arrives (every 6th cycle per joint): allowed
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  ASSERT_EQ(h.startup(), JC_STEP_READY);
+  const uint64_t b0 = h.arm.batches;
+  h.cycles(36);
+  const auto batches = by_batch(h.arm, b0);
+  ASSERT_GE(batches.size(), 36u);
+  int prev = -1;
+  for (size_t b = 0; b < 36; ++b) {
+    ASSERT_EQ(batches[b].size(), 6u) << b;
+    int n14 = 0, j14 = -1;
+    for (const Sent14& s : batches[b]) {
+      if (s.cmd == RS_CMD_GET_POSITION_COMMAND_ALL_VALUES) {
+        n14++;
+        j14 = static_cast<int>(s.joint);
+      }
+      // The 0x14 of the round robin carries the joint's 0x200 fields.
+      EXPECT_EQ(s.torque_kp, h.cfg.torque_kp_0x200[s.joint]);
+      EXPECT_EQ(s.control_mode, h.cfg.control_mode_0x200[s.joint]);
+    }
+    ASSERT_EQ(n14, 1) << "batch " << b;
+    if (prev >= 0) {
+      EXPECT_EQ(j14, (prev + 1) % 6) << "batch " << b;
+    }
+    prev = j14;
+  }
+  // Every joint's temperature is refreshed once per 6 cycles, and all replies
+  // are in (the fixture fails on any missing set).
+  const jc_cycle_record& last = h.records.back();
+  for (unsigned j = 0; j < 6; ++j) {
+    EXPECT_GT(last.temperature_cycle[j], 0u) << j;
+    EXPECT_LT(last.cycle - last.temperature_cycle[j], 6u) << j;
+    EXPECT_FLOAT_EQ(last.temperature_degC[j], 30.0f + 0.1f * static_cast<float>(j)) << j;
+  }
+  for (size_t i = 1; i < h.records.size(); ++i) EXPECT_EQ(h.records[i].replied_mask, 0x3Fu) << h.records[i].cycle;
+  // The 0x17 status is seen through the round robin too.
+  h.arm.fallback_joint = 2;
+  h.arm.fallback_204 = false;
+  h.arm.fallback_at = h.arm.batches + 1;
+  h.cycles(200);
+  EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_MODE_FALLBACK);
+  EXPECT_EQ(joint_of(h.rt.get()), 2);
+}
+
+TEST(CoreRuntime, CommLossOnThe0x200Plan) {
+  Harness h;
+  h.expect(fake::kMissing);
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  ASSERT_EQ(h.startup(), JC_STEP_READY);
+  h.arm.silent_joint = 3;
+  h.arm.silent_from = h.arm.batches + 10;
+  h.cycles(100);
+  EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_COMM_LOSS);
+  EXPECT_EQ(joint_of(h.rt.get()), 3);
+  EXPECT_EQ(jc_runtime_counters(h.rt.get(), 3)->consecutive_missing >= h.cfg.max_consecutive_misses, true);
+}
+
+TEST(CoreRuntime, PlanConfigurationIsChecked) {
+  struct Case {
+    const char* field;
+    void (*set)(jc_config*);
+  } cases[] = {
+      {"plan_command", [](jc_config* c) { c->plan_command = 0x15; }},
+      {"plan_round_robin", [](jc_config* c) {
+         c->plan_command = RS_CMD_GET_POSITION_COMMAND_ALL_VALUES;
+         c->plan_round_robin = true;
+       }},
+      {"mode_status_word_0x17 (no 0x17", [](jc_config* c) { c->mode_status_word_0x17 = 3; }},
+  };
+  for (const Case& k : cases) {
+    Harness h;
+    k.set(&h.cfg);
+    EXPECT_EQ(h.init(), JC_RT_ERR_CONFIG) << k.field;
+    EXPECT_EQ(std::string(h.rt->config_error).rfind(k.field, 0), 0u) << h.rt->config_error;
+    EXPECT_TRUE(h.arm.received.empty());
+  }
 }

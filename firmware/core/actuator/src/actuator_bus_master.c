@@ -177,12 +177,29 @@ jc_act_status jc_bm_exchange(jc_bus_master *bm, const rs_msg_t msgs[JC_NJ], uint
                              const uint16_t *expect_cmd, uint8_t n_expect) {
   if (bm == NULL || msgs == NULL || (n_expect > 0u && expect_cmd == NULL)) return JC_ACT_ERR_NULL;
   if (n_expect > JC_ACT_MAX_REPLIES) return JC_ACT_ERR_CONFIG;
+  uint16_t each[JC_NJ][JC_ACT_MAX_REPLIES];
+  uint8_t n_each[JC_NJ];
+  memset(each, 0, sizeof(each));
+  for (unsigned j = 0; j < JC_NJ; ++j) {
+    for (unsigned k = 0; k < n_expect; ++k) each[j][k] = expect_cmd[k];
+    n_each[j] = n_expect;
+  }
+  return jc_bm_exchange_each(bm, msgs, send_mask, (const uint16_t(*)[JC_ACT_MAX_REPLIES])each, n_each);
+}
+
+jc_act_status jc_bm_exchange_each(jc_bus_master *bm, const rs_msg_t msgs[JC_NJ], uint8_t send_mask,
+                                  const uint16_t expect_cmd[JC_NJ][JC_ACT_MAX_REPLIES],
+                                  const uint8_t n_expect[JC_NJ]) {
+  if (bm == NULL || msgs == NULL || expect_cmd == NULL || n_expect == NULL) return JC_ACT_ERR_NULL;
+  for (unsigned j = 0; j < JC_NJ; ++j)
+    if ((send_mask & (1u << j)) != 0u && n_expect[j] > JC_ACT_MAX_REPLIES) return JC_ACT_ERR_CONFIG;
   bm->window_open = false;
   jc_act_status st = jc_bm_drain(bm);
   if (st != JC_ACT_OK) return st;
 
   rs_plan_init(&bm->plan);
   size_t len = 0;
+  bool any_reply = false;
   for (unsigned j = 0; j < JC_NJ; ++j) {
     jc_reply_set *rs = &bm->reply[j];
     rs->n_got = 0u;
@@ -191,14 +208,15 @@ jc_act_status jc_bm_exchange(jc_bus_master *bm, const rs_msg_t msgs[JC_NJ], uint
     if ((send_mask & (1u << j)) == 0u) continue;
     const uint8_t addr = (uint8_t)(RS_ADDR_JOINT_FIRST + j);
     if (msgs[j].dst != addr || rs_msg_validate(&msgs[j]) != RS_OK) return JC_ACT_ERR_ENCODE;
-    if (rs_plan_add(&bm->plan, addr, msgs[j].cmd, expect_cmd, n_expect) != RS_OK)
+    if (rs_plan_add(&bm->plan, addr, msgs[j].cmd, expect_cmd[j], n_expect[j]) != RS_OK)
       return JC_ACT_ERR_ENCODE;
     size_t fl = 0;
     if (rs_frame_encode(bm->framing, &msgs[j], bm->tx + len, sizeof(bm->tx) - len, &fl) != RS_OK)
       return JC_ACT_ERR_ENCODE;
     len += fl;
-    rs->n_expected = n_expect;
-    rs->complete = n_expect == 0u;
+    rs->n_expected = n_expect[j];
+    rs->complete = n_expect[j] == 0u;
+    any_reply = any_reply || n_expect[j] > 0u;
   }
   if (len == 0u) return JC_ACT_OK;
   /* The window opens at the start of the write: the earliest a reply can
@@ -210,7 +228,7 @@ jc_act_status jc_bm_exchange(jc_bus_master *bm, const rs_msg_t msgs[JC_NJ], uint
     bm->io_errors++;
     return JC_ACT_ERR_IO;
   }
-  bm->window_open = n_expect > 0u;
+  bm->window_open = any_reply;
   return JC_ACT_OK;
 }
 

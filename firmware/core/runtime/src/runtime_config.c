@@ -41,7 +41,16 @@ void jc_config_default(jc_config *cfg) {
   memset(cfg, 0, sizeof(*cfg));
   cfg->framing = RS_FRAMING_RAW;
   rs_codec_cfg_default(&cfg->codec);
+  cfg->plan_command = RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND;
+  cfg->plan_round_robin = false;
   cfg->replies_per_cmd = 3u;
+  /* abr_jaco2 at its 2019 head, 0x200 (docs/protocol.md, "Bus plans"). */
+  static const uint16_t k_kp_0x200[JC_NJ] = {1000u, 1500u, 1000u, 1750u, 1750u, 1750u};
+  for (unsigned j = 0; j < JC_NJ; ++j) {
+    cfg->torque_kp_0x200[j] = k_kp_0x200[j];
+    cfg->control_mode_0x200[j] = 0x01u;
+    cfg->damping_0x200[j] = 0u;
+  }
   /* abr_jaco2's torque Kp 1.75 * 1000; mode and damping 0 (their meaning is not public). */
   cfg->torque_kp = 1750u;
   cfg->control_mode = 0u;
@@ -110,6 +119,11 @@ static const char *check_config(const jc_config *c) {
   if (c->framing != RS_FRAMING_RAW && c->framing != RS_FRAMING_FRAMED) return "framing";
   if (rs_codec_cfg_check(&c->codec) != RS_OK) return "codec";
   if (c->replies_per_cmd != 2u && c->replies_per_cmd != 3u) return "replies_per_cmd";
+  if (c->plan_command != RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND &&
+      c->plan_command != RS_CMD_GET_POSITION_COMMAND_ALL_VALUES)
+    return "plan_command";
+  if (c->plan_round_robin && c->plan_command != RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND)
+    return "plan_round_robin (needs plan_command 0x200)";
   if (c->period_ns <= 0 || c->period_ns > 1000000000) return "period_ns";
   if (c->reply_timeout_ns <= 0) return "reply_timeout_ns";
   if (c->min_reply_latency_ns < 0 || c->min_reply_latency_ns >= c->reply_timeout_ns)
@@ -152,6 +166,10 @@ static const char *check_config(const jc_config *c) {
   if (c->mode_status_word_0x17 < -1 || c->mode_status_word_0x17 > 3 || c->mode_status_torque_bit > 31u ||
       (c->mode_status_word_0x17 >= 0 && c->replies_per_cmd != 3u))
     return "mode_status_word_0x17";
+  /* The bare 0x200 plan never asks for 0x17. */
+  if (c->mode_status_word_0x17 >= 0 && c->plan_command == RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND &&
+      !c->plan_round_robin)
+    return "mode_status_word_0x17 (no 0x17 in the 0x200 plan: plan_command 0x14 or plan_round_robin)";
   if (c->stop_ramp_ns < 0 || c->stop_ramp_ns > 60000000000) return "stop_ramp_ns";
   if (c->stop_brake_ns < 0 || c->stop_brake_ns > 60000000000) return "stop_brake_ns";
   if (!jcu_is_finite(c->stop_rest_rad_s) || c->stop_rest_rad_s <= 0.0) return "stop_rest_rad_s";

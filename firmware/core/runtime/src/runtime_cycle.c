@@ -19,24 +19,43 @@ jc_reason jc_rt_send_fault(jc_act_status st) {
   return st == JC_ACT_ERR_ENCODE ? JC_REASON_ENCODE : JC_REASON_BUS_IO;
 }
 
+/* The cycle's torque command per the plan (jc_config.plan_command and
+ * plan_round_robin): 0x200 with one reply, 0x14 with replies_per_cmd, or 0x200
+ * with one joint a cycle on 0x14 and its full reply set. */
 jc_act_status jc_rt_send_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ]) {
-  static const uint16_t expect[JC_ACT_MAX_REPLIES] = {RS_CMD_SEND_ALL_VALUES_1, RS_CMD_SEND_ALL_VALUES_2,
-                                                      RS_CMD_SEND_ALL_VALUES_3};
+  static const uint16_t k_all[JC_ACT_MAX_REPLIES] = {RS_CMD_SEND_ALL_VALUES_1, RS_CMD_SEND_ALL_VALUES_2,
+                                                     RS_CMD_SEND_ALL_VALUES_3};
+  const jc_config *c = &rt->cfg;
+  const bool plan_0x200 = c->plan_command == RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND;
+  const unsigned rr = plan_0x200 && c->plan_round_robin ? rt->seq.rr_joint : JC_NJ;
   rs_msg_t msgs[JC_NJ];
+  uint16_t expect[JC_NJ][JC_ACT_MAX_REPLIES];
+  uint8_t n_expect[JC_NJ];
   for (unsigned j = 0; j < JC_NJ; ++j) {
+    const bool send_0x14 = !plan_0x200 || j == rr;
     rs_pos_torque_cmd_t v;
     memset(&v, 0, sizeof(v));
     v.position_deg = (float)rt->est.act_pos_deg[j];
     v.torque_Nm = (float)jc_joint_map_tau_cmd_actuator_Nm(&rt->jmap, j, tau_dh_Nm[j]);
-    v.torque_kp = rt->cfg.torque_kp;
-    v.control_mode = rt->cfg.control_mode;
-    v.damping = rt->cfg.damping;
-    v.extended_reply = rt->cfg.replies_per_cmd == 3u;
-    if (rs_enc_pos_torque_cmd(&msgs[j], RS_CMD_GET_POSITION_COMMAND_ALL_VALUES,
-                              (uint8_t)(RS_ADDR_JOINT_FIRST + j), &v, &rt->cfg.codec) != RS_OK)
+    if (plan_0x200) {
+      v.torque_kp = c->torque_kp_0x200[j];
+      v.control_mode = c->control_mode_0x200[j];
+      v.damping = c->damping_0x200[j];
+    } else {
+      v.torque_kp = c->torque_kp;
+      v.control_mode = c->control_mode;
+      v.damping = c->damping;
+    }
+    v.extended_reply = c->replies_per_cmd == 3u;
+    const uint16_t cmd = send_0x14 ? RS_CMD_GET_POSITION_COMMAND_ALL_VALUES : RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND;
+    if (rs_enc_pos_torque_cmd(&msgs[j], cmd, (uint8_t)(RS_ADDR_JOINT_FIRST + j), &v, &c->codec) != RS_OK)
       return JC_ACT_ERR_ENCODE;
+    n_expect[j] = send_0x14 ? c->replies_per_cmd : 1u;
+    memcpy(expect[j], k_all, sizeof(k_all));
   }
-  return jc_bm_exchange(&rt->bm, msgs, RT_ALL_JOINTS, expect, rt->cfg.replies_per_cmd);
+  if (rr < JC_NJ) rt->seq.rr_joint = (uint8_t)((rr + 1u) % JC_NJ);
+  return jc_bm_exchange_each(&rt->bm, msgs, RT_ALL_JOINTS, (const uint16_t(*)[JC_ACT_MAX_REPLIES])expect,
+                             n_expect);
 }
 
 void jc_rt_fill_record(jc_runtime *rt, jc_cycle_record *r, int64_t t0, int64_t compute_ns,
@@ -62,6 +81,10 @@ void jc_rt_fill_record(jc_runtime *rt, jc_cycle_record *r, int64_t t0, int64_t c
     memcpy(r->task_pos_err_m, rt->ctl.task_track.pos_err_m, sizeof(r->task_pos_err_m));
     r->task_rot_err_rad = rt->ctl.task_track.rot_err_rad;
     r->task_valid = 1u;
+  }
+  for (unsigned j = 0; j < JC_NJ; ++j) {
+    r->temperature_degC[j] = rt->est.temperature_degC[j];
+    r->temperature_cycle[j] = rt->est.temperature_cycle[j];
   }
   jc_bm_totals(&rt->bm, &r->missing_total, &r->late_total, &r->corrupt_total, &r->error_total);
   rt->record.last_cycle_ns = t0;

@@ -64,6 +64,14 @@ uint8_t jc_rt_update_state(jc_runtime *rt, uint8_t mask, uint16_t motion_cmd) {
     rt->est.state.tau_meas_Nm[j] = jc_joint_map_tau_meas_Nm(&rt->jmap, j, (double)ms.torque_Nm);
     rt->est.q_prev_rad[j] = q;
     rt->est.q_sample_cycle[j] = rt->seq.cycle;
+    /* Temperature whenever a 0x16 came with the set (plan 0x14: every cycle;
+     * round robin: every 6th; bare 0x200: never, the cycle stays 0). */
+    const rs_msg_t *m2 = jc_bm_reply(&rt->bm, j, RS_CMD_SEND_ALL_VALUES_2);
+    rs_all_values_2_t v2;
+    if (m2 != NULL && rs_dec_all_values_2(m2, &v2) == RS_OK) {
+      rt->est.temperature_degC[j] = v2.temperature_degC;
+      rt->est.temperature_cycle[j] = rt->seq.cycle;
+    }
     /* Optional mode status in 0x17 (see jc_config.mode_status_word_0x17). */
     const rs_msg_t *m3 = jc_bm_reply(&rt->bm, j, RS_CMD_SEND_ALL_VALUES_3);
     uint32_t w = 0u;

@@ -120,6 +120,14 @@ static jc_step step_inactivity(jc_runtime *rt) {
   return JC_STEP_BUSY;
 }
 
+/* Gain of the first-order filter on the measured torque in the gravity phase:
+ * h / (18 ms + h), 0.1 per 2 ms step, so the filter's time constant (~19 ms)
+ * stays the same at any period. */
+static double gravity_filter_gain(const jc_runtime *rt) {
+  const double h = (double)rt->cfg.period_ns;
+  return h / (18e6 + h);
+}
+
 /* Gravity torques g(q) in 0x14 at the current position, rate-limited from 0,
  * until they are reached: the real arm refuses torque mode unless applied and
  * measured torques agree. */
@@ -132,7 +140,7 @@ static jc_step step_gravity(jc_runtime *rt) {
       target[j] = rt->est.g_last_Nm[j];
       continue;
     }
-    /* What holds the arm now, filtered (first order, 10 cycles): the value the
+    /* What holds the arm now, filtered (first order, ~19 ms): the value the
      * actuator validates the test torque against. Bounded by the model. */
     const double d = rt->est.tau_meas_filt_Nm[j] - rt->est.g_last_Nm[j];
     if (d > rt->cfg.gravity_meas_max_dev_Nm[j] || d < -rt->cfg.gravity_meas_max_dev_Nm[j])
@@ -160,7 +168,7 @@ static jc_step step_gravity(jc_runtime *rt) {
       continue;
     }
     rt->est.consecutive_bad[j] = 0u;
-    rt->est.tau_meas_filt_Nm[j] += 0.1 * (rt->est.state.tau_meas_Nm[j] - rt->est.tau_meas_filt_Nm[j]);
+    rt->est.tau_meas_filt_Nm[j] += gravity_filter_gain(rt) * (rt->est.state.tau_meas_Nm[j] - rt->est.tau_meas_filt_Nm[j]);
   }
   rt->seq.phase_cycles++;
   if (done != RT_ALL_JOINTS) rt->seq.phase_misses++;

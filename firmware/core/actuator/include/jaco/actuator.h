@@ -180,6 +180,13 @@ jc_act_status jc_bm_drain(jc_bus_master *bm);
 jc_act_status jc_bm_exchange(jc_bus_master *bm, const rs_msg_t msgs[JC_NJ],
                              uint8_t send_mask, const uint16_t *expect_cmd,
                              uint8_t n_expect);
+/* The same with a reply list per joint: joint j answers expect_cmd[j][0..
+ * n_expect[j]-1] (the round-robin cycle: one joint's 0x14 gets three replies,
+ * the others' 0x200 one). The window opens if any joint expects a reply. */
+jc_act_status jc_bm_exchange_each(jc_bus_master *bm, const rs_msg_t msgs[JC_NJ],
+                                  uint8_t send_mask,
+                                  const uint16_t expect_cmd[JC_NJ][JC_ACT_MAX_REPLIES],
+                                  const uint8_t n_expect[JC_NJ]);
 
 /* Reads until every expected reply set is complete or deadline_ns passes,
  * then closes the window and counts the missing. Returns the mask of joints

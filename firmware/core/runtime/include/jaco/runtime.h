@@ -1,4 +1,4 @@
-/* The 2 ms runtime: start-up, the control cycle and the controlled stop (prefix jc_).
+/* The runtime (2 ms by default): start-up, the control cycle and the controlled stop (prefix jc_).
  *
  * Freestanding C11, no allocation, no globals, no OS: the port hands over a bus
  * and a clock (jaco/actuator.h) at init and then calls, from its own loop:
@@ -25,7 +25,8 @@
  * every command at the same phase of the period (low jitter at the actuator),
  * and computes each command from the freshest complete reply set. In lockstep
  * (hostsim) cycle() simply returns as soon as the replies are in.
- * Budget at 500 Hz: 6 x 0x14 + 18 replies = 480 bytes = 4,800 bits (8N1), i.e.
+ * Budget at 500 Hz (rs_plan.h): 6 x 0x200 + 6 replies = 240 bytes = 2,400 bits
+ * (8N1), 0.8 ms at 3 Mbaud; 6 x 0x14 + 18 replies = 480 bytes = 4,800 bits, i.e.
  * >= 3 Mbaud for a 20 % margin; with 2 replies 360 bytes (2.25 Mbaud).
  *
  * All timing comes from jc_clock; all blocking is jc_bus.read up to a deadline.
@@ -67,12 +68,31 @@ typedef struct jc_config {
   /* link and plan */
   rs_framing_t framing;              /* raw (default) or framed */
   rs_codec_cfg_t codec;              /* where the 0x14 reply-count flag goes */
-  uint8_t replies_per_cmd;           /* 2 (0x15, 0x16) or 3 (+0x17, default) */
-  uint16_t torque_kp;                /* 0x14 word 3 fields (units not public) */
+  uint16_t plan_command;             /* the cycle's torque command: RS_CMD_SEND_POSITION_AND_
+                                        TORQUE_COMMAND (0x200, default: one reply 0x15, what the
+                                        latest real-arm client sends) or RS_CMD_GET_POSITION_
+                                        COMMAND_ALL_VALUES (0x14: replies_per_cmd replies) */
+  bool plan_round_robin;             /* 0x200 only: each cycle one joint (1..6 in turn) gets 0x14
+                                        with replies_per_cmd replies instead, so its 0x16 / 0x17
+                                        arrive every 6th cycle (default false: mixing the two on
+                                        one actuator is not evidenced on real arms) */
+  uint8_t replies_per_cmd;           /* replies to 0x14: 2 (0x15, 0x16) or 3 (+0x17, default) */
+  uint16_t torque_kp;                /* 0x14 word 3 fields (units not public), plan 0x14 */
   uint8_t control_mode;
   uint8_t damping;
+  /* 0x200 word 3 fields per joint (abr_jaco2 2019: Kp 1000, 1500, 1000, 1750, 1750, 1750,
+   * mode 0x01, damping 0; units not public). The round robin's 0x14 carries them too, so
+   * an actuator's torque loop sees the same fields every cycle. */
+  uint16_t torque_kp_0x200[JC_NJ];
+  uint8_t control_mode_0x200[JC_NJ];
+  uint8_t damping_0x200[JC_NJ];
   /* timing (ns, the port's clock) */
-  int64_t period_ns;                 /* 2,000,000 (500 Hz); used for finite differences */
+  int64_t period_ns;                 /* 2,000,000 (500 Hz): finite differences, RUN and stop
+                                        times. The fields counted in cycles (gravity_cycles,
+                                        gravity_max_misses, max_consecutive_misses,
+                                        limits.tau_rate_Nm_per_cycle) are not rescaled here:
+                                        jaco-fw's options convert them with the period, so a
+                                        1 kHz run keeps the 500 Hz one's physical values */
   int64_t reply_timeout_ns;          /* write -> collect deadline in the cycle (default
                                         1,800,000; lockstep: raise it, e.g. 100 ms) */
   int64_t min_reply_latency_ns;      /* replies faster than this are stale (0 = off) */
@@ -191,6 +211,8 @@ typedef struct jc_rt_seq_data {
                                      steps (cycles and start-up steps so far) */
   uint32_t phase_cycles;          /* step_gravity: cycles spent in the gravity phase */
   uint32_t phase_misses;          /* step_gravity: of them with a missing reply set */
+  uint8_t rr_joint;               /* jc_rt_send_torque: joint whose 0x14 the round robin sends
+                                     next (0..5) */
   uint8_t torque_mask;            /* joints believed to be in torque mode: step_switch sets it,
                                      jc_rt_check_events and jc_rt_stop_switch clear bits */
   bool stop_requested;            /* jc_runtime_request_stop */
@@ -215,6 +237,8 @@ typedef struct jc_rt_estimate_data {
                                      implausible): N of them -> COMM_LOSS. jc_rt_estimate and
                                      step_gravity; step_switch clears it */
   double g_last_Nm[JC_NJ];        /* jc_rt_update_gravity: last finite g(q) */
+  float temperature_degC[JC_NJ];  /* jc_rt_update_state: last 0x16 temperature (raw x 0.01) */
+  uint64_t temperature_cycle[JC_NJ]; /* jc_rt_update_state: cycle of that 0x16; 0 = none yet */
   double tau_meas_filt_Nm[JC_NJ]; /* step_gravity: filtered measured torque */
 } jc_rt_estimate_data;
 

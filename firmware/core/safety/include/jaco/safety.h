@@ -217,6 +217,11 @@ typedef struct jc_cycle_record {
    * (joint trajectories, start-up, the stop). */
   double task_pos_err_m[3];
   double task_rot_err_rad;
+  /* Each joint's last temperature from a 0x16 (degC, Kinova's 0.01 scale) and the cycle
+   * it arrived in; cycle 0: none received yet (not available: the bare 0x200 plan asks
+   * for no 0x16), the temperature is then meaningless. */
+  float temperature_degC[JC_NJ];
+  uint64_t temperature_cycle[JC_NJ];
   uint8_t state;                /* jc_state after the cycle */
   uint8_t fault;                /* jc_reason latched, 0 none */
   uint8_t replied_mask;         /* bit j: joint j's full reply set arrived this cycle */
