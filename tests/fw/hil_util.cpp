@@ -315,6 +315,12 @@ FwLog read_fw_log(const std::string &path)
         double mx = 0;
         for (int j = 0; j < 6; j++) mx = std::max(mx, std::fabs(m.qd_rad_s[j]) * 180.0 / M_PI);
         L.qd_max_deg_s.emplace_back((long)m.cycle, mx);
+        FwLog::Temps t{(long)m.cycle, m.state, {}, {}};
+        for (int j = 0; j < 6; j++) {
+          t.temp_cycle[j] = (long)m.temperature_cycle[j];
+          t.degC[j] = m.temperature_degC[j];
+        }
+        L.temps.push_back(t);
         jaco_fw_joint_state_t_decode_cleanup(&m);
       }
     }
@@ -325,10 +331,10 @@ FwLog read_fw_log(const std::string &path)
 }
 
 std::array<double, 6> default_tau_max() { return {30.5, 30.5, 30.5, 6.8, 6.8, 6.8}; }
-std::array<double, 6> default_tau_rate()
+std::array<double, 6> default_tau_rate(double period_ms)
 {
   std::array<double, 6> r;
-  r.fill(0.5);  // 250 Nm/s at 2 ms
+  r.fill(250.0 * period_ms * 1e-3);  // 250 Nm/s: 0.5 Nm at 2 ms
   return r;
 }
 

@@ -100,12 +100,16 @@ struct FwLog {
   std::vector<Event> events;
   long joint_msgs = 0;
   std::vector<std::pair<long, double>> qd_max_deg_s;  // per cycle: max over joints of |qd|
+  // Temperatures as published: per joint message, cycle and each joint's
+  // temperature_cycle (-1: not available) and temperature_degC.
+  struct Temps { long cycle; int state; std::array<long, 6> temp_cycle; std::array<double, 6> degC; };
+  std::vector<Temps> temps;
 };
 FwLog read_fw_log(const std::string &lcmlog);
 
-// Defaults of jaco-fw's limits (Nm, Nm per 2 ms cycle).
+// Defaults of jaco-fw's limits (Nm, Nm per cycle of period_ms: 250 Nm/s).
 std::array<double, 6> default_tau_max();
-std::array<double, 6> default_tau_rate();
+std::array<double, 6> default_tau_rate(double period_ms = 2.0);
 
 }  // namespace hil
 #endif

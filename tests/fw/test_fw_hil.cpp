@@ -204,6 +204,96 @@ TEST(FwHil, TrackingLimitStopsTheArm)
   expect_all_position_mode(hs);
 }
 
+// ---------------------------------------------------------------- bus plans
+
+// The main job's run (full arm, config/jaco-fw-hostsim.ini, eq 5.3 sinusoid for
+// 16 s) at 1 kHz on the bare 0x200 plan, hostsim stepping 1 ms per cycle: every
+// limit defined per cycle is scaled to the period, so it must track within the
+// main job's bound (RMS < 1 deg, max < 2 deg) with the torque rate limit at
+// 250 Nm/s (0.25 Nm per 1 ms cycle) on the bus. The actuators' low level is
+// documented at 500 Hz: 1 kHz is an option for arms that allow it.
+// Measured: RMS 0.14-0.71 deg, max 0.29-1.46 deg per joint.
+TEST(FwHil, OneKilohertzOnThe0x200PlanTracksLikeTheMainJob)
+{
+  TempDir d;
+  Hostsim hs(d, {"--bus-period-ms", "1"});
+  ASSERT_TRUE(hs.up());
+  FwRun r = run_fw(d, hs.link(), {"--config", JACO_HOSTSIM_INI, "--trajectory", "sinusoid", "--duration", "16",
+                                  "--run-period-ms", "1", "--plan-command", "0x200"});
+  EXPECT_EQ(hs.finish(), 0);
+  ASSERT_EQ(r.rc, 0) << context(r);
+  EXPECT_NE(r.err.find("lockstep clock, 1000 Hz"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("240 bytes/cycle"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("800.0 us half duplex"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("margin against the 1000.0 us period: 20.0 % half"), std::string::npos) << r.err;
+  Summary s = parse_summary(r.out);
+  ASSERT_TRUE(s.ok) << r.out;
+  EXPECT_EQ(s.final_state, "SAFE");
+  EXPECT_NE(r.out.find("over 16000 RUNNING cycles"), std::string::npos) << r.out;
+  for (int j = 0; j < 6; j++) {
+    EXPECT_LT(s.rms_deg[j], 1.0) << "joint " << j + 1;
+    EXPECT_LT(s.max_deg[j], 2.0) << "joint " << j + 1;
+    std::printf("1 kHz joint %d: RMS %.4f max %.4f deg\n", j + 1, s.rms_deg[j], s.max_deg[j]);
+  }
+  RecordCheck rc = check_record(hs.record(), default_tau_max(), default_tau_rate(1.0));
+  EXPECT_GE(rc.torque_cmds, 6u * 16000u);
+  EXPECT_EQ(rc.violations, 0u) << rc.first_violation;
+  expect_all_position_mode(hs);
+  // The gravity phase lasts 100 ms at either rate: 100 cycles here.
+  FwLog log = read_fw_log(r.log);
+  long running_at = -1;
+  for (const auto &ev : log.events)
+    if (running_at < 0 && ev.to == kRunning) running_at = ev.cycle;
+  EXPECT_GE(running_at, 100) << "start-up steps before RUNNING";
+}
+
+// Temperatures in telemetry follow the plan: the 0x14 plan brings a 0x16 from
+// every joint every cycle; the 0x200 round robin one joint's per cycle (each
+// joint every 6th); the bare 0x200 plan none: "not available" (cycle -1, NaN),
+// never 0 degC. The start-up report shows each plan's bytes per cycle.
+TEST(FwHil, TemperaturesArriveAsThePlanAllows)
+{
+  struct Case {
+    std::vector<std::string> args;
+    const char *bytes;
+    int max_age;  // cycles between a joint's temperatures in RUNNING; -1: none ever
+  } cases[] = {
+      {{"--plan-command", "0x14"}, "480 bytes/cycle", 1},
+      {{"--plan-command", "0x200", "--plan-round-robin"}, "280 bytes/cycle", 6},
+      {{"--plan-command", "0x200"}, "240 bytes/cycle", -1},
+  };
+  for (const Case &k : cases) {
+    TempDir d;
+    Hostsim hs(d, kIdealArm);
+    ASSERT_TRUE(hs.up());
+    FwRun r = run_fw(d, hs.link(), cat({"--trajectory", "sinusoid", "--duration", "1"}, k.args));
+    EXPECT_EQ(hs.finish(), 0);
+    ASSERT_EQ(r.rc, 0) << context(r);
+    EXPECT_NE(r.err.find(k.bytes), std::string::npos) << r.err;
+    FwLog log = read_fw_log(r.log);
+    size_t running = 0, checked = 0;
+    for (const auto &t : log.temps) {
+      if (t.state != kRunning) continue;
+      if (++running <= 6) continue;  // the round robin's first turn
+      checked++;
+      for (int j = 0; j < 6; j++) {
+        if (k.max_age < 0) {
+          ASSERT_EQ(t.temp_cycle[j], -1) << k.bytes << " cycle " << t.cycle << " joint " << j + 1;
+          ASSERT_TRUE(std::isnan(t.degC[j])) << k.bytes << " cycle " << t.cycle;
+        } else {
+          ASSERT_GE(t.temp_cycle[j], 0) << k.bytes << " cycle " << t.cycle << " joint " << j + 1;
+          ASSERT_LT(t.cycle - t.temp_cycle[j], k.max_age) << k.bytes << " cycle " << t.cycle << " joint " << j + 1;
+          ASSERT_GT(t.degC[j], 5.0) << k.bytes;  // hostsim's frame temperature: ambient and up
+          ASSERT_LT(t.degC[j], 100.0) << k.bytes;
+        }
+      }
+    }
+    EXPECT_GE(checked, 400u) << k.bytes;
+    expect_bus_within_limits(hs);
+    expect_all_position_mode(hs);
+  }
+}
+
 // ---------------------------------------------------------------- faults
 
 // A silent actuator: one miss reuses the last command, N in a row stop the arm.

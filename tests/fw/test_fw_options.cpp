@@ -88,6 +88,68 @@ TEST(FwOptions, JointMapAndUnitsReachTheCore)
   EXPECT_EQ(c.startup_timeout_ns, 100000000); // raised to the reply timeout in lockstep
 }
 
+TEST(FwOptions, PlanKeysReachTheCore)
+{
+  fw_options o;
+  jc_config c;
+  char err[256];
+  ASSERT_EQ(parse(&o, {}), 0);
+  ASSERT_EQ(fw_options_to_core(&o, &c, err, sizeof err), 0) << err;
+  EXPECT_EQ(c.plan_command, 0x200);  // the latest real-arm client's plan
+  EXPECT_FALSE(c.plan_round_robin);
+  const int kp[6] = {1000, 1500, 1000, 1750, 1750, 1750};
+  for (int j = 0; j < 6; j++) {
+    EXPECT_EQ(c.torque_kp_0x200[j], kp[j]) << j;
+    EXPECT_EQ(c.control_mode_0x200[j], 1) << j;
+    EXPECT_EQ(c.damping_0x200[j], 0) << j;
+  }
+  ASSERT_EQ(parse(&o, {"--plan-command", "0x14"}), 0);
+  ASSERT_EQ(fw_options_to_core(&o, &c, err, sizeof err), 0) << err;
+  EXPECT_EQ(c.plan_command, 0x14);
+  ASSERT_EQ(parse(&o, {"--plan-round-robin", "--joint3-torque-kp-0x200", "1200", "--joint6-control-mode-0x200", "2",
+                       "--joint2-damping-0x200", "7"}),
+            0);
+  ASSERT_EQ(fw_options_to_core(&o, &c, err, sizeof err), 0) << err;
+  EXPECT_EQ(c.plan_command, 0x200);
+  EXPECT_TRUE(c.plan_round_robin);
+  EXPECT_EQ(c.torque_kp_0x200[2], 1200);
+  EXPECT_EQ(c.control_mode_0x200[5], 2);
+  EXPECT_EQ(c.damping_0x200[1], 7);
+  std::string e;
+  EXPECT_EQ(parse(&o, {"--plan-command", "0x15"}, &e), FW_EXIT_USAGE);
+  EXPECT_NE(e.find("plan"), std::string::npos) << e;
+}
+
+// What is counted in cycles keeps its time at 1 kHz: the key is in 2 ms cycles.
+TEST(FwOptions, CycleCountsAndRatesScaleWithThePeriod)
+{
+  fw_options o;
+  jc_config c500, c1k, c3;
+  char err[256];
+  ASSERT_EQ(parse(&o, {}), 0);
+  ASSERT_EQ(fw_options_to_core(&o, &c500, err, sizeof err), 0) << err;
+  ASSERT_EQ(parse(&o, {"--run-period-ms", "1"}), 0);
+  ASSERT_EQ(fw_options_to_core(&o, &c1k, err, sizeof err), 0) << err;
+  EXPECT_EQ(c1k.period_ns, 1000000);
+  EXPECT_EQ(c1k.max_consecutive_misses, 2u * c500.max_consecutive_misses);  // 10 ms either way
+  EXPECT_EQ(c1k.gravity_cycles, 2u * c500.gravity_cycles);                  // 100 ms
+  EXPECT_EQ(c1k.gravity_max_misses, 2u * c500.gravity_max_misses);
+  EXPECT_EQ(c1k.stop_ramp_ns, c500.stop_ramp_ns);                           // already in time
+  EXPECT_EQ(c1k.stop_brake_ns, c500.stop_brake_ns);
+  EXPECT_DOUBLE_EQ(c1k.gains.period_s, 0.001);
+  for (int j = 0; j < 6; j++)
+    EXPECT_NEAR(c1k.limits.tau_rate_Nm_per_cycle[j], c500.limits.tau_rate_Nm_per_cycle[j] / 2.0, 1e-12);  // Nm/s
+  EXPECT_EQ(c1k.reply_timeout_ns, 900000);  // 0.9 period in realtime
+  // Rounded up: 5 cycles at 2 ms are 10 ms = 4 cycles at 3 ms.
+  ASSERT_EQ(parse(&o, {"--run-period-ms", "3", "--limits-max-consecutive-misses", "5",
+                       "--startup-gravity-max-misses", "0"}),
+            0);
+  ASSERT_EQ(fw_options_to_core(&o, &c3, err, sizeof err), 0) << err;
+  EXPECT_EQ(c3.max_consecutive_misses, 4u);
+  EXPECT_EQ(c3.gravity_max_misses, 0u);
+  EXPECT_EQ(c3.gravity_cycles, 34u);  // 50 x 2 / 3 = 33.3
+}
+
 TEST(FwOptions, CommandLineOverridesTheFileWhateverTheOrder)
 {
   char path[] = "/tmp/jaco-fwopt-XXXXXX";

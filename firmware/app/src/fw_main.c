@@ -146,6 +146,57 @@ static void print_bus_summary(FILE *f)
           g_bus_counters.io_errors);
 }
 
+/* The bus plan of the configured cycle and its budget at the configured baud
+ * (the port opens 8N1), for both duplex models: the arm's is not public, and
+ * neither is the actuators' reply latency, which comes on top. The round
+ * robin's worst cycle (one joint's 0x14 with its reply set) is the one shown. */
+static void print_plan(const jc_config *cfg, uint32_t baud)
+{
+  rs_budget_params_t p;
+  rs_budget_params_default(&p);
+  p.baud = baud;
+  p.framing = cfg->framing;
+  p.rate_Hz = (uint32_t)(1e9 / (double)cfg->period_ns + 0.5);
+  rs_budget_t b[2];
+  const bool plan_0x200 = cfg->plan_command == RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND;
+  const char *what = !plan_0x200 ? "0x14 to each joint"
+                     : cfg->plan_round_robin ? "0x200 + round robin (one joint a cycle on 0x14)"
+                                             : "0x200 to each joint, one 0x15 reply each";
+  for (int d = 0; d < 2; d++) {
+    p.duplex = d == 0 ? RS_DUPLEX_HALF : RS_DUPLEX_FULL;
+    bool have = false;
+    for (unsigned rr = 0; rr < (plan_0x200 && cfg->plan_round_robin ? JC_NJ : 1u); rr++) {
+      rs_plan_t plan;
+      rs_budget_t one;
+      rs_status_t st = !plan_0x200 ? rs_plan_torque(&plan, cfg->replies_per_cmd)
+                       : cfg->plan_round_robin ? rs_plan_round_robin(&plan, rr, cfg->replies_per_cmd)
+                                               : rs_plan_torque_0x200(&plan);
+      if (st != RS_OK || rs_budget_compute(&plan, &p, &one) != RS_OK) {
+        port_status_print("jaco-fw: plan budget not computable at %u baud\n", (unsigned)baud);
+        return;
+      }
+      if (!have || one.bus_time_ns > b[d].bus_time_ns) b[d] = one;
+      have = true;
+    }
+  }
+  port_status_print("jaco-fw: plan %s%s: %u messages, %u bytes/cycle\n", what,
+                    !plan_0x200 ? (cfg->replies_per_cmd == 3u ? ", replies 0x15 0x16 0x17" : ", replies 0x15 0x16") : "",
+                    (unsigned)b[0].msgs_per_cycle, (unsigned)b[0].bytes_per_cycle);
+  port_status_print("jaco-fw: plan on the wire at %u baud 8N1 %s: %.1f us half duplex, %.1f us full duplex "
+                    "(+ the actuators' reply latency, not public)\n",
+                    (unsigned)baud, rs_framing_name(cfg->framing), (double)b[0].bus_time_ns / 1e3,
+                    (double)b[1].bus_time_ns / 1e3);
+  port_status_print("jaco-fw: plan margin against the %.1f us period: %.1f %% half, %.1f %% full duplex; "
+                    "highest rate with a 20 %% margin %u / %u Hz\n",
+                    (double)b[0].period_ns / 1e3, 100.0 - (double)b[0].load_permille / 10.0,
+                    100.0 - (double)b[1].load_permille / 10.0, (unsigned)b[0].max_rate_Hz,
+                    (unsigned)b[1].max_rate_Hz);
+  if (!b[0].fits) {
+    port_status_print("jaco-fw: WARNING: at %u baud the plan leaves less than 20 %% of the period idle on a half-duplex "
+                      "bus (rs485-budget --baud %u)\n", (unsigned)baud, (unsigned)baud);
+  }
+}
+
 static void shutdown_telemetry(lcm_t *lcm)
 {
   port_telem_stop(g_telem);
@@ -254,8 +305,10 @@ int main(int argc, char **argv)
   if (port_bus_latency_warning(g_bus.bus)) {
     port_status_print("jaco-fw: WARNING: low-latency mode not set on %s: replies may arrive in 16 ms bursts\n", o.device);
   }
-  port_status_print("jaco-fw: %s clock, controller %s, trajectory %s, duration %g s\n",
-          realtime ? "realtime" : "lockstep", cfg.controller, cfg.trajectory, o.duration_s);
+  port_status_print("jaco-fw: %s clock, %.0f Hz, controller %s, trajectory %s, duration %g s\n",
+          realtime ? "realtime" : "lockstep", 1e9 / (double)cfg.period_ns, cfg.controller, cfg.trajectory,
+          o.duration_s);
+  print_plan(&cfg, o.baud);
 
   fw_stats_reset(&g_stats);
   fw_loop L = {0, 0};

@@ -13,6 +13,17 @@
 static const char *const k_framing[] = {"raw", "framed", NULL};
 static const char *const k_clock[] = {"realtime", "lockstep", NULL};
 static const char *const k_vel[] = {"actuator", "finite_diff", NULL};
+/* Index order of [plan] command (PLAN_CMD below). */
+static const char *const k_plan_cmd[] = {"0x200", "0x14", NULL};
+
+/* Counts written in 2 ms cycles (the actuators' documented 500 Hz) into cycles
+ * of the configured period, rounded up: 5 misses at 2 ms are 10 at 1 ms. */
+#define FW_REF_PERIOD_S 0.002
+static uint32_t cycles_at_period(double n_2ms, double period_s)
+{
+  const double n = ceil(n_2ms * FW_REF_PERIOD_S / period_s - 1e-9);
+  return n < 0.0 ? 0u : (uint32_t)n;
+}
 
 /* ------------------------------------------------------------------ table */
 
@@ -103,6 +114,8 @@ size_t fw_options_keys(fw_options *o, port_cfg_key_t *keys, size_t cap)
 #define FW_DEFAULT_US_NS(type, dst, core, def) (dst) = (double)(core) / 1e3;
 #define FW_DEFAULT_PER_CYCLE(type, dst, core, def) (dst) = (core) / period_s;
 #define FW_DEFAULT_FLAG_WORD(type, dst, core, def) (dst) = (core) == RS_REPLY_FLAG_NONE ? -1 : (int)(core);
+#define FW_DEFAULT_PLAN_CMD(type, dst, core, def) (dst) = (core) == RS_CMD_GET_POSITION_COMMAND_ALL_VALUES ? 1 : 0;
+#define FW_DEFAULT_CYCLES_2MS(type, dst, core, def) (dst) = (int)((double)(core) * period_s / FW_REF_PERIOD_S + 0.5);
 
 void fw_options_default(fw_options *o)
 {
@@ -297,6 +310,9 @@ static int design_gains(const fw_options *o, jc_config *c, char *err, size_t err
 #define FW_TO_CORE_US_NS(type, core, v) (core) = (int64_t)llround((v) * 1e3);
 #define FW_TO_CORE_PER_CYCLE(type, core, v) (core) = (v) * period_s;
 #define FW_TO_CORE_FLAG_WORD(type, core, v) (core) = (v) < 0 ? (uint8_t)RS_REPLY_FLAG_NONE : (uint8_t)(v);
+#define FW_TO_CORE_PLAN_CMD(type, core, v) \
+  (core) = (v) == 1 ? (uint16_t)RS_CMD_GET_POSITION_COMMAND_ALL_VALUES : (uint16_t)RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND;
+#define FW_TO_CORE_CYCLES_2MS(type, core, v) (core) = cycles_at_period((double)(v), period_s);
 
 int fw_options_to_core(const fw_options *o, jc_config *c, char *err, size_t err_cap)
 {

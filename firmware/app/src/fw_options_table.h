@@ -25,6 +25,9 @@
  *            US_NS      us -> ns (int64, rounded)
  *            PER_CYCLE  per s -> per control period (run.period_ms)
  *            FLAG_WORD  -1 -> RS_REPLY_FLAG_NONE
+ *            PLAN_CMD   name index -> command ID (0x200, 0x14)
+ *            CYCLES_2MS a count of 2 ms cycles -> cycles of run.period_ms (rounded up),
+ *                       so a count keeps its time at any rate
  *          and the default is the core's (jc_config_default), converted back;
  *            APP        stays in the program (fw_main, design, limits): default def
  *            DERIVED    default and effect written out in fw_options.c
@@ -65,6 +68,10 @@ FW_KEY(DBL, "link", "min_reply_latency_us", NULL, min_reply_latency_us, US_NS, m
 FW_KEY(DBL, "link", "startup_timeout_ms", NULL, startup_timeout_ms, MS_NS, startup_timeout_ns, 1, 60000, -,
        "per start-up/stop exchange, ms")
 
+FW_KEY(NAMES, "plan", "command", NULL, plan_command, PLAN_CMD, plan_command, -, k_plan_cmd, -,
+       "torque command of the cycle: 0x200 (one reply 0x15, abr_jaco2 2019) or 0x14 (replies below)")
+FW_KEY(BOOL, "plan", "round_robin", NULL, plan_round_robin, SAME, plan_round_robin, -, -, -,
+       "0x200 plan: one joint a cycle (1..6 in turn) gets 0x14 with its replies (0x16 0x17 every 6th cycle)")
 FW_KEY(INT, "plan", "replies", NULL, replies, SAME, replies_per_cmd, 2, 3, -,
        "replies per 0x14: 2 (0x15 0x16) or 3 (+0x17)")
 FW_KEY(INT, "plan", "reply_flag_word", NULL, reply_flag_word, FLAG_WORD, codec.reply_flag_word, -1, 3, -,
@@ -74,11 +81,11 @@ FW_KEY(INT, "plan", "mode_status_word_0x17", NULL, mode_status_word_0x17, SAME, 
 FW_KEY(INT, "plan", "mode_status_torque_bit", NULL, mode_status_torque_bit, SAME, mode_status_torque_bit, 0, 31, -,
        "that bit (hostsim: 0)")
 FW_KEY(INT, "plan", "torque_kp", NULL, torque_kp, SAME, torque_kp, 0, 65535, -,
-       "0x14 word 3 torque Kp field (units not public)")
+       "0x14 word 3 torque Kp field, plan 0x14 (units not public; 0x200: jointN.torque_kp_0x200)")
 FW_KEY(INT, "plan", "control_mode", NULL, control_mode, SAME, control_mode, 0, 255, -,
-       "0x14 word 3 control mode field")
+       "0x14 word 3 control mode field, plan 0x14")
 FW_KEY(INT, "plan", "damping", NULL, damping, SAME, damping, 0, 255, -,
-       "0x14 word 3 torque damping field")
+       "0x14 word 3 torque damping field, plan 0x14")
 
 FW_KEY(TEXT, "control", "controller", "controller", controller, SAME, controller, 1, JC_NAME_LEN, -,
        "control law by name (ct_joint_pd, hold, ...)")
@@ -164,12 +171,12 @@ FW_KEY(NAMES, "run", "clock", "clock", clock, APP, -, -, k_clock, FW_CLOCK_REALT
 FW_KEY(DBL, "run", "duration_s", "duration", duration_s, APP, -, 0, 1e6, 0.0,
        "time in RUNNING before the controlled stop, s (0: until SIGINT)")
 FW_KEY(DBL, "run", "period_ms", NULL, period_ms, MS_NS, period_ns, 0.5, 100, -,
-       "control period, ms")
+       "control period, ms (2: the actuators' documented 500 Hz; 1: bare 0x200 plan only, for arms that allow it)")
 FW_KEY(TEXT, "run", "fault_dump", "fault-dump", fault_dump, APP, -, 0, 256, "",
        "CSV file for the flight recorder (last 256 cycles) on a fault")
 
-FW_KEY(INT, "limits", "max_consecutive_misses", NULL, max_consecutive_misses, SAME, max_consecutive_misses, 1, 1000, -,
-       "missing reply sets in a row that stop the arm (one miss reuses the last command)")
+FW_KEY(INT, "limits", "max_consecutive_misses", NULL, max_consecutive_misses, CYCLES_2MS, max_consecutive_misses, 1, 1000, -,
+       "missing reply sets in a row that stop the arm, in 2 ms cycles (x 2 ms / period_ms at other rates)")
 FW_KEY(DBL, "limits", "stop_ramp_ms", NULL, stop_ramp_ms, MS_NS, stop_ramp_ns, 0, 60000, -,
        "controlled stop: torque ramp to g(q), ms")
 FW_KEY(INT, "limits", "stop_switch_attempts", NULL, stop_switch_attempts, SAME, stop_switch_attempts, 1, 100, -,
@@ -183,10 +190,10 @@ FW_KEY(DBL, "limits", "track_pos_err_max_mm", NULL, track_pos_err_max_mm, MM, li
 FW_KEY(DBL, "limits", "track_rot_err_max_deg", NULL, track_rot_err_max_deg, DEG, limits.track_rot_err_max_rad, 0.01, 180, -,
        "task trajectories: rotation angle of R_ref^T R of the flange above it faults, deg")
 
-FW_KEY(INT, "startup", "gravity_cycles", NULL, gravity_cycles, SAME, gravity_cycles, 1, 100000, -,
-       "cycles of 0x14 with g(q) before validation")
-FW_KEY(INT, "startup", "gravity_max_misses", NULL, gravity_max_misses, SAME, gravity_max_misses, 0, 100000, -,
-       "missing reply sets tolerated there")
+FW_KEY(INT, "startup", "gravity_cycles", NULL, gravity_cycles, CYCLES_2MS, gravity_cycles, 1, 100000, -,
+       "torque commands with g(q) before validation, in 2 ms cycles (x 2 ms / period_ms at other rates)")
+FW_KEY(INT, "startup", "gravity_max_misses", NULL, gravity_max_misses, CYCLES_2MS, gravity_max_misses, 0, 100000, -,
+       "missing reply sets tolerated there, in 2 ms cycles (scaled like gravity_cycles)")
 FW_KEY(BOOL, "startup", "check_start_pose", NULL, check_start_pose, SAME, check_start_pose, -, -, -,
        "require the start pose within start_pose_tol_deg of jointN.start_pose_deg")
 FW_KEY(DBL, "startup", "start_pose_tol_deg", NULL, start_pose_tol_deg, SAME, start_pose_tol_deg, 0.001, 360, -,
@@ -205,6 +212,12 @@ FW_KEY(DBL, "startup", "entry_blend_ms", NULL, entry_blend_ms, MS_NS, entry_blen
        "fade the entry torque minus g(q) out over this at the switch to RUNNING, ms")
 
 FW_JOINTS_BEGIN
+FW_JOINT(INT, "torque_kp_0x200", torque_kp_0x200, SAME, torque_kp_0x200, 0, 65535, -,
+         "0x200 word 3 torque Kp field (abr_jaco2: 1000 1500 1000 1750 1750 1750; units not public)")
+FW_JOINT(INT, "control_mode_0x200", control_mode_0x200, SAME, control_mode_0x200, 0, 255, -,
+         "0x200 word 3 control mode field (abr_jaco2: 1)")
+FW_JOINT(INT, "damping_0x200", damping_0x200, SAME, damping_0x200, 0, 255, -,
+         "0x200 word 3 torque damping field (abr_jaco2: 0)")
 FW_JOINT(INT, "sign", sign, SAME, joint_map.sign, -1, 1, -,
          "actuator -> robot angle sign (+1 or -1)")
 FW_JOINT(DBL, "offset_deg", offset_deg, SAME, joint_map.zero_offset_deg, -3600, 3600, -,

@@ -25,6 +25,9 @@ static int publish_cycle(fw_telem_sink *s, const fw_telem_rec *r)
     js.qd_ref_rad_s[j] = c->qd_ref_rad_s[j];
     js.tau_ctrl_Nm[j] = c->tau_ctrl_Nm[j];
     js.tau_cmd_Nm[j] = c->tau_cmd_Nm[j];
+    const bool have_temp = c->temperature_cycle[j] != 0u;
+    js.temperature_degC[j] = have_temp ? (double)c->temperature_degC[j] : NAN;
+    js.temperature_cycle[j] = have_temp ? (int64_t)c->temperature_cycle[j] : -1;
   }
   jaco_fw_status_t st;
   memset(&st, 0, sizeof st);
