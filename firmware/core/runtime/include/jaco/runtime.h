@@ -18,7 +18,7 @@
  *   collect replies to the commands written one period ago (deadline =
  *   write time + reply_timeout_ns) -> estimate state -> controller -> the final
  *   limit check -> drain (late bytes) -> encode -> write.
- * Why: the 0x14 command is what makes an actuator measure and answer, so with
+ * Why: the torque command (0x200 or 0x14) is what makes an actuator measure and answer, so with
  * either order the measurement a command is computed from is one period old.
  * Collect-then-send gives the actuators and the bus the whole period (minus
  * compute, ~10 us) to answer instead of a fixed slice after the write, sends
