@@ -501,9 +501,10 @@ TEST(FwHil, ModeFallbackFaults)
   TempDir d;
   Hostsim hs(d, cat(kIdealArm, {"--watchdog-ms", "1"}));
   ASSERT_TRUE(hs.up());
-  // Both detections on: 0x30 reports and the torque bit of 0x17 (hostsim: word 3 bit 0).
-  FwRun r = run_fw(d, hs.link(), {"--trajectory", "sinusoid", "--duration", "4", "--plan-mode-status-word-0x17", "3",
-                                  "--plan-mode-status-torque-bit", "0"});
+  // Both detections on: 0x30 reports and the torque bit of 0x17 (hostsim: word 3 bit 0),
+  // which only the 0x14 plan asks for every cycle.
+  FwRun r = run_fw(d, hs.link(), {"--trajectory", "sinusoid", "--duration", "4", "--plan-command", "0x14",
+                                  "--plan-mode-status-word-0x17", "3", "--plan-mode-status-torque-bit", "0"});
   EXPECT_EQ(hs.finish(), 0);
   EXPECT_EQ(r.rc, 1) << context(r);
   Summary s = parse_summary(r.out);
@@ -593,6 +594,9 @@ TEST(FwHil, BadArgumentsExit2AndSendNothing)
       {{"--config", ini}, "[control]\ncontroller = ct_joint_pd\n[joint3]\nkp = inf\n", "kp"},
       {{"--config", ini}, "[limits]\nmax_consecutive_misses = 0\n", "max_consecutive_misses"},
       {{"--config", d.file("missing.ini")}, "", "missing.ini"},
+      {{"--plan-command", "0x15"}, "", "0x200|0x14"},
+      {{"--plan-command", "0x14", "--plan-round-robin"}, "", "plan_round_robin"},
+      {{"--plan-mode-status-word-0x17", "3"}, "", "no 0x17 in the 0x200 plan"},
   };
   for (const auto &c : cases) {
     if (!c.file.empty()) {
