@@ -57,7 +57,7 @@ void Actuator::init(const ActuatorParams& p, uint64_t seed, double q_dh_rad, dou
   // The arm holds itself from power-up: the integral starts at the static hold torque.
   integ_ = clampd(hold_dh_Nm, p_.peak_Nm);
   tau_applied_ = integ_;
-  tau_cmd_dh_ = 0;
+  tau_cmd_dh_ = tau_cmd_limited_dh_ = 0;
   tau_sensor_true_ = hold_dh_Nm;
   max_torque_Nm_ = p_.peak_Nm;
   safety_factor_ = 1;
@@ -112,12 +112,16 @@ bool Actuator::configure_safety(double max_torque_Nm, double safety_factor) {
   return true;
 }
 
-bool Actuator::validate_torque() {
+bool Actuator::torque_agrees() const {
   // The measured torque the actuator compares against is its own sensor (bias included,
   // noise averaged out by its filter): the firmware must send the torque that actually
   // holds the arm, e.g. g(q) from its model.
   const double measured = p_.robot_sign * (tau_sensor_true_ + bias_Nm_ - zero_Nm_);
-  validated_ = have_torque_word_ && std::fabs(last_torque_robot_ - measured) <= p_.switch_threshold_Nm;
+  return have_torque_word_ && std::fabs(last_torque_robot_ - measured) <= p_.switch_threshold_Nm;
+}
+
+bool Actuator::validate_torque() {
+  validated_ = torque_agrees();
   if (!validated_) ++refused_switches;
   return validated_;
 }
@@ -128,14 +132,17 @@ ActMode Actuator::request_mode(ActMode m, double now_s) {
     return mode_;
   }
   if (mode_ == ActMode::kTorque) return mode_;
-  if (!validated_) {
+  const bool ok = switch_check_ == SwitchCheck::kAfterValidation ? validated_ : torque_agrees();
+  validated_ = false;
+  if (!ok) {
     ++refused_switches;
     return mode_;
   }
-  validated_ = false;
   mode_ = ActMode::kTorque;
   const double lim = std::min(max_torque_Nm_, p_.peak_Nm);
   tau_cmd_dh_ = p_.robot_sign * clampd(last_torque_robot_, lim);
+  // A rate-limited target starts from the torque being applied: the switch stays bumpless.
+  tau_cmd_limited_dh_ = tau_applied_;
   last_torque_cmd_s_ = now_s;
   return mode_;
 }
@@ -222,7 +229,13 @@ double Actuator::update(double q_dh_rad, double qd_dh_rads, double now_s, double
   } else {
     // An output-torque loop cancels the friction it measured; the rotor torque it cannot
     // (compensating -J_a qdd one step late is unstable for the wrist's J_a).
-    target = tau_cmd_dh_ - p_.friction_comp * tau_fric_prev_;
+    double cmd = tau_cmd_dh_;
+    if (rate_limit_Nmps_ > 0) {
+      const double step = rate_limit_Nmps_ * dt_s;
+      tau_cmd_limited_dh_ += std::max(-step, std::min(step, cmd - tau_cmd_limited_dh_));
+      cmd = tau_cmd_limited_dh_;
+    }
+    target = cmd - p_.friction_comp * tau_fric_prev_;
   }
   target = clampd(target, lim);
   // First-order lag of the actuator's torque loop, exact discretisation.

@@ -21,6 +21,15 @@ namespace hostsim {
 
 enum class ActMode : uint8_t { kPosition = 0, kTorque = 1 };
 
+/// What a 0x203 torque request checks before it switches.
+enum class SwitchCheck : uint8_t {
+  /// The request itself compares the last torque word with the measured torque, as the
+  /// 2019 client expects (it sends 0x203 without 0x201).
+  kAtSwitch = 0,
+  /// The request needs a valid 0x201 before it, used once (older clients' handshake).
+  kAfterValidation = 1,
+};
+
 /// Error bits (1 << rs_error_type_t value), latched until cleared with 0x33.
 enum ActErrorBit : uint32_t {
   kErrTemperature1 = 1u << 1,   ///< frame at or above the overheat temperature (75 C)
@@ -70,19 +79,33 @@ class Actuator {
   void init(const ActuatorParams& p, uint64_t seed, double q_dh_rad, double hold_dh_Nm);
 
   // --- commands (robot convention) -------------------------------------------------
-  /// 0x10 (and 0x14 in position mode): position setpoint. Non-finite: ignored, error.
+  /// 0x10 (and 0x14/0x200 in position mode): position setpoint. Non-finite: ignored, error.
   void command_position(double position_deg);
-  /// 0x14 torque word. In torque mode it becomes the torque command; always remembered for
-  /// the validation check. Feeds the watchdog. Non-finite in torque mode: fallback, error.
+  /// 0x14/0x200 torque word. In torque mode it becomes the torque command; always
+  /// remembered for the switch check. Feeds the watchdog. Non-finite in torque mode:
+  /// fallback, error.
   void command_torque(double torque_Nm, double now_s);
   /// 0x208: max torque and safety factor (1 = off). False if the values are not usable.
   bool configure_safety(double max_torque_Nm, double safety_factor);
-  /// 0x201: compares the last 0x14 torque with the measured torque. True = valid.
+  /// True when a torque word has arrived and it is within the switch threshold of the
+  /// measured torque (sensor bias included, noise filtered). No side effect.
+  bool torque_agrees() const;
+  /// 0x201: torque_agrees() now; a valid answer arms one kAfterValidation switch.
   bool validate_torque();
-  /// 0x203: requested mode; returns the mode after the request.
+  /// 0x203: requested mode; returns the mode after the request. A torque request is
+  /// refused (position mode stays) unless the check set by set_switch_check passes.
   ActMode request_mode(ActMode m, double now_s);
+  void set_switch_check(SwitchCheck c) { switch_check_ = c; }
+  SwitchCheck switch_check() const { return switch_check_; }
   void set_watchdog_ms(double ms) { watchdog_s_ = ms / 1000.0; }
+  double watchdog_ms() const { return watchdog_s_ * 1000.0; }
+  /// 0x215 f32[0]: |torque word - measured| limit of the switch check (Nm, > 0).
   void set_switch_threshold(double Nm) { p_.switch_threshold_Nm = Nm; }
+  double switch_threshold_Nm() const { return p_.switch_threshold_Nm; }
+  /// 0x212 f32[1]: in torque mode the torque loop's target changes by at most this much
+  /// per second (Nm/s); 0 = no limit (the default, as before any 0x212).
+  void set_torque_rate_limit(double Nm_per_s) { rate_limit_Nmps_ = Nm_per_s; }
+  double torque_rate_limit_Nmps() const { return rate_limit_Nmps_; }
   /// 0x41: the current reading becomes zero.
   void zero_torque_sensor();
   /// 0x26: the current position reads position_deg from now on.
@@ -127,6 +150,8 @@ class Actuator {
   double tau_cmd_dh_ = 0, tau_applied_ = 0;         // torque loop
   double last_torque_robot_ = 0;                    // last 0x14 torque word
   bool have_torque_word_ = false, validated_ = false;
+  SwitchCheck switch_check_ = SwitchCheck::kAtSwitch;
+  double rate_limit_Nmps_ = 0, tau_cmd_limited_dh_ = 0;  // 0x212 slew of the torque target
   double max_torque_Nm_ = 0, safety_factor_ = 1;
   double watchdog_s_ = 0.2, last_torque_cmd_s_ = 0;
   uint32_t errors_ = 0;
