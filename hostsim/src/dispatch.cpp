@@ -14,6 +14,21 @@ void ack(uint8_t a, uint16_t cmd, bool ok, std::vector<rs_msg_t>* out) {
   if (rs_enc_ack(&m, ok ? RS_CMD_ACK : RS_CMD_NACK, a, &v) == RS_OK) out->push_back(m);
 }
 
+// 0x02 and 0x11 share one layout (the 2019 client reads 0x11 exactly like 0x02): f32
+// current A, position deg, velocity deg/s, torque Nm. Encoded from raw words so the
+// reply keeps this order whatever typed view the codec gives 0x11.
+bool enc_state(rs_msg_t* m, uint16_t cmd, uint8_t a, const rs_motion_state_t& s) {
+  rs_raw_payload_t p{};
+  p.word_raw[0] = rs_f32_to_bits(s.current_A);
+  p.word_raw[1] = rs_f32_to_bits(s.position_deg);
+  p.word_raw[2] = rs_f32_to_bits(s.velocity_degps);
+  p.word_raw[3] = rs_f32_to_bits(s.torque_Nm);
+  return rs_enc_raw(m, cmd, a, RS_ADDR_HOST, &p) == RS_OK;
+}
+
+// Settings that carry a value hostsim acts on: finite and inside (lo, hi].
+bool usable(float v, double lo, double hi) { return std::isfinite(v) && v > lo && v <= hi; }
+
 }  // namespace
 
 bool is_motion_cmd(uint16_t cmd) {
@@ -40,7 +55,11 @@ bool Dispatch::apply_motion(const rs_msg_t& m, double now_s, bool* extended) {
   } else if (m.cmd == RS_CMD_GET_POSITION_COMMAND_ALL_VALUES || m.cmd == RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND) {
     rs_pos_torque_cmd_t c{};
     if (rs_dec_pos_torque_cmd(&m, &c, &codec_) != RS_OK) return true;
-    if (codec_.reply_flag_word != RS_REPLY_FLAG_NONE && c.reply_flag_known) *extended = c.extended_reply;
+    // 0x200 always answers 0x15 alone; its word 1 (the 2019 client writes the measured
+    // torque there as an integer during start-up) is in the record and not acted on.
+    if (m.cmd == RS_CMD_GET_POSITION_COMMAND_ALL_VALUES && codec_.reply_flag_word != RS_REPLY_FLAG_NONE &&
+        c.reply_flag_known)
+      *extended = c.extended_reply;
     if (joint) {
       if (act_[j].mode() == ActMode::kPosition) act_[j].command_position(c.position_deg);
       act_[j].command_torque(c.torque_Nm, now_s);
@@ -79,17 +98,42 @@ void Dispatch::apply_setting(const rs_msg_t& m, double now_s, std::vector<rs_msg
       rs_dec_switch_mode_request(&m, &raw, &known);
       uint32_t reply = RS_MODE_REPLY_NONE;
       if (known) {
-        const ActMode md = ac.request_mode(raw == RS_CTRL_MODE_TORQUE ? ActMode::kTorque : ActMode::kPosition, now_s);
-        reply = md == ActMode::kTorque ? RS_MODE_REPLY_TORQUE : RS_MODE_REPLY_POSITION;
+        const bool want_torque = raw == RS_CTRL_MODE_TORQUE;
+        const ActMode md = ac.request_mode(want_torque ? ActMode::kTorque : ActMode::kPosition, now_s);
+        if (md == ActMode::kTorque) reply = RS_MODE_REPLY_TORQUE;
+        else reply = want_torque ? refusal_answer_ : static_cast<uint32_t>(RS_MODE_REPLY_POSITION);
       }
       if (rs_enc_switch_mode_reply(&r, a, reply) == RS_OK) out->push_back(r);
       break;
     }
     case RS_CMD_SEND_TORQUE_CONFIG_CONTROL_PARAM_1: {
+      // f32[2] torque inactivity time (ms): the torque-mode watchdog. The velocity and
+      // feed-forward filters and the error resend time are recorded only.
       rs_torque_params1_t c{};
       const bool ok = rs_dec_torque_params1(&m, &c) == RS_OK && std::isfinite(c.inactivity_time_ms) &&
                       c.inactivity_time_ms >= 1.0f && c.inactivity_time_ms <= 10000.0f;
       if (ok) ac.set_watchdog_ms(c.inactivity_time_ms);
+      ack(a, m.cmd, ok, out);
+      break;
+    }
+    case RS_CMD_SEND_TORQUE_CONFIG_CONTROL_PARAM_2: {
+      // f32[0] switch threshold, taken as Nm (the unit is not public; abr sends 5, which
+      // as Nm admits the 0 Nm test torques at a gravity-neutral pose). The position-limit
+      // distance, error dead band and torque brake are recorded only.
+      rs_torque_params2_t c{};
+      const bool ok = rs_dec_torque_params2(&m, &c) == RS_OK && usable(c.switch_threshold, 0.0, 1000.0);
+      if (ok) ac.set_switch_threshold(c.switch_threshold);
+      ack(a, m.cmd, ok, out);
+      break;
+    }
+    case RS_CMD_SEND_TORQUE_CONTROL_LIMITS: {
+      // f32[1] torque-error rate limiter, taken as Nm per millisecond of the torque loop's
+      // target (not public; abr's 0.02 is then 20 Nm/s, while per second it would freeze
+      // torque control). 0 = no limit. The control gain max is recorded only.
+      rs_torque_limits_t c{};
+      const bool ok = rs_dec_torque_limits(&m, &c) == RS_OK && std::isfinite(c.torque_error_rate_Nm) &&
+                      c.torque_error_rate_Nm >= 0.0f && c.torque_error_rate_Nm <= 1000.0f;
+      if (ok) ac.set_torque_rate_limit(c.torque_error_rate_Nm * 1000.0);
       ack(a, m.cmd, ok, out);
       break;
     }
@@ -123,9 +167,7 @@ void Dispatch::apply_setting(const rs_msg_t& m, double now_s, std::vector<rs_msg
     case RS_CMD_STAR_ASSERV:
     case RS_CMD_STOP_ASSERV:
     case RS_CMD_SEND_TORQUE_CONFIG_FILTERS:
-    case RS_CMD_SEND_TORQUE_CONTROL_LIMITS:
     case RS_CMD_SEND_TORQUE_CONFIG_FEEDFORWARD_ADVANCED:
-    case RS_CMD_SEND_TORQUE_CONFIG_CONTROL_PARAM_2:
     case RS_CMD_SET_PID_FILTERS:
     case RS_CMD_KP_GAIN:
     case RS_CMD_KI_KD_GAIN:
@@ -144,10 +186,7 @@ void Dispatch::motion_replies(uint8_t a, uint16_t cmd, bool extended, std::vecto
     const Finger& f = finger_[a - RS_ADDR_FINGER_FIRST];
     rs_motion_state_t ms{0.0f, static_cast<float>(f.pos_deg), 0.0f, 0.0f, 0};
     if (cmd == RS_CMD_GET_ACTUALPOSITION && rs_enc_actual_position(&m, a, &ms) == RS_OK) out->push_back(m);
-    if (cmd == RS_CMD_GET_POSITION_COMMAND) {
-      rs_position_current_t pc{{static_cast<float>(f.pos_deg), 0.0f, 0.0f, 0.0f}, 0};
-      if (rs_enc_position_current(&m, a, &pc) == RS_OK) out->push_back(m);
-    }
+    if (cmd == RS_CMD_GET_POSITION_COMMAND && enc_state(&m, RS_CMD_SEND_POSITION_CURRENT, a, ms)) out->push_back(m);
     if (cmd == RS_CMD_GET_POSITION_COMMAND_ALL_VALUES || cmd == RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND) {
       if (rs_enc_all_values_1(&m, a, &ms) == RS_OK) out->push_back(m);
     }
@@ -164,11 +203,9 @@ void Dispatch::motion_replies(uint8_t a, uint16_t cmd, bool extended, std::vecto
     case RS_CMD_GET_ACTUALPOSITION:
       if (rs_enc_actual_position(&m, a, &ms) == RS_OK) out->push_back(m);
       break;
-    case RS_CMD_GET_POSITION_COMMAND: {
-      rs_position_current_t pc{{ms.position_deg, ms.current_A, ms.velocity_degps, ms.torque_Nm}, 0};
-      if (rs_enc_position_current(&m, a, &pc) == RS_OK) out->push_back(m);
+    case RS_CMD_GET_POSITION_COMMAND:
+      if (enc_state(&m, RS_CMD_SEND_POSITION_CURRENT, a, ms)) out->push_back(m);
       break;
-    }
     case RS_CMD_GET_POSITION_COMMAND_ALL_VALUES:
     case RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND: {
       if (rs_enc_all_values_1(&m, a, &ms) == RS_OK) out->push_back(m);

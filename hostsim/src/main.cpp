@@ -48,6 +48,10 @@ const char kUsage[] =
     "  --reply-latency-us N[,N..] reply latency, one value or 9 (0x10..0x18) (default 100)\n"
     "  --reply-flag-word none|1 0x14 word that selects 2 or 3 replies (default none: always 3)\n"
     "  --torque-sign-flip J,..  joints (1-6) that report torque with the opposite sign\n"
+    "  --require-validation     0x203 switches to torque only after a valid 0x201/0x202\n"
+    "                           (default: 0x203 checks the torques itself, like the 2019 client)\n"
+    "  --switch-refusal-answer N  0x204 u32[0] for a refused torque switch, 0..4294967295\n"
+    "                           but not 257 (default 0; 1 = \"still in position mode\")\n"
     "\n"
     "Arm:\n"
     "  --model FILE             URDF (default: the shipped jaco2.urdf)\n"
@@ -207,6 +211,13 @@ int main(int argc, char** argv) {
         if (j != std::floor(j) || j < 1 || j > 6) return bad("--torque-sign-flip joints are 1..6");
         o.torque_sign_flip = static_cast<uint16_t>(o.torque_sign_flip | (1u << (static_cast<int>(j) - 1)));
       }
+    } else if (a == "--require-validation") {
+      o.require_validation = true;
+    } else if (a == "--switch-refusal-answer") {
+      if (!val(&v) || !num(v, &d) || d < 0 || d > 4294967295.0 || d != std::floor(d))
+        return bad("--switch-refusal-answer needs an integer in [0, 4294967295]");
+      if (d == RS_MODE_REPLY_TORQUE) return bad("--switch-refusal-answer 257 would report the refused switch as torque mode");
+      o.switch_refusal_answer = static_cast<uint32_t>(d);
     } else if (a == "--model") {
       if (!val(&v) || !*v) return bad("--model needs a file");
       o.model_path = v;

@@ -512,6 +512,7 @@ bool Sim::init(const SimOptions& opt, std::string* err) {
     return false;
   }
   I.dispatch.configure(I.codec, opt.torque_sign_flip);
+  I.dispatch.configure_switch(opt.require_validation, opt.switch_refusal_answer);
   rs_stream_init(&I.rx, static_cast<rs_framing_t>(opt.framing));
   I.byte_s = 10.0 / static_cast<double>(opt.baud);
   if (!opt.record_path.empty() && !I.record.open(opt.record_path, err)) return false;

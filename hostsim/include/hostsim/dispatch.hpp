@@ -2,7 +2,8 @@
 //
 // One received message becomes calls on an Actuator (or a finger's setpoint) and the replies
 // the real actuator sends: ACK/NACK for settings, the typed replies of the torque handshake,
-// and for motion commands the state replies (0x02, 0x11, 0x15-0x17) followed by an error
+// and for motion commands the state replies (0x02, 0x11 in 0x02's layout, 0x15 alone for
+// 0x200, 0x15-0x17 for 0x14) followed by an error
 // report per latched error. What each command does is tabled in docs/hostsim.md. When the
 // replies are sent (latency, lockstep cycles, faults on the bytes) is Sim's business.
 #pragma once
@@ -40,6 +41,15 @@ class Dispatch {
     torque_sign_flip_ = torque_sign_flip;
   }
 
+  /// The torque-mode switch: with require_validation, 0x203 needs a prior valid 0x201
+  /// (SwitchCheck::kAfterValidation); without, 0x203 checks the torques itself
+  /// (kAtSwitch, the 2019 client). A refused 0x203 (1) answers 0x204 with refusal_answer.
+  void configure_switch(bool require_validation, uint32_t refusal_answer) {
+    for (Actuator& a : act_)
+      a.set_switch_check(require_validation ? SwitchCheck::kAfterValidation : SwitchCheck::kAtSwitch);
+    refusal_answer_ = refusal_answer;
+  }
+
   /// Motion command m to an actuator: applies its setpoint at now_s. *extended is set from
   /// the 0x14 reply-flag word when it is configured and known (left as is otherwise).
   /// Returns false when a 0x10's two position words differ (setpoint ignored, command error
@@ -59,6 +69,7 @@ class Dispatch {
   const Faults& faults_;
   rs_codec_cfg_t codec_{};
   uint16_t torque_sign_flip_ = 0;
+  uint32_t refusal_answer_ = RS_MODE_REPLY_NONE;
 };
 
 }  // namespace hostsim

@@ -58,6 +58,11 @@ struct SimOptions {
   /// Bit j: joint j reports its torque with the opposite sign (abr_jaco2 saw this on joint 2
   /// of one arm); commands are not affected.
   uint16_t torque_sign_flip = 0;
+  /// 0x203 needs a prior valid 0x201 (older clients); default: 0x203 checks the torques
+  /// itself, as the 2019 client expects.
+  bool require_validation = false;
+  /// 0x204 u32[0] answered to a refused torque request (the 2019 client reads 0 as refused).
+  uint32_t switch_refusal_answer = 0;
   bool verbose = false;
 };
 
