@@ -178,6 +178,19 @@ inline rs_msg_t pos_torque(uint8_t dst, float pos_deg, float torque_Nm) {
   rs_enc_pos_torque_cmd(&m, RS_CMD_GET_POSITION_COMMAND_ALL_VALUES, dst, &c, nullptr);
   return m;
 }
+/// 0x200 as the 2019 client sends it: current position, torque, and word 1 as given (the
+/// client writes the measured torque there as an integer during start-up).
+inline rs_msg_t torque_cmd_200(uint8_t dst, float pos_deg, float torque_Nm, uint32_t word1 = 0) {
+  rs_msg_t m;
+  rs_pos_torque_cmd_t c{};
+  c.position_deg = pos_deg;
+  c.torque_Nm = torque_Nm;
+  c.torque_kp = 1750;
+  c.control_mode = 1;
+  rs_enc_pos_torque_cmd(&m, RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND, dst, &c, nullptr);
+  rs_msg_set_u32(&m, 1, word1);
+  return m;
+}
 inline rs_msg_t position_cmd(uint8_t dst, float pos_deg) {
   rs_msg_t m;
   rs_position_cmd_t c{pos_deg, true, 0};

@@ -113,6 +113,7 @@ TEST(HostsimActuator, HandshakeNeedsAFreshMatchingTorqueWord) {
   Actuator a;
   const hostsim::ActuatorParams p = hostsim::actuator_params_default(2);
   a.init(p, 3, 0.5, 5.0);
+  a.set_switch_check(hostsim::SwitchCheck::kAfterValidation);
   a.after_step(0.5, 0.0, 0.0);
   EXPECT_FALSE(a.validate_torque()) << "no 0x14 torque word yet";
   EXPECT_EQ(a.request_mode(ActMode::kTorque, 0.0), ActMode::kPosition);
@@ -129,6 +130,51 @@ TEST(HostsimActuator, HandshakeNeedsAFreshMatchingTorqueWord) {
   EXPECT_FALSE(a.validate_torque()) << "a NaN word is not a test torque";
   a.clear_errors(0);
   EXPECT_EQ(a.errors(), 0u);
+}
+
+TEST(HostsimActuator, SwitchChecksTheTorquesItselfWithoutValidation) {
+  Actuator a;
+  const hostsim::ActuatorParams p = hostsim::actuator_params_default(4);  // K-58: 0.7 Nm
+  a.init(p, 3, 0.5, 1.0);
+  ASSERT_EQ(a.switch_check(), hostsim::SwitchCheck::kAtSwitch) << "the 2019 client's switch is the default";
+  a.after_step(0.5, 0.0, 0.0);
+  a.zero_torque_sensor();  // measured 0 Nm from here
+  EXPECT_EQ(a.request_mode(ActMode::kTorque, 0.0), ActMode::kPosition) << "no torque word yet";
+  a.command_torque(1.0, 0.0);  // beyond 0.7 Nm
+  EXPECT_FALSE(a.torque_agrees());
+  EXPECT_EQ(a.request_mode(ActMode::kTorque, 0.0), ActMode::kPosition);
+  // 0x215's threshold replaces the default: 1 Nm of disagreement is now accepted.
+  a.set_switch_threshold(1.5);
+  EXPECT_TRUE(a.torque_agrees());
+  EXPECT_EQ(a.request_mode(ActMode::kTorque, 0.0), ActMode::kTorque) << "no 0x201 needed";
+  EXPECT_EQ(a.request_mode(ActMode::kPosition, 0.0), ActMode::kPosition);
+  EXPECT_EQ(a.request_mode(ActMode::kTorque, 0.0), ActMode::kTorque) << "the check is made at every switch";
+  EXPECT_EQ(a.refused_switches, 2u);
+}
+
+TEST(HostsimActuator, RateLimitSlewsTheTorqueTarget) {
+  for (const double rate : {0.0, 20.0}) {
+    Actuator a;
+    hostsim::ActuatorParams p = hostsim::actuator_params_default(3);
+    p.torque_lag_s = 0;  // the applied torque is the target
+    a.init(p, 5, 0.0, 0.0);
+    a.set_torque_rate_limit(rate);
+    ASSERT_NO_FATAL_FAILURE(to_torque_mode(&a, 0.0, 0.0));
+    const double t0 = a.tau_applied_dh_Nm();
+    a.command_torque(t0 + 2.0, 0.0);  // robot sign +1 on joint 4
+    const double dt = 0.0005;
+    double at_50ms = 0;
+    for (int k = 1; k <= 200; ++k) {  // 100 ms
+      a.update(0.0, 0.0, k * dt, dt);
+      if (k == 100) at_50ms = a.tau_applied_dh_Nm() - t0;
+    }
+    if (rate == 0.0) {
+      EXPECT_NEAR(at_50ms, 2.0, 1e-9) << "no limit: the step is applied at once";
+    } else {
+      EXPECT_NEAR(at_50ms, 1.0, 1e-6) << "20 Nm/s: 1 Nm in 50 ms";
+      EXPECT_NEAR(a.tau_applied_dh_Nm() - t0, 2.0, 1e-9) << "the target is reached, not passed";
+    }
+  }
 }
 
 }  // namespace

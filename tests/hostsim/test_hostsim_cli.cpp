@@ -115,6 +115,53 @@ TEST(HostsimCli, HelpListsTheOptionsAndBadArgumentsExitTwo) {
   EXPECT_NE(err.find("nonexistent"), std::string::npos);
 }
 
+TEST(HostsimCli, SwitchOptionsRefuseBadValuesAndReachTheActuators) {
+  std::string out, err;
+  EXPECT_EQ(run({"--help"}, &out, &err), 0);
+  EXPECT_NE(out.find("--require-validation"), std::string::npos);
+  EXPECT_NE(out.find("--switch-refusal-answer N"), std::string::npos);
+  struct Bad {
+    std::vector<std::string> args;
+    const char* says;
+  };
+  const std::vector<Bad> bad = {
+      {{"--switch-refusal-answer"}, "--switch-refusal-answer needs an integer in [0, 4294967295]"},
+      {{"--switch-refusal-answer", "-1"}, "--switch-refusal-answer needs an integer in [0, 4294967295]"},
+      {{"--switch-refusal-answer", "1.5"}, "--switch-refusal-answer needs an integer in [0, 4294967295]"},
+      {{"--switch-refusal-answer", "one"}, "--switch-refusal-answer needs an integer in [0, 4294967295]"},
+      {{"--switch-refusal-answer", "4294967296"}, "--switch-refusal-answer needs an integer in [0, 4294967295]"},
+      {{"--switch-refusal-answer", "257"}, "would report the refused switch as torque mode"},
+      {{"--require-validation=yes"}, "unknown argument '--require-validation=yes'"},
+  };
+  for (const Bad& b : bad) {
+    std::vector<std::string> args = {"--link", tmp_path("cli_bad_switch")};
+    args.insert(args.end(), b.args.begin(), b.args.end());
+    EXPECT_EQ(run(args, &out, &err), 2) << b.args.back();
+    EXPECT_NE(err.find(b.says), std::string::npos) << err;
+  }
+  // Both options on: 0x203 without 0x201 is refused and answered with the chosen value.
+  const std::string link = tmp_path("cli_switch");
+  Proc p = spawn({"--link", link, "--mode", "lockstep", "--require-validation", "--switch-refusal-answer", "1"});
+  Client c;
+  ASSERT_TRUE(c.open(link, RS_FRAMING_RAW, 10.0));
+  ASSERT_TRUE(c.send(req(RS_CMD_GET_ACTUALPOSITION, RS_ADDR_JOINT_FIRST)));
+  std::vector<rs_msg_t> r = c.recv(1, 3.0);
+  ASSERT_EQ(r.size(), 1u);
+  ASSERT_TRUE(c.send(torque_cmd_200(RS_ADDR_JOINT_FIRST, f32(r[0], 1), f32(r[0], 3))));
+  ASSERT_EQ(c.recv(1, 3.0).size(), 1u);
+  rs_msg_t m;
+  rs_enc_switch_mode_request(&m, RS_ADDR_JOINT_FIRST, RS_CTRL_MODE_TORQUE);
+  ASSERT_TRUE(c.send(m));
+  r = c.recv(1, 3.0);
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].cmd, RS_CMD_SWITCH_CONTROL_MODE_REPLY);
+  EXPECT_EQ(u32(r[0], 0), 1u);
+  c.close_port();
+  EXPECT_EQ(wait_exit(p), 0) << slurp(p.err);
+  std::remove(p.out.c_str());
+  std::remove(p.err.c_str());
+}
+
 TEST(HostsimCli, SigtermExitsCleanlyAndRemovesTheSymlink) {
   const std::string link = tmp_path("cli_link");
   Proc p = spawn({"--link", link});

@@ -218,9 +218,9 @@ TEST(HostsimFaults, StuckEncoderFreezesTheReportedPosition) {
   float first = 0;
   for (int k = 0; k < 300; ++k) {
     r = bus.cycle(RS_CMD_GET_POSITION_COMMAND, p);
-    if (k == 3) first = f32(of_cmd(r, RS_CMD_SEND_POSITION_CURRENT, kJ0 + 4)[0], 0);
+    if (k == 3) first = f32(of_cmd(r, RS_CMD_SEND_POSITION_CURRENT, kJ0 + 4)[0], 1);
   }
-  const float last = f32(of_cmd(r, RS_CMD_SEND_POSITION_CURRENT, kJ0 + 4)[0], 0);
+  const float last = f32(of_cmd(r, RS_CMD_SEND_POSITION_CURRENT, kJ0 + 4)[0], 1);
   EXPECT_EQ(first, last) << "reported position frozen";
   EXPECT_EQ(f32(of_cmd(r, RS_CMD_SEND_POSITION_CURRENT, kJ0 + 4)[0], 2), 0.0f) << "velocity reads 0";
   const double true_deg = bus.sim.arm().q_rad()[4] * 180.0 / 3.14159265358979 + 180.0;

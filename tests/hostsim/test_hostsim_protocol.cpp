@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
 
 #include "client.hpp"
 
@@ -104,6 +107,48 @@ class Protocol : public ::testing::Test {
     }
   }
 
+  // One cycle of 0x200 (the 2019 client's torque command) with the given torques.
+  std::vector<rs_msg_t> cycle200(const std::array<float, 6>& pos, const std::array<float, 6>& tau,
+                                 const std::array<uint32_t, 6>& word1 = {}) {
+    std::vector<rs_msg_t> v;
+    for (size_t j = 0; j < 6; ++j) v.push_back(torque_cmd_200(static_cast<uint8_t>(kJ0 + j), pos[j], tau[j], word1[j]));
+    return round(v);
+  }
+  // 0x203 with u32[0] = mode to one joint; returns 0x204's u32[0].
+  uint32_t switch_to(uint8_t a, rs_ctrl_mode_t mode) {
+    rs_msg_t m;
+    rs_enc_switch_mode_request(&m, a, mode);
+    const rs_msg_t r = one(m);
+    EXPECT_EQ(r.cmd, RS_CMD_SWITCH_CONTROL_MODE_REPLY);
+    return u32(r, 0);
+  }
+  // Positions and torques from 20 cycles of 0x01, torques averaged (the sensor noise out).
+  void measure(std::array<float, 6>* pos, std::array<float, 6>* tau) {
+    std::array<double, 6> sum{};
+    std::vector<rs_msg_t> r;
+    for (int k = 0; k < 20; ++k) {
+      r = cycle01();
+      const std::array<float, 6> t = torques(r, RS_CMD_SEND_ACTUALPOSITION);
+      for (size_t j = 0; j < 6; ++j) sum[j] += t[j];
+    }
+    *pos = positions(r, RS_CMD_SEND_ACTUALPOSITION);
+    for (size_t j = 0; j < 6; ++j) (*tau)[j] = static_cast<float>(sum[j] / 20.0);
+  }
+  // The 2019 entry: measured torques as 0x200 test torques, then 0x203 (1) with no 0x201.
+  void enter_torque_mode_2019(std::array<float, 6>* pos, std::array<float, 6>* tau) {
+    measure(pos, tau);
+    std::array<uint32_t, 6> word1{};
+    for (size_t j = 0; j < 6; ++j) word1[j] = static_cast<uint32_t>(static_cast<int32_t>(std::lround((*tau)[j])));
+    cycle200(*pos, *tau, word1);
+    for (uint8_t a = kJ0; a < kJ0 + 6; ++a) ASSERT_EQ(switch_to(a, RS_CTRL_MODE_TORQUE), RS_MODE_REPLY_TORQUE);
+  }
+  // A setting to one actuator; returns the answer's command (0x3F or 0x3E), checks word 0.
+  uint16_t setting(const rs_msg_t& m) {
+    const rs_msg_t r = one(m);
+    EXPECT_EQ(u32(r, 0), m.cmd) << "the answer names the command";
+    return r.cmd;
+  }
+
   std::unique_ptr<SimRunner> runner_;
   Client client_;
 };
@@ -168,7 +213,7 @@ TEST_F(Protocol, TorqueModeHandshakeAcceptsMatchingTorquesAndRefusesOthers) {
   rs_enc_switch_mode_request(&m, kJ0 + 1, RS_CTRL_MODE_TORQUE);
   v = one(m);
   ASSERT_EQ(v.cmd, RS_CMD_SWITCH_CONTROL_MODE_REPLY);
-  EXPECT_EQ(u32(v, 0), RS_MODE_REPLY_POSITION) << "refused switch stays in position mode";
+  EXPECT_EQ(u32(v, 0), 0u) << "a refused switch answers 0 and stays in position mode";
   r = cycle14(pos, tau);
   EXPECT_EQ(u32(of_cmd(r, RS_CMD_SEND_ALL_VALUES_3, kJ0 + 1)[0], 3) & 1u, 0u) << "0x17: still position mode";
 
@@ -289,7 +334,7 @@ TEST_F(Protocol, CalibrationZeroesTheTorqueSensorAndProgramsTheJointZero) {
   }
   const std::vector<rs_msg_t> pc = of_cmd(r, RS_CMD_SEND_POSITION_CURRENT, kJ0 + 2);
   ASSERT_EQ(pc.size(), 1u);
-  EXPECT_NEAR(f32(pc[0], 0), 12.0, 0.1);
+  EXPECT_NEAR(f32(pc[0], 1), 12.0, 0.1);
 }
 
 TEST_F(Protocol, PositionCommandMovesTheWristOnATrapezoidAtTheNoLoadSpeed) {
@@ -304,7 +349,7 @@ TEST_F(Protocol, PositionCommandMovesTheWristOnATrapezoidAtTheNoLoadSpeed) {
     for (size_t j = 0; j < 6; ++j) v.push_back(position_cmd(static_cast<uint8_t>(kJ0 + j), target[j]));
     r = round(v);
     const rs_msg_t m = of_cmd(r, RS_CMD_SEND_POSITION_CURRENT, kJ0 + 3)[0];
-    if (k == 50) after_100ms = f32(m, 0);
+    if (k == 50) after_100ms = f32(m, 1);
     vmax = std::max(vmax, std::fabs(f32(m, 2)));
   }
   // K-58: 20.3 rpm = 121.8 deg/s reached in 0.25 s (4 x v_max / s): 0.1 s covers
@@ -312,7 +357,7 @@ TEST_F(Protocol, PositionCommandMovesTheWristOnATrapezoidAtTheNoLoadSpeed) {
   EXPECT_NEAR(after_100ms - p0[3], 2.4, 0.8);
   EXPECT_GT(vmax, 110.0f);
   EXPECT_LT(vmax, 130.0f);
-  EXPECT_NEAR(f32(of_cmd(r, RS_CMD_SEND_POSITION_CURRENT, kJ0 + 3)[0], 0), target[3], 0.1);
+  EXPECT_NEAR(f32(of_cmd(r, RS_CMD_SEND_POSITION_CURRENT, kJ0 + 3)[0], 1), target[3], 0.1);
   EXPECT_TRUE(of_cmd(r, RS_CMD_REPORT_ERROR).empty());
 }
 
@@ -337,6 +382,260 @@ TEST_F(Protocol, FramedLinkAndTwoReplyFlag) {
   EXPECT_TRUE(of_cmd(r, RS_CMD_SEND_ALL_VALUES_3).empty());
   EXPECT_EQ(client_.raw_bytes, 13u * RS_FRAMED_SIZE) << "12 replies and the marker";
   EXPECT_EQ(client_.rx_stats().crc_failures, 0u);
+}
+
+TEST_F(Protocol, Command0x200GetsOne0x15AndFeedsTheWatchdog) {
+  start();
+  std::array<float, 6> pos{}, tau{};
+  measure(&pos, &tau);
+  std::vector<rs_msg_t> r = cycle200(pos, tau);
+  ASSERT_EQ(r.size(), 6u) << "one reply per actuator";
+  for (size_t j = 0; j < 6; ++j) {
+    EXPECT_EQ(r[j].cmd, RS_CMD_SEND_ALL_VALUES_1);
+    EXPECT_EQ(r[j].src, kJ0 + j);
+    EXPECT_NEAR(f32(r[j], 1), pos[j], 0.05) << "0x15: position deg in f32[1]";
+    EXPECT_NEAR(f32(r[j], 3), tau[j], 0.6) << "0x15: torque Nm in f32[3]";
+  }
+  for (uint8_t a = kJ0; a < kJ0 + 6; ++a) ASSERT_EQ(switch_to(a, RS_CTRL_MODE_TORQUE), RS_MODE_REPLY_TORQUE);
+  // 0.3 s of 0x200 alone: longer than the 200 ms inactivity time, so only 0x200 feeds it.
+  for (int k = 0; k < 150; ++k) {
+    r = cycle200(pos, tau);
+    ASSERT_EQ(r.size(), 6u) << "cycle " << k << ": no error report, nothing but 0x15";
+    ASSERT_TRUE(of_cmd(r, RS_CMD_REPORT_ERROR).empty());
+  }
+  // The measured test torques still carry the sensor bias (up to 0.3 Nm): the light wrist drifts.
+  for (size_t j = 0; j < 6; ++j) EXPECT_NEAR(f32(r[j], 1), pos[j], 8.0) << "holding torques hold, joint " << j + 1;
+  // 0x14 keeps its three replies; 0x17 shows torque mode is still on.
+  r = cycle14(pos, tau);
+  ASSERT_EQ(r.size(), 18u);
+  for (size_t j = 0; j < 6; ++j) EXPECT_EQ(u32(of_cmd(r, RS_CMD_SEND_ALL_VALUES_3, kJ0 + static_cast<int>(j))[0], 3) & 1u, 1u);
+}
+
+TEST_F(Protocol, Command0x200ActsExactlyLikeThe0x14TorqueCommand) {
+  // Same seed, same bytes but the command ID: the 0x15 replies must be bit-identical.
+  std::vector<std::vector<uint32_t>> words[2];
+  for (int run = 0; run < 2; ++run) {
+    const uint16_t cmd = run == 0 ? RS_CMD_GET_POSITION_COMMAND_ALL_VALUES : RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND;
+    if (run == 1) TearDown();
+    start();
+    std::array<float, 6> pos{}, tau{};
+    measure(&pos, &tau);
+    auto cyc = [&](const std::array<float, 6>& t) {
+      std::vector<rs_msg_t> v;
+      for (size_t j = 0; j < 6; ++j) {
+        rs_msg_t m = torque_cmd_200(static_cast<uint8_t>(kJ0 + j), pos[j], t[j]);
+        m.cmd = cmd;
+        v.push_back(m);
+      }
+      for (const rs_msg_t& m : of_cmd(round(v), RS_CMD_SEND_ALL_VALUES_1)) {
+        std::vector<uint32_t> w;
+        for (unsigned k = 0; k < RS_MSG_WORDS; ++k) w.push_back(u32(m, k));
+        words[run].push_back(w);
+      }
+    };
+    cyc(tau);
+    for (uint8_t a = kJ0; a < kJ0 + 6; ++a) ASSERT_EQ(switch_to(a, RS_CTRL_MODE_TORQUE), RS_MODE_REPLY_TORQUE);
+    std::array<float, 6> push = tau;
+    push[5] += 0.3f;  // the wrist turns under the extra torque
+    for (int k = 0; k < 100; ++k) cyc(push);
+  }
+  ASSERT_EQ(words[0].size(), 606u);
+  ASSERT_EQ(words[1].size(), words[0].size());
+  for (size_t k = 0; k < words[0].size(); ++k) ASSERT_EQ(words[0][k], words[1][k]) << "reply " << k;
+  EXPECT_GT(std::fabs(rs_f32_from_bits(words[0].back()[1]) - rs_f32_from_bits(words[0][5][1])), 1.0f) << "the wrist moved";
+}
+
+TEST_F(Protocol, SwitchWithout0x201AcceptsAgreeingTorquesAndAnswersZeroOtherwise) {
+  start();
+  std::array<float, 6> pos{}, tau{};
+  measure(&pos, &tau);
+  std::array<float, 6> wrong = tau;
+  wrong[1] += 3.0f;  // joint 2 (default threshold 1.5 Nm)
+  wrong[4] += 1.0f;  // joint 5 (default threshold 0.7 Nm)
+  cycle200(pos, wrong);
+  EXPECT_EQ(switch_to(kJ0, RS_CTRL_MODE_TORQUE), RS_MODE_REPLY_TORQUE) << "no 0x201 before it";
+  EXPECT_EQ(switch_to(kJ0 + 1, RS_CTRL_MODE_TORQUE), 0u) << "refused: 0 (\"False\" to the 2019 client)";
+  EXPECT_EQ(switch_to(kJ0 + 4, RS_CTRL_MODE_TORQUE), 0u);
+  EXPECT_EQ(switch_to(kJ0 + 3, RS_CTRL_MODE_TORQUE), RS_MODE_REPLY_TORQUE);
+  // The client repeats test torques and 0x203 until every joint has switched.
+  cycle200(pos, tau);
+  EXPECT_EQ(switch_to(kJ0 + 1, RS_CTRL_MODE_TORQUE), RS_MODE_REPLY_TORQUE);
+  EXPECT_EQ(switch_to(kJ0 + 4, RS_CTRL_MODE_TORQUE), RS_MODE_REPLY_TORQUE);
+  EXPECT_EQ(switch_to(kJ0, RS_CTRL_MODE_TORQUE), RS_MODE_REPLY_TORQUE) << "already in torque mode";
+  // Exit: 0x203 (0) -> 0x204 = 1, and 0x17 then reads position mode.
+  EXPECT_EQ(switch_to(kJ0 + 3, RS_CTRL_MODE_POSITION), RS_MODE_REPLY_POSITION);
+  const std::vector<rs_msg_t> r = cycle14(pos, tau);
+  EXPECT_EQ(u32(of_cmd(r, RS_CMD_SEND_ALL_VALUES_3, kJ0 + 3)[0], 3) & 1u, 0u);
+  EXPECT_EQ(u32(of_cmd(r, RS_CMD_SEND_ALL_VALUES_3, kJ0 + 1)[0], 3) & 1u, 1u);
+}
+
+TEST_F(Protocol, RequireValidationRefusesTheSwitchWithout0x201) {
+  hostsim::SimOptions o;
+  o.require_validation = true;
+  o.switch_refusal_answer = RS_MODE_REPLY_POSITION;  // the older reading of a refusal
+  start(o);
+  std::array<float, 6> pos{}, tau{};
+  measure(&pos, &tau);
+  cycle200(pos, tau);
+  EXPECT_EQ(switch_to(kJ0 + 2, RS_CTRL_MODE_TORQUE), RS_MODE_REPLY_POSITION) << "agreeing torques, but no 0x201";
+  rs_msg_t m;
+  rs_enc_torque_validation_request(&m, kJ0 + 2);
+  const rs_msg_t v = one(m);
+  ASSERT_EQ(v.cmd, RS_CMD_SEND_TORQUE_VALIDATION);
+  EXPECT_EQ(u32(v, 0), RS_TORQUE_VALID);
+  EXPECT_EQ(switch_to(kJ0 + 2, RS_CTRL_MODE_TORQUE), RS_MODE_REPLY_TORQUE);
+}
+
+TEST_F(Protocol, SwitchThresholdFrom0x215ChangesTheSwitchDecision) {
+  start();
+  std::array<float, 6> pos{}, tau{};
+  measure(&pos, &tau);
+  rs_msg_t m;
+  // Joint 2: 3 Nm off is refused at the default 1.5 Nm, accepted after 0x215 sets 5.
+  // Joint 3: 1 Nm off would pass the default 1.5 Nm; 0x215 sets 0.5 and it is refused.
+  rs_torque_params2_t wide{5.0f, 5.0f, 1.0f, 0.0f, 0}, narrow{0.5f, 5.0f, 1.0f, 0.0f, 0};
+  std::array<float, 6> off = tau;
+  off[1] += 3.0f;
+  off[2] += 1.0f;
+  off[0] += 1.0f;  // joint 1 keeps the default: 1 Nm passes
+  cycle200(pos, off);
+  EXPECT_EQ(switch_to(kJ0 + 1, RS_CTRL_MODE_TORQUE), 0u);
+  ASSERT_EQ(rs_enc_torque_params2(&m, kJ0 + 1, &wide), RS_OK);
+  EXPECT_EQ(setting(m), RS_CMD_ACK);
+  ASSERT_EQ(rs_enc_torque_params2(&m, kJ0 + 2, &narrow), RS_OK);
+  EXPECT_EQ(setting(m), RS_CMD_ACK);
+  cycle200(pos, off);
+  EXPECT_EQ(switch_to(kJ0 + 1, RS_CTRL_MODE_TORQUE), RS_MODE_REPLY_TORQUE);
+  EXPECT_EQ(switch_to(kJ0 + 2, RS_CTRL_MODE_TORQUE), 0u);
+  EXPECT_EQ(switch_to(kJ0, RS_CTRL_MODE_TORQUE), RS_MODE_REPLY_TORQUE);
+  // A threshold that is not a positive number is refused and changes nothing.
+  for (const float bad : {0.0f, -1.0f, std::nanf("")}) {
+    rs_torque_params2_t p2{bad, 5.0f, 1.0f, 0.0f, 0};
+    ASSERT_EQ(rs_enc_torque_params2(&m, kJ0 + 2, &p2), RS_OK);
+    EXPECT_EQ(setting(m), RS_CMD_NACK) << bad;
+  }
+  EXPECT_EQ(switch_to(kJ0 + 2, RS_CTRL_MODE_TORQUE), 0u) << "still 0.5 Nm";
+}
+
+TEST_F(Protocol, InactivityTimeFrom0x214SetsTheTorqueWatchdog) {
+  start();
+  std::array<float, 6> pos{}, tau{};
+  enter_torque_mode_2019(&pos, &tau);
+  rs_msg_t m;
+  for (uint8_t a = kJ0; a < kJ0 + 6; ++a) {
+    rs_torque_params1_t p1{50.0f, 1.0f, 501.0f, 200.0f, 0};  // the 2019 client's values
+    ASSERT_EQ(rs_enc_torque_params1(&m, a, &p1), RS_OK);
+    EXPECT_EQ(setting(m), RS_CMD_ACK);
+  }
+  cycle200(pos, tau);  // feeds every watchdog once
+  int first = -1;
+  for (int k = 1; k <= 300 && first < 0; ++k) {  // 0x01 only: 2 ms a cycle, nothing fed
+    const std::vector<rs_msg_t> r = cycle01();
+    if (!of_cmd(r, RS_CMD_REPORT_ERROR).empty()) first = k;
+    if (k == 150) {
+      EXPECT_LT(first, 0) << "no fallback at 300 ms";
+    }
+  }
+  EXPECT_GE(first, 250) << "501 ms: cycle 251";
+  EXPECT_LE(first, 252) << "fallback by 600 ms";
+  // Values outside 1..10000 ms are refused.
+  for (const float bad : {0.5f, 20000.0f, std::nanf("")}) {
+    rs_torque_params1_t p1{50.0f, 1.0f, bad, 200.0f, 0};
+    ASSERT_EQ(rs_enc_torque_params1(&m, kJ0, &p1), RS_OK);
+    EXPECT_EQ(setting(m), RS_CMD_NACK) << bad;
+  }
+}
+
+TEST_F(Protocol, RateLimiterFrom0x212SlewsTheAppliedTorque) {
+  start();
+  std::array<float, 6> pos{}, tau{};
+  enter_torque_mode_2019(&pos, &tau);
+  rs_msg_t m;
+  // Joint 5 gets abr's 0.02 (Nm per ms: 20 Nm/s); joint 6 stays unlimited.
+  rs_torque_limits_t lim{4.0f, 0.02f, 0};
+  ASSERT_EQ(rs_enc_torque_limits(&m, kJ0 + 4, &lim), RS_OK);
+  EXPECT_EQ(setting(m), RS_CMD_ACK);
+  auto current = [](const std::vector<rs_msg_t>& r, int j) { return f32(of_cmd(r, RS_CMD_SEND_ALL_VALUES_1, kJ0 + j)[0], 0); };
+  std::vector<rs_msg_t> r;
+  for (int k = 0; k < 5; ++k) r = cycle200(pos, tau);  // the switch's lag settles
+  const float i5 = current(r, 4), i6 = current(r, 5);
+  std::array<float, 6> step = tau;
+  step[4] += 1.0f;
+  step[5] += 1.0f;
+  for (int k = 0; k < 5; ++k) r = cycle200(pos, step);  // 10 ms
+  // 0x15 current = motor torque / 7.8 Nm/A: 0.2 Nm of the step limited, the whole 1 Nm not.
+  EXPECT_NEAR((current(r, 4) - i5) * 7.8, 0.2, 0.03);
+  EXPECT_NEAR((current(r, 5) - i6) * 7.8, 1.0, 0.03);
+  for (const float bad : {-0.01f, std::nanf("")}) {
+    rs_torque_limits_t b{4.0f, bad, 0};
+    ASSERT_EQ(rs_enc_torque_limits(&m, kJ0, &b), RS_OK);
+    EXPECT_EQ(setting(m), RS_CMD_NACK) << bad;
+  }
+}
+
+TEST_F(Protocol, PositionReply0x11HasThe0x02Layout) {
+  start();
+  const std::vector<rs_msg_t> r02 = of_cmd(cycle01(), RS_CMD_SEND_ACTUALPOSITION);
+  ASSERT_EQ(r02.size(), 6u);
+  std::vector<rs_msg_t> v;
+  for (size_t j = 0; j < 6; ++j) v.push_back(position_cmd(static_cast<uint8_t>(kJ0 + j), f32(r02[j], 1)));
+  const std::vector<rs_msg_t> r11 = of_cmd(round(v), RS_CMD_SEND_POSITION_CURRENT);
+  ASSERT_EQ(r11.size(), 6u);
+  for (size_t j = 0; j < 6; ++j) {
+    EXPECT_EQ(r11[j].src, kJ0 + j);
+    // At rest, holding: the same reading as 0x02, word for word (torque within its noise).
+    EXPECT_NEAR(f32(r11[j], 0), f32(r02[j], 0), 0.05) << "f32[0] current A, joint " << j + 1;
+    EXPECT_NEAR(f32(r11[j], 1), f32(r02[j], 1), 0.01) << "f32[1] position deg, joint " << j + 1;
+    EXPECT_NEAR(f32(r11[j], 2), 0.0f, 1.0f) << "f32[2] velocity deg/s, joint " << j + 1;
+    EXPECT_NEAR(f32(r11[j], 3), f32(r02[j], 3), 0.6) << "f32[3] torque Nm, joint " << j + 1;
+  }
+  // Fingers answer 0x10 with 0x11 too, position in f32[1]; they move toward the command.
+  rs_msg_t f = one(position_cmd(RS_ADDR_FINGER_FIRST + 1, 30.0f));
+  EXPECT_EQ(f.cmd, RS_CMD_SEND_POSITION_CURRENT);
+  EXPECT_EQ(f.src, RS_ADDR_FINGER_FIRST + 1);
+  for (int k = 0; k < 100; ++k) cycle01();  // 0.2 s at 60 deg/s
+  f = one(position_cmd(RS_ADDR_FINGER_FIRST + 1, 30.0f));
+  EXPECT_NEAR(f32(f, 1), 12.0f, 1.0f) << "f32[1] position deg";
+  EXPECT_EQ(f32(f, 0), 0.0f);
+  EXPECT_EQ(f32(f, 3), 0.0f);
+  const rs_msg_t f02 = one(req(RS_CMD_GET_ACTUALPOSITION, RS_ADDR_FINGER_FIRST + 1));
+  EXPECT_EQ(f32(f02, 1), f32(f, 1)) << "as 0x02 reads it";
+}
+
+TEST_F(Protocol, TuningMessagesAreAcknowledgedAndRecorded) {
+  hostsim::SimOptions o;
+  o.record_path = tmp_path("tuning.jsonl");
+  start(o);
+  rs_msg_t m;
+  rs_torque_feedforward_t ff{0.8f, 125.0f, 2.0f, 2.0f, 0};
+  rs_torque_params1_t p1{50.0f, 1.0f, 501.0f, 200.0f, 0};
+  rs_torque_params2_t p2{5.0f, 5.0f, 1.0f, 0.25f, 0};
+  rs_torque_limits_t lim{4.0f, 0.02f, 0};
+  for (uint8_t a = kJ0; a <= RS_ADDR_FINGER_LAST; ++a) {  // fingers accept them too
+    ASSERT_EQ(rs_enc_torque_feedforward(&m, a, &ff), RS_OK);
+    EXPECT_EQ(setting(m), RS_CMD_ACK);
+    ASSERT_EQ(rs_enc_torque_params1(&m, a, &p1), RS_OK);
+    EXPECT_EQ(setting(m), RS_CMD_ACK);
+    ASSERT_EQ(rs_enc_torque_params2(&m, a, &p2), RS_OK);
+    EXPECT_EQ(setting(m), RS_CMD_ACK);
+    ASSERT_EQ(rs_enc_torque_limits(&m, a, &lim), RS_OK);
+    EXPECT_EQ(setting(m), RS_CMD_ACK);
+  }
+  std::array<float, 6> pos{}, tau{};
+  measure(&pos, &tau);
+  cycle200(pos, tau, {7, 0xFFFFFFF9u, 0, 0, 0, 0});  // word 1: the measured torque as an integer
+  client_.close_port();
+  runner_->stop();
+  std::ifstream in(o.record_path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string rec = ss.str();
+  std::remove(o.record_path.c_str());
+  // Recorded with every field, those hostsim does not act on included.
+  for (const char* want : {"\"velocity_under_gain\":0.8", "\"current_voltage_conversion\":125",
+                           "\"error_resend_time_ms\":200", "\"torque_brake\":0.25", "\"control_gain_max\":4",
+                           "\"word1_raw\":7}", "\"word1_raw\":4294967289}"})
+    EXPECT_NE(rec.find(want), std::string::npos) << want;
 }
 
 TEST(ProtocolRealtime, RepliesArePacedAtTheConfiguredBaud) {
