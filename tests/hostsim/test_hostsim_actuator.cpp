@@ -164,7 +164,7 @@ TEST(HostsimActuator, RateLimitSlewsTheTorqueTarget) {
     a.command_torque(t0 + 2.0, 0.0);  // robot sign +1 on joint 4
     const double dt = 0.0005;
     double at_50ms = 0;
-    for (int k = 1; k <= 200; ++k) {  // 100 ms
+    for (int k = 1; k <= 300; ++k) {  // 150 ms: 50 ms past the limited ramp's end
       a.update(0.0, 0.0, k * dt, dt);
       if (k == 100) at_50ms = a.tau_applied_dh_Nm() - t0;
     }
