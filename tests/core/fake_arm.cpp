@@ -135,11 +135,15 @@ int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
         break;
       }
       case RS_CMD_SEND_TORQUE_CONFIG_SAFETY:
-      case RS_CMD_SEND_TORQUE_CONFIG_CONTROL_PARAM_1: {
-        if (static_cast<int>(j) == no_ack_joint) break;
+      case RS_CMD_SEND_TORQUE_CONFIG_CONTROL_PARAM_1:
+      case RS_CMD_SEND_TORQUE_CONFIG_CONTROL_PARAM_2:
+      case RS_CMD_SEND_TORQUE_CONFIG_FEEDFORWARD_ADVANCED:
+      case RS_CMD_SEND_TORQUE_CONTROL_LIMITS: {
+        const int ji = static_cast<int>(j);
+        if (ji == no_ack_joint && (no_ack_cmd == 0 || no_ack_cmd == m.cmd)) break;
         rs_ack_t a{};
-        a.acked_cmd = m.cmd;
-        rs_enc_ack(&r, RS_CMD_ACK, m.dst, &a);
+        a.acked_cmd = ji == bad_echo_joint ? 0u : m.cmd;  // word 0, as armms-ros reads it
+        rs_enc_ack(&r, ji == nack_joint && nack_cmd == m.cmd ? RS_CMD_NACK : RS_CMD_ACK, m.dst, &a);
         put(out, r);
         break;
       }
@@ -148,6 +152,7 @@ int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
         v.value_raw = static_cast<int>(j) == refuse_validation_joint ? 0u : 1u;
         const double meas_act = act_tau_meas(j, g[j]) / torque_meas_sign[j];  // true torque, actuator frame
         if (check_validation && std::fabs(last_cmd_act_[j] - meas_act) > (j < 3 ? 1.5 : 0.7)) v.value_raw = 0u;
+        validated_[j] = v.value_raw == 1u;
         rs_enc_torque_validation(&r, m.dst, &v);
         put(out, r);
         break;
@@ -157,8 +162,15 @@ int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
         rs_dec_switch_mode_request(&m, &v, nullptr);
         if (v == 1) {
           torque_requests[j]++;
-          if (static_cast<int>(j) == refuse_switch_joint) {
-            rs_enc_switch_mode_reply(&r, m.dst, RS_MODE_REPLY_POSITION);
+          const double meas_act = act_tau_meas(j, g[j]) / torque_meas_sign[j];  // true torque, actuator frame
+          const bool agree = !check_at_switch || validated_[j] || mode[j] == 1 ||
+                             std::fabs(last_cmd_act_[j] - meas_act) <= (j < 3 ? 1.5 : 0.7);
+          const bool refuse = static_cast<int>(j) == refuse_switch_joint &&
+                              (refuse_switch_times < 0 || refused_switches[j] < refuse_switch_times);
+          validated_[j] = false;
+          if (refuse || !agree) {
+            refused_switches[j]++;
+            rs_enc_switch_mode_reply(&r, m.dst, refuse ? refuse_switch_value : static_cast<uint32_t>(RS_MODE_REPLY_NONE));
           } else {
             mode[j] = 1;
             rs_enc_switch_mode_reply(&r, m.dst, RS_MODE_REPLY_TORQUE);

@@ -71,9 +71,20 @@ class FakeArm {
   int fallback_joint = -1;            // back to position mode at batch fallback_at,
   uint64_t fallback_at = 0;           // with an unsolicited 0x204 = 1 if fallback_204
   bool fallback_204 = true;           // (0x17 word 3 bit 0 always shows the mode)
-  int no_ack_joint = -1;              // no 0x3F to 0x208
+  int no_ack_joint = -1;              // no 0x3F to the configuration messages
+  uint16_t no_ack_cmd = 0;            // ... to this one only (0: all of them)
+  int nack_joint = -1;                // 0x3E instead of 0x3F to nack_cmd
+  uint16_t nack_cmd = 0;
+  int bad_echo_joint = -1;            // its 0x3F word 0 echoes 0x0000 instead of the command
   int refuse_validation_joint = -1;   // 0x202 = 0
-  int refuse_switch_joint = -1;       // 0x204 = 1 to 0x203(1)
+  int refuse_switch_joint = -1;       // 0x204 = refuse_switch_value to 0x203(1) ...
+  uint32_t refuse_switch_value = 0;   // (0 refused, 1 position mode, or anything else)
+  int refuse_switch_times = -1;       // ... the first N times (-1: always)
+  // 0x203(1) without a valid 0x201 before it: the switch itself checks the last
+  // command torque against the measured one (check_validation's rule), refused
+  // with refuse_switch_value (0) otherwise.
+  bool check_at_switch = true;
+  std::array<int, 6> refused_switches{};  // 0x203(1) answered with something other than 257
   int ignore_stop_joint = -1;         // never answers 0x203(0)
   int late_stop_joint = -1;           // answers 0x203(0) only with the next 0x14 burst
   bool fail_writes = false;           // the bus seam's write returns an error
@@ -119,6 +130,7 @@ class FakeArm {
   std::mt19937_64 rng_{12345};
   std::array<int64_t, 6> fifo_until_{};
   bool late_stop_pending_ = false;
+  std::array<bool, 6> validated_{};   // last 0x201 answered valid, not used by a switch yet
   std::array<double, 6> last_cmd_act_{};
 };
 

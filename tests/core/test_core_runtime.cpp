@@ -54,6 +54,7 @@ int count_stop_requests(const FakeArm& a, unsigned j) { return a.stop_requests[j
 
 TEST(CoreRuntime, StartupSucceedsAndEntersTorqueMode) {
   Harness h;
+  h.cfg.startup_profile = JC_STARTUP_VALIDATE;  // the 0x201 sequence
   ASSERT_EQ(h.init(), JC_RT_OK);
   EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_INIT);
   EXPECT_TRUE(h.arm.received.empty()) << "init must not send anything";
@@ -106,6 +107,7 @@ TEST(CoreRuntime, StartupFailsDiscoveryNamingTheSilentActuator) {
 
 TEST(CoreRuntime, StartupStepsAreInTheFlightRecorder) {
   Harness h;
+  h.cfg.startup_profile = JC_STARTUP_VALIDATE;  // the 0x201 sequence
   h.arm.refuse_validation_joint = 4;
   ASSERT_EQ(h.init(), JC_RT_OK);
   EXPECT_EQ(h.startup(), JC_STEP_FAILED);
@@ -165,6 +167,7 @@ TEST(CoreRuntime, StartupFailsGravityMismatch) {
 
 TEST(CoreRuntime, StartupFailsSafetyConfigNotAcknowledged) {
   Harness h;
+  h.cfg.startup_profile = JC_STARTUP_VALIDATE;  // the 0x201 sequence
   h.expect(fake::kMissing);
   h.arm.no_ack_joint = 2;
   ASSERT_EQ(h.init(), JC_RT_OK);
@@ -175,6 +178,7 @@ TEST(CoreRuntime, StartupFailsSafetyConfigNotAcknowledged) {
 
 TEST(CoreRuntime, StartupFailsInactivityConfigNotAcknowledged) {
   Harness h;
+  h.cfg.startup_profile = JC_STARTUP_VALIDATE;  // the 0x201 sequence
   h.expect(fake::kMissing);
   h.cfg.torque_inactivity_ms = 501.0f;
   ASSERT_EQ(h.init(), JC_RT_OK);
@@ -202,6 +206,7 @@ TEST(CoreRuntime, StartupFailsInactivityConfigNotAcknowledged) {
 
 TEST(CoreRuntime, StartupFailsValidationRefused) {
   Harness h;
+  h.cfg.startup_profile = JC_STARTUP_VALIDATE;  // the 0x201 sequence
   h.arm.refuse_validation_joint = 0;
   ASSERT_EQ(h.init(), JC_RT_OK);
   EXPECT_EQ(h.startup(), JC_STEP_FAILED);
@@ -212,6 +217,7 @@ TEST(CoreRuntime, StartupFailsValidationRefused) {
 
 TEST(CoreRuntime, StartupFailsValidationTimeout) {
   Harness h;
+  h.cfg.startup_profile = JC_STARTUP_VALIDATE;  // the 0x201 sequence
   h.expect(fake::kMissing);
   ASSERT_EQ(h.init(), JC_RT_OK);
   jc_step r = JC_STEP_BUSY;
@@ -229,16 +235,22 @@ TEST(CoreRuntime, StartupFailsValidationTimeout) {
 
 TEST(CoreRuntime, StartupSwitchRefusedStopsTheOthers) {
   Harness h;
+  h.cfg.startup_profile = JC_STARTUP_VALIDATE;  // the 0x201 sequence
   h.arm.refuse_switch_joint = 2;
   ASSERT_EQ(h.init(), JC_RT_OK);
   EXPECT_EQ(h.startup(), JC_STEP_FAILED);
   EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_SWITCH_REFUSED);
   EXPECT_EQ(joint_of(h.rt.get()), 2);
   // Five actuators are in torque mode now: the stop sequence brings them back.
+  // Joint 2 answered 0 (it stays in position mode): the stop does not ask it.
   ASSERT_TRUE(h.finish());
   for (unsigned j = 0; j < 6; ++j) {
     EXPECT_EQ(h.arm.mode[j], 0) << j;
-    EXPECT_GE(count_stop_requests(h.arm, j), 1) << j;
+    if (j == 2) {
+      EXPECT_EQ(count_stop_requests(h.arm, j), 0) << j;
+    } else {
+      EXPECT_GE(count_stop_requests(h.arm, j), 1) << j;
+    }
   }
   EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_FAULT);
   expect_all_commands_within_limits(h);
@@ -246,6 +258,7 @@ TEST(CoreRuntime, StartupSwitchRefusedStopsTheOthers) {
 
 TEST(CoreRuntime, StartupFailsSwitchTimeout) {
   Harness h;
+  h.cfg.startup_profile = JC_STARTUP_VALIDATE;  // the 0x201 sequence
   h.expect(fake::kMissing);
   ASSERT_EQ(h.init(), JC_RT_OK);
   jc_step r = JC_STEP_BUSY;
@@ -269,6 +282,7 @@ TEST(CoreRuntime, StartupFailsSwitchTimeout) {
 
 TEST(CoreRuntime, StartupFailsGravityPhaseMisses) {
   Harness h;
+  h.cfg.startup_profile = JC_STARTUP_VALIDATE;  // the 0x201 sequence
   h.expect(fake::kMissing);
   h.arm.silent_joint = 4;
   h.arm.silent_from = 0;  // answers discovery and handshakes? no: silent from batch 0 on
@@ -870,6 +884,7 @@ TEST(CoreRuntime, PayloadEstimatedAtEntryTracksTheSinusoid) {
 
 TEST(CoreRuntime, ModelGravityEntryIsRefusedWithAnUnmodelledPayload) {
   Harness h;
+  h.cfg.startup_profile = JC_STARTUP_VALIDATE;  // the 0x201 sequence
   h.arm.set_payload(0.5);
   h.arm.set_robot_deg({{275.35, 200.0, 80.0, 240.9, 82.7, 75.9}});
   h.cfg.gravity_from_measured = false;

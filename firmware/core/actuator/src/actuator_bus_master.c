@@ -87,6 +87,9 @@ static bool is_reply_type(uint16_t cmd) {
   }
 }
 
+/* The reply slot a message fills: a NACK answers the request an ACK would. */
+static uint16_t slot_cmd(uint16_t cmd) { return cmd == RS_CMD_NACK ? (uint16_t)RS_CMD_ACK : cmd; }
+
 /* One decoded message. in_window: an exchange is open and the message is not
  * being drained. */
 static void on_msg(jc_bus_master *bm, const rs_msg_t *m, bool in_window, int64_t t_ns) {
@@ -105,7 +108,7 @@ static void on_msg(jc_bus_master *bm, const rs_msg_t *m, bool in_window, int64_t
     bm->error_type[j] = rs_dec_error_report(m, &er) == RS_OK ? er.error_type : 0xFFFFFFFFu;
     return;
   }
-  const bool expected = in_window && expected_in_window(bm, j, m->cmd);
+  const bool expected = in_window && expected_in_window(bm, j, slot_cmd(m->cmd));
   if (m->cmd == RS_CMD_SWITCH_CONTROL_MODE_REPLY && !expected) {
     /* Unsolicited mode report: the actuator changed mode by itself. */
     rs_switch_mode_reply_t mr;
@@ -140,7 +143,7 @@ static void on_msg(jc_bus_master *bm, const rs_msg_t *m, bool in_window, int64_t
    * request; one actuator's replies are serialised on the bus in time order,
    * so the later copy is the fresher: it replaces the earlier, counted late. */
   for (unsigned k = 0; k < rs->n_got; ++k) {
-    if (rs->msg[k].cmd == m->cmd) {
+    if (slot_cmd(rs->msg[k].cmd) == slot_cmd(m->cmd)) {
       rs->msg[k] = *m;
       c->late++;
       return;
@@ -177,12 +180,29 @@ jc_act_status jc_bm_exchange(jc_bus_master *bm, const rs_msg_t msgs[JC_NJ], uint
                              const uint16_t *expect_cmd, uint8_t n_expect) {
   if (bm == NULL || msgs == NULL || (n_expect > 0u && expect_cmd == NULL)) return JC_ACT_ERR_NULL;
   if (n_expect > JC_ACT_MAX_REPLIES) return JC_ACT_ERR_CONFIG;
+  uint16_t each[JC_NJ][JC_ACT_MAX_REPLIES];
+  uint8_t n_each[JC_NJ];
+  memset(each, 0, sizeof(each));
+  for (unsigned j = 0; j < JC_NJ; ++j) {
+    for (unsigned k = 0; k < n_expect; ++k) each[j][k] = expect_cmd[k];
+    n_each[j] = n_expect;
+  }
+  return jc_bm_exchange_each(bm, msgs, send_mask, (const uint16_t(*)[JC_ACT_MAX_REPLIES])each, n_each);
+}
+
+jc_act_status jc_bm_exchange_each(jc_bus_master *bm, const rs_msg_t msgs[JC_NJ], uint8_t send_mask,
+                                  const uint16_t expect_cmd[JC_NJ][JC_ACT_MAX_REPLIES],
+                                  const uint8_t n_expect[JC_NJ]) {
+  if (bm == NULL || msgs == NULL || expect_cmd == NULL || n_expect == NULL) return JC_ACT_ERR_NULL;
+  for (unsigned j = 0; j < JC_NJ; ++j)
+    if ((send_mask & (1u << j)) != 0u && n_expect[j] > JC_ACT_MAX_REPLIES) return JC_ACT_ERR_CONFIG;
   bm->window_open = false;
   jc_act_status st = jc_bm_drain(bm);
   if (st != JC_ACT_OK) return st;
 
   rs_plan_init(&bm->plan);
   size_t len = 0;
+  bool any_reply = false;
   for (unsigned j = 0; j < JC_NJ; ++j) {
     jc_reply_set *rs = &bm->reply[j];
     rs->n_got = 0u;
@@ -191,14 +211,15 @@ jc_act_status jc_bm_exchange(jc_bus_master *bm, const rs_msg_t msgs[JC_NJ], uint
     if ((send_mask & (1u << j)) == 0u) continue;
     const uint8_t addr = (uint8_t)(RS_ADDR_JOINT_FIRST + j);
     if (msgs[j].dst != addr || rs_msg_validate(&msgs[j]) != RS_OK) return JC_ACT_ERR_ENCODE;
-    if (rs_plan_add(&bm->plan, addr, msgs[j].cmd, expect_cmd, n_expect) != RS_OK)
+    if (rs_plan_add(&bm->plan, addr, msgs[j].cmd, expect_cmd[j], n_expect[j]) != RS_OK)
       return JC_ACT_ERR_ENCODE;
     size_t fl = 0;
     if (rs_frame_encode(bm->framing, &msgs[j], bm->tx + len, sizeof(bm->tx) - len, &fl) != RS_OK)
       return JC_ACT_ERR_ENCODE;
     len += fl;
-    rs->n_expected = n_expect;
-    rs->complete = n_expect == 0u;
+    rs->n_expected = n_expect[j];
+    rs->complete = n_expect[j] == 0u;
+    any_reply = any_reply || n_expect[j] > 0u;
   }
   if (len == 0u) return JC_ACT_OK;
   /* The window opens at the start of the write: the earliest a reply can
@@ -210,7 +231,7 @@ jc_act_status jc_bm_exchange(jc_bus_master *bm, const rs_msg_t msgs[JC_NJ], uint
     bm->io_errors++;
     return JC_ACT_ERR_IO;
   }
-  bm->window_open = n_expect > 0u;
+  bm->window_open = any_reply;
   return JC_ACT_OK;
 }
 

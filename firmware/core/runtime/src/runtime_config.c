@@ -27,6 +27,10 @@ const char *jc_phase_name(jc_phase p) {
     case JC_PHASE_STOP_RAMP: return "STOP_RAMP";
     case JC_PHASE_STOP_SWITCH: return "STOP_SWITCH";
     case JC_PHASE_RELEASED: return "RELEASED";
+    case JC_PHASE_FEEDFORWARD_CONFIG: return "FEEDFORWARD_CONFIG";
+    case JC_PHASE_PARAMS2_CONFIG: return "PARAMS2_CONFIG";
+    case JC_PHASE_LIMITS_CONFIG: return "LIMITS_CONFIG";
+    case JC_PHASE_TEST_TORQUE: return "TEST_TORQUE";
   }
   return "?";
 }
@@ -55,7 +59,26 @@ void jc_config_default(jc_config *cfg) {
   jc_limits_default(&cfg->limits);
   for (unsigned j = 0; j < JC_NJ; ++j) cfg->torque_safety_max_Nm[j] = (float)cfg->limits.tau_max_Nm[j];
   cfg->torque_safety_factor = 1.0f;
-  cfg->torque_inactivity_ms = 0.0f;
+  /* abr_jaco2 at its 2019 head (docs/protocol.md, "The latest public client"). */
+  cfg->torque_inactivity_ms = 501.0f;
+  cfg->torque_params1_velocity_limit_filter = 50.0f;
+  cfg->torque_params1_feedforward_filter = 1.0f;
+  cfg->torque_params1_error_resend_ms = 200.0f;
+  cfg->startup_profile = JC_STARTUP_ABR2019;
+  cfg->torque_ff_velocity_under_gain = 0.8f;
+  cfg->torque_ff_current_voltage_conversion = 125.0f;
+  cfg->torque_ff_static_friction = 2.0f;
+  cfg->torque_ff_max_static_friction = 2.0f;
+  cfg->torque_params2_switch_threshold = 5.0f;
+  cfg->torque_params2_position_limit_distance = 5.0f;
+  cfg->torque_params2_error_deadband = 1.0f;
+  cfg->torque_params2_torque_brake = 0.0f;
+  cfg->torque_limits_control_gain_max = 4.0f;
+  cfg->torque_limits_error_rate = 0.02f;
+  cfg->test_torque = JC_TEST_TORQUE_HOLD;
+  cfg->test_word1 = JC_TEST_WORD1_INT;
+  cfg->switch_rounds = 5u;
+  cfg->ack_echo_word = -1;
   cfg->check_start_pose = false;
   cfg->start_pose_tol_deg = 5.0;
   cfg->gravity_check_tol_Nm = 0.0;
@@ -146,6 +169,31 @@ static const char *check_config(const jc_config *c) {
   if (!jcu_is_finite_f(c->torque_params1_velocity_limit_filter) ||
       !jcu_is_finite_f(c->torque_params1_feedforward_filter) || !jcu_is_finite_f(c->torque_params1_error_resend_ms))
     return "torque_params1";
+  if (c->startup_profile != JC_STARTUP_ABR2019 && c->startup_profile != JC_STARTUP_VALIDATE) return "startup_profile";
+  {
+    const float f[] = {c->torque_ff_velocity_under_gain, c->torque_ff_current_voltage_conversion,
+                       c->torque_ff_static_friction, c->torque_ff_max_static_friction};
+    for (unsigned i = 0; i < 4u; ++i)
+      if (!jcu_is_finite_f(f[i])) return "torque_ff (0x213)";
+    const float p2[] = {c->torque_params2_switch_threshold, c->torque_params2_position_limit_distance,
+                        c->torque_params2_error_deadband, c->torque_params2_torque_brake};
+    for (unsigned i = 0; i < 4u; ++i)
+      if (!jcu_is_finite_f(p2[i])) return "torque_params2 (0x215)";
+    if (!jcu_is_finite_f(c->torque_limits_control_gain_max) || !jcu_is_finite_f(c->torque_limits_error_rate))
+      return "torque_limits (0x212)";
+  }
+  if (c->test_torque != JC_TEST_TORQUE_HOLD && c->test_torque != JC_TEST_TORQUE_ZERO) return "test_torque";
+  if (c->test_word1 != JC_TEST_WORD1_OFF && c->test_word1 != JC_TEST_WORD1_INT) return "test_word1";
+  if (c->switch_rounds < 1u || c->switch_rounds > 1000u) return "switch_rounds";
+  if (c->ack_echo_word < -1 || c->ack_echo_word > 3) return "ack_echo_word";
+  {
+    /* A switched joint gets a command every start-up step; the longest gap between two
+     * is one exchange waiting its whole timeout plus a period, which must stay below the
+     * actuator's inactivity watchdog (0x214 when sent, else the documented 200 ms). */
+    const double watchdog_ns = c->torque_inactivity_ms > 0.0f ? (double)c->torque_inactivity_ms * 1e6 : 200e6;
+    if ((double)(c->startup_timeout_ns + c->period_ns) >= watchdog_ns)
+      return "startup_timeout_ns (not below the torque inactivity watchdog)";
+  }
   if (!jcu_is_finite(c->start_pose_tol_deg) || c->start_pose_tol_deg <= 0.0) return "start_pose_tol_deg";
   if (!jcu_is_finite(c->gravity_check_tol_Nm) || c->gravity_check_tol_Nm < 0.0) return "gravity_check_tol_Nm";
   if (c->max_consecutive_misses < 1u) return "max_consecutive_misses";
@@ -225,6 +273,7 @@ jc_state jc_runtime_state(const jc_runtime *rt) { return rt->sv.state; }
 jc_reason jc_runtime_fault(const jc_runtime *rt) { return rt->sv.fault; }
 uint8_t jc_runtime_fault_joint(const jc_runtime *rt) { return rt->sv.fault_joint; }
 jc_phase jc_runtime_phase(const jc_runtime *rt) { return rt->seq.phase; }
+uint16_t jc_runtime_fault_command(const jc_runtime *rt) { return rt->seq.fault_cmd; }
 const jc_supervisor *jc_runtime_supervisor(const jc_runtime *rt) { return &rt->sv; }
 const jc_recorder *jc_runtime_recorder(const jc_runtime *rt) { return &rt->record.recorder; }
 const jc_act_counters *jc_runtime_counters(const jc_runtime *rt, unsigned joint) {

@@ -19,10 +19,11 @@ jc_reason jc_rt_send_fault(jc_act_status st) {
   return st == JC_ACT_ERR_ENCODE ? JC_REASON_ENCODE : JC_REASON_BUS_IO;
 }
 
-jc_act_status jc_rt_send_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ]) {
-  static const uint16_t expect[JC_ACT_MAX_REPLIES] = {RS_CMD_SEND_ALL_VALUES_1, RS_CMD_SEND_ALL_VALUES_2,
-                                                      RS_CMD_SEND_ALL_VALUES_3};
-  rs_msg_t msgs[JC_NJ];
+jc_act_status jc_rt_encode_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ], const uint32_t *word1_raw,
+                                  rs_msg_t msgs[JC_NJ], uint16_t expect[JC_NJ][JC_ACT_MAX_REPLIES],
+                                  uint8_t n_expect[JC_NJ]) {
+  static const uint16_t k_all[JC_ACT_MAX_REPLIES] = {RS_CMD_SEND_ALL_VALUES_1, RS_CMD_SEND_ALL_VALUES_2,
+                                                     RS_CMD_SEND_ALL_VALUES_3};
   for (unsigned j = 0; j < JC_NJ; ++j) {
     rs_pos_torque_cmd_t v;
     memset(&v, 0, sizeof(v));
@@ -32,11 +33,24 @@ jc_act_status jc_rt_send_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ]) {
     v.control_mode = rt->cfg.control_mode;
     v.damping = rt->cfg.damping;
     v.extended_reply = rt->cfg.replies_per_cmd == 3u;
+    /* Word 1 of 0x200 (the codec writes it there only; 0x14's word 1 may be the reply flag). */
+    v.word1_raw = word1_raw != NULL ? word1_raw[j] : 0u;
     if (rs_enc_pos_torque_cmd(&msgs[j], RS_CMD_GET_POSITION_COMMAND_ALL_VALUES,
                               (uint8_t)(RS_ADDR_JOINT_FIRST + j), &v, &rt->cfg.codec) != RS_OK)
       return JC_ACT_ERR_ENCODE;
+    memcpy(expect[j], k_all, sizeof(k_all));
+    n_expect[j] = rt->cfg.replies_per_cmd;
   }
-  return jc_bm_exchange(&rt->bm, msgs, RT_ALL_JOINTS, expect, rt->cfg.replies_per_cmd);
+  return JC_ACT_OK;
+}
+
+jc_act_status jc_rt_send_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ]) {
+  rs_msg_t msgs[JC_NJ];
+  uint16_t expect[JC_NJ][JC_ACT_MAX_REPLIES];
+  uint8_t n_expect[JC_NJ];
+  const jc_act_status es = jc_rt_encode_torque(rt, tau_dh_Nm, NULL, msgs, expect, n_expect);
+  if (es != JC_ACT_OK) return es;
+  return jc_bm_exchange_each(&rt->bm, msgs, RT_ALL_JOINTS, (const uint16_t(*)[JC_ACT_MAX_REPLIES])expect, n_expect);
 }
 
 void jc_rt_fill_record(jc_runtime *rt, jc_cycle_record *r, int64_t t0, int64_t compute_ns,

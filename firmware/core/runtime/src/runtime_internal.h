@@ -48,8 +48,13 @@ uint8_t jc_rt_update_state(jc_runtime *rt, uint8_t mask, uint16_t motion_cmd);
 /* Motion words within physical bounds: |v| and the position step since the
  * last sample within 3x the no-load speed (+1 deg), |torque| within 3x peak. */
 bool jc_rt_plausible(const jc_runtime *rt, unsigned j, const rs_motion_state_t *ms);
-/* Encodes 0x14 with tau_dh_Nm (already limited) to every joint and opens the
- * exchange. */
+/* Encodes the plan's torque command with tau_dh_Nm (already limited) for every
+ * joint into msgs, with the replies each asks for; word1_raw (NULL: 0) goes into
+ * word 1 where the command has it free (0x200). Sends nothing. */
+jc_act_status jc_rt_encode_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ], const uint32_t *word1_raw,
+                                  rs_msg_t msgs[JC_NJ], uint16_t expect[JC_NJ][JC_ACT_MAX_REPLIES],
+                                  uint8_t n_expect[JC_NJ]);
+/* jc_rt_encode_torque to every joint (word 1 zero) and opens the exchange. */
 jc_act_status jc_rt_send_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ]);
 /* The fault a failed exchange (jc_rt_send_torque, jc_bm_exchange) stands for:
  * ENCODE for a message refused by rs485_proto or the bus master, else BUS_IO. */

@@ -1,4 +1,5 @@
-/* Start-up: discovery, pose check, torque-mode entry (one bus exchange per step). */
+/* Start-up: discovery, pose check, torque-mode entry by profile (abr2019 or
+ * validate, jc_startup_profile), one bus exchange per step. */
 #include <string.h>
 
 #include "runtime_internal.h"
@@ -32,6 +33,20 @@ static uint8_t request_all(jc_runtime *rt, const rs_msg_t msgs[JC_NJ], uint8_t m
 static jc_step fail(jc_runtime *rt, jc_reason r, uint8_t joint) {
   jc_rt_fault(rt, r, joint);
   return JC_STEP_FAILED;
+}
+
+/* A fault of the step that sent cmd (named with it in the report). */
+static jc_step fail_cmd(jc_runtime *rt, jc_reason r, uint8_t joint, uint16_t cmd) {
+  rt->seq.fault_cmd = cmd;
+  return fail(rt, r, joint);
+}
+
+static bool abr2019(const jc_runtime *rt) { return rt->cfg.startup_profile == JC_STARTUP_ABR2019; }
+
+static void enter_phase(jc_runtime *rt, jc_phase p) {
+  rt->seq.phase = p;
+  rt->seq.phase_cycles = 0u;
+  rt->seq.phase_misses = 0u;
 }
 
 static jc_step step_discover(jc_runtime *rt) {
@@ -78,73 +93,151 @@ static jc_step step_check_pose(jc_runtime *rt) {
     }
   }
   jc_rt_goto(rt, JC_STATE_TORQUE_ENTRY, JC_REASON_POSE_OK, RT_NO_JOINT);
-  rt->seq.phase = JC_PHASE_SAFETY_CONFIG;
+  enter_phase(rt, abr2019(rt) ? JC_PHASE_FEEDFORWARD_CONFIG : JC_PHASE_SAFETY_CONFIG);
   return JC_STEP_BUSY;
 }
 
-static jc_step step_safety_config(jc_runtime *rt) {
+/* ---- configuration messages, each to all six, each answered by 0x3F */
+
+/* The configuration message of phase p for joint j; *cmd gets its ID. */
+static rs_status_t encode_config(const jc_runtime *rt, jc_phase p, unsigned j, rs_msg_t *m, uint16_t *cmd) {
+  const jc_config *c = &rt->cfg;
+  switch (p) {
+    case JC_PHASE_FEEDFORWARD_CONFIG: {
+      const rs_torque_feedforward_t v = {c->torque_ff_velocity_under_gain, c->torque_ff_current_voltage_conversion,
+                                         c->torque_ff_static_friction, c->torque_ff_max_static_friction, 0u};
+      *cmd = RS_CMD_SEND_TORQUE_CONFIG_FEEDFORWARD_ADVANCED;
+      return rs_enc_torque_feedforward(m, joint_addr(j), &v);
+    }
+    case JC_PHASE_INACTIVITY_CONFIG: {
+      const rs_torque_params1_t v = {c->torque_params1_velocity_limit_filter, c->torque_params1_feedforward_filter,
+                                     c->torque_inactivity_ms, c->torque_params1_error_resend_ms, 0u};
+      *cmd = RS_CMD_SEND_TORQUE_CONFIG_CONTROL_PARAM_1;
+      return rs_enc_torque_params1(m, joint_addr(j), &v);
+    }
+    case JC_PHASE_PARAMS2_CONFIG: {
+      const rs_torque_params2_t v = {c->torque_params2_switch_threshold, c->torque_params2_position_limit_distance,
+                                     c->torque_params2_error_deadband, c->torque_params2_torque_brake, 0u};
+      *cmd = RS_CMD_SEND_TORQUE_CONFIG_CONTROL_PARAM_2;
+      return rs_enc_torque_params2(m, joint_addr(j), &v);
+    }
+    case JC_PHASE_LIMITS_CONFIG: {
+      const rs_torque_limits_t v = {c->torque_limits_control_gain_max, c->torque_limits_error_rate, 0u};
+      *cmd = RS_CMD_SEND_TORQUE_CONTROL_LIMITS;
+      return rs_enc_torque_limits(m, joint_addr(j), &v);
+    }
+    default: {
+      const rs_torque_safety_t v = {c->torque_safety_max_Nm[j], c->torque_safety_factor, 0u};
+      *cmd = RS_CMD_SEND_TORQUE_CONFIG_SAFETY;
+      return rs_enc_torque_safety(m, joint_addr(j), &v);
+    }
+  }
+}
+
+/* The timeout reason of each configuration message (0x208 and 0x214 keep theirs). */
+static jc_reason config_timeout(jc_phase p) {
+  switch (p) {
+    case JC_PHASE_SAFETY_CONFIG: return JC_REASON_SAFETY_CONFIG_TIMEOUT;
+    case JC_PHASE_INACTIVITY_CONFIG: return JC_REASON_INACTIVITY_CONFIG_TIMEOUT;
+    default: return JC_REASON_CONFIG_TIMEOUT;
+  }
+}
+
+/* The phase after configuration phase p. abr2019: 0x213, 0x214, 0x215, 0x212, 0x208
+ * (abr_jaco2's order), then the test torques; validate: 0x208, 0x214, gravity.
+ * 0x214 only with an inactivity time. */
+static jc_phase config_next(const jc_runtime *rt, jc_phase p) {
+  const bool send_0x214 = rt->cfg.torque_inactivity_ms > 0.0f;
+  if (abr2019(rt)) {
+    switch (p) {
+      case JC_PHASE_FEEDFORWARD_CONFIG: return send_0x214 ? JC_PHASE_INACTIVITY_CONFIG : JC_PHASE_PARAMS2_CONFIG;
+      case JC_PHASE_INACTIVITY_CONFIG: return JC_PHASE_PARAMS2_CONFIG;
+      case JC_PHASE_PARAMS2_CONFIG: return JC_PHASE_LIMITS_CONFIG;
+      case JC_PHASE_LIMITS_CONFIG: return JC_PHASE_SAFETY_CONFIG;
+      default: return JC_PHASE_TEST_TORQUE;
+    }
+  }
+  if (p == JC_PHASE_SAFETY_CONFIG && send_0x214) return JC_PHASE_INACTIVITY_CONFIG;
+  return JC_PHASE_GRAVITY;
+}
+
+/* Answers of a configuration exchange: a 0x3E from any joint is its refusal
+ * (named at once, before any missing answer), then a missing answer, then (if
+ * configured) a 0x3F that echoes another command. */
+static jc_step check_acks(jc_runtime *rt, uint16_t cmd, uint8_t done, jc_reason timeout) {
+  for (unsigned j = 0; j < JC_NJ; ++j)
+    if (jc_bm_reply(&rt->bm, j, RS_CMD_NACK) != NULL) return fail_cmd(rt, JC_REASON_CONFIG_NACK, (uint8_t)j, cmd);
+  if (done != RT_ALL_JOINTS) return fail_cmd(rt, timeout, jc_rt_first_joint((uint8_t)~done & RT_ALL_JOINTS), cmd);
+  if (rt->cfg.ack_echo_word >= 0) {
+    for (unsigned j = 0; j < JC_NJ; ++j) {
+      const rs_msg_t *m = jc_bm_reply(&rt->bm, j, RS_CMD_ACK);
+      uint32_t echoed = 0u;
+      if (m == NULL || rs_msg_get_u32(m, (unsigned)rt->cfg.ack_echo_word, &echoed) != RS_OK || echoed != cmd)
+        return fail_cmd(rt, JC_REASON_ACK_MISMATCH, (uint8_t)j, cmd);
+    }
+  }
+  return JC_STEP_BUSY;
+}
+
+static jc_step step_config(jc_runtime *rt) {
   rs_msg_t msgs[JC_NJ];
   bool io_ok;
   jc_reason why;
-  for (unsigned j = 0; j < JC_NJ; ++j) {
-    rs_torque_safety_t ts = {rt->cfg.torque_safety_max_Nm[j], rt->cfg.torque_safety_factor, 0u};
-    if (rs_enc_torque_safety(&msgs[j], joint_addr(j), &ts) != RS_OK) return fail(rt, JC_REASON_ENCODE, (uint8_t)j);
-  }
+  const jc_phase p = rt->seq.phase;
+  uint16_t cmd = 0u;
+  for (unsigned j = 0; j < JC_NJ; ++j)
+    if (encode_config(rt, p, j, &msgs[j], &cmd) != RS_OK) return fail_cmd(rt, JC_REASON_ENCODE, (uint8_t)j, cmd);
   uint8_t done = request_all(rt, msgs, RT_ALL_JOINTS, RS_CMD_ACK, &io_ok, &why);
-  if (!io_ok) return fail(rt, why, RT_NO_JOINT);
-  if (done != RT_ALL_JOINTS)
-    return fail(rt, JC_REASON_SAFETY_CONFIG_TIMEOUT, jc_rt_first_joint((uint8_t)~done & RT_ALL_JOINTS));
-  rt->seq.phase = rt->cfg.torque_inactivity_ms > 0.0f ? JC_PHASE_INACTIVITY_CONFIG : JC_PHASE_GRAVITY;
-  rt->seq.phase_cycles = 0u;
-  rt->seq.phase_misses = 0u;
+  if (!io_ok) return fail_cmd(rt, why, RT_NO_JOINT, cmd);
+  if (check_acks(rt, cmd, done, config_timeout(p)) != JC_STEP_BUSY) return JC_STEP_FAILED;
+  enter_phase(rt, config_next(rt, p));
   return JC_STEP_BUSY;
 }
 
-static jc_step step_inactivity(jc_runtime *rt) {
-  rs_msg_t msgs[JC_NJ];
-  bool io_ok;
-  jc_reason why;
-  for (unsigned j = 0; j < JC_NJ; ++j) {
-    rs_torque_params1_t p = {rt->cfg.torque_params1_velocity_limit_filter,
-                             rt->cfg.torque_params1_feedforward_filter, rt->cfg.torque_inactivity_ms,
-                             rt->cfg.torque_params1_error_resend_ms, 0u};
-    if (rs_enc_torque_params1(&msgs[j], joint_addr(j), &p) != RS_OK) return fail(rt, JC_REASON_ENCODE, (uint8_t)j);
-  }
-  uint8_t done = request_all(rt, msgs, RT_ALL_JOINTS, RS_CMD_ACK, &io_ok, &why);
-  if (!io_ok) return fail(rt, why, RT_NO_JOINT);
-  if (done != RT_ALL_JOINTS)
-    return fail(rt, JC_REASON_INACTIVITY_CONFIG_TIMEOUT, jc_rt_first_joint((uint8_t)~done & RT_ALL_JOINTS));
-  rt->seq.phase = JC_PHASE_GRAVITY;
-  rt->seq.phase_cycles = 0u;
-  rt->seq.phase_misses = 0u;
-  return JC_STEP_BUSY;
-}
+/* ---- torque commands before the switch */
 
-/* Gravity torques g(q) in 0x14 at the current position, rate-limited from 0,
- * until they are reached: the real arm refuses torque mode unless applied and
- * measured torques agree. */
-static jc_step step_gravity(jc_runtime *rt) {
-  jc_rt_update_gravity(rt);
-  double target[JC_NJ];
-  if (rt->seq.phase_cycles == 0u) memcpy(rt->est.tau_meas_filt_Nm, rt->est.state.tau_meas_Nm, sizeof(target));
+/* The holding torque of every joint: the filtered measured torque (what holds the
+ * arm in position mode, the value an actuator checks a test torque against),
+ * within gravity_meas_max_dev_Nm of g(q), or with gravity_from_measured = false
+ * the model's g(q). Returns the joint out of bounds (GRAVITY_MISMATCH) or RT_NO_JOINT. */
+static uint8_t hold_torque(const jc_runtime *rt, double hold[JC_NJ]) {
   for (unsigned j = 0; j < JC_NJ; ++j) {
     if (!rt->cfg.gravity_from_measured) {
-      target[j] = rt->est.g_last_Nm[j];
+      hold[j] = rt->est.g_last_Nm[j];
       continue;
     }
-    /* What holds the arm now, filtered (first order, 10 cycles): the value the
-     * actuator validates the test torque against. Bounded by the model. */
     const double d = rt->est.tau_meas_filt_Nm[j] - rt->est.g_last_Nm[j];
-    if (d > rt->cfg.gravity_meas_max_dev_Nm[j] || d < -rt->cfg.gravity_meas_max_dev_Nm[j])
-      return fail(rt, JC_REASON_GRAVITY_MISMATCH, (uint8_t)j);
-    target[j] = rt->est.tau_meas_filt_Nm[j];
+    if (d > rt->cfg.gravity_meas_max_dev_Nm[j] || d < -rt->cfg.gravity_meas_max_dev_Nm[j]) return (uint8_t)j;
+    hold[j] = rt->est.tau_meas_filt_Nm[j];
   }
-  jc_limit_out lim;
+  return RT_NO_JOINT;
+}
+
+/* Measured torque of joint j as the actuator reported it (its own frame, Nm) as
+ * abr_jaco2 puts it into word 1: truncated to an integer, two's complement. */
+static uint32_t measured_word(const jc_runtime *rt, unsigned j) {
+  const double act = rt->est.state.tau_meas_Nm[j] / rt->jmap.tau_meas_scale[j];
+  if (!(act > -1e6 && act < 1e6)) return 0u;
+  return (uint32_t)(int32_t)act;
+}
+
+/* One exchange of torque commands (target, limited) with word 1 per joint, the
+ * replies read into the state. mask_filter: joints whose measured torque feeds
+ * the holding-torque filter (those still in position mode, where the measurement
+ * is what holds the arm; in torque mode it is what we apply). Returns BUSY, or
+ * FAILED with the fault latched; *lim gets the limit check. */
+static jc_step torque_exchange(jc_runtime *rt, const double target[JC_NJ], const uint32_t word1[JC_NJ],
+                               uint8_t mask_filter, jc_limit_out *lim) {
   jc_limits_apply(&rt->cfg.limits, target, rt->ctl.tau_cmd_Nm, rt->est.state.q_rad, rt->est.state.qd_rad_s, NULL, false,
-                  &lim);
-  if (lim.fault != JC_REASON_NONE) return fail(rt, lim.fault, lim.fault_joint);
-  memcpy(rt->ctl.tau_cmd_Nm, lim.tau_cmd_Nm, sizeof(rt->ctl.tau_cmd_Nm));
-  const jc_act_status ss = jc_rt_send_torque(rt, rt->ctl.tau_cmd_Nm);
+                  lim);
+  if (lim->fault != JC_REASON_NONE) return fail(rt, lim->fault, lim->fault_joint);
+  memcpy(rt->ctl.tau_cmd_Nm, lim->tau_cmd_Nm, sizeof(rt->ctl.tau_cmd_Nm));
+  rs_msg_t msgs[JC_NJ];
+  uint16_t expect[JC_NJ][JC_ACT_MAX_REPLIES];
+  uint8_t n_expect[JC_NJ];
+  jc_act_status ss = jc_rt_encode_torque(rt, rt->ctl.tau_cmd_Nm, word1, msgs, expect, n_expect);
+  if (ss == JC_ACT_OK)
+    ss = jc_bm_exchange_each(&rt->bm, msgs, RT_ALL_JOINTS, (const uint16_t(*)[JC_ACT_MAX_REPLIES])expect, n_expect);
   if (ss != JC_ACT_OK) return fail(rt, jc_rt_send_fault(ss), RT_NO_JOINT);
   jc_act_status st = JC_ACT_OK;
   uint8_t done = jc_bm_collect(&rt->bm, jc_bm_write_ns(&rt->bm) + rt->cfg.startup_timeout_ns, &st);
@@ -153,6 +246,7 @@ static jc_step step_gravity(jc_runtime *rt) {
   uint8_t bad = jc_rt_update_state(rt, done, RS_CMD_SEND_ALL_VALUES_1);
   if (bad != RT_NO_JOINT) return fail(rt, JC_REASON_NONFINITE, bad);
   done &= (uint8_t)~rt->est.implausible_mask;
+  const double gain = 0.1; /* first order, 10 cycles */
   for (unsigned j = 0; j < JC_NJ; ++j) {
     if ((done & (1u << j)) == 0u) {
       if (++rt->est.consecutive_bad[j] > rt->cfg.gravity_max_misses)
@@ -160,14 +254,59 @@ static jc_step step_gravity(jc_runtime *rt) {
       continue;
     }
     rt->est.consecutive_bad[j] = 0u;
-    rt->est.tau_meas_filt_Nm[j] += 0.1 * (rt->est.state.tau_meas_Nm[j] - rt->est.tau_meas_filt_Nm[j]);
+    if ((mask_filter & (1u << j)) != 0u)
+      rt->est.tau_meas_filt_Nm[j] += gain * (rt->est.state.tau_meas_Nm[j] - rt->est.tau_meas_filt_Nm[j]);
   }
   rt->seq.phase_cycles++;
   if (done != RT_ALL_JOINTS) rt->seq.phase_misses++;
+  return JC_STEP_BUSY;
+}
+
+/* validate: the holding torque at the current position, rate-limited from 0,
+ * for at least gravity_cycles and until reached: the real arm refuses torque
+ * mode unless applied and measured torques agree. */
+static jc_step step_gravity(jc_runtime *rt) {
+  jc_rt_update_gravity(rt);
+  if (rt->seq.phase_cycles == 0u) memcpy(rt->est.tau_meas_filt_Nm, rt->est.state.tau_meas_Nm, sizeof(rt->est.tau_meas_filt_Nm));
+  double target[JC_NJ];
+  const uint8_t off = hold_torque(rt, target);
+  if (off != RT_NO_JOINT) return fail(rt, JC_REASON_GRAVITY_MISMATCH, off);
+  jc_limit_out lim;
+  if (torque_exchange(rt, target, NULL, RT_ALL_JOINTS, &lim) != JC_STEP_BUSY) return JC_STEP_FAILED;
   /* Reached: this cycle's command needed no clamping. */
   bool reached = (lim.flags & (JC_LIM_RATE_CLAMPED | JC_LIM_TAU_CLAMPED)) == 0u;
   if (rt->seq.phase_cycles >= rt->cfg.gravity_cycles && reached) {
     rt->seq.phase = JC_PHASE_VALIDATE;
+  } else if (rt->seq.phase_cycles >= 4u * rt->cfg.gravity_cycles) {
+    return fail(rt, JC_REASON_GRAVITY_LIMIT, RT_NO_JOINT);
+  }
+  return JC_STEP_BUSY;
+}
+
+/* abr2019: test torques in the plan's command, the current position in word 0:
+ * joints still in position mode get the test torque (cfg.test_torque) with the
+ * measured torque in word 1 (cfg.test_word1), joints already switched their
+ * holding torque, never the test torque. Until the command is reached unclamped
+ * (one exchange when nothing needs ramping), then the 0x203 exchange. */
+static jc_step step_test_torque(jc_runtime *rt) {
+  jc_rt_update_gravity(rt);
+  const uint8_t switched = rt->seq.switched_mask;
+  if (rt->seq.phase_cycles == 0u && rt->seq.switch_round == 0u)
+    memcpy(rt->est.tau_meas_filt_Nm, rt->est.state.tau_meas_Nm, sizeof(rt->est.tau_meas_filt_Nm));
+  double hold[JC_NJ], target[JC_NJ];
+  uint32_t word1[JC_NJ];
+  const uint8_t off = hold_torque(rt, hold);
+  if (off != RT_NO_JOINT) return fail(rt, JC_REASON_GRAVITY_MISMATCH, off);
+  for (unsigned j = 0; j < JC_NJ; ++j) {
+    const bool is_switched = (switched & (1u << j)) != 0u;
+    target[j] = is_switched || rt->cfg.test_torque == JC_TEST_TORQUE_HOLD ? hold[j] : 0.0;
+    word1[j] = !is_switched && rt->cfg.test_word1 == JC_TEST_WORD1_INT ? measured_word(rt, j) : 0u;
+  }
+  jc_limit_out lim;
+  if (torque_exchange(rt, target, word1, (uint8_t)(RT_ALL_JOINTS & ~switched), &lim) != JC_STEP_BUSY)
+    return JC_STEP_FAILED;
+  if ((lim.flags & (JC_LIM_RATE_CLAMPED | JC_LIM_TAU_CLAMPED)) == 0u) {
+    enter_phase(rt, JC_PHASE_SWITCH_TORQUE);
   } else if (rt->seq.phase_cycles >= 4u * rt->cfg.gravity_cycles) {
     return fail(rt, JC_REASON_GRAVITY_LIMIT, RT_NO_JOINT);
   }
@@ -221,25 +360,101 @@ static void estimate_payload(jc_runtime *rt) {
   if (jc_model_set_payload(&rt->model, &p) == JCM_OK) rt->payload_est_kg = m;
 }
 
+/* The start-up outcome of a 0x204 answer to 0x203(1) (docs/protocol.md): 257 is
+ * torque mode (JC_REASON_NONE). */
+static jc_reason switch_outcome(uint32_t value) {
+  switch (value) {
+    case RS_MODE_REPLY_TORQUE: return JC_REASON_NONE;
+    case RS_MODE_REPLY_POSITION: return JC_REASON_SWITCH_STAYED_POSITION;
+    case RS_MODE_REPLY_NONE: return JC_REASON_SWITCH_REFUSED;
+    default: return JC_REASON_SWITCH_UNKNOWN_REPLY;
+  }
+}
+
+/* 0x203(1) to every joint not in torque mode yet. validate: all six at once, any
+ * answer but 257 ends start-up. abr2019: the joints already switched get their
+ * holding torque in the same write (a command every step keeps them inside the
+ * inactivity watchdog); a joint answering 1 or 0 gets another round of test
+ * torques and 0x203, up to switch_rounds, then its last answer is the fault. */
 static jc_step step_switch(jc_runtime *rt) {
+  static const uint16_t k_mode_reply[JC_ACT_MAX_REPLIES] = {RS_CMD_SWITCH_CONTROL_MODE_REPLY, 0u, 0u};
   rs_msg_t msgs[JC_NJ];
-  bool io_ok;
-  jc_reason why;
-  for (unsigned j = 0; j < JC_NJ; ++j)
-    if (rs_enc_switch_mode_request(&msgs[j], joint_addr(j), RS_CTRL_MODE_TORQUE) != RS_OK)
-      return fail(rt, JC_REASON_ENCODE, (uint8_t)j);
-  /* From here on any actuator may be in torque mode: a failure must run the stop. */
-  rt->seq.torque_mask = RT_ALL_JOINTS;
-  uint8_t done = request_all(rt, msgs, RT_ALL_JOINTS, RS_CMD_SWITCH_CONTROL_MODE_REPLY, &io_ok, &why);
-  if (!io_ok) return fail(rt, why, RT_NO_JOINT);
-  if (jc_rt_check_events(rt)) return JC_STEP_FAILED;
-  if (done != RT_ALL_JOINTS)
-    return fail(rt, JC_REASON_SWITCH_TIMEOUT, jc_rt_first_joint((uint8_t)~done & RT_ALL_JOINTS));
+  uint16_t expect[JC_NJ][JC_ACT_MAX_REPLIES];
+  uint8_t n_expect[JC_NJ];
+  memset(n_expect, 0, sizeof(n_expect));
+  memset(expect, 0, sizeof(expect));
+  const uint8_t switched = rt->seq.switched_mask;
+  const uint8_t ask = (uint8_t)(RT_ALL_JOINTS & ~switched);
+  uint8_t send = ask;
+  if (switched != 0u) {
+    const jc_act_status es = jc_rt_encode_torque(rt, rt->ctl.tau_cmd_Nm, NULL, msgs, expect, n_expect);
+    if (es != JC_ACT_OK) return fail(rt, jc_rt_send_fault(es), RT_NO_JOINT);
+    send = RT_ALL_JOINTS;
+  }
   for (unsigned j = 0; j < JC_NJ; ++j) {
+    if ((ask & (1u << j)) == 0u) continue;
+    if (rs_enc_switch_mode_request(&msgs[j], joint_addr(j), RS_CTRL_MODE_TORQUE) != RS_OK)
+      return fail_cmd(rt, JC_REASON_ENCODE, (uint8_t)j, RS_CMD_SWITCH_CONTROL_MODE_REQUEST);
+    memcpy(expect[j], k_mode_reply, sizeof(k_mode_reply));
+    n_expect[j] = 1u;
+  }
+  /* From here on any actuator asked may be in torque mode: a failure must run the stop. */
+  rt->seq.torque_mask |= ask;
+  const jc_act_status xs =
+      jc_bm_exchange_each(&rt->bm, msgs, send, (const uint16_t(*)[JC_ACT_MAX_REPLIES])expect, n_expect);
+  if (xs != JC_ACT_OK) return fail_cmd(rt, jc_rt_send_fault(xs), RT_NO_JOINT, RS_CMD_SWITCH_CONTROL_MODE_REQUEST);
+  jc_act_status st = JC_ACT_OK;
+  const uint8_t done = jc_bm_collect(&rt->bm, jc_bm_write_ns(&rt->bm) + rt->cfg.startup_timeout_ns, &st);
+  if (st == JC_ACT_ERR_IO) return fail_cmd(rt, JC_REASON_BUS_IO, RT_NO_JOINT, RS_CMD_SWITCH_CONTROL_MODE_REQUEST);
+  if (jc_rt_check_events(rt)) return JC_STEP_FAILED;
+  if (switched != 0u) {
+    /* The switched joints' replies: their state, and their misses count as in the test torques. */
+    uint8_t bad = jc_rt_update_state(rt, (uint8_t)(done & switched), RS_CMD_SEND_ALL_VALUES_1);
+    if (bad != RT_NO_JOINT) return fail(rt, JC_REASON_NONFINITE, bad);
+    for (unsigned j = 0; j < JC_NJ; ++j) {
+      if ((switched & (1u << j)) == 0u) continue;
+      if ((done & ~rt->est.implausible_mask & (1u << j)) != 0u) {
+        rt->est.consecutive_bad[j] = 0u;
+      } else if (++rt->est.consecutive_bad[j] > rt->cfg.gravity_max_misses) {
+        return fail(rt, JC_REASON_GRAVITY_PHASE_MISS, (uint8_t)j);
+      }
+    }
+  }
+  if ((done & ask) != ask)
+    return fail_cmd(rt, JC_REASON_SWITCH_TIMEOUT, jc_rt_first_joint((uint8_t)(ask & ~done)),
+                    RS_CMD_SWITCH_CONTROL_MODE_REQUEST);
+  /* A value outside 0, 1, 257 ends start-up at once (the mode is not known); else the
+   * first joint that stayed in position mode names the outcome. */
+  uint8_t unknown_joint = RT_NO_JOINT, pos_joint = RT_NO_JOINT;
+  jc_reason pos_out = JC_REASON_NONE;
+  for (unsigned j = 0; j < JC_NJ; ++j) {
+    if ((ask & (1u << j)) == 0u) continue;
     rs_switch_mode_reply_t r;
     const rs_msg_t *m = jc_bm_reply(&rt->bm, j, RS_CMD_SWITCH_CONTROL_MODE_REPLY);
-    if (m == NULL || rs_dec_switch_mode_reply(m, &r) != RS_OK || r.value_raw != RS_MODE_REPLY_TORQUE)
-      return fail(rt, JC_REASON_SWITCH_REFUSED, (uint8_t)j);
+    const jc_reason out = m != NULL && rs_dec_switch_mode_reply(m, &r) == RS_OK ? switch_outcome(r.value_raw)
+                                                                                : JC_REASON_SWITCH_UNKNOWN_REPLY;
+    if (out == JC_REASON_NONE) {
+      rt->seq.switched_mask |= (uint8_t)(1u << j);
+    } else if (out == JC_REASON_SWITCH_UNKNOWN_REPLY) {
+      if (unknown_joint == RT_NO_JOINT) unknown_joint = (uint8_t)j;
+    } else {
+      /* 1 and 0: the actuator says it is in position mode (an unknown value leaves
+       * it in torque_mask: the stop asks it). */
+      rt->seq.torque_mask &= (uint8_t)~(1u << j);
+      if (pos_joint == RT_NO_JOINT) {
+        pos_joint = (uint8_t)j;
+        pos_out = out;
+      }
+    }
+  }
+  if (unknown_joint != RT_NO_JOINT)
+    return fail_cmd(rt, JC_REASON_SWITCH_UNKNOWN_REPLY, unknown_joint, RS_CMD_SWITCH_CONTROL_MODE_REQUEST);
+  rt->seq.switch_round++;
+  if (pos_joint != RT_NO_JOINT) {
+    if (!abr2019(rt) || rt->seq.switch_round >= rt->cfg.switch_rounds)
+      return fail_cmd(rt, pos_out, pos_joint, RS_CMD_SWITCH_CONTROL_MODE_REQUEST);
+    enter_phase(rt, JC_PHASE_TEST_TORQUE);
+    return JC_STEP_BUSY;
   }
   jc_rt_goto(rt, JC_STATE_RUNNING, JC_REASON_TORQUE_MODE, RT_NO_JOINT);
   rt->seq.phase = JC_PHASE_RUN;
@@ -294,9 +509,13 @@ static jc_step step_dispatch(jc_runtime *rt) {
       return step_discover(rt);
     case JC_PHASE_DISCOVER: return step_discover(rt);
     case JC_PHASE_CHECK_POSE: return step_check_pose(rt);
-    case JC_PHASE_SAFETY_CONFIG: return step_safety_config(rt);
-    case JC_PHASE_INACTIVITY_CONFIG: return step_inactivity(rt);
+    case JC_PHASE_FEEDFORWARD_CONFIG:
+    case JC_PHASE_INACTIVITY_CONFIG:
+    case JC_PHASE_PARAMS2_CONFIG:
+    case JC_PHASE_LIMITS_CONFIG:
+    case JC_PHASE_SAFETY_CONFIG: return step_config(rt);
     case JC_PHASE_GRAVITY: return step_gravity(rt);
+    case JC_PHASE_TEST_TORQUE: return step_test_torque(rt);
     case JC_PHASE_VALIDATE: return step_validate(rt);
     case JC_PHASE_SWITCH_TORQUE: return step_switch(rt);
     default: return JC_STEP_FAILED;

@@ -22,6 +22,9 @@
  *     window closes, everything already received is read (without waiting).
  *  4. jc_bm_collect() closes the window at its deadline: incomplete reply sets
  *     count as MISSING for that actuator.
+ *  5. A 0x3E NACK takes the place of an expected 0x3F ACK (it answers the same
+ *     request): the set is complete, jc_bm_reply(j, 0x3E) returns it and
+ *     jc_bm_reply(j, 0x3F) NULL, so the caller names the refusal at once.
  * Residual ambiguity: a reply more than a whole period late that lands between
  * the drain and the write, AND the fresh reply missing at the next collect:
  * then the stale one (one period old, right actuator, right type) is used.
@@ -180,6 +183,14 @@ jc_act_status jc_bm_drain(jc_bus_master *bm);
 jc_act_status jc_bm_exchange(jc_bus_master *bm, const rs_msg_t msgs[JC_NJ],
                              uint8_t send_mask, const uint16_t *expect_cmd,
                              uint8_t n_expect);
+/* The same with a reply list per joint: joint j answers expect_cmd[j][0..
+ * n_expect[j]-1] (a start-up exchange that sends 0x203 to the joints still in
+ * position mode and the torque command to those already switched, in one
+ * write). The window opens if any joint expects a reply. */
+jc_act_status jc_bm_exchange_each(jc_bus_master *bm, const rs_msg_t msgs[JC_NJ],
+                                  uint8_t send_mask,
+                                  const uint16_t expect_cmd[JC_NJ][JC_ACT_MAX_REPLIES],
+                                  const uint8_t n_expect[JC_NJ]);
 
 /* Reads until every expected reply set is complete or deadline_ns passes,
  * then closes the window and counts the missing. Returns the mask of joints

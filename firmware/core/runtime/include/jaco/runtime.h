@@ -62,6 +62,37 @@ typedef enum jc_vel_source {
   JC_VEL_FINITE_DIFF = 1  /* eq 3.15 with the hold of eq 3.16 */
 } jc_vel_source;
 
+/* How torque mode is entered (docs/protocol.md, "The latest public client"). */
+typedef enum jc_startup_profile {
+  /* abr_jaco2 at its 2019 head, the latest public client that ran on real arms: 0x213,
+   * 0x214, 0x215, 0x212, 0x208 (each -> 0x3F), then rounds of test torques in the plan's
+   * command and 0x203(1) without 0x201, until every joint answered 0x204 == 257. */
+  JC_STARTUP_ABR2019 = 0,
+  /* The older sequence: 0x208, 0x214 if configured, the gravity phase, 0x201 -> 0x202
+   * == 1, 0x203(1) to all six at once. */
+  JC_STARTUP_VALIDATE = 1
+} jc_startup_profile;
+
+/* The torque word of abr2019's test torques to the joints still in position mode. */
+typedef enum jc_test_torque {
+  /* The holding torque (the gravity phase's target: the filtered measured torque, or
+   * g(q)), rate-limited from 0: "gravity torques applied", what an actuator that
+   * checks measured against applied torque at the switch accepts at any pose. At the
+   * gravity-neutral pose abr started from, the same as ZERO within the sensor bias. */
+  JC_TEST_TORQUE_HOLD = 0,
+  JC_TEST_TORQUE_ZERO = 1   /* 0 Nm, abr_jaco2's bytes (refused away from a neutral pose
+                               by an actuator that checks the agreement) */
+} jc_test_torque;
+
+/* Word 1 of abr2019's test torques (0x200 only: in 0x14 that word may be the reply
+ * flag, whose word is not established, so it stays 0 there). */
+typedef enum jc_test_word1 {
+  JC_TEST_WORD1_OFF = 0,    /* 0 */
+  JC_TEST_WORD1_INT = 1     /* the measured torque (actuator frame, Nm) as a truncated
+                               integer, as abr_jaco2 writes it (its comment: written as a
+                               float it gave torque errors); its meaning is not public */
+} jc_test_word1;
+
 /* Everything the runtime needs; every field has a default (jc_config_default). */
 typedef struct jc_config {
   /* link and plan */
@@ -102,14 +133,37 @@ typedef struct jc_config {
                                         up to 0.3 Nm), which a soft wrist turns into motion */
   float torque_safety_max_Nm[JC_NJ]; /* 0x208 word 0 (default: the limits' tau_max) */
   float torque_safety_factor;        /* 0x208 word 1 (1.0 = off, default) */
-  float torque_inactivity_ms;        /* 0x214 word 2, inactivity time; 0 = do not send 0x214
-                                        (default). 0x214 also sets three more fields whose
-                                        vendor values are not public: they are sent as given
-                                        below, so set them from a known-good arm first. The
-                                        reply assumed is 0x3F, as for 0x208. */
+  float torque_inactivity_ms;        /* 0x214 word 2, inactivity time, ms; 0 = do not send
+                                        0x214. Default 501, abr_jaco2's value (201 gave them
+                                        spurious torque-mode exits); its three other words
+                                        default to abr_jaco2's values too. Answered by 0x3F. */
   float torque_params1_velocity_limit_filter; /* 0x214 word 0 */
   float torque_params1_feedforward_filter;    /* 0x214 word 1 */
   float torque_params1_error_resend_ms;       /* 0x214 word 3 */
+  /* abr2019 profile (jc_startup_profile); the defaults are the values abr_jaco2 sends
+   * (their units and exact effect are not public; hostsim acts on the inactivity time,
+   * the switch threshold and the torque-error rate limiter). validate ignores them. */
+  jc_startup_profile startup_profile;        /* default JC_STARTUP_ABR2019 */
+  float torque_ff_velocity_under_gain;       /* 0x213 word 0 (0.8) */
+  float torque_ff_current_voltage_conversion;/* 0x213 word 1 (125) */
+  float torque_ff_static_friction;           /* 0x213 word 2 (2) */
+  float torque_ff_max_static_friction;       /* 0x213 word 3 (2) */
+  float torque_params2_switch_threshold;     /* 0x215 word 0 (5) */
+  float torque_params2_position_limit_distance; /* 0x215 word 1 (5) */
+  float torque_params2_error_deadband;       /* 0x215 word 2 (1) */
+  float torque_params2_torque_brake;         /* 0x215 word 3 (0) */
+  float torque_limits_control_gain_max;      /* 0x212 word 0 (4) */
+  float torque_limits_error_rate;            /* 0x212 word 1, torque-error rate limiter (0.02) */
+  jc_test_torque test_torque;                /* default JC_TEST_TORQUE_HOLD */
+  jc_test_word1 test_word1;                  /* default JC_TEST_WORD1_INT (abr's choice) */
+  uint32_t switch_rounds;                    /* rounds of test torques + 0x203(1) before the
+                                                last 0x204 answer of a joint still in position
+                                                mode is its fault (default 5; abr repeats
+                                                without bound) */
+  /* 0x3F's data word that echoes the acknowledged command ID: -1 off (default: which
+   * word, if any, is not public; armms-ros reads word 0, hostsim writes it there), or
+   * 0..3: a 0x3F whose word differs from the command is ACK_MISMATCH. Both profiles. */
+  int8_t ack_echo_word;
   bool check_start_pose;             /* start pose within start_pose_tol of start_pose */
   double start_pose_robot_deg[JC_NJ];
   double start_pose_tol_deg;
@@ -175,7 +229,12 @@ typedef enum jc_phase {
   JC_PHASE_RUN,
   JC_PHASE_STOP_RAMP,
   JC_PHASE_STOP_SWITCH,
-  JC_PHASE_RELEASED
+  JC_PHASE_RELEASED,
+  /* abr2019 (appended: the values above are in published logs) */
+  JC_PHASE_FEEDFORWARD_CONFIG,    /* 0x213 -> 0x3F */
+  JC_PHASE_PARAMS2_CONFIG,        /* 0x215 -> 0x3F */
+  JC_PHASE_LIMITS_CONFIG,         /* 0x212 -> 0x3F */
+  JC_PHASE_TEST_TORQUE            /* the plan's command with the test torques */
 } jc_phase;
 
 /* ---- the runtime context, MuJoCo's mjModel / mjData split in one struct: a
@@ -191,8 +250,15 @@ typedef struct jc_rt_seq_data {
                                      steps (cycles and start-up steps so far) */
   uint32_t phase_cycles;          /* step_gravity: cycles spent in the gravity phase */
   uint32_t phase_misses;          /* step_gravity: of them with a missing reply set */
-  uint8_t torque_mask;            /* joints believed to be in torque mode: step_switch sets it,
-                                     jc_rt_check_events and jc_rt_stop_switch clear bits */
+  uint8_t torque_mask;            /* joints believed to be in torque mode: step_switch sets it
+                                     (bits of the joints asked, cleared again for those that
+                                     answered they are in position mode), jc_rt_check_events
+                                     and jc_rt_stop_switch clear bits */
+  uint8_t switched_mask;          /* step_switch: joints that answered 0x204 == 257 */
+  uint32_t switch_round;          /* step_switch: abr2019 rounds of 0x203(1) so far */
+  uint16_t fault_cmd;             /* the start-up step that faulted: the command it sent
+                                     (0x208, 0x213, ...; 0 none), for CONFIG_NACK and the
+                                     timeouts */
   bool stop_requested;            /* jc_runtime_request_stop */
   /* Time inside RUN and the stop counts cycles x period_ns, not the wall
    * clock: identical in realtime, and right in lockstep where cycles run
@@ -280,9 +346,17 @@ jc_rt_status jc_runtime_init(jc_runtime *rt, const jc_config *cfg, const jc_bus 
 
 /* One start-up step (one bus exchange, blocking in jc_bus.read up to
  * startup_timeout_ns): DISCOVERY (0x01 -> 0x02 from all six), POSITION_HOLD (pose
- * checks), TORQUE_ENTRY (0x208 -> 0x3F, 0x214 if configured, gravity_cycles of
- * 0x14 with g(q), 0x201 -> 0x202 == 1, 0x203(1) -> 0x204 == 257). READY when all
- * six are in torque mode; FAILED with the reason in jc_runtime_fault(). */
+ * checks), TORQUE_ENTRY by cfg.startup_profile:
+ *   abr2019:  0x213, 0x214 (if torque_inactivity_ms > 0), 0x215, 0x212, 0x208, each
+ *             -> 0x3F; then rounds of [test torques in the plan's command until they
+ *             are reached unclamped, 0x203(1) -> 0x204] until every joint answered
+ *             257; a switched joint gets its holding torque in every later exchange
+ *             (in the 0x203 exchange too), never the test torque.
+ *   validate: 0x208 -> 0x3F, 0x214 if configured, gravity_cycles of the torque command
+ *             with g(q), 0x201 -> 0x202 == 1, 0x203(1) -> 0x204 == 257.
+ * 0x204: 257 torque, 1 SWITCH_STAYED_POSITION, 0 SWITCH_REFUSED, else
+ * SWITCH_UNKNOWN_REPLY; 0x3E to a configuration message: CONFIG_NACK at once.
+ * READY when all six are in torque mode; FAILED with the reason in jc_runtime_fault(). */
 jc_step jc_runtime_step_startup(jc_runtime *rt);
 
 /* One control cycle (see the order above). RUNNING: controller + limits.
@@ -300,6 +374,8 @@ jc_state jc_runtime_state(const jc_runtime *rt);
 jc_reason jc_runtime_fault(const jc_runtime *rt);        /* JC_REASON_NONE if none */
 uint8_t jc_runtime_fault_joint(const jc_runtime *rt);    /* 0..5, 0xFF none */
 jc_phase jc_runtime_phase(const jc_runtime *rt);
+/* The command the faulted start-up step sent (0x208, 0x213, 0x203, ...), 0 if none. */
+uint16_t jc_runtime_fault_command(const jc_runtime *rt);
 const char *jc_phase_name(jc_phase p);
 
 /* Read-only views for the port's publishers. */

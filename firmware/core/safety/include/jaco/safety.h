@@ -79,7 +79,14 @@ typedef enum jc_reason {
   JC_REASON_BUS_IO = 48,             /* the bus seam returned an error */
   JC_REASON_STOP_INCOMPLETE = 49,    /* an actuator never confirmed position mode */
   JC_REASON_TASK_TRACKING_LIMIT = 50, /* flange pose error above the task tracking limit */
-  JC_REASON_ENCODE = 51              /* rs485_proto refused to encode a message the runtime built */
+  JC_REASON_ENCODE = 51,             /* rs485_proto refused to encode a message the runtime built */
+  /* torque-mode entry outcomes (docs/protocol.md, "The latest public client"): */
+  JC_REASON_CONFIG_NACK = 60,        /* an actuator answered a configuration message with 0x3E
+                                        (jc_runtime_fault_command names the message) */
+  JC_REASON_CONFIG_TIMEOUT = 61,     /* 0x212 / 0x213 / 0x215 not acknowledged */
+  JC_REASON_ACK_MISMATCH = 62,       /* a 0x3F whose echoed-command word names another command */
+  JC_REASON_SWITCH_STAYED_POSITION = 63, /* 0x204 == 1 to 0x203(1): still in position mode */
+  JC_REASON_SWITCH_UNKNOWN_REPLY = 64    /* 0x204 with a value other than 0, 1, 257 */
 } jc_reason;
 
 const char *jc_state_name(jc_state s);   /* "RUNNING"...; "?" for unknown values */
