@@ -256,6 +256,13 @@ int main(int argc, char **argv)
   }
   port_status_print("jaco-fw: %s clock, controller %s, trajectory %s, duration %g s\n",
           realtime ? "realtime" : "lockstep", cfg.controller, cfg.trajectory, o.duration_s);
+  if (cfg.startup_profile == JC_STARTUP_ABR2019) {
+    port_status_print("jaco-fw: start-up profile abr2019: 0x213 0x214 0x215 0x212 0x208, test torques (%s), "
+                      "0x203 without 0x201; 0x214 inactivity %g ms\n",
+                      cfg.test_torque == JC_TEST_TORQUE_ZERO ? "0 Nm" : "holding torque", (double)cfg.torque_inactivity_ms);
+  } else {
+    port_status_print("jaco-fw: start-up profile validate: 0x208, 0x214, gravity phase, 0x201 -> 0x202, 0x203\n");
+  }
 
   fw_stats_reset(&g_stats);
   fw_loop L = {0, 0};
@@ -378,6 +385,11 @@ int main(int argc, char **argv)
     port_status_print("jaco-fw: FAULT %s%s", jc_reason_name(fault), fj != 0xFF ? " on joint " : "");
     if (fj != 0xFF) {
       port_status_print("%u", (unsigned)fj + 1u);
+    }
+    /* A start-up refusal or timeout names the message it answered (0x213, 0x208, 0x203...). */
+    const uint16_t fcmd = jc_runtime_fault_command(&g_rt);
+    if (fcmd != 0u) {
+      port_status_print(" (command 0x%X %s)", (unsigned)fcmd, rs_cmd_name(fcmd));
     }
     port_status_print("\n");
     dump_recorder(o.fault_dump);

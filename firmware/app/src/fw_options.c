@@ -13,6 +13,10 @@
 static const char *const k_framing[] = {"raw", "framed", NULL};
 static const char *const k_clock[] = {"realtime", "lockstep", NULL};
 static const char *const k_vel[] = {"actuator", "finite_diff", NULL};
+/* In the order of the core's enums (jc_startup_profile, jc_test_torque, jc_test_word1). */
+static const char *const k_profile[] = {"abr2019", "validate", NULL};
+static const char *const k_test_torque[] = {"hold", "zero", NULL};
+static const char *const k_test_word1[] = {"off", "int", NULL};
 
 /* ------------------------------------------------------------------ table */
 
@@ -103,6 +107,15 @@ size_t fw_options_keys(fw_options *o, port_cfg_key_t *keys, size_t cap)
 #define FW_DEFAULT_US_NS(type, dst, core, def) (dst) = (double)(core) / 1e3;
 #define FW_DEFAULT_PER_CYCLE(type, dst, core, def) (dst) = (core) / period_s;
 #define FW_DEFAULT_FLAG_WORD(type, dst, core, def) (dst) = (core) == RS_REPLY_FLAG_NONE ? -1 : (int)(core);
+/* A float32 core value shown as the decimal it was written as (0.02, not 0.0199999996). */
+#define FW_DEFAULT_F32(type, dst, core, def) (dst) = f32_decimal(core);
+
+static double f32_decimal(float v)
+{
+  char b[32];
+  snprintf(b, sizeof b, "%.7g", (double)v);
+  return strtod(b, NULL);
+}
 
 void fw_options_default(fw_options *o)
 {
@@ -296,6 +309,7 @@ static int design_gains(const fw_options *o, jc_config *c, char *err, size_t err
 #define FW_TO_CORE_MS_NS(type, core, v) (core) = (int64_t)llround((v) * 1e6);
 #define FW_TO_CORE_US_NS(type, core, v) (core) = (int64_t)llround((v) * 1e3);
 #define FW_TO_CORE_PER_CYCLE(type, core, v) (core) = (v) * period_s;
+#define FW_TO_CORE_F32(type, core, v) (core) = (float)(v);
 #define FW_TO_CORE_FLAG_WORD(type, core, v) (core) = (v) < 0 ? (uint8_t)RS_REPLY_FLAG_NONE : (uint8_t)(v);
 
 int fw_options_to_core(const fw_options *o, jc_config *c, char *err, size_t err_cap)

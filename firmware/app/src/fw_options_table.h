@@ -25,6 +25,7 @@
  *            US_NS      us -> ns (int64, rounded)
  *            PER_CYCLE  per s -> per control period (run.period_ms)
  *            FLAG_WORD  -1 -> RS_REPLY_FLAG_NONE
+ *            F32        double -> float32 (a wire word); shown as its shortest decimal
  *          and the default is the core's (jc_config_default), converted back;
  *            APP        stays in the program (fw_main, design, limits): default def
  *            DERIVED    default and effect written out in fw_options.c
@@ -184,7 +185,7 @@ FW_KEY(DBL, "limits", "track_rot_err_max_deg", NULL, track_rot_err_max_deg, DEG,
        "task trajectories: rotation angle of R_ref^T R of the flange above it faults, deg")
 
 FW_KEY(INT, "startup", "gravity_cycles", NULL, gravity_cycles, SAME, gravity_cycles, 1, 100000, -,
-       "cycles of 0x14 with g(q) before validation")
+       "validate: cycles of the torque command with g(q) before 0x201")
 FW_KEY(INT, "startup", "gravity_max_misses", NULL, gravity_max_misses, SAME, gravity_max_misses, 0, 100000, -,
        "missing reply sets tolerated there")
 FW_KEY(BOOL, "startup", "check_start_pose", NULL, check_start_pose, SAME, check_start_pose, -, -, -,
@@ -194,9 +195,45 @@ FW_KEY(DBL, "startup", "start_pose_tol_deg", NULL, start_pose_tol_deg, SAME, sta
 FW_KEY(DBL, "startup", "gravity_check_tol_Nm", NULL, gravity_check_tol_Nm, SAME, gravity_check_tol_Nm, 0, 30, -,
        "|tau_meas - g(q)| bound at start, Nm (0: off)")
 FW_KEY(DBL, "startup", "torque_safety_factor", NULL, torque_safety_factor, SAME, torque_safety_factor, 0.001, 100, -,
-       "0x208 word 1 (1 = off)")
+       "0x208 word 1 (1 = off, abr_jaco2); word 0 is jointN.tau_max_Nm (abr_jaco2 sends 40 80 40 20 20 20)")
+FW_KEY(NAMES, "startup", "profile", NULL, startup_profile, SAME, startup_profile, -, k_profile, -,
+       "torque-mode entry: abr2019 (0x213 0x214 0x215 0x212 0x208, test torques, 0x203 without 0x201) or validate (0x201)")
+FW_KEY(INT, "startup", "ack_echo_word", NULL, ack_echo_word, SAME, ack_echo_word, -1, 3, -,
+       "0x3F data word that must echo the acknowledged command, -1: not checked (not public; hostsim: 0)")
 FW_KEY(DBL, "startup", "torque_inactivity_ms", NULL, torque_inactivity_ms, SAME, torque_inactivity_ms, 0, 60000, -,
-       "0x214 torque inactivity time, ms (0: do not send 0x214)")
+       "0x214 word 2, torque inactivity time, ms (abr_jaco2: 501; 0: do not send 0x214)")
+FW_KEY(DBL, "startup", "velocity_limit_filter", NULL, velocity_limit_filter, F32, torque_params1_velocity_limit_filter, -1e6, 1e6, -,
+       "0x214 word 0, velocity safety-limit filter (abr_jaco2: 50; unit not public)")
+FW_KEY(DBL, "startup", "feedforward_filter", NULL, feedforward_filter, F32, torque_params1_feedforward_filter, -1e6, 1e6, -,
+       "0x214 word 1, feed-forward filter (abr_jaco2: 1)")
+FW_KEY(DBL, "startup", "error_resend_ms", NULL, error_resend_ms, F32, torque_params1_error_resend_ms, -1e6, 1e6, -,
+       "0x214 word 3, error resend time, ms (abr_jaco2: 200)")
+FW_KEY(DBL, "startup", "ff_velocity_under_gain", NULL, ff_velocity_under_gain, F32, torque_ff_velocity_under_gain, -1e6, 1e6, -,
+       "abr2019: 0x213 word 0, velocity under-gain (abr_jaco2: 0.8)")
+FW_KEY(DBL, "startup", "ff_current_voltage_conversion", NULL, ff_current_voltage_conversion, F32, torque_ff_current_voltage_conversion, -1e6, 1e6, -,
+       "abr2019: 0x213 word 1, current-voltage conversion (abr_jaco2: 125)")
+FW_KEY(DBL, "startup", "ff_static_friction", NULL, ff_static_friction, F32, torque_ff_static_friction, -1e6, 1e6, -,
+       "abr2019: 0x213 word 2, static friction (abr_jaco2: 2)")
+FW_KEY(DBL, "startup", "ff_max_static_friction", NULL, ff_max_static_friction, F32, torque_ff_max_static_friction, -1e6, 1e6, -,
+       "abr2019: 0x213 word 3, max static friction (abr_jaco2: 2)")
+FW_KEY(DBL, "startup", "switch_threshold", NULL, switch_threshold, F32, torque_params2_switch_threshold, -1e6, 1e6, -,
+       "abr2019: 0x215 word 0, switch threshold (abr_jaco2: 5; unit not public)")
+FW_KEY(DBL, "startup", "position_limit_distance", NULL, position_limit_distance, F32, torque_params2_position_limit_distance, -1e6, 1e6, -,
+       "abr2019: 0x215 word 1, position-limit distance (abr_jaco2: 5)")
+FW_KEY(DBL, "startup", "error_deadband", NULL, error_deadband, F32, torque_params2_error_deadband, -1e6, 1e6, -,
+       "abr2019: 0x215 word 2, error dead band (abr_jaco2: 1)")
+FW_KEY(DBL, "startup", "torque_brake", NULL, torque_brake, F32, torque_params2_torque_brake, -1e6, 1e6, -,
+       "abr2019: 0x215 word 3, torque brake (abr_jaco2: 0)")
+FW_KEY(DBL, "startup", "control_gain_max", NULL, control_gain_max, F32, torque_limits_control_gain_max, -1e6, 1e6, -,
+       "abr2019: 0x212 word 0, control gain max (abr_jaco2: 4)")
+FW_KEY(DBL, "startup", "torque_error_rate", NULL, torque_error_rate, F32, torque_limits_error_rate, -1e6, 1e6, -,
+       "abr2019: 0x212 word 1, torque-error rate limiter (abr_jaco2: 0.02)")
+FW_KEY(NAMES, "startup", "test_torque", NULL, test_torque, SAME, test_torque, -, k_test_torque, -,
+       "abr2019: test torque to joints in position mode: hold (the holding torque) or zero (abr_jaco2's 0 Nm)")
+FW_KEY(NAMES, "startup", "test_word1", NULL, test_word1, SAME, test_word1, -, k_test_word1, -,
+       "abr2019: 0x200 word 1 of the test torques: int (measured torque as an integer, abr_jaco2) or off (0)")
+FW_KEY(INT, "startup", "switch_rounds", NULL, switch_rounds, SAME, switch_rounds, 1, 1000, -,
+       "abr2019: rounds of test torques + 0x203(1) while a joint answers 0x204 = 0 or 1")
 FW_KEY(BOOL, "startup", "gravity_from_measured", NULL, gravity_from_measured, SAME, gravity_from_measured, -, -, -,
        "gravity phase converges on the measured torque (an unmodelled payload is not refused)")
 FW_KEY(BOOL, "startup", "estimate_payload", NULL, estimate_payload, SAME, estimate_payload, -, -, -,
