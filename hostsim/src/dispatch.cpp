@@ -145,7 +145,8 @@ void Dispatch::motion_replies(uint8_t a, uint16_t cmd, bool extended, std::vecto
     rs_motion_state_t ms{0.0f, static_cast<float>(f.pos_deg), 0.0f, 0.0f, 0};
     if (cmd == RS_CMD_GET_ACTUALPOSITION && rs_enc_actual_position(&m, a, &ms) == RS_OK) out->push_back(m);
     if (cmd == RS_CMD_GET_POSITION_COMMAND) {
-      rs_position_current_t pc{{static_cast<float>(f.pos_deg), 0.0f, 0.0f, 0.0f}, 0};
+      // Bytes unchanged (position in word 0) until hostsim's 0x11 follows the 0x02 layout.
+      rs_position_current_t pc{static_cast<float>(f.pos_deg), 0.0f, 0.0f, 0.0f, 0};
       if (rs_enc_position_current(&m, a, &pc) == RS_OK) out->push_back(m);
     }
     if (cmd == RS_CMD_GET_POSITION_COMMAND_ALL_VALUES || cmd == RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND) {
@@ -165,7 +166,8 @@ void Dispatch::motion_replies(uint8_t a, uint16_t cmd, bool extended, std::vecto
       if (rs_enc_actual_position(&m, a, &ms) == RS_OK) out->push_back(m);
       break;
     case RS_CMD_GET_POSITION_COMMAND: {
-      rs_position_current_t pc{{ms.position_deg, ms.current_A, ms.velocity_degps, ms.torque_Nm}, 0};
+      // Bytes unchanged (position in word 0) until hostsim's 0x11 follows the 0x02 layout.
+      rs_position_current_t pc{ms.position_deg, ms.current_A, ms.velocity_degps, ms.torque_Nm, 0};
       if (rs_enc_position_current(&m, a, &pc) == RS_OK) out->push_back(m);
       break;
     }

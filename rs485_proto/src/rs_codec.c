@@ -136,17 +136,11 @@ rs_status_t rs_dec_position_cmd(const rs_msg_t *msg, rs_position_cmd_t *out) {
 }
 
 rs_status_t rs_enc_position_current(rs_msg_t *msg, uint8_t src, const rs_position_current_t *v) {
-  if (v == NULL) return RS_ERR_NULL;
-  return enc_f4(msg, RS_CMD_SEND_POSITION_CURRENT, src, false, v->word_f32[0], v->word_f32[1],
-                v->word_f32[2], v->word_f32[3]);
+  return enc_motion(msg, RS_CMD_SEND_POSITION_CURRENT, src, v);
 }
 
 rs_status_t rs_dec_position_current(const rs_msg_t *msg, rs_position_current_t *out) {
-  rs_status_t st = check_dec(msg, out, RS_CMD_SEND_POSITION_CURRENT);
-  if (st != RS_OK) return st;
-  for (unsigned w = 0; w < RS_MSG_WORDS; ++w) out->word_f32[w] = get_f32(msg, w);
-  out->nonfinite_mask = rs_msg_nonfinite_mask(msg, ALL_WORDS);
-  return RS_OK;
+  return dec_motion(msg, RS_CMD_SEND_POSITION_CURRENT, out);
 }
 
 /* ------------------------------------------------ 0x14 position and torque */

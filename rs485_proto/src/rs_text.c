@@ -49,11 +49,21 @@ size_t rs_text_fields(const rs_msg_t *m, const rs_codec_cfg_t *cfg, rs_field_t *
   if (m == NULL || out == NULL) return 0;
   switch (m->cmd) {
     case RS_CMD_SEND_ACTUALPOSITION:
+    case RS_CMD_SEND_POSITION_CURRENT: /* read like 0x02 (rs_codec.h) */
     case RS_CMD_SEND_ALL_VALUES_1: {
       rs_motion_state_t v;
-      if (m->cmd == RS_CMD_SEND_ACTUALPOSITION ? rs_dec_actual_position(m, &v) != RS_OK
-                                               : rs_dec_all_values_1(m, &v) != RS_OK)
-        break;
+      const rs_status_t st = m->cmd == RS_CMD_SEND_ACTUALPOSITION      ? rs_dec_actual_position(m, &v)
+                             : m->cmd == RS_CMD_SEND_POSITION_CURRENT ? rs_dec_position_current(m, &v)
+                                                                      : rs_dec_all_values_1(m, &v);
+      if (st != RS_OK) break;
+      if (m->cmd == RS_CMD_SEND_POSITION_CURRENT) {
+        /* Version 1 first printed 0x11 as four raw floats: those keys stay, in front
+         * (compatible), the 0x02 names follow. */
+        add_f(&fs, "word0_f32", v.current_A);
+        add_f(&fs, "word1_f32", v.position_deg);
+        add_f(&fs, "word2_f32", v.velocity_degps);
+        add_f(&fs, "word3_f32", v.torque_Nm);
+      }
       add_f(&fs, "current_A", v.current_A);
       add_f(&fs, "position_deg", v.position_deg);
       add_f(&fs, "velocity_degps", v.velocity_degps);
@@ -65,15 +75,6 @@ size_t rs_text_fields(const rs_msg_t *m, const rs_codec_cfg_t *cfg, rs_field_t *
       if (rs_dec_position_cmd(m, &v) != RS_OK) break;
       add_f(&fs, "position_deg", v.position_deg);
       add_b(&fs, "words_equal", v.words_equal);
-      break;
-    }
-    case RS_CMD_SEND_POSITION_CURRENT: {
-      rs_position_current_t v;
-      if (rs_dec_position_current(m, &v) != RS_OK) break;
-      add_f(&fs, "word0_f32", v.word_f32[0]);
-      add_f(&fs, "word1_f32", v.word_f32[1]);
-      add_f(&fs, "word2_f32", v.word_f32[2]);
-      add_f(&fs, "word3_f32", v.word_f32[3]);
       break;
     }
     case RS_CMD_GET_POSITION_COMMAND_ALL_VALUES:

@@ -94,16 +94,28 @@ TEST(RsCodec, PositionCommandGolden) {
   EXPECT_FALSE(d.words_equal);  // reported, the firmware decides
 }
 
-// 0x11 from 0x10: words 1.0 (3f800000), 2.0 (40000000), 0, 0.
-TEST(RsCodec, PositionCurrentGolden) {
-  rs_position_current_t v{{1.0f, 2.0f, 0.0f, 0.0f}, 0};
+// 0x11 from 0x10, read like 0x02: current 0.5 (3f000000), position 2.0 deg
+// (40000000), velocity -1.0 (bf800000), torque 3.5 Nm (40600000).
+TEST(RsCodec, PositionCurrentGoldenIsThe0x02Layout) {
+  rs_position_current_t v{0.5f, 2.0f, -1.0f, 3.5f, 0};
   rs_msg_t m;
   ASSERT_EQ(rs_enc_position_current(&m, 0x10, &v), RS_OK);
-  EXPECT_EQ(msg_hex(m), norm("11 00 10 00  00 00 80 3f  00 00 00 40  00 00 00 00  00 00 00 00"));
+  EXPECT_EQ(msg_hex(m), norm("11 00 10 00  00 00 00 3f  00 00 00 40  00 00 80 bf  00 00 60 40"));
   rs_position_current_t d{};
   ASSERT_EQ(rs_dec_position_current(&m, &d), RS_OK);
-  EXPECT_EQ(d.word_f32[0], 1.0f);
-  EXPECT_EQ(d.word_f32[1], 2.0f);
+  EXPECT_EQ(d.position_deg, 2.0f);  // f32[1], as abr_jaco2 reads it
+  EXPECT_EQ(d.torque_Nm, 3.5f);     // f32[3]
+  EXPECT_EQ(d.current_A, 0.5f);
+  EXPECT_EQ(d.velocity_degps, -1.0f);
+  EXPECT_EQ(d.nonfinite_mask, 0u);
+  // The same words as a 0x02 decode to the same fields.
+  rs_msg_t m2 = m;
+  m2.cmd = RS_CMD_SEND_ACTUALPOSITION;
+  rs_motion_state_t a{};
+  ASSERT_EQ(rs_dec_actual_position(&m2, &a), RS_OK);
+  EXPECT_EQ(a.position_deg, d.position_deg);
+  EXPECT_EQ(a.torque_Nm, d.torque_Nm);
+  EXPECT_EQ(rs_dec_position_current(&m2, &d), RS_ERR_CMD_MISMATCH);
 }
 
 // ---------------------------------------------------------------- 0x14

@@ -154,6 +154,17 @@ TEST(RsText, LineAndJsonOfOneMessage) {
             nullptr)
       << buf;
 
+  // 0x11 (the answer to 0x10) carries the 0x02 field names: position f32[1], torque f32[3].
+  rs_msg_t pc;
+  rs_msg_init(&pc, RS_CMD_SEND_POSITION_CURRENT, 0x13, RS_ADDR_HOST);
+  rs_msg_set_f32(&pc, 1, 180.5f);
+  rs_msg_set_f32(&pc, 3, -2.0f);
+  ASSERT_EQ(rs_text_line(&pc, nullptr, true, buf, sizeof buf, nullptr), RS_OK);
+  EXPECT_NE(std::strstr(buf, "# SEND_POSITION_CURRENT word0_f32=0 word1_f32=180.5 word2_f32=0 word3_f32=-2 current_A=0 "
+                            "position_deg=180.5 velocity_degps=0 torque_Nm=-2"),
+            nullptr)
+      << buf;
+
   // A command without a typed codec: no fields, the words still there.
   rs_msg_t t;
   rs_msg_init(&t, RS_CMD_GET_TEMPERATURE, RS_ADDR_HOST, 0x11);

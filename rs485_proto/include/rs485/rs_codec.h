@@ -101,12 +101,11 @@ typedef struct rs_position_cmd {
 rs_status_t rs_enc_position_cmd(rs_msg_t *msg, uint8_t dst, const rs_position_cmd_t *v);
 rs_status_t rs_dec_position_cmd(const rs_msg_t *msg, rs_position_cmd_t *out);
 
-/* 0x11 SEND_POSITION_CURRENT: "actual position and current consumption";
- * the word order is not public, so the four float32 words stay raw. */
-typedef struct rs_position_current {
-  float word_f32[RS_MSG_WORDS];
-  uint8_t nonfinite_mask; /* decode only */
-} rs_position_current_t;
+/* 0x11 SEND_POSITION_CURRENT, the answer to 0x10: read exactly like 0x02
+ * (abr_jaco2 at its 2019 head, whose position moves converge on real arms only
+ * so): float32[1] position (deg), [3] torque (Nm). Words 0 and 2 are taken as
+ * 0x02's current and velocity; abr_jaco2 does not read them. */
+typedef rs_motion_state_t rs_position_current_t;
 rs_status_t rs_enc_position_current(rs_msg_t *msg, uint8_t src, const rs_position_current_t *v);
 rs_status_t rs_dec_position_current(const rs_msg_t *msg, rs_position_current_t *out);
 

@@ -28,8 +28,10 @@ uint8_t jc_rt_update_state(jc_runtime *rt, uint8_t mask, uint16_t motion_cmd) {
     const rs_msg_t *m = jc_bm_reply(&rt->bm, j, motion_cmd);
     rs_motion_state_t ms;
     if (m == NULL) continue;
-    rs_status_t st = motion_cmd == RS_CMD_SEND_ACTUALPOSITION ? rs_dec_actual_position(m, &ms)
-                                                               : rs_dec_all_values_1(m, &ms);
+    /* 0x02, 0x11 (read like 0x02, docs/protocol.md) and 0x15 share the motion layout. */
+    rs_status_t st = motion_cmd == RS_CMD_SEND_ACTUALPOSITION     ? rs_dec_actual_position(m, &ms)
+                     : motion_cmd == RS_CMD_SEND_POSITION_CURRENT ? rs_dec_position_current(m, &ms)
+                                                                  : rs_dec_all_values_1(m, &ms);
     if (st != RS_OK) continue;
     /* NaN or inf anywhere in the motion words is a fault, not a value. */
     if (ms.nonfinite_mask != 0u) return (uint8_t)j;

@@ -42,7 +42,7 @@ uint8_t jc_rt_first_joint(uint8_t mask);
 void jc_rt_fault(jc_runtime *rt, jc_reason reason, uint8_t joint);
 /* Normal transition (logged). */
 void jc_rt_goto(jc_runtime *rt, jc_state to, jc_reason reason, uint8_t joint);
-/* Reads 0x15 / 0x02 of the joints in mask into rt->state. Returns the first
+/* Reads 0x15 / 0x02 / 0x11 (motion_cmd) of the joints in mask into rt->state. Returns the first
  * joint whose reply carried NaN/inf, or RT_NO_JOINT. */
 uint8_t jc_rt_update_state(jc_runtime *rt, uint8_t mask, uint16_t motion_cmd);
 /* Motion words within physical bounds: |v| and the position step since the
