@@ -128,10 +128,9 @@ ActMode Actuator::request_mode(ActMode m, double now_s) {
     return mode_;
   }
   if (mode_ == ActMode::kTorque) return mode_;
-  if (!validated_) {
-    ++refused_switches;
-    return mode_;
-  }
+  // Without a valid 0x201 before it (the 2019 client sends none), the switch itself
+  // applies the same torque agreement (validate_torque counts a refusal).
+  if (!validated_ && !validate_torque()) return mode_;
   validated_ = false;
   mode_ = ActMode::kTorque;
   const double lim = std::min(max_torque_Nm_, p_.peak_Nm);

@@ -412,8 +412,9 @@ TEST(FwHil, ModeFallbackFaults)
   Hostsim hs(d, cat(kIdealArm, {"--watchdog-ms", "1"}));
   ASSERT_TRUE(hs.up());
   // Both detections on: 0x30 reports and the torque bit of 0x17 (hostsim: word 3 bit 0).
+  // No 0x214 from jaco-fw: it would set the inactivity time back to 501 ms.
   FwRun r = run_fw(d, hs.link(), {"--trajectory", "sinusoid", "--duration", "4", "--plan-mode-status-word-0x17", "3",
-                                  "--plan-mode-status-torque-bit", "0"});
+                                  "--plan-mode-status-torque-bit", "0", "--startup-torque-inactivity-ms", "0"});
   EXPECT_EQ(hs.finish(), 0);
   EXPECT_EQ(r.rc, 1) << context(r);
   Summary s = parse_summary(r.out);

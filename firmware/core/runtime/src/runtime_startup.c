@@ -287,7 +287,7 @@ static jc_step step_gravity(jc_runtime *rt) {
  * joints still in position mode get the test torque (cfg.test_torque) with the
  * measured torque in word 1 (cfg.test_word1), joints already switched their
  * holding torque, never the test torque. Until the command is reached unclamped
- * (one exchange when nothing needs ramping), then the 0x203 exchange. */
+ * (the first round: and gravity_cycles have passed), then the 0x203 exchange. */
 static jc_step step_test_torque(jc_runtime *rt) {
   jc_rt_update_gravity(rt);
   const uint8_t switched = rt->seq.switched_mask;
@@ -305,7 +305,11 @@ static jc_step step_test_torque(jc_runtime *rt) {
   jc_limit_out lim;
   if (torque_exchange(rt, target, word1, (uint8_t)(RT_ALL_JOINTS & ~switched), &lim) != JC_STEP_BUSY)
     return JC_STEP_FAILED;
-  if ((lim.flags & (JC_LIM_RATE_CLAMPED | JC_LIM_TAU_CLAMPED)) == 0u) {
+  /* The first round lasts gravity_cycles too: the holding torque is a filtered
+   * measurement (sensor noise), and the entry torques (the payload fit, the
+   * controller's start) are taken from it. */
+  const uint32_t min_cycles = rt->seq.switch_round == 0u ? rt->cfg.gravity_cycles : 1u;
+  if (rt->seq.phase_cycles >= min_cycles && (lim.flags & (JC_LIM_RATE_CLAMPED | JC_LIM_TAU_CLAMPED)) == 0u) {
     enter_phase(rt, JC_PHASE_SWITCH_TORQUE);
   } else if (rt->seq.phase_cycles >= 4u * rt->cfg.gravity_cycles) {
     return fail(rt, JC_REASON_GRAVITY_LIMIT, RT_NO_JOINT);
