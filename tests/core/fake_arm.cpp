@@ -108,6 +108,7 @@ int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
 
   for (const rs_msg_t& m : in) {
     received.push_back(m);
+    received_write.push_back(writes);
     if (!rs_addr_is_joint(m.dst)) continue;
     const unsigned j = m.dst - RS_ADDR_JOINT_FIRST;
     const bool is14 = m.cmd == RS_CMD_GET_POSITION_COMMAND_ALL_VALUES;

@@ -100,6 +100,7 @@ class FakeArm {
   uint64_t batches = 0;               // writes that carried 0x14
   std::vector<Sent14> sent14;
   std::vector<rs_msg_t> received;     // every message the host sent
+  std::vector<uint64_t> received_write; // ... and the write (1, 2, ...) each came in
   std::array<int, 6> stop_requests{}; // 0x203(0) per joint
   std::array<int, 6> torque_requests{}; // 0x203(1) per joint
   uint64_t writes = 0;

@@ -207,6 +207,7 @@ TEST(CoreRuntimeStartup, SwitchedJointsGetTheirHoldingTorqueInLaterRounds) {
   // Walk the writes in order: after joint j's 0x203, every message to it is a torque
   // command moving from 0 towards g (rate-limited), reaching it, never back to 0.
   std::array<bool, 6> switched{};
+  std::array<uint64_t, 6> switch_write{};  // the write of joint j's (last) 0x203(1)
   std::array<double, 6> last{};
   std::array<int, 6> after_switch{};
   bool mixed_seen = false;
@@ -215,13 +216,17 @@ TEST(CoreRuntimeStartup, SwitchedJointsGetTheirHoldingTorqueInLaterRounds) {
     const unsigned j = msg.dst - RS_ADDR_JOINT_FIRST;
     if (msg.cmd == RS_CMD_SWITCH_CONTROL_MODE_REQUEST) {
       if (j == 3) {
-        // The same write carries the switched joints' torque commands.
-        bool any = false;
-        for (size_t k = i >= 6 ? i - 5 : 0; k < i + 6 && k < n; ++k)
-          any = any || is_torque_cmd(h.arm.received[k].cmd);
-        mixed_seen = mixed_seen || (switched[0] && any);
+        // Once the others switched, the same write carries their torque commands.
+        if (switched[0] && switch_write[0] < h.arm.received_write[i]) {
+          unsigned fed = 0;
+          for (size_t k = 0; k < n; ++k)
+            if (h.arm.received_write[k] == h.arm.received_write[i] && is_torque_cmd(h.arm.received[k].cmd)) fed++;
+          EXPECT_EQ(fed, 5u) << "0x203 to joint 4 and the five switched joints' commands in one write";
+          mixed_seen = true;
+        }
       } else {
         switched[j] = true;
+        switch_write[j] = h.arm.received_write[i];
       }
       continue;
     }
@@ -241,7 +246,7 @@ TEST(CoreRuntimeStartup, SwitchedJointsGetTheirHoldingTorqueInLaterRounds) {
     }
     last[j] = tau;
   }
-  EXPECT_TRUE(mixed_seen) << "0x203 to joint 4 and torque commands to the switched joints in one write";
+  EXPECT_TRUE(mixed_seen) << "later rounds' 0x203 seen";
   for (unsigned j = 0; j < 6; ++j) {
     if (j == 3) continue;
     EXPECT_GE(after_switch[j], 2) << j;
