@@ -38,7 +38,7 @@ typedef enum jc_state {
   JC_STATE_INIT = 0,          /* configured, nothing sent yet */
   JC_STATE_DISCOVERY = 1,     /* 0x01 -> 0x02 to every actuator */
   JC_STATE_POSITION_HOLD = 2, /* actuators in position mode, pose checked */
-  JC_STATE_TORQUE_ENTRY = 3,  /* 0x208, gravity 0x14, 0x201, 0x203(1) */
+  JC_STATE_TORQUE_ENTRY = 3,  /* configuration, test / gravity torques, (0x201,) 0x203(1) */
   JC_STATE_RUNNING = 4,       /* torque control, controller in the loop */
   JC_STATE_STOPPING = 5,      /* controlled stop in progress (ramp, 0x203(0)) */
   JC_STATE_SAFE = 6,          /* actuators back in position mode, bus released */
