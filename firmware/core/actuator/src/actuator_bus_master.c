@@ -87,6 +87,9 @@ static bool is_reply_type(uint16_t cmd) {
   }
 }
 
+/* The reply slot a message fills: a NACK answers the request an ACK would. */
+static uint16_t slot_cmd(uint16_t cmd) { return cmd == RS_CMD_NACK ? (uint16_t)RS_CMD_ACK : cmd; }
+
 /* One decoded message. in_window: an exchange is open and the message is not
  * being drained. */
 static void on_msg(jc_bus_master *bm, const rs_msg_t *m, bool in_window, int64_t t_ns) {
@@ -105,7 +108,7 @@ static void on_msg(jc_bus_master *bm, const rs_msg_t *m, bool in_window, int64_t
     bm->error_type[j] = rs_dec_error_report(m, &er) == RS_OK ? er.error_type : 0xFFFFFFFFu;
     return;
   }
-  const bool expected = in_window && expected_in_window(bm, j, m->cmd);
+  const bool expected = in_window && expected_in_window(bm, j, slot_cmd(m->cmd));
   if (m->cmd == RS_CMD_SWITCH_CONTROL_MODE_REPLY && !expected) {
     /* Unsolicited mode report: the actuator changed mode by itself. */
     rs_switch_mode_reply_t mr;
@@ -140,7 +143,7 @@ static void on_msg(jc_bus_master *bm, const rs_msg_t *m, bool in_window, int64_t
    * request; one actuator's replies are serialised on the bus in time order,
    * so the later copy is the fresher: it replaces the earlier, counted late. */
   for (unsigned k = 0; k < rs->n_got; ++k) {
-    if (rs->msg[k].cmd == m->cmd) {
+    if (slot_cmd(rs->msg[k].cmd) == slot_cmd(m->cmd)) {
       rs->msg[k] = *m;
       c->late++;
       return;

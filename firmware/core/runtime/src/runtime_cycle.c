@@ -19,18 +19,18 @@ jc_reason jc_rt_send_fault(jc_act_status st) {
   return st == JC_ACT_ERR_ENCODE ? JC_REASON_ENCODE : JC_REASON_BUS_IO;
 }
 
-/* The cycle's torque command per the plan (jc_config.plan_command and
- * plan_round_robin): 0x200 with one reply, 0x14 with replies_per_cmd, or 0x200
- * with one joint a cycle on 0x14 and its full reply set. */
-jc_act_status jc_rt_send_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ]) {
+/* The torque command of the plan (jc_config.plan_command and plan_round_robin):
+ * 0x200 with one reply, 0x14 with replies_per_cmd, or 0x200 with one joint a
+ * cycle on 0x14 and its full reply set. word1_raw (NULL: zeros) goes into word 1
+ * of 0x200 only (0x14's word 1 may carry the reply flag). */
+jc_act_status jc_rt_encode_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ], const uint32_t *word1_raw,
+                                  rs_msg_t msgs[JC_NJ], uint16_t expect[JC_NJ][JC_ACT_MAX_REPLIES],
+                                  uint8_t n_expect[JC_NJ]) {
   static const uint16_t k_all[JC_ACT_MAX_REPLIES] = {RS_CMD_SEND_ALL_VALUES_1, RS_CMD_SEND_ALL_VALUES_2,
                                                      RS_CMD_SEND_ALL_VALUES_3};
   const jc_config *c = &rt->cfg;
   const bool plan_0x200 = c->plan_command == RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND;
   const unsigned rr = plan_0x200 && c->plan_round_robin ? rt->seq.rr_joint : JC_NJ;
-  rs_msg_t msgs[JC_NJ];
-  uint16_t expect[JC_NJ][JC_ACT_MAX_REPLIES];
-  uint8_t n_expect[JC_NJ];
   for (unsigned j = 0; j < JC_NJ; ++j) {
     const bool send_0x14 = !plan_0x200 || j == rr;
     rs_pos_torque_cmd_t v;
@@ -47,6 +47,7 @@ jc_act_status jc_rt_send_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ]) {
       v.damping = c->damping;
     }
     v.extended_reply = c->replies_per_cmd == 3u;
+    v.word1_raw = word1_raw != NULL ? word1_raw[j] : 0u;
     const uint16_t cmd = send_0x14 ? RS_CMD_GET_POSITION_COMMAND_ALL_VALUES : RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND;
     if (rs_enc_pos_torque_cmd(&msgs[j], cmd, (uint8_t)(RS_ADDR_JOINT_FIRST + j), &v, &c->codec) != RS_OK)
       return JC_ACT_ERR_ENCODE;
@@ -54,8 +55,16 @@ jc_act_status jc_rt_send_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ]) {
     memcpy(expect[j], k_all, sizeof(k_all));
   }
   if (rr < JC_NJ) rt->seq.rr_joint = (uint8_t)((rr + 1u) % JC_NJ);
-  return jc_bm_exchange_each(&rt->bm, msgs, RT_ALL_JOINTS, (const uint16_t(*)[JC_ACT_MAX_REPLIES])expect,
-                             n_expect);
+  return JC_ACT_OK;
+}
+
+jc_act_status jc_rt_send_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ]) {
+  rs_msg_t msgs[JC_NJ];
+  uint16_t expect[JC_NJ][JC_ACT_MAX_REPLIES];
+  uint8_t n_expect[JC_NJ];
+  const jc_act_status es = jc_rt_encode_torque(rt, tau_dh_Nm, NULL, msgs, expect, n_expect);
+  if (es != JC_ACT_OK) return es;
+  return jc_bm_exchange_each(&rt->bm, msgs, RT_ALL_JOINTS, (const uint16_t(*)[JC_ACT_MAX_REPLIES])expect, n_expect);
 }
 
 void jc_rt_fill_record(jc_runtime *rt, jc_cycle_record *r, int64_t t0, int64_t compute_ns,

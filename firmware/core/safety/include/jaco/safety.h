@@ -38,7 +38,7 @@ typedef enum jc_state {
   JC_STATE_INIT = 0,          /* configured, nothing sent yet */
   JC_STATE_DISCOVERY = 1,     /* 0x01 -> 0x02 to every actuator */
   JC_STATE_POSITION_HOLD = 2, /* actuators in position mode, pose checked */
-  JC_STATE_TORQUE_ENTRY = 3,  /* 0x208, gravity 0x14, 0x201, 0x203(1) */
+  JC_STATE_TORQUE_ENTRY = 3,  /* configuration, test / gravity torques, (0x201,) 0x203(1) */
   JC_STATE_RUNNING = 4,       /* torque control, controller in the loop */
   JC_STATE_STOPPING = 5,      /* controlled stop in progress (ramp, 0x203(0)) */
   JC_STATE_SAFE = 6,          /* actuators back in position mode, bus released */
@@ -80,6 +80,13 @@ typedef enum jc_reason {
   JC_REASON_STOP_INCOMPLETE = 49,    /* an actuator never confirmed position mode */
   JC_REASON_TASK_TRACKING_LIMIT = 50, /* flange pose error above the task tracking limit */
   JC_REASON_ENCODE = 51,             /* rs485_proto refused to encode a message the runtime built */
+  /* torque-mode entry outcomes (docs/protocol.md, "The latest public client"): */
+  JC_REASON_CONFIG_NACK = 60,        /* an actuator answered a configuration message with 0x3E
+                                        (jc_runtime_fault_command names the message) */
+  JC_REASON_CONFIG_TIMEOUT = 61,     /* 0x212 / 0x213 / 0x215 not acknowledged */
+  JC_REASON_ACK_MISMATCH = 62,       /* a 0x3F whose echoed-command word names another command */
+  JC_REASON_SWITCH_STAYED_POSITION = 63, /* 0x204 == 1 to 0x203(1): still in position mode */
+  JC_REASON_SWITCH_UNKNOWN_REPLY = 64,   /* 0x204 with a value other than 0, 1, 257 */
   /* 75-79: the read-only bus monitor (jc_runtime_monitor) */
   JC_REASON_MONITOR_REFUSED = 75     /* the monitor's allow-list guard refused a request: nothing
                                         of it was sent (a bug above the guard) */

@@ -45,7 +45,7 @@ typedef struct {
 } port_cfg_key_t;
 
 /* The set of keys, plus bookkeeping for duplicate detection within one file. */
-#define PORT_CFG_MAX_KEYS 256
+#define PORT_CFG_MAX_KEYS 512
 typedef struct {
   const port_cfg_key_t *keys;
   size_t n_keys;
