@@ -46,6 +46,9 @@ const char kUsage[] =
     "  --duration S             simulated seconds, then exit (default: until SIGINT/SIGTERM;\n"
     "                           lockstep also exits when the client closes the port)\n"
     "  --reply-latency-us N[,N..] reply latency, one value or 9 (0x10..0x18) (default 100)\n"
+    "  --duplex half|full       realtime reply timing (default half): half = replies one latency\n"
+    "                           after the master's last byte, back to back in address order;\n"
+    "                           full = each one latency after its own command\n"
     "  --reply-flag-word none|1 0x14 word that selects 2 or 3 replies (default none: always 3)\n"
     "  --torque-sign-flip J,..  joints (1-6) that report torque with the opposite sign\n"
     "\n"
@@ -196,6 +199,11 @@ int main(int argc, char** argv) {
         if (u < 0 || u > 1e6) return bad("--reply-latency-us values must be in [0, 1e6]");
         o.reply_latency_us[k] = u;
       }
+    } else if (a == "--duplex") {
+      if (!val(&v)) return bad("--duplex needs half or full");
+      if (std::strcmp(v, "half") == 0) o.duplex = hostsim::Duplex::kHalf;
+      else if (std::strcmp(v, "full") == 0) o.duplex = hostsim::Duplex::kFull;
+      else return bad(std::string("unknown duplex '") + v + "' (half, full)");
     } else if (a == "--reply-flag-word") {
       if (!val(&v)) return bad("--reply-flag-word needs none or 1");
       if (std::strcmp(v, "none") == 0) o.reply_flag_word = 0xFF;
@@ -315,12 +323,12 @@ int main(int argc, char** argv) {
     const hostsim::SimStats& s = sim.stats();
     std::fprintf(stderr,
                  "jaco-hostsim: t=%.3f s cycles=%llu rx=%llu tx=%llu ignored=%llu dropped=%llu corrupted=%llu "
-                 "skipped=%llu idle_closed=%llu frames=%llu\n",
+                 "skipped=%llu idle_closed=%llu frames=%llu collisions=%llu\n",
                  sim.time_s(), static_cast<unsigned long long>(s.cycles), static_cast<unsigned long long>(s.msgs_rx),
                  static_cast<unsigned long long>(s.msgs_tx), static_cast<unsigned long long>(s.msgs_ignored),
                  static_cast<unsigned long long>(s.replies_dropped), static_cast<unsigned long long>(s.bytes_corrupted),
                  static_cast<unsigned long long>(s.bytes_skipped), static_cast<unsigned long long>(s.idle_closed_cycles),
-                 static_cast<unsigned long long>(s.frames));
+                 static_cast<unsigned long long>(s.frames), static_cast<unsigned long long>(s.bus_collisions));
   }
   return rc;
 }

@@ -7,6 +7,7 @@
 #include <poll.h>
 #include <pty.h>
 #include <sched.h>
+#include <sys/prctl.h>
 #include <sys/stat.h>
 #include <termios.h>
 #include <time.h>
@@ -19,6 +20,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <limits>
 
 #include <lcm/lcm.h>
 
@@ -37,6 +39,7 @@ namespace hostsim {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kNever = std::numeric_limits<double>::infinity();
 
 double mono_s() {
   timespec ts;
@@ -49,13 +52,28 @@ double mono_s() {
 // A reply burst to be sent: for motion commands the content is built when it is due (after
 // the step, with the state then); other replies are built when the command arrives.
 struct Job {
-  double due_s = 0;        // realtime: simulated (= wall) time
+  double ready_s = 0;      // realtime, full duplex: command's last byte + latency (monotonic s)
+  double lat_s = 0;        // realtime: this actuator's turnaround latency (+ late fault)
   uint64_t due_cycle = 0;  // lockstep: after this many completed cycles
   uint8_t addr = 0;
   uint16_t cmd = 0;
   bool extended = true;
   bool prebuilt = false;
   std::vector<rs_msg_t> msgs;
+};
+
+// Realtime: one received byte and the time its last bit is in (monotonic s).
+struct RxByte {
+  uint8_t b;
+  bool completes;  // it completes a message (found ahead by a copy of the decoder)
+  double t_s;
+};
+
+// Realtime: one reply message on the return line from start_s, one byte per byte time.
+struct TxMsg {
+  double start_s;
+  uint8_t n, done;
+  uint8_t b[RS_FRAME_MAX];
 };
 
 struct Sim::Impl {
@@ -73,12 +91,18 @@ struct Sim::Impl {
   std::string slave_path;
   bool symlinked = false, client_seen = false;
   double byte_s = 0;
-  std::deque<std::pair<uint8_t, double>> rx_bytes;  // byte, arrival time (realtime)
-  double rx_last_arrival = 0;
-  std::vector<uint8_t> tx;                          // encoded, not yet written
+  std::vector<uint8_t> tx;                          // lockstep: encoded, not yet written
   size_t tx_head = 0;
-  double tx_free_at = 0;                            // realtime pacing: line free at
   std::vector<uint8_t> tx_taken;                    // no_link mode output
+  // realtime link timing, all in monotonic seconds (docs/hostsim.md "Reply timing")
+  std::deque<RxByte> rx_bytes;                      // read, not yet decoded
+  rs_stream_t rx_ahead{};                           // decoder copy run at read time
+  double rx_last_arrival = 0;
+  double rx_msg_end_s = 0;                          // last byte of the message being handled
+  double master_last_s = -kNever;                   // last byte the master put on the bus
+  std::deque<TxMsg> txq;                            // replies on (or queued for) the line
+  double line_free_s = 0;                           // the return line is free from
+  bool tx_blocked = false;                          // the pty is full: wait for POLLOUT
   // lockstep / replies
   std::vector<Job> jobs;
   uint16_t marked = 0;
@@ -217,8 +241,9 @@ struct Sim::Impl {
   }
 
   // ------------------------------------------------------------------ replies
-  // Encodes a burst of replies onto the line, through the reply faults.
-  void send_msgs(uint8_t addr, const std::vector<rs_msg_t>& msgs) {
+  // Encodes a burst of replies onto the line, through the reply faults. Realtime: the burst
+  // starts at start_s or when the line is free, one byte per byte time.
+  void send_msgs(uint8_t addr, const std::vector<rs_msg_t>& msgs, double start_s = 0) {
     const int joint = rs_addr_is_joint(addr) ? addr - RS_ADDR_JOINT_FIRST : -1;
     const double drop = faults.reply_rate(FaultSpec::kDrop, joint);
     const double corrupt = faults.reply_rate(FaultSpec::kCorrupt, joint);
@@ -231,32 +256,143 @@ struct Sim::Impl {
       size_t n = 0;
       if (rs_frame_encode(static_cast<rs_framing_t>(opt.framing), &m, buf, sizeof buf, &n) != RS_OK) continue;
       if (corrupt > 0) stats.bytes_corrupted += faults.corrupt(corrupt, buf, n);
-      // An idle line starts sending now.
-      if (opt.mode == SimMode::kRealtime && tx_head >= tx.size()) tx_free_at = std::max(tx_free_at, mono_s());
-      tx.insert(tx.end(), buf, buf + n);
       ++stats.msgs_tx;
+      if (realtime_link()) {
+        TxMsg t;
+        t.start_s = std::max(start_s, line_free_s);
+        t.n = static_cast<uint8_t>(n);
+        t.done = 0;
+        std::memcpy(t.b, buf, n);
+        line_free_s = t.start_s + static_cast<double>(n) * byte_s;
+        txq.push_back(t);
+        continue;
+      }
+      tx.insert(tx.end(), buf, buf + n);
     }
   }
 
-  void emit(Job& jb) {
+  void emit(Job& jb, double start_s = 0) {
     if (jb.prebuilt) {
-      send_msgs(jb.addr, jb.msgs);
+      send_msgs(jb.addr, jb.msgs, start_s);
     } else {
       std::vector<rs_msg_t> msgs;
       dispatch.motion_replies(jb.addr, jb.cmd, jb.extended, &msgs);
-      send_msgs(jb.addr, msgs);
+      send_msgs(jb.addr, msgs, start_s);
     }
   }
 
-  // Lockstep: due jobs after the cycle count; realtime: due jobs by time.
+  // Lockstep (and no-link realtime, which has no clock): due jobs after the cycle count.
   void flush_due() {
     std::vector<Job> keep;
     for (Job& jb : jobs) {
-      const bool due = opt.mode == SimMode::kLockstep ? jb.due_cycle <= stats.cycles : jb.due_s <= now() + 1e-12;
-      if (due) emit(jb);
+      if (jb.due_cycle <= stats.cycles) emit(jb);
       else keep.push_back(std::move(jb));
     }
     jobs.swap(keep);
+  }
+
+  // ------------------------------------------------------------------ realtime timing
+  // Realtime over the pty: replies are timed by bytes on a modelled bus, not by physics
+  // steps; the physics keeps its own stepping and answers with its latest state.
+  bool realtime_link() const { return opt.mode == SimMode::kRealtime && !opt.no_link; }
+
+  // The reply that goes on the line next and the time it may start. Half duplex: the lowest
+  // address first, one turnaround latency after the master's last byte (a master still
+  // talking defers it), then back to back. Full duplex: in the order they became ready,
+  // each one latency after its own command. Either way one talker on the return line.
+  bool next_reply(size_t* idx, double* t_s) const {
+    if (jobs.empty()) return false;
+    size_t best = 0;
+    for (size_t k = 1; k < jobs.size(); ++k) {
+      const bool better = opt.duplex == Duplex::kHalf ? jobs[k].addr < jobs[best].addr
+                                                      : jobs[k].ready_s < jobs[best].ready_s;
+      if (better) best = k;
+    }
+    const Job& jb = jobs[best];
+    const double ready = opt.duplex == Duplex::kHalf ? master_last_s + jb.lat_s : jb.ready_s;
+    *idx = best;
+    *t_s = std::max(ready, line_free_s);
+    return true;
+  }
+
+  // Runs every event due by `wall` in time order: physics steps (ending at t0 + now + dt),
+  // received bytes (at their arrival), reply starts. On a tie the physics goes first, so a
+  // command or reply sees the latest state. Returns false if it stopped at its guard.
+  bool advance_realtime(double wall) {
+    const double dt = arm.dt_s();
+    for (int guard = 0; guard < 2000; ++guard) {
+      const double t_ph = t0_wall + now() + dt;
+      const double t_rx = rx_bytes.empty() ? kNever : rx_bytes.front().t_s;
+      size_t ji = 0;
+      double t_job = kNever;
+      if (!next_reply(&ji, &t_job)) t_job = kNever;
+      if (std::min(t_ph, std::min(t_rx, t_job)) > wall + 1e-12) return true;
+      if (t_ph <= t_rx && t_ph <= t_job) {
+        step_physics();
+      } else if (t_rx <= t_job) {
+        const RxByte rb = rx_bytes.front();
+        rx_bytes.pop_front();
+        if (opt.duplex == Duplex::kHalf && !txq.empty() && txq.back().start_s + txq.back().n * byte_s > rb.t_s)
+          ++stats.bus_collisions;  // the master talks while a reply is on the line
+        master_last_s = rb.t_s;
+        rx_msg_end_s = rb.t_s;
+        decode_bytes(&rb.b, 1);
+      } else {
+        Job jb = std::move(jobs[ji]);
+        jobs.erase(jobs.begin() + static_cast<long>(ji));
+        emit(jb, t_job);
+      }
+    }
+    return false;
+  }
+
+  // The next moment the loop has work: a physics step, a received message complete, a reply
+  // start, the end of the reply message being sent (whole messages are handed to the pty
+  // when their last bit would have left; bytes in between only when woken anyway).
+  double next_wake_realtime() const {
+    double next = t0_wall + now() + arm.dt_s();
+    for (const RxByte& rb : rx_bytes) {
+      if (rb.completes) {
+        next = std::min(next, rb.t_s);
+        break;
+      }
+    }
+    size_t ji = 0;
+    double t_job = 0;
+    if (next_reply(&ji, &t_job)) next = std::min(next, t_job);
+    if (!txq.empty() && !tx_blocked) next = std::min(next, txq.front().start_s + txq.front().n * byte_s);
+    return next;
+  }
+
+  // Hands the pty every reply byte whose last bit has left by `wall`, in one write.
+  void write_tx_realtime(double wall) {
+    if (txq.empty() || tx_blocked) return;
+    uint8_t buf[4096];
+    size_t len = 0;
+    for (const TxMsg& m : txq) {
+      const double can = std::floor((wall - m.start_s) / byte_s + 1e-9);
+      const size_t upto = static_cast<size_t>(std::max(0.0, std::min(can, static_cast<double>(m.n))));
+      if (upto <= m.done || len + (upto - m.done) > sizeof buf) break;
+      std::memcpy(buf + len, m.b + m.done, upto - m.done);
+      len += upto - m.done;
+      if (upto < m.n) break;
+    }
+    if (len == 0) return;
+    const ssize_t w = ::write(master, buf, len);
+    if (w < 0) {
+      if (errno == EAGAIN || errno == EINTR) tx_blocked = true;
+      else txq.clear();  // nobody can read them
+      return;
+    }
+    size_t left = static_cast<size_t>(w);
+    while (left > 0 && !txq.empty()) {
+      TxMsg& m = txq.front();
+      const size_t take = std::min(left, static_cast<size_t>(m.n - m.done));
+      m.done = static_cast<uint8_t>(m.done + take);
+      left -= take;
+      if (m.done == m.n) txq.pop_front();
+    }
+    if (static_cast<size_t>(w) < len) tx_blocked = true;
   }
 
   void close_cycle() {
@@ -303,8 +439,8 @@ struct Sim::Impl {
       jb.addr = a;
       jb.cmd = m.cmd;
       const double late_us = faults.late_us(idx);
-      const double lat_s = (opt.reply_latency_us[idx] + late_us) * 1e-6;
-      jb.due_s = now() + lat_s;
+      jb.lat_s = (opt.reply_latency_us[idx] + late_us) * 1e-6;
+      jb.ready_s = rx_msg_end_s + jb.lat_s;
       const uint64_t late_cycles =
           static_cast<uint64_t>(std::ceil(late_us * 1e-6 / opt.bus_period_s - 1e-9));
       if (motion) {
@@ -373,8 +509,12 @@ struct Sim::Impl {
     return true;
   }
 
-  // Writes what the pacing allows; returns false on a hard error.
+  // Lockstep and no-link: writes every encoded byte at once (logical time, no pacing).
   void write_tx(double wall_now) {
+    if (realtime_link()) {
+      write_tx_realtime(wall_now);
+      return;
+    }
     if (tx_head >= tx.size()) {
       tx.clear();
       tx_head = 0;
@@ -386,19 +526,9 @@ struct Sim::Impl {
       tx_head = 0;
       return;
     }
-    size_t allow = tx.size() - tx_head;
-    if (opt.mode == SimMode::kRealtime) {
-      // The line carries one byte per byte_s from tx_free_at on; a byte is handed to the pty
-      // when its last bit would have left, so the client sees it no earlier than on a wire.
-      const double can = std::floor((wall_now - tx_free_at) / byte_s + 1e-9);
-      allow = std::min(allow, static_cast<size_t>(std::max(0.0, can)));
-    }
-    if (allow == 0) return;
+    const size_t allow = tx.size() - tx_head;
     const ssize_t w = ::write(master, tx.data() + tx_head, allow);
-    if (w > 0) {
-      tx_head += static_cast<size_t>(w);
-      tx_free_at += static_cast<double>(w) * byte_s;
-    }
+    if (w > 0) tx_head += static_cast<size_t>(w);
     if (tx_head >= tx.size()) {
       tx.clear();
       tx_head = 0;
@@ -417,10 +547,14 @@ struct Sim::Impl {
           decode_bytes(buf, static_cast<size_t>(n));
         } else {
           for (ssize_t k = 0; k < n; ++k) {
-            // The bytes came over a line at the configured baud: each arrives one byte time
-            // after the previous one at the earliest.
-            rx_last_arrival = std::max(wall_now, rx_last_arrival + byte_s);
-            rx_bytes.emplace_back(buf[k], rx_last_arrival);
+            // The bytes came over a line at the configured baud: a byte read now started
+            // now at the earliest and each one follows the one before, so its last bit is
+            // in one byte time later. The decoder copy marks the bytes that complete a
+            // message: the loop wakes for those, not for every byte.
+            rx_last_arrival = std::max(wall_now, rx_last_arrival) + byte_s;
+            rs_msg_t m;
+            const bool completes = rs_stream_push(&rx_ahead, buf[k], &m);
+            rx_bytes.push_back(RxByte{buf[k], completes, rx_last_arrival});
           }
         }
         // A short read emptied the pty: what comes later is seen by the next poll, so the
@@ -513,6 +647,7 @@ bool Sim::init(const SimOptions& opt, std::string* err) {
   }
   I.dispatch.configure(I.codec, opt.torque_sign_flip);
   rs_stream_init(&I.rx, static_cast<rs_framing_t>(opt.framing));
+  rs_stream_init(&I.rx_ahead, static_cast<rs_framing_t>(opt.framing));
   I.byte_s = 10.0 / static_cast<double>(opt.baud);
   if (!opt.record_path.empty() && !I.record.open(opt.record_path, err)) return false;
   if (!opt.lcm_url.empty()) {
@@ -543,26 +678,23 @@ int Sim::run() {
   Impl& I = *impl_;
   if (I.opt.no_link || I.master < 0) return 1;
   const bool lock = I.opt.mode == SimMode::kLockstep;
+  // Realtime: a sleep should end when the next byte is due, not up to the default 50 us
+  // of timer slack later.
+  if (!lock) prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
   I.t0_wall = mono_s();
-  const double dt = I.arm.dt_s();
   const double spin_s = std::max(0.0, I.opt.lockstep_spin_us) * 1e-6;
   int rc = 0;
   while (!stop_.load()) {
     if (I.opt.duration_s > 0 && I.now() + 1e-12 >= I.opt.duration_s) break;
     double wall = mono_s();
-    // Wait for bytes (or the next physics step / byte slot in realtime).
+    // Wait for bytes (or, in realtime, the next event of the bus model or the physics).
     double timeout_s = lock ? 0.05 : 0.0;
     if (!lock) {
-      const double sim_wall = wall - I.t0_wall;
-      double next = I.now() + dt;
-      if (I.tx_head < I.tx.size()) next = std::min(next, (I.tx_free_at - I.t0_wall) + I.byte_s);
-      if (!I.rx_bytes.empty()) next = std::min(next, I.rx_bytes.front().second - I.t0_wall);
-      for (const Job& jb : I.jobs) next = std::min(next, jb.due_s);
-      timeout_s = std::max(0.0, next - sim_wall);
+      timeout_s = std::max(0.0, I.next_wake_realtime() - wall);
     } else if (I.partial) {
       timeout_s = std::max(0.0, std::min(0.05, I.last_rx_wall + I.opt.lockstep_idle_ms * 1e-3 - wall));
     }
-    pollfd p{I.master, POLLIN, 0};
+    pollfd p{I.master, static_cast<short>(POLLIN | (I.tx_blocked ? POLLOUT : 0)), 0};
     int pr = 0;
     if (lock && spin_s > 0) {
       // Opt-in busy poll: the client's next bytes usually come within tens of us, and a
@@ -588,6 +720,8 @@ int Sim::run() {
     }
     wall = mono_s();
     if (pr > 0) {
+      if (p.revents & (POLLOUT | POLLHUP)) I.tx_blocked = false;
+      if (!lock && (p.revents & POLLHUP)) I.txq.clear();  // no reader for them
       if (!I.read_rx(wall, p.revents)) {
         if (lock) break;  // the client closed the port
       }
@@ -605,25 +739,11 @@ int Sim::run() {
       I.write_tx(wall);
       continue;
     }
-    // Realtime: physics follows the wall clock; bytes are handled when they have arrived.
-    const double sim_wall = wall - I.t0_wall;
-    int guard = 0;
-    while (I.now() + dt <= sim_wall + 1e-12 && guard++ < 200) {
-      while (!I.rx_bytes.empty() && I.rx_bytes.front().second - I.t0_wall <= I.now()) {
-        const uint8_t b = I.rx_bytes.front().first;
-        I.rx_bytes.pop_front();
-        I.decode_bytes(&b, 1);
-      }
-      I.flush_due();
-      I.step_physics();
-    }
-    while (!I.rx_bytes.empty() && I.rx_bytes.front().second - I.t0_wall <= I.now()) {
-      const uint8_t b = I.rx_bytes.front().first;
-      I.rx_bytes.pop_front();
-      I.decode_bytes(&b, 1);
-    }
-    I.flush_due();
+    // Realtime: replies already on the line first (they are due), then every event up to
+    // now in time order, then what those put on the line.
     I.write_tx(wall);
+    I.advance_realtime(wall);
+    I.write_tx(mono_s());
   }
   // One last truth sample at exit: non-motion commands (0x203 back to position
   // mode at the end of a client's stop) close no cycle, so without it the

@@ -29,3 +29,10 @@ if(TARGET jaco::hostsim_lib AND TARGET jaco::model_double)
   jaco_add_test(NAME hostsim_arm_constants SOURCES test_hostsim_arm_constants.cpp
     LIBS jaco::hostsim_lib jaco::model_double LABELS hostsim TIMEOUT 60)
 endif()
+if(TARGET jaco::hostsim_lib AND TARGET jaco-hostsim)
+  jaco_add_test(NAME hostsim_timing SOURCES test_hostsim_timing.cpp
+    LIBS jaco::hostsim_lib jaco::rs485_proto LABELS hostsim TIMEOUT 60)
+  target_include_directories(test_hostsim_timing PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(test_hostsim_timing PRIVATE JACO_HOSTSIM_EXE="$<TARGET_FILE:jaco-hostsim>")
+  add_dependencies(test_hostsim_timing jaco-hostsim)
+endif()

@@ -23,6 +23,12 @@ namespace hostsim {
 
 enum class SimMode { kRealtime, kLockstep };
 
+/// Realtime reply timing on the modelled bus (docs/hostsim.md "Reply timing"). Half: one
+/// talker at a time, the replies follow the master's last byte after one turnaround latency,
+/// back to back in address order. Full: each actuator answers one latency after its own
+/// command, while the master may still be sending. Lockstep timing is logical in both.
+enum class Duplex { kHalf, kFull };
+
 struct SimOptions {
   std::string link_path;                  ///< symlink to the pty slave (required unless no_link)
   bool no_link = false;                   ///< tests/benchmarks: no pty, feed bytes directly
@@ -46,6 +52,7 @@ struct SimOptions {
   std::string record_path;                ///< JSON lines, one per received command
   double bus_period_s = 0.002;            ///< lockstep: physics per completed cycle
   std::array<double, 9> reply_latency_us{100, 100, 100, 100, 100, 100, 100, 100, 100};
+  Duplex duplex = Duplex::kHalf;          ///< realtime reply timing
   uint16_t cycle_set = 0x3F;              ///< bit j: joint j must be commanded to close a cycle
   double lockstep_idle_ms = 100;          ///< close a partial cycle after this link idle time
   /// Lockstep: poll the pty without sleeping for up to this long before blocking in ppoll.
@@ -66,6 +73,9 @@ struct SimStats {
   uint64_t msgs_rx = 0, msgs_tx = 0, msgs_ignored = 0, replies_dropped = 0, bytes_corrupted = 0;
   uint64_t cycles = 0, idle_closed_cycles = 0, steps = 0, bytes_skipped = 0;
   uint64_t silent_swallowed = 0, bad_position_words = 0;
+  /// Realtime, half duplex: master bytes that arrived while a reply was on the line (a
+  /// collision on a real half-duplex bus; the simulator still answers both).
+  uint64_t bus_collisions = 0;
   double render_ms_total = 0;
   uint64_t frames = 0;
 };
