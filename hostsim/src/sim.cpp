@@ -315,6 +315,13 @@ struct Sim::Impl {
     return true;
   }
 
+  // Half duplex: a received byte that started on the line before the reply could start
+  // means the master is still talking (a turnaround shorter than a byte time must not slip
+  // in between two of its bytes): the reply waits until that byte is in.
+  bool master_talking_at(double t_s) const {
+    return opt.duplex == Duplex::kHalf && !rx_bytes.empty() && rx_bytes.front().t_s - byte_s < t_s;
+  }
+
   // Runs every event due by `wall` in time order: physics steps (ending at t0 + now + dt),
   // received bytes (at their arrival), reply starts. On a tie the physics goes first, so a
   // command or reply sees the latest state. Returns false if it stopped at its guard.
@@ -325,7 +332,7 @@ struct Sim::Impl {
       const double t_rx = rx_bytes.empty() ? kNever : rx_bytes.front().t_s;
       size_t ji = 0;
       double t_job = kNever;
-      if (!next_reply(&ji, &t_job)) t_job = kNever;
+      if (!next_reply(&ji, &t_job) || master_talking_at(t_job)) t_job = kNever;
       if (std::min(t_ph, std::min(t_rx, t_job)) > wall + 1e-12) return true;
       if (t_ph <= t_rx && t_ph <= t_job) {
         step_physics();
@@ -359,7 +366,7 @@ struct Sim::Impl {
     }
     size_t ji = 0;
     double t_job = 0;
-    if (next_reply(&ji, &t_job)) next = std::min(next, t_job);
+    if (next_reply(&ji, &t_job)) next = std::min(next, master_talking_at(t_job) ? rx_bytes.front().t_s : t_job);
     if (!txq.empty() && !tx_blocked) next = std::min(next, txq.front().start_s + txq.front().n * byte_s);
     return next;
   }

@@ -107,10 +107,12 @@ TEST(TimingHalfDuplex, RepliesFollowTheMastersLastByteInAddressOrder) {
   EXPECT_LT(r.got.back().t_s, r.write_t_s.back() + 2.0);
 }
 
-// Half duplex with a single write: the same, at the wire time of 120 bytes at 115200 baud
-// (10.4 ms) plus the turnaround, plus the first reply's own 20 bytes.
+// Half duplex with a single write: the same, after the wire time of 120 bytes at 9600 baud
+// (125 ms) plus the turnaround, plus the first reply's own 20 bytes. The turnaround (0.5 ms)
+// is shorter than a byte (1.04 ms): a reply must still not slip in between two bytes of the
+// master's.
 TEST(TimingHalfDuplex, OneBurstIsAnsweredAfterItsWireTime) {
-  SimRunner run(realtime(hostsim::Duplex::kHalf, 1000, 115200));
+  SimRunner run(realtime(hostsim::Duplex::kHalf, 500, 9600));
   std::string err;
   ASSERT_TRUE(run.start(&err)) << err;
   Client c;
@@ -118,10 +120,32 @@ TEST(TimingHalfDuplex, OneBurstIsAnsweredAfterItsWireTime) {
   const SlowRound r = slow_round(c, kDown, 0);
   ASSERT_EQ(r.got.size(), 6u);
   EXPECT_EQ(sources(r), kUp);
-  const double byte_s = 10.0 / 115200;
-  EXPECT_GE(r.got.front().t_s, 120 * byte_s + 0.001 + 20 * byte_s);
-  EXPECT_GE(r.got.back().t_s, 240 * byte_s + 0.001) << "six replies back to back after the turnaround";
+  const double byte_s = 10.0 / 9600;
+  EXPECT_GE(r.got.front().t_s, 120 * byte_s + 0.0005 + 20 * byte_s);
+  EXPECT_GE(r.got.back().t_s, 240 * byte_s + 0.0005) << "six replies back to back after the turnaround";
   EXPECT_EQ(run.sim().stats().bus_collisions, 0u);
+}
+
+// A command with three replies (0x14): they follow each other on the line, one message
+// time each, not all at once.
+TEST(TimingHalfDuplex, ABurstOfRepliesIsPacedMessageByMessage) {
+  SimRunner run(realtime(hostsim::Duplex::kHalf, 1000, 9600));
+  std::string err;
+  ASSERT_TRUE(run.start(&err)) << err;
+  Client c;
+  ASSERT_TRUE(c.open(run.link(), RS_FRAMING_RAW));
+  const Clock::time_point t0 = Clock::now();
+  ASSERT_TRUE(c.send(pos_torque(kJ0 + 2, 0.0f, 0.0f)));
+  std::vector<double> t;
+  while (t.size() < 3 && since(t0) < 3.0)
+    for (const rs_msg_t& m : c.recv(1, 0.05)) {
+      EXPECT_EQ(m.src, kJ0 + 2);
+      t.push_back(since(t0));
+    }
+  ASSERT_EQ(t.size(), 3u);
+  const double byte_s = 10.0 / 9600;
+  EXPECT_GE(t[0], 40 * byte_s + 0.001);
+  EXPECT_GE(t[2], 80 * byte_s + 0.001) << "the three replies share one line";
 }
 
 // Full duplex: each actuator answers one latency after its own command, so a client that
@@ -141,10 +165,14 @@ TEST(TimingFullDuplex, EachReplyFollowsItsOwnCommand) {
     EXPECT_GE(r.got[k].t_s, r.write_t_s[k] + 0.001) << "reply " << k << " before its command plus latency";
 }
 
-// Full duplex, one burst in reverse address order: still command order (contrast with the
-// half-duplex test above), and the return line carries one reply at a time.
+// Full duplex, one burst in reverse address order at 9600 baud (a message is 20.8 ms on
+// the wire): still command order (contrast with the half-duplex test above), the return
+// line carries one reply at a time, and the first reply is in while the master's burst is
+// still on the wire (46.7 ms against 125 ms: a margin no scheduler hiccup of a loaded
+// machine should eat). The latency (5 ms) is longer than a byte time, so only full duplex
+// can answer before the master's last byte.
 TEST(TimingFullDuplex, OneBurstKeepsCommandOrder) {
-  SimRunner run(realtime(hostsim::Duplex::kFull, 1000, 115200));
+  SimRunner run(realtime(hostsim::Duplex::kFull, 5000, 9600));
   std::string err;
   ASSERT_TRUE(run.start(&err)) << err;
   Client c;
@@ -152,9 +180,10 @@ TEST(TimingFullDuplex, OneBurstKeepsCommandOrder) {
   const SlowRound r = slow_round(c, kDown, 0);
   ASSERT_EQ(r.got.size(), 6u);
   EXPECT_EQ(sources(r), kDown);
-  const double byte_s = 10.0 / 115200;
-  EXPECT_GE(r.got.front().t_s, 20 * byte_s + 0.001 + 20 * byte_s) << "first command, latency, first reply";
-  EXPECT_GE(r.got.back().t_s, 140 * byte_s + 0.001) << "the sixth command's end, latency and its reply";
+  const double byte_s = 10.0 / 9600;
+  EXPECT_GE(r.got.front().t_s, 20 * byte_s + 0.005 + 20 * byte_s) << "first command, latency, first reply";
+  EXPECT_LT(r.got.front().t_s, 120 * byte_s) << "the first reply waited for the master's last byte";
+  EXPECT_GE(r.got.back().t_s, 140 * byte_s + 0.005) << "the sixth command's end, latency and its reply";
 }
 
 // The duplex mode is realtime timing only: lockstep gives the same bytes in both.
