@@ -366,7 +366,8 @@ struct Sim::Impl {
     }
     size_t ji = 0;
     double t_job = 0;
-    if (next_reply(&ji, &t_job)) next = std::min(next, master_talking_at(t_job) ? rx_bytes.front().t_s : t_job);
+    // A reply the master's queued bytes hold back cannot start before the last of them is in.
+    if (next_reply(&ji, &t_job)) next = std::min(next, master_talking_at(t_job) ? rx_bytes.back().t_s : t_job);
     if (!txq.empty() && !tx_blocked) next = std::min(next, txq.front().start_s + txq.front().n * byte_s);
     return next;
   }
