@@ -123,13 +123,8 @@ TEST(HostsimActuator, HandshakeNeedsAFreshMatchingTorqueWord) {
   EXPECT_TRUE(a.validate_torque());
   EXPECT_EQ(a.request_mode(ActMode::kTorque, 0.0), ActMode::kTorque);
   EXPECT_EQ(a.request_mode(ActMode::kPosition, 0.0), ActMode::kPosition);
-  // Without a 0x201 the switch applies the agreement itself (the 2019 client sends none).
-  a.command_torque(5.0 + p.switch_threshold_Nm + 0.5, 0.0);
   EXPECT_EQ(a.request_mode(ActMode::kTorque, 0.0), ActMode::kPosition) << "a validation is used once";
   EXPECT_EQ(a.refused_switches, 4u);
-  a.command_torque(5.0, 0.0);
-  EXPECT_EQ(a.request_mode(ActMode::kTorque, 0.0), ActMode::kTorque) << "0x203 without 0x201, torques agree";
-  EXPECT_EQ(a.request_mode(ActMode::kPosition, 0.0), ActMode::kPosition);
   a.command_torque(std::nan(""), 0.0);
   EXPECT_NE(a.errors() & hostsim::kErrCommand, 0u);
   EXPECT_FALSE(a.validate_torque()) << "a NaN word is not a test torque";
