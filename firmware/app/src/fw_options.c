@@ -98,10 +98,7 @@ size_t fw_options_keys(fw_options *o, port_cfg_key_t *keys, size_t cap)
   FW_ADD(type, k_joint_sections[j], key, NULL, o->field[j], lo, hi, help)
 #define FW_AXES_BEGIN for (int i = 0; i < 3; i++) {
 #define FW_AXES_END }
-#define FW_JOINTS_BEGIN                  \
-  for (int j = 0; j < JC_NJ; j++) {      \
-    const bool big = JC_ARM_IS_BIG(j);   \
-    (void)big;
+#define FW_JOINTS_BEGIN for (int j = 0; j < JC_NJ; j++) {
 #define FW_JOINTS_END }
 #include "fw_options_table.h"
 #undef FW_ADD

@@ -11,7 +11,7 @@
  *            one key per task axis between FW_AXES_BEGIN/END: key_pre "x" key_post, ...
  *   FW_JOINT(type, key, field, conv, core, lo, hi, def, help)
  *            one key per joint, in [joint1]..[joint6], between FW_JOINTS_BEGIN/END;
- *            lo/hi may use `big` (joints 1-3) and `j` (0-based joint)
+ *            lo/hi may use `j` (0-based joint; jaco/arm.h has the per-joint limits)
  *
  *   type   DBL double in [lo, hi]; INT int in [lo, hi]; U32 uint32_t in [lo, hi];
  *          BOOL bool; NAMES int index into the NULL-terminated list hi;
@@ -268,14 +268,14 @@ FW_JOINT(DBL, "kd", kd_1_s, SAME, gains.kd_1_s, 0, 1e4, -,
 FW_JOINT(DBL, "amplitude_deg", amplitude_deg, DEG, traj.amplitude_rad, -90, 90, -,
          "sinusoid amplitude A (eq 5.3), deg; sign = direction")
 FW_JOINT(DBL, "tau_max_Nm", tau_max_Nm, SAME, limits.tau_max_Nm,
-         0.01, big ? JC_ARM_PEAK_TORQUE_BIG_NM : JC_ARM_PEAK_TORQUE_SMALL_NM, -,
+         0.01, JC_ARM_PEAK_TORQUE_NM(j), -,
          "|torque command| bound, Nm (peak 30.5 joints 1-3, 6.8 joints 4-6)")
 FW_JOINT(DBL, "tau_rate_Nm_s", tau_rate_Nm_s, PER_CYCLE, limits.tau_rate_Nm_per_cycle, 0.01, 1e5, -,
          "|torque command| rate bound, Nm/s")
 /* The bound sits 0.05 deg/s above the no-load speed: the default, converted to rad/s
  * and back, must pass. */
 FW_JOINT(DBL, "qd_max_deg_s", qd_max_deg_s, DEG, limits.qd_max_rad_s,
-         0.01, (big ? JC_ARM_NO_LOAD_SPEED_BIG_DPS : JC_ARM_NO_LOAD_SPEED_SMALL_DPS) + 0.05, -,
+         0.01, JC_ARM_NO_LOAD_SPEED_DPS(j) + 0.05, -,
          "|joint velocity| above it faults, deg/s (no-load speed 73.2 / 121.8)")
 /* The actuators' own software range after start-up, +-27.7 turns (Appendix E/F);
  * converted with the joint map by jc_config_set_position_limits_robot_deg. */
@@ -292,7 +292,7 @@ FW_JOINT(DBL, "fric_coulomb_Nm", fric_coulomb_Nm, SAME, gains.fric_coulomb_Nm, 0
 FW_JOINT(DBL, "fric_viscous_Nms_rad", fric_viscous_Nms_rad, SAME, gains.fric_viscous_Nms_rad, 0, 100, -,
          "viscous friction feed-forward Fv, Nm s/rad")
 FW_JOINT(DBL, "gravity_meas_max_dev_Nm", gravity_meas_max_dev_Nm, SAME, gravity_meas_max_dev_Nm,
-         0, big ? JC_ARM_PEAK_TORQUE_BIG_NM : JC_ARM_PEAK_TORQUE_SMALL_NM, -,
+         0, JC_ARM_PEAK_TORQUE_NM(j), -,
          "start-up: |measured - g(q)| above it is GRAVITY_MISMATCH, Nm")
 FW_JOINT(DBL, "armature_kgm2", armature_kgm2, SAME, gains.armature_kgm2, 0, 10, -,
          "reflected rotor inertia added to M(q) (ct_joint_pd, hold, nullspace_dyn, posture_ref), kg m^2")

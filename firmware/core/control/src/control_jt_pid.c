@@ -34,11 +34,11 @@ void jc_ctrl_gains_default_task(jc_ctrl_gains *g) {
   memcpy(g->pr_kv_1_s, kv, sizeof(kv));
   /* 80 % of the no-load speeds (Appendix F: 12.2 rpm K-75+, 20.3 rpm K-58). */
   for (unsigned j = 0; j < JC_NJ; ++j)
-    g->pr_qd_max_rad_s[j] = 0.8 * (j < 3 ? JC_ARM_NO_LOAD_SPEED_BIG_DPS : JC_ARM_NO_LOAD_SPEED_SMALL_DPS) * JC_PI / 180.0;
+    g->pr_qd_max_rad_s[j] = 0.8 * JC_ARM_NO_LOAD_SPEED_DPS(j) * JC_PI / 180.0;
   /* 60 N at the flange is ~15 Nm on the shoulder (half the K-75+ peak); 6 Nm is
    * just below the K-58 peak of 6.8 Nm. */
   for (unsigned j = 0; j < JC_NJ; ++j) {
-    g->jt_qd_soft_rad_s[j] = 0.8 * (j < 3 ? JC_ARM_NO_LOAD_SPEED_BIG_DPS : JC_ARM_NO_LOAD_SPEED_SMALL_DPS) * JC_PI / 180.0;
+    g->jt_qd_soft_rad_s[j] = 0.8 * JC_ARM_NO_LOAD_SPEED_DPS(j) * JC_PI / 180.0;
     g->jt_kd_soft_Nms_rad[j] = j < 3 ? 2.0 : 0.5; /* wrist: 0.5 / 0.012 kg m^2 = 40 1/s */
   }
   g->jt_f_max_N = 60.0;

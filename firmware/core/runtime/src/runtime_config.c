@@ -166,7 +166,7 @@ static const char *check_config(const jc_config *c) {
   for (unsigned j = 0; j < JC_NJ; ++j) {
     if (!jcu_is_finite_f(c->torque_safety_max_Nm[j]) || c->torque_safety_max_Nm[j] <= 0.0f ||
         /* float32 on the wire: 6.8 rounds up to 6.8000002, allow that rounding */
-        (double)c->torque_safety_max_Nm[j] > (j < 3u ? JC_ARM_PEAK_TORQUE_BIG_NM : JC_ARM_PEAK_TORQUE_SMALL_NM) * (1.0 + 1e-6))
+        (double)c->torque_safety_max_Nm[j] > JC_ARM_PEAK_TORQUE_NM(j) * (1.0 + 1e-6))
       return "torque_safety_max_Nm";
     /* The actuator's own cap (0x208) must not be below ours, or a command the
      * limits allow is clamped there and reported as error 9. */

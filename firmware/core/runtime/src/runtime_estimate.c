@@ -5,9 +5,8 @@
 #include "runtime_internal.h"
 
 bool jc_rt_plausible(const jc_runtime *rt, unsigned j, const rs_motion_state_t *ms) {
-  const bool big = JC_ARM_IS_BIG(j);
-  const double v_max_deg_s = 3.0 * (big ? JC_ARM_NO_LOAD_SPEED_BIG_DPS : JC_ARM_NO_LOAD_SPEED_SMALL_DPS);  /* 3x the no-load speed */
-  const double tau_max_Nm = 3.0 * (big ? JC_ARM_PEAK_TORQUE_BIG_NM : JC_ARM_PEAK_TORQUE_SMALL_NM);
+  const double v_max_deg_s = 3.0 * JC_ARM_NO_LOAD_SPEED_DPS(j);  /* 3x the no-load speed */
+  const double tau_max_Nm = 3.0 * JC_ARM_PEAK_TORQUE_NM(j);
   const double v = (double)ms->velocity_degps, t = (double)ms->torque_Nm;
   if (v > v_max_deg_s || v < -v_max_deg_s || t > tau_max_Nm || t < -tau_max_Nm) return false;
   if (rt->est.have_state && rt->est.q_sample_cycle[j] != 0u) {

@@ -9,13 +9,12 @@ static double clamp(double x, double lo, double hi) { return x < lo ? lo : (x > 
 void jc_limits_default(jc_limits_cfg *cfg) {
   for (unsigned j = 0; j < JC_NJ; ++j) {
     bool big = JC_ARM_IS_BIG(j);
-    cfg->tau_max_Nm[j] = big ? JC_ARM_PEAK_TORQUE_BIG_NM : JC_ARM_PEAK_TORQUE_SMALL_NM;
+    cfg->tau_max_Nm[j] = JC_ARM_PEAK_TORQUE_NM(j);
     /* 0.5 Nm per 2 ms cycle = 250 Nm/s: a full peak swing of a big joint in
      * 0.12 s, fast enough for the sinusoid (its torques change by < 0.05 Nm a
      * cycle), slow enough that one bad cycle cannot kick the arm. */
     cfg->tau_rate_Nm_per_cycle[j] = big ? 0.5 : 0.25;
-    cfg->qd_max_rad_s[j] =
-        (big ? JC_ARM_NO_LOAD_SPEED_BIG_DPS : JC_ARM_NO_LOAD_SPEED_SMALL_DPS) * JC_DEG2RAD;
+    cfg->qd_max_rad_s[j] = JC_ARM_NO_LOAD_SPEED_DPS(j) * JC_DEG2RAD;
     /* The actuators' own software range after start-up: +-27.7 turns
      * (Appendix E/F); they report unwrapped angles, never folded. */
     cfg->q_min_rad[j] = -174.0;  /* 27.7 turns = 174.05 rad, rounded in */
@@ -31,7 +30,7 @@ void jc_limits_default(jc_limits_cfg *cfg) {
 
 int jc_limits_validate(const jc_limits_cfg *cfg) {
   for (unsigned j = 0; j < JC_NJ; ++j) {
-    double peak = j < 3u ? JC_ARM_PEAK_TORQUE_BIG_NM : JC_ARM_PEAK_TORQUE_SMALL_NM;
+    double peak = JC_ARM_PEAK_TORQUE_NM(j);
     if (!jcu_is_finite(cfg->tau_max_Nm[j]) || cfg->tau_max_Nm[j] <= 0.0 || cfg->tau_max_Nm[j] > peak)
       return 1;
     if (!jcu_is_finite(cfg->tau_rate_Nm_per_cycle[j]) || cfg->tau_rate_Nm_per_cycle[j] <= 0.0)

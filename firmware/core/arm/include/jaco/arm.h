@@ -31,6 +31,10 @@
 #define JC_ARM_NO_LOAD_SPEED_BIG_DPS 73.2
 #define JC_ARM_NO_LOAD_SPEED_SMALL_DPS 121.8
 
+/* Joint j's (0-based) peak torque, Nm, and no-load speed, deg/s: the size picked once here. */
+#define JC_ARM_PEAK_TORQUE_NM(j) (JC_ARM_IS_BIG(j) ? JC_ARM_PEAK_TORQUE_BIG_NM : JC_ARM_PEAK_TORQUE_SMALL_NM)
+#define JC_ARM_NO_LOAD_SPEED_DPS(j) (JC_ARM_IS_BIG(j) ? JC_ARM_NO_LOAD_SPEED_BIG_DPS : JC_ARM_NO_LOAD_SPEED_SMALL_DPS)
+
 /* Appendix F: harmonic-drive ratios and output position sensor resolution (counts a turn). */
 #define JC_ARM_GEAR_RATIO_BIG 160.0
 #define JC_ARM_GEAR_RATIO_SMALL 110.0
