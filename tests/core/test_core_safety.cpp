@@ -65,6 +65,22 @@ TEST(CoreSafety, ValidateRejectsAbovePeakNanAndEmptyRanges) {
   EXPECT_EQ(jc_limits_validate(&c), 5);
 }
 
+TEST(CoreSafety, PositionOutsideNamesEachJointBeyondItsRange) {
+  jc_limits_cfg c;
+  jc_limits_default(&c);
+  c.q_min_rad[1] = -1.0;
+  c.q_max_rad[1] = 1.0;
+  double q[6] = {0, 0, 0, 0, 0, 0};
+  EXPECT_EQ(jc_limits_position_outside(&c, q), 0u);
+  q[1] = 1.0;  // on the bound is inside
+  EXPECT_EQ(jc_limits_position_outside(&c, q), 0u);
+  q[1] = std::nextafter(1.0, 2.0);
+  q[4] = -175.0;  // beyond the default -174 rad
+  EXPECT_EQ(jc_limits_position_outside(&c, q), (1u << 1) | (1u << 4));
+  q[1] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(jc_limits_position_outside(&c, q), 1u << 4) << "NaN is the finiteness check's";
+}
+
 TEST(CoreSafety, ClampsMagnitudeAndRate) {
   jc_limits_cfg c = lowered();
   double prev[JC_NJ] = {9.9, -9.9, 0, 2.9, 0, 0};

@@ -69,12 +69,9 @@ static void finish_step(jc_runtime *rt, int64_t t0, jc_monitor_sample *s, jc_cyc
   jc_bm_clear_events(&rt->bm);
   if (rt->est.have_state) {
     jc_rt_update_gravity(rt);
-    for (unsigned j = 0; j < JC_NJ; ++j) {
-      const double q = rt->est.state.q_rad[j];
-      if (q < rt->cfg.limits.q_min_rad[j] || q > rt->cfg.limits.q_max_rad[j])
-        s->pose_limit_mask |= (uint8_t)(1u << j);
+    s->pose_limit_mask = jc_limits_position_outside(&rt->cfg.limits, rt->est.state.q_rad);
+    for (unsigned j = 0; j < JC_NJ; ++j)
       s->gravity_dev_Nm[j] = rt->est.state.tau_meas_Nm[j] - rt->est.g_last_Nm[j];
-    }
   }
   /* Position mode: the reference is the measured state, nothing is commanded. */
   memcpy(rt->ctl.ref.q_rad, rt->est.state.q_rad, sizeof(rt->ctl.ref.q_rad));

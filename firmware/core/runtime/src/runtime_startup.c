@@ -69,11 +69,9 @@ static jc_step step_discover(jc_runtime *rt) {
 
 static jc_step step_check_pose(jc_runtime *rt) {
   const jc_config *c = &rt->cfg;
-  for (unsigned j = 0; j < JC_NJ; ++j) {
-    double q = rt->est.state.q_rad[j];
-    if (q < c->limits.q_min_rad[j] || q > c->limits.q_max_rad[j])
-      return fail(rt, JC_REASON_POSE_LIMIT, (uint8_t)j);
-  }
+  const uint8_t outside = jc_limits_position_outside(&c->limits, rt->est.state.q_rad);
+  for (unsigned j = 0; j < JC_NJ; ++j)
+    if ((outside & (1u << j)) != 0u) return fail(rt, JC_REASON_POSE_LIMIT, (uint8_t)j);
   if (c->check_start_pose) {
     for (unsigned j = 0; j < JC_NJ; ++j) {
       double q_start = jc_joint_map_robot_deg_to_q_rad(&rt->jmap, j, c->start_pose_robot_deg[j]);

@@ -6,6 +6,17 @@
 
 static double clamp(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
 
+static bool q_outside(const jc_limits_cfg *cfg, unsigned j, double q_rad) {
+  return q_rad < cfg->q_min_rad[j] || q_rad > cfg->q_max_rad[j];
+}
+
+uint8_t jc_limits_position_outside(const jc_limits_cfg *cfg, const double q_rad[JC_NJ]) {
+  uint8_t mask = 0u;
+  for (unsigned j = 0; j < JC_NJ; ++j)
+    if (q_outside(cfg, j, q_rad[j])) mask |= (uint8_t)(1u << j);
+  return mask;
+}
+
 void jc_limits_default(jc_limits_cfg *cfg) {
   for (unsigned j = 0; j < JC_NJ; ++j) {
     bool big = JC_ARM_IS_BIG(j);
@@ -113,7 +124,7 @@ void jc_limits_apply_task(const jc_limits_cfg *cfg, const double tau_in_Nm[JC_NJ
       out->flags |= JC_LIM_VELOCITY;
       set_fault(out, JC_REASON_VELOCITY_LIMIT, j);
     }
-    if (q_rad[j] < cfg->q_min_rad[j] || q_rad[j] > cfg->q_max_rad[j]) {
+    if (q_outside(cfg, j, q_rad[j])) {
       out->flags |= JC_LIM_POSITION;
       set_fault(out, JC_REASON_POSITION_LIMIT, j);
     }

@@ -158,6 +158,11 @@ void jc_limits_default(jc_limits_cfg *cfg);
  * 6 track_pos_err_max, 7 track_rot_err_max. */
 int jc_limits_validate(const jc_limits_cfg *cfg);
 
+/* Bit j set when joint j's q_rad[j] (DH rad) is outside its soft position limits: the one
+ * range test behind POSITION_LIMIT (jc_limits_apply), the start-up's POSE_LIMIT and the
+ * monitor's report. A NaN is not outside (finiteness is checked on its own). */
+uint8_t jc_limits_position_outside(const jc_limits_cfg *cfg, const double q_rad[JC_NJ]);
+
 /* Bits of jc_limit_out.flags. */
 enum {
   JC_LIM_TAU_NONFINITE = 1u << 0,  /* upstream tau NaN/inf: replaced by tau_prev */
