@@ -56,16 +56,7 @@ typedef struct fw_loop {
 /* Cycle thread: hand new supervisor transitions to the publisher. */
 static void push_events(fw_loop *L)
 {
-  const jc_supervisor *sv = jc_runtime_supervisor(&g_rt);
-  while (L->events_sent < sv->n_transitions) {
-    fw_telem_rec r;
-    r.kind = FW_REC_EVENT;
-    r.ev_t_ns = port_clock_now_ns();
-    if (jc_supervisor_transition(sv, L->events_sent, &r.ev)) {
-      (void)port_telem_push(g_telem, &r);
-    }
-    L->events_sent++;
-  }
+  fw_telem_push_events(g_telem, jc_runtime_supervisor(&g_rt), &L->events_sent);
 }
 
 static void push_cycle(fw_loop *L, const jc_cycle_record *rec)

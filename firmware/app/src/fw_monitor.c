@@ -37,17 +37,7 @@ typedef struct fw_mon_totals {
 
 static void push_events(port_telem *t, fw_mon_totals *T)
 {
-  const jc_supervisor *sv = jc_runtime_supervisor(&g_mrt);
-  while (T->events_sent < sv->n_transitions) {
-    fw_telem_rec r;
-    memset(&r, 0, sizeof r);
-    r.kind = FW_REC_EVENT;
-    r.ev_t_ns = port_clock_now_ns();
-    if (jc_supervisor_transition(sv, T->events_sent, &r.ev)) {
-      (void)port_telem_push(t, &r);
-    }
-    T->events_sent++;
-  }
+  fw_telem_push_events(t, jc_runtime_supervisor(&g_mrt), &T->events_sent);
 }
 
 static void push_record(port_telem *t, const jc_cycle_record *rec)

@@ -5,6 +5,7 @@
 
 #include "jaco_fw_event_t.h"
 #include "jaco_fw_joint_state_t.h"
+#include "jaco/port/clock.h"
 #include "jaco/port/status.h"
 #include "jaco_fw_status_t.h"
 
@@ -113,4 +114,16 @@ int fw_telem_sink_fn(void *ctx, const void *rec)
     s->publish_errors++;
   }
   return rc;
+}
+
+void fw_telem_push_events(port_telem *t, const jc_supervisor *sv, uint32_t *sent)
+{
+  while (*sent < sv->n_transitions) {
+    fw_telem_rec r;
+    memset(&r, 0, sizeof r);
+    r.kind = FW_REC_EVENT;
+    r.ev_t_ns = port_clock_now_ns();
+    if (jc_supervisor_transition(sv, *sent, &r.ev)) (void)port_telem_push(t, &r);
+    (*sent)++;
+  }
 }

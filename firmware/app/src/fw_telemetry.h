@@ -47,6 +47,11 @@ typedef struct fw_telem_sink {
 /* port_telem_sink_fn for fw_telem_rec. */
 int fw_telem_sink_fn(void *ctx, const void *rec);
 
+/* Cycle thread: hands the supervisor's transitions from *sent on to the publisher (one
+ * FW_REC_EVENT each, stamped now), advancing *sent. No allocation, no system call but the
+ * port's clock. */
+void fw_telem_push_events(port_telem *t, const jc_supervisor *sv, uint32_t *sent);
+
 #ifdef __cplusplus
 }
 #endif
