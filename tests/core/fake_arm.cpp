@@ -256,6 +256,7 @@ int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
       }
     }
   }
+  if (has14 && reply_hook) reply_hook(batch, out);
   if (reorder) std::shuffle(out.begin(), out.end(), rng_);
 
   auto serialise = [&](const std::vector<rs_msg_t>& msgs, int64_t t) {

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <random>
 #include <vector>
 
@@ -91,6 +92,10 @@ class FakeArm {
   int ignore_stop_joint = -1;         // never answers 0x203(0)
   int late_stop_joint = -1;           // answers 0x203(0) only with the next 0x14 burst
   bool fail_writes = false;           // the bus seam's write returns an error
+  // Called with every batch of replies to a torque-command burst (batch index), after
+  // the built-in faults and before the replies are serialised: a test may alter,
+  // duplicate, re-address or remove messages (a lying actuator, a noisy bus).
+  std::function<void(uint64_t batch, std::vector<rs_msg_t>& replies)> reply_hook;
   int implausible_joint = -1;         // 0x15 position +1000 deg (a flipped exponent bit)
   uint64_t implausible_from = 0, implausible_to = 0;  // batches [from, to)
 

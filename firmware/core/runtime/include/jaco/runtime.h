@@ -288,6 +288,16 @@ typedef struct jc_rt_seq_data {
   uint64_t run_cycle0;            /* step_switch: cycle RUN began (the trajectory's t = 0) */
 } jc_rt_seq_data;
 
+/* How far a joint's readings are believed (jc_rt_estimate_data.trust). The estimate
+ * (state, act_pos_deg) is only ever written from TRUSTED samples, so everything that
+ * reads it (the controller, the stop, the position word of the torque command) sees
+ * the last trusted state of a joint that is not trusted. */
+typedef enum jc_trust {
+  JC_TRUST_TRUSTED = 0,   /* readings consistent: adopted */
+  JC_TRUST_SUSPECT = 1,   /* a reading failed a check: not adopted, the joint holds */
+  JC_TRUST_REJECTED = 2   /* readings stay inconsistent: never re-trusted by time alone */
+} jc_trust;
+
 /* State estimate, DH frame: jc_rt_update_state (jc_rt_estimate in the cycle, the
  * start-up steps before) unless a field says otherwise. */
 typedef struct jc_rt_estimate_data {
@@ -306,6 +316,7 @@ typedef struct jc_rt_estimate_data {
   float temperature_degC[JC_NJ];  /* jc_rt_update_state: last 0x16 temperature (raw x 0.01) */
   uint64_t temperature_cycle[JC_NJ]; /* jc_rt_update_state: cycle of that 0x16; 0 = none yet */
   double tau_meas_filt_Nm[JC_NJ]; /* step_gravity: filtered measured torque */
+  jc_trust trust[JC_NJ];          /* per joint (0 = TRUSTED after init) */
 } jc_rt_estimate_data;
 
 /* Control in RUN, and the command. */

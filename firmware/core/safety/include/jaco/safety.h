@@ -87,6 +87,9 @@ typedef enum jc_reason {
   JC_REASON_ACK_MISMATCH = 62,       /* a 0x3F whose echoed-command word names another command */
   JC_REASON_SWITCH_STAYED_POSITION = 63, /* 0x204 == 1 to 0x203(1): still in position mode */
   JC_REASON_SWITCH_UNKNOWN_REPLY = 64,   /* 0x204 with a value other than 0, 1, 257 */
+  /* 70-74: reserved. 80-84: trust in the state estimate. 85-89: reply bookkeeping
+   * (duplicates, stale repeats, one address answered twice). 90-94: the controlled
+   * stop's own checks. 95-99: start-up watchdog feeding. */
   /* 75-79: the read-only bus monitor (jc_runtime_monitor) */
   JC_REASON_MONITOR_REFUSED = 75     /* the monitor's allow-list guard refused a request: nothing
                                         of it was sent (a bug above the guard) */
