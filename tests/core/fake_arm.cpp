@@ -86,6 +86,13 @@ void FakeArm::step_physics() {
 
 static void put(std::vector<rs_msg_t>& out, const rs_msg_t& m) { out.push_back(m); }
 
+float FakeArm::current(unsigned j) {
+  double a = 0.5;
+  if (current_noise_A > 0.0) a += std::normal_distribution<double>(0.0, current_noise_A)(noise_rng_);
+  last_current_A[j] = static_cast<float>(a);
+  return last_current_A[j];
+}
+
 int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
   if (fail_writes) return -1;  // the seam fails: nothing reaches the arm
   writes++;
@@ -129,7 +136,7 @@ int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
     rs_msg_t r;
     switch (m.cmd) {
       case RS_CMD_GET_ACTUALPOSITION: {
-        rs_motion_state_t s{0.5f, static_cast<float>(act_deg(j)), static_cast<float>(act_vel(j)),
+        rs_motion_state_t s{current(j), static_cast<float>(act_deg(j)), static_cast<float>(act_vel(j)),
                             static_cast<float>(act_tau_meas(j, g[j])), 0};
         rs_enc_actual_position(&r, m.dst, &s);
         put(out, r);
@@ -225,7 +232,7 @@ int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
       }
       std::vector<rs_msg_t>& dst = (ji == delay_joint && batch == delay_at) ? delayed : out;
       const double tau_meas = mode[j] == 1 ? tau_applied[j] : g[j];
-      rs_motion_state_t s{0.5f, static_cast<float>(act_deg(j)), static_cast<float>(act_vel(j)),
+      rs_motion_state_t s{current(j), static_cast<float>(act_deg(j)), static_cast<float>(act_vel(j)),
                           static_cast<float>(act_tau_meas(j, tau_meas)), 0};
       if (&dst == &delayed) s.position_deg += 30.0f;  // a stale value the test can recognise
       if (ji == implausible_joint && batch >= implausible_from && batch < implausible_to) s.position_deg += 1000.0f;

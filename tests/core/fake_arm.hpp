@@ -56,6 +56,14 @@ class FakeArm {
   std::array<int, 6> sign{{1, 1, 1, 1, 1, 1}};           // must mirror the joint map
   std::array<double, 6> zero_offset_deg{{0, 0, 0, 0, 0, 0}};
   std::array<int, 6> torque_meas_sign{{1, 1, 1, 1, 1, 1}};
+  // Current noise on every motion reply (0x02, 0x15), 1 sigma around 0.5 A: a
+  // real reading (current loop ripple, ADC noise; hostsim draws torque sensor
+  // noise) is never bit-identical twice in a row, and the runtime's stale-repeat
+  // check (jc_config.stale_repeat_limit) relies on it. The current word, which
+  // the estimate does not read, so the torque and position tolerances of the
+  // tests stay as they are. last_current_A: the value of each joint's last reply.
+  double current_noise_A = 0.001;
+  std::array<float, 6> last_current_A{};
 
   // Fault injection (joint index, -1 = off; "at" = index of the 0x14 batch).
   int silent_joint = -1;              // never answers anything from batch silent_from
@@ -137,6 +145,8 @@ class FakeArm {
   jcm_d_model_t model_;
   jcm_d_data_t data_;
   std::mt19937_64 rng_{12345};
+  std::mt19937_64 noise_rng_{777};    // apart from rng_: the noise leaves reorder/corrupt sequences as they were
+  float current(unsigned j);          // 0.5 A + current_noise_A * N(0, 1), float32, recorded
   std::array<int64_t, 6> fifo_until_{};
   std::array<bool, 6> only_0x15_{};   // the joint's last torque command was 0x200
   bool late_stop_pending_ = false;

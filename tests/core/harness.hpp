@@ -2,7 +2,7 @@
 //
 // Like tests/model's fixture, every Harness fails its test on any event counter
 // that is not zero at the end (per-joint missing, late, corrupt, 0x30 errors,
-// nonfinite; the bus's unattributed messages, seam errors and skipped bytes; the
+// nonfinite, duplicates, conflicts, stale; the bus's unattributed messages, seam errors and skipped bytes; the
 // model's events), unless the test declared that counter with expect(): a fault
 // injection says what it provokes, and nothing else may show.
 #pragma once
@@ -27,6 +27,9 @@ enum Counter : unsigned {
   kSeamErrors = 1u << 6,    // jc_bus_master: io_errors
   kCorruptBytes = 1u << 7,  // jc_bm_corrupt_bytes (garbage, CRC failures)
   kModel = 1u << 8,         // the model scratch's events (saturations, not SPD, orientation near pi)
+  kDuplicates = 1u << 9,    // jc_act_counters.duplicates (identical second copies)
+  kConflicts = 1u << 10,    // jc_act_counters.conflicts (differing copies in a window)
+  kStale = 1u << 11,        // jc_act_counters.stale (byte-identical repeats)
 };
 
 struct Harness {
@@ -60,6 +63,9 @@ struct Harness {
       check(kCorrupt, ("corrupt" + at).c_str(), c->corrupt);
       check(kErrors, ("errors" + at).c_str(), c->errors);
       check(kNonfinite, ("nonfinite" + at).c_str(), c->nonfinite);
+      check(kDuplicates, ("duplicates" + at).c_str(), c->duplicates);
+      check(kConflicts, ("conflicts" + at).c_str(), c->conflicts);
+      check(kStale, ("stale" + at).c_str(), c->stale);
     }
     check(kUnattributed, "unattributed", bm->unattributed);
     check(kSeamErrors, "io_errors", bm->io_errors);

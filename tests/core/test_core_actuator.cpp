@@ -243,15 +243,16 @@ TEST(CoreBusMaster, UnaskedTypeIsCorruptOtherRepliesSurplusAndUnaskedAreLate) {
   rs_enc_ack(&ack, RS_CMD_ACK, 0x14, &a);
   t.sb.add(t.sb.now + 100, ack);            // joint 4: an ACK belongs to another exchange: late
   t.sb.add(t.sb.now + 100, v1(0, 1.0f));
-  t.sb.add(t.sb.now + 100, v1(0, 5.0f));    // joint 0: a second 0x15: the later one is fresher
+  t.sb.add(t.sb.now + 100, v1(0, 5.0f));    // joint 0: a second, different 0x15: neither is used
   t.sb.add(t.sb.now + 100, v1(5, 1.0f));    // joint 5 was not asked
   jc_act_status st;
   jc_bm_collect(&t.bm, t.sb.now + 1000, &st);
   EXPECT_EQ(t.bm.act[1].corrupt, 1u);
   EXPECT_EQ(t.bm.act[4].late, 1u);
   EXPECT_EQ(t.bm.act[4].corrupt, 0u);
-  EXPECT_EQ(t.bm.act[0].late, 1u);
-  EXPECT_FLOAT_EQ(pos_of(t.bm, 0), 5.0f);  // the later copy wins, the earlier is late
+  EXPECT_EQ(t.bm.act[0].late, 0u);
+  EXPECT_EQ(t.bm.act[0].conflicts, 1u);
+  EXPECT_EQ(jc_bm_reply(&t.bm, 0, 0x15), nullptr);  // no copy wins (tagging rule 3)
   EXPECT_EQ(t.bm.act[5].late, 1u);
   EXPECT_EQ(t.bm.act[5].exchanges, 0u);
   EXPECT_EQ(t.bm.act[5].missing, 0u);
@@ -411,4 +412,151 @@ TEST(CoreBusMaster, QueriesSayWhatTheExchangeAndTheEventsSaw) {
   const uint32_t io0 = t.bm.io_errors;
   jc_bm_count_io_error(&t.bm);
   EXPECT_EQ(t.bm.io_errors, io0 + 1u);
+}
+
+// ---- reply bookkeeping (tagging rules 3 and 3b): duplicates, conflicts, stale repeats
+
+namespace {
+
+rs_msg_t v1t(unsigned j, float pos, float tau) {
+  rs_msg_t m;
+  rs_motion_state_t s{0.5f, pos, 0, tau, 0};
+  rs_enc_all_values_1(&m, static_cast<uint8_t>(0x10 + j), &s);
+  return m;
+}
+
+// One window of the 0x14 exchange: every joint answers 0x15 (torque word tau[j]) and
+// 0x16; extra messages follow. Returns the collect mask.
+uint8_t window(Bm& t, const float tau[6], const std::vector<rs_msg_t>& extra = {}) {
+  t.send();
+  for (unsigned j = 0; j < 6; ++j) {
+    t.sb.add(t.sb.now + 100, v1t(j, 1.0f, tau[j]));
+    t.sb.add(t.sb.now + 100, v2(j));
+  }
+  for (const rs_msg_t& m : extra) t.sb.add(t.sb.now + 100, m);  // behind the others, already received
+  jc_act_status st;
+  const uint8_t done = jc_bm_collect(&t.bm, t.sb.now + 1000, &st);
+  EXPECT_EQ(st, JC_ACT_OK);
+  return done;
+}
+
+}  // namespace
+
+TEST(CoreBusMaster, IdenticalDuplicateIsUsedOnceAndCounted) {
+  Bm t;
+  const float tau[6] = {1, 2, 3, 4, 5, 6};
+  // Joint 3 sends its 0x15 twice, all 20 bytes equal.
+  EXPECT_EQ(window(t, tau, {v1t(3, 1.0f, 4.0f)}), 0x3F);
+  EXPECT_FLOAT_EQ(pos_of(t.bm, 3), 1.0f);
+  const jc_act_counters* c = jc_bm_counters(&t.bm, 3);
+  EXPECT_EQ(c->duplicates, 1u);
+  EXPECT_EQ(c->conflicts, 0u);
+  EXPECT_EQ(c->late, 0u);
+  EXPECT_EQ(c->missing, 0u);
+  uint32_t d = 0, k = 9, s = 9;
+  jc_bm_anomaly_totals(&t.bm, &d, &k, &s);
+  EXPECT_EQ(d, 1u);
+  EXPECT_EQ(k, 0u);
+  EXPECT_EQ(s, 0u);
+}
+
+TEST(CoreBusMaster, DifferingDuplicateMakesTheJointMissingThatWindow) {
+  Bm t;
+  const float tau[6] = {1, 2, 3, 4, 5, 6};
+  // Joint 3's second 0x15 differs (one torque bit): nothing says which is the
+  // fresher, so neither is used and joint 3 counts as missing this window.
+  const uint8_t done = window(t, tau, {v1t(3, 1.0f, std::nextafter(4.0f, 5.0f))});
+  EXPECT_EQ(done, 0x3F & ~0x08);
+  EXPECT_EQ(jc_bm_reply(&t.bm, 3, 0x15), nullptr);
+  EXPECT_NE(jc_bm_reply(&t.bm, 3, 0x16), nullptr);  // the other type is unaffected
+  const jc_act_counters* c = jc_bm_counters(&t.bm, 3);
+  EXPECT_EQ(c->conflicts, 1u);
+  EXPECT_EQ(c->consecutive_conflicts, 1u);
+  EXPECT_EQ(c->missing, 1u);
+  EXPECT_EQ(c->consecutive_missing, 1u);
+  EXPECT_EQ(c->late, 0u);
+  // Every window in a row with a conflict is counted; a clean one resets the run.
+  const float tau2[6] = {1.5f, 2.5f, 3.5f, 4.5f, 5.5f, 6.5f};
+  EXPECT_EQ(window(t, tau2, {v1t(3, 2.0f, 4.5f)}), 0x3F & ~0x08);
+  EXPECT_EQ(c->consecutive_conflicts, 2u);
+  EXPECT_EQ(c->conflicts, 2u);
+  EXPECT_EQ(window(t, tau), 0x3F);
+  EXPECT_EQ(c->consecutive_conflicts, 0u);
+  EXPECT_EQ(c->consecutive_missing, 0u);
+  EXPECT_EQ(c->conflicts, 2u);
+}
+
+TEST(CoreBusMaster, DuplicateAcksAreFineAndANackAmongThemWins) {
+  Bm t;
+  rs_msg_t msgs[6];
+  for (unsigned j = 0; j < 6; ++j) {
+    rs_torque_safety_t v{};
+    v.max_torque_Nm = 10.0f;
+    v.safety_factor = 1.0f;
+    ASSERT_EQ(rs_enc_torque_safety(&msgs[j], static_cast<uint8_t>(0x10 + j), &v), RS_OK);
+  }
+  const uint16_t ex = RS_CMD_ACK;
+  ASSERT_EQ(jc_bm_exchange(&t.bm, msgs, 0x03, &ex, 1), JC_ACT_OK);
+  rs_ack_t a{};
+  a.acked_cmd = RS_CMD_SEND_TORQUE_CONFIG_SAFETY;
+  rs_msg_t ack0, ack1, nack1;
+  rs_enc_ack(&ack0, RS_CMD_ACK, 0x10, &a);
+  rs_enc_ack(&ack1, RS_CMD_ACK, 0x11, &a);
+  rs_enc_ack(&nack1, RS_CMD_NACK, 0x11, &a);
+  t.sb.add(t.sb.now + 100, ack0);
+  t.sb.add(t.sb.now + 100, ack0);   // joint 0: the same 0x3F twice: used once
+  t.sb.add(t.sb.now + 100, ack1);
+  t.sb.add(t.sb.now + 100, nack1);  // joint 1: 0x3F and 0x3E: the refusal is never dropped
+  jc_act_status st;
+  EXPECT_EQ(jc_bm_collect(&t.bm, t.sb.now + 1000, &st), 0x03);
+  EXPECT_NE(jc_bm_reply(&t.bm, 0, RS_CMD_ACK), nullptr);
+  EXPECT_EQ(jc_bm_counters(&t.bm, 0)->duplicates, 1u);
+  EXPECT_EQ(jc_bm_counters(&t.bm, 0)->conflicts, 0u);
+  EXPECT_NE(jc_bm_reply(&t.bm, 1, RS_CMD_NACK), nullptr);
+  EXPECT_EQ(jc_bm_reply(&t.bm, 1, RS_CMD_ACK), nullptr);
+  EXPECT_EQ(jc_bm_counters(&t.bm, 1)->conflicts, 1u);
+}
+
+TEST(CoreBusMaster, StaleRepeatFromTheNthIdenticalReplyOnIsNotUsed) {
+  Bm t;
+  jc_bm_set_stale_repeats(&t.bm, 3);
+  float tau[6] = {1, 2, 3, 4, 5, 6};
+  const float tau5 = tau[5];
+  // Joint 5 repeats its 0x15 byte for byte; the others carry fresh noise each window.
+  for (int w = 0; w < 8; ++w) {
+    for (unsigned j = 0; j < 5; ++j) tau[j] += 0.01f;
+    tau[5] = tau5;
+    const uint8_t done = window(t, tau);
+    const jc_act_counters* c = jc_bm_counters(&t.bm, 5);
+    if (w < 3) {
+      // The first reply and repeats 1 and 2 (below N = 3): accepted.
+      EXPECT_EQ(done, 0x3F) << w;
+      EXPECT_FLOAT_EQ(pos_of(t.bm, 5), 1.0f) << w;
+      EXPECT_EQ(c->stale, 0u) << w;
+    } else {
+      EXPECT_EQ(done, 0x1F) << w;
+      EXPECT_EQ(jc_bm_reply(&t.bm, 5, 0x15), nullptr) << w;
+      EXPECT_EQ(c->stale, static_cast<uint32_t>(w - 2)) << w;
+      EXPECT_EQ(c->consecutive_stale, static_cast<uint32_t>(w - 2)) << w;
+      EXPECT_EQ(c->consecutive_missing, static_cast<uint32_t>(w - 2)) << w;
+    }
+  }
+  for (unsigned j = 0; j < 5; ++j) EXPECT_EQ(jc_bm_counters(&t.bm, j)->stale, 0u) << j;
+  // A fresh reading ends it at once.
+  tau[5] += 0.01f;
+  EXPECT_EQ(window(t, tau), 0x3F);
+  EXPECT_EQ(jc_bm_counters(&t.bm, 5)->consecutive_stale, 0u);
+  EXPECT_EQ(jc_bm_counters(&t.bm, 5)->stale, 5u);
+}
+
+TEST(CoreBusMaster, StaleCheckSkipsSlowRepliesAndIsOffAtZero) {
+  // 0x16 (temperature, accelerations at rest) repeats byte for byte every window
+  // in window(): never stale. With the limit 0 (jc_bm_init's default) an
+  // identical 0x15 is always used.
+  Bm t;
+  const float tau[6] = {1, 2, 3, 4, 5, 6};
+  for (int w = 0; w < 6; ++w) EXPECT_EQ(window(t, tau), 0x3F) << w;
+  jc_bm_set_stale_repeats(&t.bm, 1);
+  EXPECT_EQ(window(t, tau), 0x00) << "limit 1: the first identical repeat is stale";
+  for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(jc_bm_counters(&t.bm, j)->stale, 1u) << j;
 }

@@ -221,7 +221,7 @@ TEST(CoreMonitor, DiscoversPollsAndStopsSafeSendingOnlyPositionRequests) {
     EXPECT_EQ(rec.replied_mask, 0x3Fu);
     for (unsigned j = 0; j < 6; ++j) {
       EXPECT_NEAR(s.position_deg[j], m.arm.act_deg(j), 1e-4) << j;
-      EXPECT_DOUBLE_EQ(s.current_A[j], 0.5);
+      EXPECT_DOUBLE_EQ(s.current_A[j], m.arm.last_current_A[j]);  // the word of the last reply
       EXPECT_EQ(rec.tau_cmd_Nm[j], 0.0);
       EXPECT_EQ(rec.q_ref_rad[j], rec.q_rad[j]);
       // The fake reports g(q) as the measured torque: the gravity check's input is ~0.
@@ -317,6 +317,8 @@ struct ScriptArm {
   int64_t now = 1000000000;
   std::array<bool, 6> silent{}, nan_torque{}, implausible{};
   std::array<uint32_t, 6> error{};
+  std::array<float, 6> last_current{};
+  uint32_t polls = 0;
   std::deque<std::pair<int64_t, std::vector<uint8_t>>> pending;
   rs_stream_t rx;
   ScriptArm() { rs_stream_init(&rx, RS_FRAMING_RAW); }
@@ -331,7 +333,9 @@ struct ScriptArm {
     for (size_t i = 0; i < n; ++i) {
       const unsigned j = in[i].dst - RS_ADDR_JOINT_FIRST;
       if (in[i].cmd != RS_CMD_GET_ACTUALPOSITION || j >= 6 || silent[j]) continue;
-      rs_motion_state_t s{0.25f, 100.0f + static_cast<float>(j), implausible[j] ? 1e5f : 1.5f,
+      // Current noise (a real reading never repeats all 20 bytes: the stale-repeat check).
+      last_current[j] = 0.25f + 0.001f * static_cast<float>(polls % 7u);
+      rs_motion_state_t s{last_current[j], 100.0f + static_cast<float>(j), implausible[j] ? 1e5f : 1.5f,
                           nan_torque[j] ? std::numeric_limits<float>::quiet_NaN() : -2.0f, 0};
       rs_msg_t m;
       rs_enc_actual_position(&m, in[i].dst, &s);
@@ -343,6 +347,7 @@ struct ScriptArm {
         out.push_back(m);
       }
     }
+    polls++;
     pending.emplace_back(now + 200000, frames(RS_FRAMING_RAW, out));
     return static_cast<int32_t>(len);
   }
@@ -391,7 +396,7 @@ TEST(CoreMonitor, PollReportsMissingNanImplausibleAndErrorsWithoutFaulting) {
     EXPECT_DOUBLE_EQ(s.position_deg[5], 105.0);
     EXPECT_DOUBLE_EQ(s.velocity_deg_s[5], 1.5);
     EXPECT_DOUBLE_EQ(s.torque_Nm[5], -2.0);
-    EXPECT_DOUBLE_EQ(s.current_A[0], 0.25);
+    EXPECT_DOUBLE_EQ(s.current_A[0], static_cast<double>(arm.last_current[0]));
     EXPECT_EQ(s.position_deg[1], 0.0) << "no reply, no value";
   }
   EXPECT_EQ(rt->mon.nonfinite[2], 5u);

@@ -39,6 +39,10 @@ jc_act_status jc_bm_init(jc_bus_master *bm, const jc_bus *bus, const jc_clock *c
   return JC_ACT_OK;
 }
 
+void jc_bm_set_stale_repeats(jc_bus_master *bm, uint32_t n) {
+  if (bm != NULL) bm->stale_repeats = n;
+}
+
 void jc_bm_clear_events(jc_bus_master *bm) {
   bm->error_mask = 0u;
   bm->mode_report_mask = 0u;
@@ -85,6 +89,32 @@ static bool is_reply_type(uint16_t cmd) {
     default:
       return false;
   }
+}
+
+/* All 20 bytes equal (header and data, noise bits included). */
+static bool msg_equal(const rs_msg_t *a, const rs_msg_t *b) {
+  return a->cmd == b->cmd && a->src == b->src && a->dst == b->dst &&
+         memcmp(a->data, b->data, sizeof(a->data)) == 0;
+}
+
+/* The replies the state estimate reads (rule 3b): a fresh one carries new
+ * sensor noise. */
+static bool is_motion_reply(uint16_t cmd) {
+  return cmd == RS_CMD_SEND_ACTUALPOSITION || cmd == RS_CMD_SEND_ALL_VALUES_1 ||
+         cmd == RS_CMD_SEND_POSITION_CURRENT;
+}
+
+/* Remembers m as joint j's last motion reply; true if it is the stale_repeats-th
+ * (or later) byte-identical repeat in a row. */
+static bool is_stale_repeat(jc_bus_master *bm, unsigned j, const rs_msg_t *m) {
+  if (bm->have_last_motion[j] && msg_equal(&bm->last_motion[j], m)) {
+    if (bm->repeat_run[j] < UINT32_MAX) bm->repeat_run[j]++;
+  } else {
+    bm->repeat_run[j] = 0u;
+    bm->last_motion[j] = *m;
+    bm->have_last_motion[j] = true;
+  }
+  return bm->stale_repeats > 0u && bm->repeat_run[j] >= bm->stale_repeats;
 }
 
 /* The reply slot a message fills: a NACK answers the request an ACK would. */
@@ -139,18 +169,32 @@ static void on_msg(jc_bus_master *bm, const rs_msg_t *m, bool in_window, int64_t
       m->cmd != RS_CMD_SEND_ALL_VALUES_2)
     c->nonfinite++;
   /* Expected type (the order between an actuator's own replies is not relied
-   * upon). A second copy in one window means one of them answers an older
-   * request; one actuator's replies are serialised on the bus in time order,
-   * so the later copy is the fresher: it replaces the earlier, counted late. */
+   * upon). A second copy in one window is an anomaly, not an overwrite (rule 3). */
   for (unsigned k = 0; k < rs->n_got; ++k) {
-    if (slot_cmd(rs->msg[k].cmd) == slot_cmd(m->cmd)) {
-      rs->msg[k] = *m;
-      c->late++;
+    if (slot_cmd(rs->msg[k].cmd) != slot_cmd(m->cmd)) continue;
+    if (msg_equal(&rs->msg[k], m)) {
+      c->duplicates++;
       return;
     }
+    if (!rs->conflict) c->conflicts++;
+    rs->conflict = true;
+    if (slot_cmd(m->cmd) == RS_CMD_ACK && (m->cmd == RS_CMD_NACK || rs->msg[k].cmd == RS_CMD_NACK)) {
+      /* A refusal is never dropped: the NACK stands for the slot. */
+      if (m->cmd == RS_CMD_NACK) rs->msg[k] = *m;
+    } else {
+      rs->unusable |= (uint8_t)(1u << k);
+    }
+    rs->complete = rs->n_got == rs->n_expected && rs->unusable == 0u;
+    return;
   }
-  rs->msg[rs->n_got++] = *m;
-  rs->complete = rs->n_got == rs->n_expected;
+  const unsigned k = rs->n_got++;
+  rs->msg[k] = *m;
+  if (is_motion_reply(m->cmd) && is_stale_repeat(bm, j, m)) {
+    c->stale++;
+    rs->stale = true;
+    rs->unusable |= (uint8_t)(1u << k);
+  }
+  rs->complete = rs->n_got == rs->n_expected && rs->unusable == 0u;
 }
 
 static void feed(jc_bus_master *bm, const uint8_t *buf, size_t n, bool in_window, int64_t t_ns) {
@@ -208,6 +252,9 @@ jc_act_status jc_bm_exchange_each(jc_bus_master *bm, const rs_msg_t msgs[JC_NJ],
     rs->n_got = 0u;
     rs->complete = false;
     rs->n_expected = 0u;
+    rs->unusable = 0u;
+    rs->conflict = false;
+    rs->stale = false;
     if ((send_mask & (1u << j)) == 0u) continue;
     const uint8_t addr = (uint8_t)(RS_ADDR_JOINT_FIRST + j);
     if (msgs[j].dst != addr || rs_msg_validate(&msgs[j]) != RS_OK) return JC_ACT_ERR_ENCODE;
@@ -235,13 +282,16 @@ jc_act_status jc_bm_exchange_each(jc_bus_master *bm, const rs_msg_t msgs[JC_NJ],
   return JC_ACT_OK;
 }
 
+/* done: asked and complete (usable); pending: asked and not every type in yet
+ * (a set with an unusable copy is settled: waiting longer cannot mend it). */
 static uint8_t complete_mask(const jc_bus_master *bm, uint8_t *pending_mask) {
   uint8_t done = 0u, pending = 0u;
   for (unsigned j = 0; j < JC_NJ; ++j) {
-    if (bm->reply[j].n_expected == 0u) continue;
-    if (bm->reply[j].complete) {
+    const jc_reply_set *rs = &bm->reply[j];
+    if (rs->n_expected == 0u) continue;
+    if (rs->complete) {
       done |= (uint8_t)(1u << j);
-    } else {
+    } else if (rs->n_got < rs->n_expected) {
       pending |= (uint8_t)(1u << j);
     }
   }
@@ -273,7 +323,8 @@ uint8_t jc_bm_collect(jc_bus_master *bm, int64_t deadline_ns, jc_act_status *st)
     feed(bm, bm->rxbuf, (size_t)n, true, bm->clock.now_ns(bm->clock.ctx));
   }
   /* Everything already received still belongs to this window: read it
-   * without waiting, so a fresher duplicate behind a stale copy wins. */
+   * without waiting, so a second copy queued behind the first is judged here
+   * (rule 3) rather than counted late in the next drain. */
   for (int i = 0; s == JC_ACT_OK && i < DRAIN_MAX_READS; ++i) {
     const int64_t now = bm->clock.now_ns(bm->clock.ctx);
     int32_t n = bus_read(bm, now);
@@ -289,6 +340,7 @@ uint8_t jc_bm_collect(jc_bus_master *bm, int64_t deadline_ns, jc_act_status *st)
   uint8_t done = complete_mask(bm, &pending);
   for (unsigned j = 0; j < JC_NJ; ++j) {
     if (bm->reply[j].n_expected == 0u) continue;
+    const jc_reply_set *rs = &bm->reply[j];
     jc_act_counters *c = &bm->act[j];
     c->exchanges++;
     if ((done & (1u << j)) != 0u) {
@@ -297,6 +349,8 @@ uint8_t jc_bm_collect(jc_bus_master *bm, int64_t deadline_ns, jc_act_status *st)
       c->missing++;
       c->consecutive_missing++;
     }
+    c->consecutive_conflicts = rs->conflict ? c->consecutive_conflicts + 1u : 0u;
+    c->consecutive_stale = rs->stale && (done & (1u << j)) == 0u ? c->consecutive_stale + 1u : 0u;
   }
   if (st != NULL) *st = s;
   return done;
@@ -306,7 +360,7 @@ const rs_msg_t *jc_bm_reply(const jc_bus_master *bm, unsigned joint, uint16_t cm
   if (joint >= JC_NJ) return NULL;
   const jc_reply_set *rs = &bm->reply[joint];
   for (unsigned k = 0; k < rs->n_got; ++k)
-    if (rs->msg[k].cmd == cmd) return &rs->msg[k];
+    if (rs->msg[k].cmd == cmd && (rs->unusable & (1u << k)) == 0u) return &rs->msg[k];
   return NULL;
 }
 
@@ -327,6 +381,19 @@ void jc_bm_totals(const jc_bus_master *bm, uint32_t *missing, uint32_t *late, ui
   if (late) *late = l;
   if (corrupt) *corrupt = c;
   if (errors) *errors = e;
+}
+
+void jc_bm_anomaly_totals(const jc_bus_master *bm, uint32_t *duplicates, uint32_t *conflicts,
+                          uint32_t *stale) {
+  uint32_t d = 0, c = 0, s = 0;
+  for (unsigned j = 0; j < JC_NJ; ++j) {
+    d += bm->act[j].duplicates;
+    c += bm->act[j].conflicts;
+    s += bm->act[j].stale;
+  }
+  if (duplicates) *duplicates = d;
+  if (conflicts) *conflicts = c;
+  if (stale) *stale = s;
 }
 
 uint32_t jc_bm_corrupt_bytes(const jc_bus_master *bm) { return rs_stream_get_stats(&bm->rx)->bytes_skipped; }

@@ -16,10 +16,28 @@
  *     request takes on the wire), and only from a source in the plan, with the
  *     next command ID that source's expected reply list allows (in order).
  *     Anything else is counted (late / corrupt) and ignored.
- *  3. Two copies of one reply type from one actuator in a window: one answers an
- *     older request. An actuator's replies are serialised on the bus in time
- *     order, so the later copy wins and the earlier counts as LATE. Before the
- *     window closes, everything already received is read (without waiting).
+ *  3. Two copies of one reply type from one actuator in a window are an anomaly,
+ *     never an overwrite (without sequence numbers nothing says which copy is the
+ *     fresher): identical copies (all 20 bytes) are used once and counted
+ *     (duplicates); copies that differ are both unusable, the set counts MISSING
+ *     for that window and the window counts as a conflict (conflicts,
+ *     consecutive_conflicts). Differing copies in several windows in a row mean two
+ *     sources on one address (a second actuator answering with this address, or
+ *     one answering twice with different data: the wire cannot tell them apart);
+ *     the runtime names it (ADDRESS_CONFLICT). One exception: a 0x3E among the
+ *     copies of an ACK slot wins (a refusal is never dropped; counted a conflict).
+ *     Before the window closes, everything already received is read (without
+ *     waiting), so a copy queued behind the first is seen.
+ *  3b. Stale repeats: a motion reply (0x02, 0x11, 0x15: the ones the estimate
+ *     reads) byte-identical to the same actuator's previous motion reply, the
+ *     stale_repeats-th time in a row or later (jc_bm_set_stale_repeats; 0 = off),
+ *     is stale: unusable, the set counts MISSING and stale (consecutive_stale when
+ *     that is why the set is missing). A real reading carries sensor noise in its
+ *     torque and current words, so a fresh measurement repeating all 20 bytes is
+ *     rare; the limit is documented with its default (jc_config.stale_repeat_limit).
+ *     Not checked: ACKs, 0x202, 0x204 (identical by design) and 0x16 / 0x17 (slow
+ *     words: temperature, accelerations at rest, status bits, may legitimately
+ *     repeat; a set re-sent whole is caught by its 0x15).
  *  4. jc_bm_collect() closes the window at its deadline: incomplete reply sets
  *     count as MISSING for that actuator.
  *  5. A 0x3E NACK takes the place of an expected 0x3F ACK (it answers the same
@@ -172,14 +190,23 @@ typedef struct jc_act_counters {
                                 by the decoder, jc_bm_corrupt_bytes) */
   uint32_t errors;           /* 0x30 error reports */
   uint32_t nonfinite;        /* replies carrying NaN/inf in a float word */
+  /* Reply bookkeeping (tagging rules 3 and 3b above). */
+  uint32_t duplicates;       /* second copies of a reply type in a window, identical: used once */
+  uint32_t conflicts;        /* windows with differing copies of a reply type (set unusable) */
+  uint32_t consecutive_conflicts; /* exchanges in a row that asked it and saw a conflict */
+  uint32_t stale;            /* motion replies rejected as stale repeats */
+  uint32_t consecutive_stale;/* exchanges in a row whose set was missing for a stale reply */
 } jc_act_counters;
 
 /* What one actuator answered in the current exchange. */
 typedef struct jc_reply_set {
   uint8_t n_expected;
-  uint8_t n_got;                  /* replies matched, in plan order */
-  bool complete;                  /* n_got == n_expected */
-  rs_msg_t msg[JC_ACT_MAX_REPLIES]; /* the matched replies, plan order */
+  uint8_t n_got;                  /* reply types received (usable or not), arrival order */
+  bool complete;                  /* every expected type received, and usable */
+  uint8_t unusable;               /* bit k: msg[k] had differing copies or is stale */
+  bool conflict;                  /* differing copies of a type in this window */
+  bool stale;                     /* a stale motion reply in this window */
+  rs_msg_t msg[JC_ACT_MAX_REPLIES]; /* the matched replies, arrival order */
 } jc_reply_set;
 
 typedef struct jc_bus_master {
@@ -194,6 +221,12 @@ typedef struct jc_bus_master {
   int64_t write_ns;               /* clock when the open exchange was written */
   jc_reply_set reply[JC_NJ];
   jc_act_counters act[JC_NJ];
+  /* Stale repeats (rule 3b): the last motion reply of each actuator and how many
+   * times in a row it came back byte-identical. */
+  uint32_t stale_repeats;         /* 0: off (jc_bm_init's default) */
+  bool have_last_motion[JC_NJ];
+  rs_msg_t last_motion[JC_NJ];
+  uint32_t repeat_run[JC_NJ];
   /* Flags since the last jc_bm_clear_events (bit j = joint j). */
   uint8_t error_mask;             /* 0x30 received */
   uint32_t error_type[JC_NJ]; /* last 0x30 error type */
@@ -210,6 +243,11 @@ typedef struct jc_bus_master {
 jc_act_status jc_bm_init(jc_bus_master *bm, const jc_bus *bus, const jc_clock *clock,
                          rs_framing_t framing, const rs_codec_cfg_t *codec,
                          int64_t min_reply_latency_ns);
+
+/* Stale repeats (tagging rule 3b): a motion reply identical to the actuator's
+ * previous one for the n-th time in a row or later is stale; 0 turns the check
+ * off (the default after jc_bm_init). */
+void jc_bm_set_stale_repeats(jc_bus_master *bm, uint32_t n);
 
 /* Reads without waiting until nothing is pending: everything is LATE. */
 jc_act_status jc_bm_drain(jc_bus_master *bm);
@@ -273,6 +311,9 @@ const jc_act_counters *jc_bm_counters(const jc_bus_master *bm, unsigned joint);
 /* Sums over the joints, for telemetry. */
 void jc_bm_totals(const jc_bus_master *bm, uint32_t *missing, uint32_t *late,
                   uint32_t *corrupt, uint32_t *errors);
+/* Sums of the reply bookkeeping counters over the joints (NULL: not wanted). */
+void jc_bm_anomaly_totals(const jc_bus_master *bm, uint32_t *duplicates, uint32_t *conflicts,
+                          uint32_t *stale);
 /* Bytes the decoder skipped (garbage, CRC failures, implausible candidates). */
 uint32_t jc_bm_corrupt_bytes(const jc_bus_master *bm);
 
