@@ -17,7 +17,9 @@ long as Python needs). The arm answers (docs/protocol.md):
 
 Kinematics are trivial: the arm stands at the gravity-neutral pose (every joint
 180 deg) and holds still; the torque sensor reads a small bias at rest and the
-commanded torque in torque mode.
+commanded torque in torque mode. The current word carries measurement noise
+(seeded), as a real actuator's does: a fresh reading never repeats all 20 bytes,
+and jaco-fw treats a reply that does, several times in a row, as stale.
 
 Every message jaco-fw sends is checked against the notes: whole messages from
 the host to a known address, only the commands the profile and plan allow,
@@ -30,6 +32,7 @@ Written from the notes only: nothing of the project's code is used.
 """
 import argparse
 import os
+import random
 import select
 import shutil
 import struct
@@ -83,11 +86,13 @@ class Arm:
         self.joints = {a: Joint(a - 0x10) for a in JOINTS}
         self.fingers = {a: 0.0 for a in FINGERS}
         self.log = []  # (index, Msg) of everything received, in order
+        self.noise = random.Random(1)
 
     def state(self, cmd, a):
         if a in self.joints:
             j = self.joints[a]
-            return Msg(cmd, a, HOST, words(0.0, f32_round(j.pos), 0.0, f32_round(j.tau_meas)))
+            current_a = f32_round(0.2 + self.noise.gauss(0.0, 0.005))
+            return Msg(cmd, a, HOST, words(current_a, f32_round(j.pos), 0.0, f32_round(j.tau_meas)))
         return Msg(cmd, a, HOST, words(0.0, f32_round(self.fingers[a]), 0.0, 0.0))
 
     def answer(self, m):

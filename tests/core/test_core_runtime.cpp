@@ -315,6 +315,7 @@ TEST(CoreRuntime, InitRejectsBadConfigAndSendsNothing) {
       {"gains.kp", [](jc_config* c) { c->gains.kp_1_s2[3] = -1.0; }},
       {"joint_map", [](jc_config* c) { c->joint_map.sign[2] = 0; }},
       {"max_consecutive_misses", [](jc_config* c) { c->max_consecutive_misses = 0; }},
+      {"stale_repeat_limit", [](jc_config* c) { c->stale_repeat_limit = 1001; }},
       {"torque_safety_max_Nm", [](jc_config* c) { c->torque_safety_max_Nm[1] = 10.0f; }},
       {"mode_status_word_0x17", [](jc_config* c) { c->mode_status_word_0x17 = 4; }},
       {"payload", [](jc_config* c) { c->payload.mass_kg = 100.0; }},
@@ -357,10 +358,12 @@ TEST(CoreRuntime, RequestStopRampsToGravityThenPositionMode) {
 
 TEST(CoreRuntime, LateReplyFromThePreviousCycleIsNeverUsed) {
   // Joint 2's replies to batch 100 arrive 2.5 ms late (after the collection
-  // deadline) carrying a +30 deg position; they must be counted late and never
-  // appear in the state.
+  // deadline, inside the next window, ahead of the fresh set queued behind them)
+  // carrying a +30 deg position; they must never appear in the state. Two
+  // differing copies of each type in that window: neither is used (tagging
+  // rule 3), so the joint misses two cycles, one conflict, nothing late.
   Harness h;
-  h.expect(fake::kLate | fake::kMissing);
+  h.expect(fake::kMissing | fake::kConflicts);
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
   h.arm.delay_joint = 2;
@@ -370,17 +373,19 @@ TEST(CoreRuntime, LateReplyFromThePreviousCycleIsNeverUsed) {
   h.cycles(100);
   EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_RUNNING);
   const jc_act_counters* c = jc_runtime_counters(h.rt.get(), 2);
-  EXPECT_EQ(c->missing, 1u);
-  EXPECT_EQ(c->late, replies_per_set(h.cfg));
+  EXPECT_EQ(c->missing, 2u);
+  EXPECT_EQ(c->conflicts, 1u);
+  EXPECT_EQ(c->late, 0u);
   for (const jc_cycle_record& r : h.records) ASSERT_NEAR(r.q_rad[2], q_true, 1e-3) << r.cycle;
 }
 
-TEST(CoreRuntime, StaleReplyLandingAfterTheNextWriteLosesToTheFreshOne) {
+TEST(CoreRuntime, StaleReplyLandingAfterTheNextWriteMakesThatWindowMissing) {
   // The race the drain cannot see: joint 0's replies to one batch land 50 us
   // after the next write, just before that write's own replies. Both sets are
-  // in the same window; the later (fresh) one must win.
+  // in the same window and nothing says which is the fresher: neither is used,
+  // the joint misses that cycle too (two in all), and the run goes on.
   Harness h;
-  h.expect(fake::kLate | fake::kMissing);
+  h.expect(fake::kMissing | fake::kConflicts);
   h.arm.latency_ns = 300000;
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
@@ -390,8 +395,9 @@ TEST(CoreRuntime, StaleReplyLandingAfterTheNextWriteLosesToTheFreshOne) {
   const double q_true = h.rt->est.state.q_rad[0];
   h.cycles(50);
   EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_RUNNING);
-  EXPECT_EQ(jc_runtime_counters(h.rt.get(), 0)->late, replies_per_set(h.cfg));
-  EXPECT_EQ(jc_runtime_counters(h.rt.get(), 0)->missing, 1u);
+  EXPECT_EQ(jc_runtime_counters(h.rt.get(), 0)->late, 0u);
+  EXPECT_EQ(jc_runtime_counters(h.rt.get(), 0)->conflicts, 1u);
+  EXPECT_EQ(jc_runtime_counters(h.rt.get(), 0)->missing, 2u);
   for (const jc_cycle_record& r : h.records) ASSERT_NEAR(r.q_rad[0], q_true, 1e-3) << r.cycle;
 }
 
@@ -1282,5 +1288,208 @@ TEST(CoreRuntime, PlanConfigurationIsChecked) {
     EXPECT_EQ(h.init(), JC_RT_ERR_CONFIG) << k.field;
     EXPECT_EQ(std::string(h.rt->config_error).rfind(k.field, 0), 0u) << h.rt->config_error;
     EXPECT_TRUE(h.arm.received.empty());
+  }
+}
+
+// ---- reply bookkeeping: lying actuators through FakeArm::reply_hook
+
+namespace {
+
+constexpr uint8_t kSrc(unsigned j) { return static_cast<uint8_t>(RS_ADDR_JOINT_FIRST + j); }
+
+// The transitions logged so far, oldest first.
+std::vector<jc_transition> transitions(const jc_runtime* rt) {
+  std::vector<jc_transition> out;
+  const jc_supervisor* sv = jc_runtime_supervisor(rt);
+  for (uint32_t i = 0; i < sv->n_transitions; ++i) {
+    jc_transition t;
+    if (jc_supervisor_transition(sv, i, &t)) out.push_back(t);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(CoreRuntime, IdenticalDuplicateReplyIsUsedOnceAndCounted) {
+  // Joint 2 sends every reply twice, byte for byte, for 20 cycles: accepted, one
+  // copy used, each second copy counted as a duplicate; nothing missing.
+  Harness h;
+  h.expect(fake::kDuplicates);
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  ASSERT_EQ(h.startup(), JC_STEP_READY);
+  const uint64_t b0 = h.arm.batches + 5;
+  h.arm.reply_hook = [&](uint64_t batch, std::vector<rs_msg_t>& out) {
+    if (batch < b0 || batch >= b0 + 20) return;
+    std::vector<rs_msg_t> copies;
+    for (const rs_msg_t& m : out)
+      if (m.src == kSrc(2)) copies.push_back(m);
+    out.insert(out.end(), copies.begin(), copies.end());
+  };
+  h.cycles(60);
+  EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_RUNNING);
+  const jc_act_counters* c = jc_runtime_counters(h.rt.get(), 2);
+  EXPECT_EQ(c->duplicates, 20u * replies_per_set(h.cfg));
+  EXPECT_EQ(c->missing, 0u);
+  EXPECT_EQ(c->late, 0u);
+  for (size_t i = 1; i < h.records.size(); ++i) EXPECT_EQ(h.records[i].replied_mask, 0x3F) << i;
+}
+
+TEST(CoreRuntime, DifferingDuplicateMakesTheJointMissingThatCycle) {
+  // One cycle, joint 2's 0x15 comes twice: the second copy 0.5 deg off (plausible,
+  // so the old "later copy wins" would have adopted it). Neither is used: joint 2
+  // misses exactly that cycle and its state never shows the offset.
+  Harness h;
+  h.expect(fake::kMissing | fake::kConflicts);
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  ASSERT_EQ(h.startup(), JC_STEP_READY);
+  const uint64_t b0 = h.arm.batches + 5;
+  h.arm.reply_hook = [&](uint64_t batch, std::vector<rs_msg_t>& out) {
+    if (batch != b0) return;
+    for (const rs_msg_t& m : out) {
+      if (m.src != kSrc(2) || m.cmd != RS_CMD_SEND_ALL_VALUES_1) continue;
+      rs_motion_state_t s;
+      ASSERT_EQ(rs_dec_all_values_1(&m, &s), RS_OK);
+      s.position_deg += 0.5f;
+      rs_msg_t other;
+      ASSERT_EQ(rs_enc_all_values_1(&other, m.src, &s), RS_OK);
+      out.push_back(other);
+      break;
+    }
+  };
+  const double q_true = h.rt->est.state.q_rad[2];
+  h.cycles(30);
+  EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_RUNNING);
+  const jc_act_counters* c = jc_runtime_counters(h.rt.get(), 2);
+  EXPECT_EQ(c->conflicts, 1u);
+  EXPECT_EQ(c->missing, 1u);
+  int missed = 0;
+  for (size_t i = 1; i < h.records.size(); ++i) {  // records[0] collects nothing
+    const jc_cycle_record& r = h.records[i];
+    ASSERT_NEAR(r.q_rad[2], q_true, 1e-4) << r.cycle;
+    if ((r.replied_mask & (1u << 2)) == 0u) {
+      missed++;
+      EXPECT_EQ(r.replied_mask, 0x3F & ~(1u << 2)) << "only joint 2 misses";
+    }
+  }
+  EXPECT_EQ(missed, 1);
+}
+
+TEST(CoreRuntime, SecondActuatorOnAnAddressIsAddressConflictNamingIt) {
+  // From one cycle on, actuator 5 (joint index 4) answers with joint 2's address
+  // (index 1): joint 1 gets two differing copies of every reply, joint 4 goes
+  // silent. ADDRESS_CONFLICT names the doubled address (joint 1) before any
+  // COMM_LOSS could blame either, and the next log entry names the silent joint 4.
+  Harness h;
+  h.expect(fake::kMissing | fake::kConflicts);
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  ASSERT_EQ(h.startup(), JC_STEP_READY);
+  const uint64_t b0 = h.arm.batches + 10;
+  h.arm.reply_hook = [&](uint64_t batch, std::vector<rs_msg_t>& out) {
+    if (batch < b0) return;
+    for (rs_msg_t& m : out)
+      if (m.src == kSrc(4)) m.src = kSrc(1);
+  };
+  const uint32_t n_before = jc_runtime_supervisor(h.rt.get())->n_transitions;
+  const size_t rec0 = h.records.size();
+  h.cycles(40);
+  EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_ADDRESS_CONFLICT);
+  EXPECT_EQ(joint_of(h.rt.get()), 1);
+  const std::vector<jc_transition> log = transitions(h.rt.get());
+  ASSERT_GE(log.size(), n_before + 2u);
+  const jc_transition& t1 = log[n_before];
+  const jc_transition& t2 = log[n_before + 1];
+  EXPECT_EQ(t1.reason, JC_REASON_ADDRESS_CONFLICT);
+  EXPECT_EQ(t1.joint, 1u) << "the doubled address";
+  EXPECT_EQ(t2.reason, JC_REASON_ADDRESS_CONFLICT_SILENT);
+  EXPECT_EQ(t2.joint, 4u) << "the joint that went silent";
+  EXPECT_EQ(t2.to, JC_STATE_FAULT);
+  // records[rec0 + 11] collects batch b0, the first conflicting window: named at
+  // the third, two cycles before COMM_LOSS (5 misses) would have fired.
+  ASSERT_GT(h.records.size(), rec0 + 14u);
+  EXPECT_EQ(h.records[rec0 + 10].replied_mask, 0x3F);
+  for (size_t i = rec0 + 11; i <= rec0 + 13; ++i) EXPECT_EQ(h.records[i].replied_mask, 0x3F & ~0x12) << i;
+  EXPECT_EQ(h.records[rec0 + 12].state, JC_STATE_RUNNING);
+  EXPECT_EQ(h.records[rec0 + 13].state, JC_STATE_FAULT);
+  EXPECT_EQ(t1.cycle, h.records[rec0 + 13].cycle);
+  for (const jc_transition& t : log) EXPECT_NE(t.reason, JC_REASON_COMM_LOSS);
+  EXPECT_EQ(jc_runtime_counters(h.rt.get(), 1)->consecutive_conflicts >= 3u, true);
+  EXPECT_TRUE(h.finish());
+  EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_FAULT);
+}
+
+TEST(CoreRuntime, ReSentStaleReplyIsStaleReplyNotCommLoss) {
+  // From one cycle on, joint 3 re-sends the replies it sent then, byte for byte.
+  // The first stale_repeat_limit - 1 repeats are accepted (documented: below the
+  // limit a repeat is indistinguishable from a quiet sensor), then every set is
+  // stale: missing, and after max_consecutive_misses of them STALE_REPLY names
+  // joint 3 (not COMM_LOSS: the joint did answer, with old data).
+  Harness h;
+  h.expect(fake::kMissing | fake::kStale);
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  ASSERT_EQ(h.startup(), JC_STEP_READY);
+  ASSERT_EQ(h.cfg.stale_repeat_limit, 3u);
+  const uint64_t b0 = h.arm.batches + 5;
+  std::vector<rs_msg_t> frozen;
+  h.arm.reply_hook = [&](uint64_t batch, std::vector<rs_msg_t>& out) {
+    if (batch < b0) return;
+    std::vector<rs_msg_t> keep;
+    for (const rs_msg_t& m : out) {
+      if (m.src != kSrc(3)) keep.push_back(m);
+      if (batch == b0 && m.src == kSrc(3)) frozen.push_back(m);
+    }
+    keep.insert(keep.end(), frozen.begin(), frozen.end());
+    out = keep;
+  };
+  h.cycles(40);
+  EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_STALE_REPLY);
+  EXPECT_EQ(joint_of(h.rt.get()), 3);
+  const jc_act_counters* c = jc_runtime_counters(h.rt.get(), 3);
+  EXPECT_GE(c->stale, h.cfg.max_consecutive_misses);
+  for (const jc_transition& t : transitions(h.rt.get())) EXPECT_NE(t.reason, JC_REASON_COMM_LOSS);
+  // records[0] collects nothing (start-up's last exchange is closed); records[k]
+  // holds the replies to batch (b0 - 5) + k - 1, so b0's are in records[6]. The
+  // repeats in records[7] and [8] (1 and 2, below the limit) are used; the third
+  // (records[9]) and every later one are stale.
+  size_t first_stale = 0;
+  for (size_t i = 1; i < h.records.size() && first_stale == 0; ++i)
+    if ((h.records[i].replied_mask & (1u << 3)) == 0u) first_stale = i;
+  EXPECT_EQ(first_stale, 6u + h.cfg.stale_repeat_limit);
+  for (size_t i = 1; i < first_stale; ++i) EXPECT_EQ(h.records[i].replied_mask, 0x3F) << i;
+  ASSERT_GT(h.records.size(), first_stale + h.cfg.max_consecutive_misses);
+  EXPECT_EQ(h.records[first_stale + h.cfg.max_consecutive_misses - 2].state, JC_STATE_RUNNING);
+  EXPECT_EQ(h.records[first_stale + h.cfg.max_consecutive_misses - 1].state, JC_STATE_FAULT)
+      << "STALE_REPLY on the window COMM_LOSS would have fired";
+  EXPECT_TRUE(h.finish());
+}
+
+TEST(CoreRuntime, SingleIdenticalRepeatBelowTheLimitIsAccepted) {
+  // Joint 3 sends the previous cycle's replies once, byte for byte: one repeat is
+  // below the default limit (3) and used; with the limit at 1 the same repeat is
+  // stale and joint 3 misses that one cycle. Neither faults.
+  for (uint32_t limit : {3u, 1u}) {
+    Harness h;
+    h.cfg.stale_repeat_limit = limit;
+    if (limit == 1u) h.expect(fake::kMissing | fake::kStale);
+    ASSERT_EQ(h.init(), JC_RT_OK);
+    ASSERT_EQ(h.startup(), JC_STEP_READY);
+    const uint64_t b0 = h.arm.batches + 5;
+    std::vector<rs_msg_t> prev;
+    h.arm.reply_hook = [&](uint64_t batch, std::vector<rs_msg_t>& out) {
+      if (batch == b0) {
+        for (const rs_msg_t& m : out)
+          if (m.src == kSrc(3)) prev.push_back(m);
+      } else if (batch == b0 + 1) {
+        std::vector<rs_msg_t> keep;
+        for (const rs_msg_t& m : out)
+          if (m.src != kSrc(3)) keep.push_back(m);
+        keep.insert(keep.end(), prev.begin(), prev.end());
+        out = keep;
+      }
+    };
+    h.cycles(30);
+    EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_RUNNING) << limit;
+    const jc_act_counters* c = jc_runtime_counters(h.rt.get(), 3);
+    EXPECT_EQ(c->stale, limit == 1u ? 1u : 0u) << limit;
+    EXPECT_EQ(c->missing, limit == 1u ? 1u : 0u) << limit;
   }
 }

@@ -66,6 +66,8 @@ FW_KEY(DBL, "link", "reply_timeout_ms", NULL, reply_timeout_ms, APP, -, 0, 10000
        "write -> reply deadline in a cycle, ms (0: 1.8 realtime, 100 lockstep)")
 FW_KEY(DBL, "link", "min_reply_latency_us", NULL, min_reply_latency_us, US_NS, min_reply_latency_ns, 0, 100000, -,
        "replies faster than this after the write are stale, us (0: off)")
+FW_KEY(INT, "link", "stale_repeat_limit", NULL, stale_repeat_limit, SAME, stale_repeat_limit, 0, 1000, -,
+       "a motion reply byte-identical to the joint's previous one this many times in a row is stale, not used (0: off)")
 FW_KEY(DBL, "link", "startup_timeout_ms", NULL, startup_timeout_ms, MS_NS, startup_timeout_ns, 1, 60000, -,
        "per start-up/stop exchange, ms")
 

@@ -62,6 +62,7 @@ void jc_config_default(jc_config *cfg) {
   cfg->period_ns = 2000000;
   cfg->reply_timeout_ns = 1800000;
   cfg->min_reply_latency_ns = 0;
+  cfg->stale_repeat_limit = 3u;
   cfg->startup_timeout_ns = 50000000;
   cfg->gravity_cycles = 50u;
   cfg->gravity_max_misses = 5u;
@@ -211,6 +212,7 @@ static const char *check_config(const jc_config *c) {
   if (!jcu_is_finite(c->start_pose_tol_deg) || c->start_pose_tol_deg <= 0.0) return "start_pose_tol_deg";
   if (!jcu_is_finite(c->gravity_check_tol_Nm) || c->gravity_check_tol_Nm < 0.0) return "gravity_check_tol_Nm";
   if (c->max_consecutive_misses < 1u) return "max_consecutive_misses";
+  if (c->stale_repeat_limit > 1000u) return "stale_repeat_limit";
   if (c->mode_status_word_0x17 < -1 || c->mode_status_word_0x17 > 3 || c->mode_status_torque_bit > 31u ||
       (c->mode_status_word_0x17 >= 0 && c->replies_per_cmd != 3u))
     return "mode_status_word_0x17";
@@ -267,6 +269,7 @@ jc_rt_status jc_runtime_init(jc_runtime *rt, const jc_config *cfg, const jc_bus 
     set_error(rt, "bus");
     return JC_RT_ERR_CONFIG;
   }
+  jc_bm_set_stale_repeats(&rt->bm, cfg->stale_repeat_limit);
   /* The runtime's own time base (the bus master keeps its copy for its windows). */
   rt->clock = *clock;
   if (jc_controller_init(&rt->ctl.ctrl, cfg->controller, &cfg->gains) != JC_CTRL_OK) {

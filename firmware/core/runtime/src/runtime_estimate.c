@@ -98,6 +98,48 @@ uint8_t jc_rt_first_joint(uint8_t mask) {
   return RT_NO_JOINT;
 }
 
+/* Windows in a row with differing copies from one address that make it an
+ * ADDRESS_CONFLICT (never more than max_consecutive_misses, so it is named before
+ * any COMM_LOSS). One such window is tolerated as noise: a reply of an older
+ * request that slipped past the drain (tagging rule 3), a corrupt copy. Two
+ * sources on one address differ every window (each carries its own sensor
+ * noise), so 3 windows (6 ms) tell them apart from a one-off and still beat the
+ * COMM_LOSS of the default 5. */
+#define RT_CONFLICT_WINDOWS 3u
+
+/* Two sources on one address, or a joint whose replies are stale: named before
+ * the misses they cause reach COMM_LOSS (which would name the victim, or say
+ * nothing of why). true if a fault fired. */
+static bool check_reply_anomalies(jc_runtime *rt) {
+  const uint32_t n_conf = rt->cfg.max_consecutive_misses < RT_CONFLICT_WINDOWS ? rt->cfg.max_consecutive_misses
+                                                                               : RT_CONFLICT_WINDOWS;
+  for (unsigned j = 0; j < JC_NJ; ++j) {
+    const jc_act_counters *c = jc_bm_counters(&rt->bm, j);
+    if (c->consecutive_conflicts < n_conf) continue;
+    /* The silent joint: missing in every one of those windows without a conflict of
+     * its own (the actuator that answers with j's address instead of its own). */
+    uint8_t silent = RT_NO_JOINT;
+    for (unsigned i = 0; i < JC_NJ && silent == RT_NO_JOINT; ++i) {
+      const jc_act_counters *o = jc_bm_counters(&rt->bm, i);
+      if (i != j && o->consecutive_conflicts == 0u && o->consecutive_missing >= c->consecutive_conflicts)
+        silent = (uint8_t)i;
+    }
+    const bool first = rt->sv.state != JC_STATE_FAULT;
+    jc_rt_fault(rt, JC_REASON_ADDRESS_CONFLICT, (uint8_t)j);
+    /* FAULT -> FAULT keeps the first reason and logs the second entry: the log shows
+     * both the doubled address and the joint that went silent. */
+    if (first && silent != RT_NO_JOINT) jc_rt_goto(rt, JC_STATE_FAULT, JC_REASON_ADDRESS_CONFLICT_SILENT, silent);
+    return true;
+  }
+  for (unsigned j = 0; j < JC_NJ; ++j) {
+    if (jc_bm_counters(&rt->bm, j)->consecutive_stale >= rt->cfg.max_consecutive_misses) {
+      jc_rt_fault(rt, JC_REASON_STALE_REPLY, (uint8_t)j);
+      return true;
+    }
+  }
+  return false;
+}
+
 bool jc_rt_check_events(jc_runtime *rt) {
   bool fired = false;
   const uint8_t errors = jc_bm_error_mask(&rt->bm);
@@ -105,6 +147,7 @@ bool jc_rt_check_events(jc_runtime *rt) {
     jc_rt_fault(rt, JC_REASON_ACTUATOR_ERROR, jc_rt_first_joint(errors));
     fired = true;
   }
+  if (check_reply_anomalies(rt)) fired = true;
   uint8_t fallback = 0u;
   for (unsigned j = 0; j < JC_NJ; ++j) {
     /* A position-mode status in 0x17 says what an unsolicited 0x204 == 1 says,

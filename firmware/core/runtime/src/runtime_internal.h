@@ -68,7 +68,8 @@ void jc_rt_update_gravity(jc_runtime *rt);
 /* Fills a telemetry record from the runtime's current state. */
 void jc_rt_fill_record(jc_runtime *rt, jc_cycle_record *r, int64_t t0, int64_t compute_ns, uint8_t replied,
                        uint8_t stale, const double *tau_ctrl, uint32_t flags);
-/* Reacts to 0x30 / unsolicited 0x204 seen by the bus master; true if a fault fired. */
+/* Reacts to 0x30 / unsolicited 0x204 seen by the bus master, and to its reply
+ * bookkeeping (ADDRESS_CONFLICT, STALE_REPLY); true if a fault fired. */
 bool jc_rt_check_events(jc_runtime *rt);
 
 #endif

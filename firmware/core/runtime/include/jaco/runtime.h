@@ -127,6 +127,17 @@ typedef struct jc_config {
   int64_t reply_timeout_ns;          /* write -> collect deadline in the cycle (default
                                         1,800,000; lockstep: raise it, e.g. 100 ms) */
   int64_t min_reply_latency_ns;      /* replies faster than this are stale (0 = off) */
+  /* A motion reply (0x02, 0x11, 0x15) byte-identical to the actuator's previous one
+   * for the N-th time in a row or later is stale: not used, the set counts missing
+   * (jaco/actuator.h, tagging rule 3b); missing that way max_consecutive_misses times
+   * in a row -> STALE_REPLY. 0 = off. Default 3: a fresh reading repeats all 20 bytes
+   * only if its torque and current words (sensor and ADC noise: hostsim draws 0.1 Nm
+   * 1 sigma per reply) come out bit-identical; even with a coarse ADC (p ~ 0.1 per
+   * word and pair) that is p ~ 0.01 per reply, so a false stale is ~1e-6 per reply
+   * and a false STALE_REPLY (N-1 + max_consecutive_misses repeats) ~1e-14, while a
+   * frozen actuator's data is used for at most N-1 = 2 cycles (4 ms). Counted in
+   * replies, not time: the repeat chance is per measurement. */
+  uint32_t stale_repeat_limit;
   int64_t startup_timeout_ns;        /* per start-up / stop exchange (default 50 ms) */
   /* start-up */
   uint32_t gravity_cycles;           /* 0x14 with g(q) before 0x201: at least this many (default

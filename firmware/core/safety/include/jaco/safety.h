@@ -90,6 +90,15 @@ typedef enum jc_reason {
   /* 70-74: reserved. 80-84: trust in the state estimate. 85-89: reply bookkeeping
    * (duplicates, stale repeats, one address answered twice). 90-94: the controlled
    * stop's own checks. 95-99: start-up watchdog feeding. */
+  /* 85-89: reply bookkeeping (jaco/actuator.h, tagging rules 3 and 3b) */
+  JC_REASON_ADDRESS_CONFLICT = 85,   /* differing copies of one reply type from one address in
+                                        several windows in a row: two sources answer with that
+                                        address (the joint named is the doubled address) */
+  JC_REASON_ADDRESS_CONFLICT_SILENT = 86, /* logged right after ADDRESS_CONFLICT: a joint whose
+                                        replies were missing in those same windows (the likely
+                                        actuator answering with the doubled address) */
+  JC_REASON_STALE_REPLY = 87,        /* max_consecutive_misses reply sets in a row missing because
+                                        their motion reply repeated byte-identically */
   /* 75-79: the read-only bus monitor (jc_runtime_monitor) */
   JC_REASON_MONITOR_REFUSED = 75     /* the monitor's allow-list guard refused a request: nothing
                                         of it was sent (a bug above the guard) */
@@ -250,6 +259,9 @@ typedef struct jc_cycle_record {
   uint32_t late_total;
   uint32_t corrupt_total;
   uint32_t error_total;
+  uint32_t duplicate_total;     /* reply bookkeeping (jaco/actuator.h rule 3, 3b), cumulative: */
+  uint32_t conflict_total;      /* identical second copies, windows with differing copies, */
+  uint32_t stale_total;         /* stale repeats */
 } jc_cycle_record;
 
 typedef struct jc_recorder {
