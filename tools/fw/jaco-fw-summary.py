@@ -91,6 +91,8 @@ def main(argv=None):
     print("deadline misses        %d" % last.deadline_misses)
     print("bus totals             missing %d, late %d, corrupt %d, errors %d" % (
         last.missing_total, last.late_total, last.corrupt_total, last.error_total))
+    print("reply bookkeeping      duplicates %d, conflicts %d, stale %d" % (
+        last.duplicate_total, last.conflict_total, last.stale_total))
     print("telemetry drops        %d" % last.telemetry_drops)
     print("last state             %d, fault %d" % (last.state, last.fault))
     return 0

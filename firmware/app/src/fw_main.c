@@ -131,6 +131,17 @@ static void print_bus_summary(FILE *f)
     fprintf(f, "  joint %u              %9u  %7u  %4u  %7u  %6u  %9u\n", j + 1, c->exchanges, c->missing,
             c->late, c->corrupt, c->errors, c->nonfinite);
   }
+  /* Reply bookkeeping per joint 1..6 (docs/firmware-core.md, cycle tagging), on lines of
+   * their own so the table above keeps its columns. */
+  static const char *const k_what[3] = {"duplicates", "conflicts", "stale"};
+  for (unsigned k = 0; k < 3; k++) {
+    fprintf(f, "bus %-19s", k_what[k]);
+    for (unsigned j = 0; j < 6; j++) {
+      const jc_act_counters *c = jc_runtime_counters(&g_rt, j);
+      fprintf(f, " %u", k == 0 ? c->duplicates : k == 1 ? c->conflicts : c->stale);
+    }
+    fputc('\n', f);
+  }
   fprintf(f, "bus totals             corrupt bytes %u, unattributed %u, seam errors %u, writes %u\n",
           jc_bm_corrupt_bytes(bm), bm->unattributed, bm->io_errors, bm->writes);
   fprintf(f, "serial                 tx %" PRIu64 " B, rx %" PRIu64 " B, read timeouts %" PRIu64 ", io errors %" PRIu64 "\n",

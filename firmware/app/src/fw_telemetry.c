@@ -43,6 +43,9 @@ static int publish_cycle(fw_telem_sink *s, const fw_telem_rec *r)
   st.late_total = (int32_t)c->late_total;
   st.corrupt_total = (int32_t)c->corrupt_total;
   st.error_total = (int32_t)c->error_total;
+  st.duplicate_total = (int32_t)c->duplicate_total;
+  st.conflict_total = (int32_t)c->conflict_total;
+  st.stale_total = (int32_t)c->stale_total;
   st.replied_mask = (int8_t)c->replied_mask;
   st.stale_mask = (int8_t)c->stale_mask;
   st.limit_flags = (int32_t)c->limit_flags;

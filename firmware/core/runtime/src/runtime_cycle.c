@@ -96,6 +96,7 @@ void jc_rt_fill_record(jc_runtime *rt, jc_cycle_record *r, int64_t t0, int64_t c
     r->temperature_cycle[j] = rt->est.temperature_cycle[j];
   }
   jc_bm_totals(&rt->bm, &r->missing_total, &r->late_total, &r->corrupt_total, &r->error_total);
+  jc_bm_anomaly_totals(&rt->bm, &r->duplicate_total, &r->conflict_total, &r->stale_total);
   rt->record.last_cycle_ns = t0;
 }
 
