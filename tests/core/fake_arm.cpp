@@ -86,6 +86,11 @@ void FakeArm::step_physics() {
 
 static void put(std::vector<rs_msg_t>& out, const rs_msg_t& m) { out.push_back(m); }
 
+void FakeArm::set_mode(unsigned j, int m) {
+  if (mode[j] != m) mode_log.push_back({now, j, m});
+  mode[j] = m;
+}
+
 int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
   if (fail_writes) return -1;  // the seam fails: nothing reaches the arm
   writes++;
@@ -99,7 +104,7 @@ int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
     off += used;
     if (used == 0 && n == 0) break;
   }
-  std::vector<rs_msg_t> out, delayed;
+  std::vector<rs_msg_t> out, delayed, delayed204;
   std::vector<unsigned> torque_joints;
   const uint64_t batch = batches;
   bool has14 = false;
@@ -117,7 +122,7 @@ int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
       if (is14) {
         rs_pos_torque_cmd_t c;
         rs_dec_pos_torque_cmd(&m, &c, nullptr);
-        sent14.push_back({batch, j, c.position_deg, c.torque_Nm, m.cmd, c.torque_kp, c.control_mode});
+        sent14.push_back({batch, j, c.position_deg, c.torque_Nm, m.cmd, c.torque_kp, c.control_mode, now});
       }
       if (m.cmd == RS_CMD_SWITCH_CONTROL_MODE_REQUEST) {
         uint32_t v;
@@ -173,14 +178,20 @@ int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
             refused_switches[j]++;
             rs_enc_switch_mode_reply(&r, m.dst, refuse ? refuse_switch_value : static_cast<uint32_t>(RS_MODE_REPLY_NONE));
           } else {
-            mode[j] = 1;
+            set_mode(j, 1);
             rs_enc_switch_mode_reply(&r, m.dst, RS_MODE_REPLY_TORQUE);
           }
-          put(out, r);
+          if (static_cast<int>(j) == lose_204_joint && (lose_204_times < 0 || lost_204[j] < lose_204_times)) {
+            lost_204[j]++;
+          } else if (static_cast<int>(j) == delay_204_joint) {
+            delayed204.push_back(r);
+          } else {
+            put(out, r);
+          }
         } else {
           stop_requests[j]++;
           if (static_cast<int>(j) == ignore_stop_joint) break;
-          mode[j] = 0;
+          set_mode(j, 0);
           if (static_cast<int>(j) == late_stop_joint) {
             late_stop_pending_ = true;
             break;
@@ -194,7 +205,7 @@ int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
       case RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND: {
         rs_pos_torque_cmd_t c;
         rs_dec_pos_torque_cmd(&m, &c, nullptr);
-        sent14.push_back({batch, j, c.position_deg, c.torque_Nm, m.cmd, c.torque_kp, c.control_mode});
+        sent14.push_back({batch, j, c.position_deg, c.torque_Nm, m.cmd, c.torque_kp, c.control_mode, now});
         last_cmd_act_[j] = static_cast<double>(c.torque_Nm);
         if (mode[j] == 1) tau_applied[j] = tau_dh_from_act(j, static_cast<double>(c.torque_Nm));
         torque_joints.push_back(j);
@@ -238,7 +249,7 @@ int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
         rs_enc_all_values_2(&r, src, &v2);
         dst.push_back(r);
       }
-      if (ji == fallback_joint && batch == fallback_at) mode[j] = 0;
+      if (ji == fallback_joint && batch == fallback_at) set_mode(j, 0);
       if (replies == 3 && !only_0x15_[j]) {
         rs_all_values_3_t v3{};
         v3.word_raw[3] = mode[j] == 1 ? 1u : 0u;  // status, bit 0: torque mode (hostsim's layout)
@@ -292,6 +303,7 @@ int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
   }
   serialise(on_time, t_out);
   for (unsigned j = 0; j < 6; ++j) serialise(queued[j], fifo_until_[j] + 1000);
+  serialise(delayed204, t_out + delay_204_ns);
   if (!delayed.empty()) {
     serialise(delayed, t_out + delay_ns);
     fifo_until_[static_cast<unsigned>(delay_joint)] = t_out + delay_ns;

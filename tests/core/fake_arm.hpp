@@ -35,6 +35,13 @@ struct Sent14 {        // one torque command (0x14 or 0x200) as the fake decoded
   uint16_t cmd;        // 0x14 or 0x200
   uint16_t torque_kp;  // word 3 fields
   uint8_t control_mode;
+  int64_t t_ns = 0;    // virtual time of the write it came in
+};
+
+struct ModeChange {    // an actuator entering (1) or leaving (0) torque mode
+  int64_t t_ns;
+  unsigned joint;
+  int mode;
 };
 
 class FakeArm {
@@ -89,6 +96,11 @@ class FakeArm {
   // with refuse_switch_value (0) otherwise.
   bool check_at_switch = true;
   std::array<int, 6> refused_switches{};  // 0x203(1) answered with something other than 257
+  int lose_204_joint = -1;            // its 0x204 answer to 0x203(1) is lost (the switch
+  int lose_204_times = -1;            // itself happens) the first N times (-1: always)
+  int delay_204_joint = -1;           // its 0x204 answer to 0x203(1) arrives delay_204_ns
+  int64_t delay_204_ns = 0;           // late (its other replies are not held up)
+  std::array<int, 6> lost_204{};      // answers lost so far
   int ignore_stop_joint = -1;         // never answers 0x203(0)
   int late_stop_joint = -1;           // answers 0x203(0) only with the next 0x14 burst
   bool fail_writes = false;           // the bus seam's write returns an error
@@ -107,6 +119,7 @@ class FakeArm {
   // Records.
   uint64_t batches = 0;               // writes that carried 0x14 or 0x200
   std::vector<Sent14> sent14;
+  std::vector<ModeChange> mode_log;   // every change of mode[], in time order
   std::vector<rs_msg_t> received;     // every message the host sent
   std::vector<uint64_t> received_write; // ... and the write (1, 2, ...) each came in
   std::array<int, 6> stop_requests{}; // 0x203(0) per joint
@@ -130,6 +143,7 @@ class FakeArm {
   int32_t on_write(const uint8_t* buf, size_t len);
   int32_t on_read(uint8_t* buf, size_t cap, int64_t deadline);
   void reply(std::vector<rs_msg_t>& out, const rs_msg_t& m, bool& step_physics);
+  void set_mode(unsigned j, int m);
   void step_physics();
 
   rs_stream_t rx_;
