@@ -273,9 +273,11 @@ TEST(CoreRuntime, StartupFailsSwitchTimeout) {
   }
   h.arm.silent_joint = 1;
   h.arm.silent_in_startup = true;
-  EXPECT_EQ(jc_runtime_step_startup(h.rt.get()), JC_STEP_FAILED);
+  // The others are fed while the answer is due; it is asked switch_attempts times.
+  EXPECT_EQ(h.startup(), JC_STEP_FAILED);
   EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_SWITCH_TIMEOUT);
   EXPECT_EQ(joint_of(h.rt.get()), 1);
+  EXPECT_EQ(h.arm.torque_requests[1], static_cast<int>(h.cfg.switch_attempts));
   ASSERT_TRUE(h.finish());
   // The silent one was still asked (it may be in torque mode); the others confirmed.
   for (unsigned j = 0; j < 6; ++j) EXPECT_GE(h.arm.stop_requests[j], 1) << j;

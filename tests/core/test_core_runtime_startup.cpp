@@ -4,9 +4,12 @@
 // answer and a 0x3E as a named outcome, the 0x3F echo check.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "harness.hpp"
@@ -430,3 +433,231 @@ TEST(CoreRuntimeStartup, Abr2019EntryEndsSafeAfterTheStop) {
 }
 
 }  // namespace
+
+// ---- feeding the joints that may be in torque mode while the switch goes on
+
+namespace feed {
+
+// The longest time any joint spent in torque mode without a torque command, from the
+// fake's records (its mode changes and the torque commands it received), up to t_end.
+int64_t longest_torque_gap_ns(const FakeArm& a, int64_t t_end, unsigned* worst_joint = nullptr) {
+  int64_t worst = 0;
+  for (unsigned j = 0; j < 6; ++j) {
+    // Merge the joint's mode changes and commands in time order (a command at the
+    // instant of the switch counts as after it: the fake switches before it reads on).
+    std::vector<std::pair<int64_t, int>> ev;  // (t, 0 cmd / 1 enter / 2 leave)
+    for (const fake::ModeChange& m : a.mode_log)
+      if (m.joint == j) ev.push_back({m.t_ns, m.mode == 1 ? 1 : 2});
+    for (const fake::Sent14& s : a.sent14)
+      if (s.joint == j) ev.push_back({s.t_ns, 0});
+    std::stable_sort(ev.begin(), ev.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    bool torque = false;
+    int64_t last = 0;
+    auto gap = [&](int64_t t) {
+      if (torque && t - last > worst) {
+        worst = t - last;
+        if (worst_joint != nullptr) *worst_joint = j;
+      }
+    };
+    for (const auto& e : ev) {
+      if (e.second == 1) {
+        torque = true;
+        last = e.first;
+      } else if (e.second == 2) {
+        gap(e.first);
+        torque = false;
+      } else {
+        gap(e.first);
+        last = e.first;
+      }
+    }
+    gap(t_end);
+  }
+  return worst;
+}
+
+struct Case {
+  jc_startup_profile profile;
+  int lose_times;  // the first N answers of joint 2 lost (-1: every one)
+};
+
+std::string name(const Case& c) {
+  return std::string(c.profile == JC_STARTUP_ABR2019 ? "abr2019" : "validate") + ", 0x204 lost " +
+         (c.lose_times < 0 ? std::string("always") : std::to_string(c.lose_times) + "x");
+}
+
+}  // namespace feed
+
+// Joint 3's answer to 0x203(1) is lost once, twice or always (the switch happens): it may
+// be in torque mode, and so may the others, which answered. Every joint in torque mode gets
+// a torque command at least every second period (the bound, docs/firmware-core.md) until
+// RUN or the stop takes over; the joint is asked again after startup_timeout_ns, and the
+// start-up completes, or ends SWITCH_TIMEOUT naming it after switch_attempts asks.
+TEST(CoreRuntimeStartup, ALost0x204LeavesNoTorqueModeJointUnfed) {
+  const feed::Case cases[] = {{JC_STARTUP_ABR2019, 1}, {JC_STARTUP_ABR2019, 2}, {JC_STARTUP_ABR2019, -1},
+                              {JC_STARTUP_VALIDATE, 1}, {JC_STARTUP_VALIDATE, 2}, {JC_STARTUP_VALIDATE, -1}};
+  for (const feed::Case& c : cases) {
+    SCOPED_TRACE(feed::name(c));
+    Harness h;
+    h.cfg.startup_profile = c.profile;
+    h.expect(fake::kMissing);  // the exchanges the answer is missing from
+    h.arm.lose_204_joint = 2;
+    h.arm.lose_204_times = c.lose_times;
+    ASSERT_EQ(h.init(), JC_RT_OK);
+    const bool completes = c.lose_times >= 0 && c.lose_times < static_cast<int>(h.cfg.switch_attempts);
+    ASSERT_TRUE(completes || c.lose_times < 0);
+    const jc_step r = h.startup();
+    if (completes) {
+      EXPECT_EQ(r, JC_STEP_READY) << jc_reason_name(jc_runtime_fault(h.rt.get()));
+      EXPECT_EQ(h.arm.torque_requests[2], c.lose_times + 1) << "asked again once per lost answer";
+      for (unsigned j = 0; j < 6; ++j) {
+        if (j != 2) {
+          EXPECT_EQ(h.arm.torque_requests[j], 1) << "joint " << j << " answered: asked once";
+        }
+        EXPECT_EQ(h.arm.mode[j], 1) << j;
+      }
+      if (r == JC_STEP_READY) {
+        h.cycles(20);
+        EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_RUNNING);
+      } else {
+        EXPECT_TRUE(h.finish());  // the longest gap is measured through the stop then
+      }
+    } else {
+      EXPECT_EQ(r, JC_STEP_FAILED);
+      EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_SWITCH_TIMEOUT);
+      EXPECT_EQ(jc_runtime_fault_joint(h.rt.get()), 2);
+      EXPECT_EQ(jc_runtime_fault_command(h.rt.get()), RS_CMD_SWITCH_CONTROL_MODE_REQUEST);
+      EXPECT_EQ(h.arm.torque_requests[2], static_cast<int>(h.cfg.switch_attempts));
+      ASSERT_TRUE(h.finish());
+      for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(h.arm.mode[j], 0) << "joint " << j << " back in position mode";
+    }
+    unsigned worst = 0;
+    const int64_t gap = feed::longest_torque_gap_ns(h.arm, h.arm.now, &worst);
+    std::printf("[ feed     ] %s: longest torque-mode gap %.1f ms (joint %u)\n", feed::name(c).c_str(), gap / 1e6,
+                worst + 1);
+    EXPECT_LE(gap, 2 * h.cfg.period_ns) << "joint " << worst + 1;
+  }
+}
+
+// abr2019, two joints at once: joint 5 refuses the first round (0), joint 3's answer is lost:
+// the round waits for the answer (feeding everyone), then the second round switches joint 5.
+TEST(CoreRuntimeStartup, ALost0x204AndARefusalInOneRound) {
+  Harness h;
+  h.expect(fake::kMissing);
+  h.arm.lose_204_joint = 2;
+  h.arm.lose_204_times = 1;
+  h.arm.refuse_switch_joint = 4;
+  h.arm.refuse_switch_times = 1;
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  ASSERT_EQ(h.startup(), JC_STEP_READY) << jc_reason_name(jc_runtime_fault(h.rt.get()));
+  EXPECT_EQ(h.arm.torque_requests[2], 2);
+  EXPECT_EQ(h.arm.torque_requests[4], 2);
+  for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(h.arm.mode[j], 1) << j;
+  h.cycles(5);
+  EXPECT_LE(feed::longest_torque_gap_ns(h.arm, h.arm.now), 2 * h.cfg.period_ns);
+}
+
+// A 0x204 that comes after its exchange's window closed arrives in a feed exchange: it is
+// the answer (not a fallback, not LATE: the harness fails on any late count), and the joint
+// is not asked again.
+TEST(CoreRuntimeStartup, ALate0x204InAFeedExchangeIsTheAnswer) {
+  for (jc_startup_profile p : {JC_STARTUP_ABR2019, JC_STARTUP_VALIDATE}) {
+    Harness h;
+    h.cfg.startup_profile = p;
+    h.expect(fake::kMissing);  // missing from the exchange that asked
+    h.arm.delay_204_joint = 2;
+    h.arm.delay_204_ns = 9000000;  // four to five periods
+    ASSERT_EQ(h.init(), JC_RT_OK);
+    ASSERT_EQ(h.startup(), JC_STEP_READY) << jc_reason_name(jc_runtime_fault(h.rt.get()));
+    EXPECT_EQ(h.arm.torque_requests[2], 1) << "answered late, not asked again";
+    EXPECT_EQ(jc_runtime_counters(h.rt.get(), 2)->late, 0u);
+    h.cycles(5);
+    EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_RUNNING);
+    EXPECT_LE(feed::longest_torque_gap_ns(h.arm, h.arm.now), 2 * h.cfg.period_ns);
+  }
+}
+
+// A late answer 1 (position mode) is that joint's outcome, not a MODE_FALLBACK: validate
+// ends SWITCH_STAYED_POSITION naming it, and the stop does not ask it.
+TEST(CoreRuntimeStartup, ALateRefusalIsTheOutcomeNotAFallback) {
+  Harness h;
+  h.cfg.startup_profile = JC_STARTUP_VALIDATE;
+  h.expect(fake::kMissing);
+  h.arm.delay_204_joint = 3;
+  h.arm.delay_204_ns = 7000000;
+  h.arm.refuse_switch_joint = 3;
+  h.arm.refuse_switch_value = RS_MODE_REPLY_POSITION;
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  ASSERT_EQ(h.startup(), JC_STEP_FAILED);
+  EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_SWITCH_STAYED_POSITION);
+  EXPECT_EQ(jc_runtime_fault_joint(h.rt.get()), 3);
+  ASSERT_TRUE(h.finish());
+  EXPECT_EQ(h.arm.stop_requests[3], 0);
+  for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(h.arm.mode[j], 0) << j;
+  EXPECT_LE(feed::longest_torque_gap_ns(h.arm, h.arm.now), 2 * h.cfg.period_ns);
+}
+
+// A stop requested while an answer is due (joints may be in torque mode) runs the stop
+// sequence, which feeds them and brings them back to position mode: SAFE.
+TEST(CoreRuntimeStartup, AStopWhileAnAnswerIsDueRunsTheStop) {
+  for (jc_startup_profile p : {JC_STARTUP_ABR2019, JC_STARTUP_VALIDATE}) {
+    Harness h;
+    h.cfg.startup_profile = p;
+    h.expect(fake::kMissing);
+    h.arm.lose_204_joint = 1;
+    ASSERT_EQ(h.init(), JC_RT_OK);
+    jc_step r = JC_STEP_BUSY;
+    for (int i = 0; i < 2000 && r == JC_STEP_BUSY && h.arm.torque_requests[1] == 0; ++i) {
+      h.pace();
+      r = jc_runtime_step_startup(h.rt.get());
+    }
+    ASSERT_EQ(r, JC_STEP_BUSY);
+    for (int i = 0; i < 5 && r == JC_STEP_BUSY; ++i) {
+      h.pace();
+      r = jc_runtime_step_startup(h.rt.get());
+    }
+    ASSERT_EQ(r, JC_STEP_BUSY) << "still waiting for the answer";
+    jc_runtime_request_stop(h.rt.get());
+    h.pace();
+    EXPECT_EQ(jc_runtime_step_startup(h.rt.get()), JC_STEP_FAILED);
+    ASSERT_TRUE(h.finish());
+    EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_SAFE);
+    for (unsigned j = 0; j < 6; ++j) {
+      EXPECT_EQ(h.arm.mode[j], 0) << j;
+      EXPECT_GE(h.arm.stop_requests[j], 1) << j;
+    }
+    EXPECT_LE(feed::longest_torque_gap_ns(h.arm, h.arm.now), 2 * h.cfg.period_ns);
+  }
+}
+
+// abr2019, a second round (joint 5 refused the first): joint 1, switched in the first, loses
+// every reply set to its holding-torque commands until RUN (the test torques and the 0x203
+// write of the second round). Each exchange waits at most one reply timeout once a joint
+// may be in torque mode, so its next command is not held up.
+TEST(CoreRuntimeStartup, LostRepliesInALaterRoundDoNotHoldUpTheFeed) {
+  for (jc_test_torque tt : {JC_TEST_TORQUE_HOLD, JC_TEST_TORQUE_ZERO}) {
+    Harness h;
+    h.cfg.test_torque = tt;
+    h.arm.check_at_switch = tt == JC_TEST_TORQUE_HOLD;
+    h.expect(fake::kMissing);
+    h.arm.refuse_switch_joint = 4;
+    h.arm.refuse_switch_times = 1;
+    int dropped = 0;
+    h.arm.reply_hook = [&h, &dropped](uint64_t, std::vector<rs_msg_t>& replies) {
+      if (h.arm.mode[0] != 1 || jc_runtime_phase(h.rt.get()) == JC_PHASE_RUN) return;
+      const size_t n = replies.size();
+      replies.erase(std::remove_if(replies.begin(), replies.end(),
+                                   [](const rs_msg_t& m) { return m.src == RS_ADDR_JOINT_FIRST; }),
+                    replies.end());
+      if (replies.size() != n) dropped++;
+    };
+    ASSERT_EQ(h.init(), JC_RT_OK);
+    ASSERT_EQ(h.startup(), JC_STEP_READY) << jc_reason_name(jc_runtime_fault(h.rt.get()));
+    EXPECT_GE(dropped, 2);
+    EXPECT_EQ(h.arm.torque_requests[4], 2);
+    h.cycles(5);
+    const int64_t gap = feed::longest_torque_gap_ns(h.arm, h.arm.now);
+    std::printf("[ feed     ] later round, %d reply sets lost: longest torque-mode gap %.1f ms\n", dropped, gap / 1e6);
+    EXPECT_LE(gap, 2 * h.cfg.period_ns);
+  }
+}

@@ -241,6 +241,8 @@ FW_KEY(NAMES, "startup", "test_word1", NULL, test_word1, SAME, test_word1, -, k_
        "abr2019: 0x200 word 1 of the test torques: int (measured torque as an integer, abr_jaco2) or off (0)")
 FW_KEY(INT, "startup", "switch_rounds", NULL, switch_rounds, SAME, switch_rounds, 1, 1000, -,
        "abr2019: rounds of test torques + 0x203(1) while a joint answers 0x204 = 0 or 1")
+FW_KEY(INT, "startup", "switch_attempts", NULL, switch_attempts, SAME, switch_attempts, 1, 100, -,
+       "0x203(1) sends to a joint whose 0x204 is missing after startup_timeout_ms (it is fed meanwhile)")
 FW_KEY(BOOL, "startup", "gravity_from_measured", NULL, gravity_from_measured, SAME, gravity_from_measured, -, -, -,
        "gravity phase converges on the measured torque (an unmodelled payload is not refused)")
 FW_KEY(BOOL, "startup", "estimate_payload", NULL, estimate_payload, SAME, estimate_payload, -, -, -,

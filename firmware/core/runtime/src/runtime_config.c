@@ -87,6 +87,7 @@ void jc_config_default(jc_config *cfg) {
   cfg->test_torque = JC_TEST_TORQUE_HOLD;
   cfg->test_word1 = JC_TEST_WORD1_INT;
   cfg->switch_rounds = 5u;
+  cfg->switch_attempts = 3u;
   cfg->ack_echo_word = -1;
   cfg->check_start_pose = false;
   cfg->start_pose_tol_deg = 5.0;
@@ -199,10 +200,12 @@ static const char *check_config(const jc_config *c) {
   if (c->test_torque != JC_TEST_TORQUE_HOLD && c->test_torque != JC_TEST_TORQUE_ZERO) return "test_torque";
   if (c->test_word1 != JC_TEST_WORD1_OFF && c->test_word1 != JC_TEST_WORD1_INT) return "test_word1";
   if (c->switch_rounds < 1u || c->switch_rounds > 1000u) return "switch_rounds";
+  if (c->switch_attempts < 1u || c->switch_attempts > 100u) return "switch_attempts";
   if (c->ack_echo_word < -1 || c->ack_echo_word > 3) return "ack_echo_word";
   {
-    /* A switched joint gets a command every start-up step; the longest gap between two
-     * is one exchange waiting its whole timeout plus a period, which must stay below the
+    /* Start-up feeds a joint that may be in torque mode every step (at most
+     * reply_timeout_ns per exchange); the stop's 0x203(0) exchange still waits its whole
+     * timeout before the next command, so that plus a period must stay below the
      * actuator's inactivity watchdog (0x214 when sent, else the documented 200 ms). */
     const double watchdog_ns = c->torque_inactivity_ms > 0.0f ? (double)c->torque_inactivity_ms * 1e6 : 200e6;
     if ((double)(c->startup_timeout_ns + c->period_ns) >= watchdog_ns)

@@ -1,5 +1,6 @@
 /* Start-up: discovery, pose check, torque-mode entry by profile (abr2019 or
- * validate, jc_startup_profile), one bus exchange per step. */
+ * validate, jc_startup_profile), one bus exchange per step; from the first 0x203(1)
+ * on, every step feeds the joints that may be in torque mode. */
 #include <string.h>
 
 #include "runtime_internal.h"
@@ -47,6 +48,98 @@ static void enter_phase(jc_runtime *rt, jc_phase p) {
   rt->seq.phase = p;
   rt->seq.phase_cycles = 0u;
   rt->seq.phase_misses = 0u;
+}
+
+/* ---- feeding the joints that may be in torque mode
+ *
+ * From the first 0x203(1) on, a joint may be in torque mode until its 0x204 says
+ * otherwise, and its inactivity watchdog (0x214's time, else 200 ms) runs. So every
+ * start-up exchange from then on carries a torque command to every joint it does not ask
+ * 0x203(1) (their last command: the holding torque), and waits for its replies at most
+ * one reply timeout: the next step (one period later) feeds them again. A joint gets a
+ * torque command at least every second step (2 x period_ns: the one write without it is
+ * the one that asks it again), whatever the others answer, until RUN or the stop takes
+ * over. */
+
+/* The longest an exchange waits for its replies while a joint may be in torque mode. */
+static int64_t feed_wait_ns(const jc_runtime *rt) {
+  return rt->cfg.reply_timeout_ns < rt->cfg.startup_timeout_ns ? rt->cfg.reply_timeout_ns : rt->cfg.startup_timeout_ns;
+}
+
+/* startup_timeout_ns in start-up steps (one period apart: real time, or simulated time in
+ * lockstep, as RUN counts its time), at least one: how long a 0x204 is waited for. */
+static uint32_t answer_steps(const jc_runtime *rt) {
+  const int64_t n = (rt->cfg.startup_timeout_ns + rt->cfg.period_ns - 1) / rt->cfg.period_ns;
+  return n < 1 ? 1u : n > 1000000 ? 1000000u : (uint32_t)n;
+}
+
+/* The start-up outcome of a 0x204 answer to 0x203(1) (docs/protocol.md): 257 is
+ * torque mode (JC_REASON_NONE). */
+static jc_reason switch_outcome(uint32_t value) {
+  switch (value) {
+    case RS_MODE_REPLY_TORQUE: return JC_REASON_NONE;
+    case RS_MODE_REPLY_POSITION: return JC_REASON_SWITCH_STAYED_POSITION;
+    case RS_MODE_REPLY_NONE: return JC_REASON_SWITCH_REFUSED;
+    default: return JC_REASON_SWITCH_UNKNOWN_REPLY;
+  }
+}
+
+/* Joint j answered 0x203(1) with outcome out. 1 and 0: it says it is in position mode
+ * (out of torque_mask: neither fed as torque-mode nor asked by the stop); the lowest such
+ * joint names the round's outcome. An unknown value leaves it in torque_mask (the stop
+ * asks it); *unknown gets the first such joint. */
+static void take_answer(jc_runtime *rt, unsigned j, jc_reason out, uint8_t *unknown) {
+  const uint8_t bit = (uint8_t)(1u << j);
+  rt->seq.switch_pending &= (uint8_t)~bit;
+  if (out == JC_REASON_NONE) {
+    rt->seq.switched_mask |= bit;
+  } else if (out == JC_REASON_SWITCH_UNKNOWN_REPLY) {
+    if (*unknown == RT_NO_JOINT) *unknown = (uint8_t)j;
+  } else {
+    rt->seq.torque_mask &= (uint8_t)~bit;
+    rt->seq.switch_stayed |= bit;
+    if (rt->seq.switch_stayed_joint == RT_NO_JOINT || j < rt->seq.switch_stayed_joint) {
+      rt->seq.switch_stayed_joint = (uint8_t)j;
+      rt->seq.switch_stayed_reason = out;
+    }
+  }
+}
+
+/* The answers of the joints whose 0x204 is due, after an exchange: matched in it (it asked
+ * them), or, when one came after the window it was asked in had closed, the bus master's
+ * unsolicited mode report (the drain before a write and a feed exchange's window both see
+ * it): a late answer is still the answer, not a fallback. Read before the events are
+ * checked, so that jc_rt_check_events does not take it for one. Returns the first joint
+ * whose answer is unknown, or RT_NO_JOINT. */
+static uint8_t take_answers(jc_runtime *rt) {
+  uint8_t unknown = RT_NO_JOINT;
+  for (unsigned j = 0; j < JC_NJ; ++j) {
+    if ((rt->seq.switch_pending & (1u << j)) == 0u) continue;
+    const rs_msg_t *m = jc_bm_reply(&rt->bm, j, RS_CMD_SWITCH_CONTROL_MODE_REPLY);
+    uint32_t value = 0u;
+    rs_switch_mode_reply_t r;
+    if (m != NULL) {
+      take_answer(rt, j, rs_dec_switch_mode_reply(m, &r) == RS_OK ? switch_outcome(r.value_raw)
+                                                                 : JC_REASON_SWITCH_UNKNOWN_REPLY, &unknown);
+    } else if (jc_bm_mode_report(&rt->bm, j, &value)) {
+      take_answer(rt, j, switch_outcome(value), &unknown);
+    }
+  }
+  /* A 0x17 of a joint whose answer is still due shows where the switch stands, not a
+   * fallback: the answer (or its absence) decides. */
+  rt->est.status_position_mask &= (uint8_t)~rt->seq.switch_pending;
+  return unknown;
+}
+
+/* The events of a switch-phase exchange after take_answers: a 0x30 first (as in every
+ * exchange), then an unknown answer, then the others (a fallback of a switched joint). */
+static bool switch_events_fail(jc_runtime *rt, uint8_t unknown) {
+  if (unknown != RT_NO_JOINT && jc_bm_error_mask(&rt->bm) == 0u) {
+    rt->seq.fault_cmd = RS_CMD_SWITCH_CONTROL_MODE_REQUEST;
+    jc_rt_fault(rt, JC_REASON_SWITCH_UNKNOWN_REPLY, unknown);
+    return true;
+  }
+  return jc_rt_check_events(rt);
 }
 
 static jc_step step_discover(jc_runtime *rt) {
@@ -247,15 +340,19 @@ static jc_step torque_exchange(jc_runtime *rt, const double target[JC_NJ], const
   if (ss == JC_ACT_OK)
     ss = jc_bm_exchange_each(&rt->bm, msgs, RT_ALL_JOINTS, (const uint16_t(*)[JC_ACT_MAX_REPLIES])expect, n_expect);
   if (ss != JC_ACT_OK) return fail(rt, jc_rt_send_fault(ss), RT_NO_JOINT);
+  /* Once a joint may be in torque mode, a missing reply must not hold up its next command. */
+  const int64_t wait = rt->seq.torque_mask != 0u ? feed_wait_ns(rt) : rt->cfg.startup_timeout_ns;
   jc_act_status st = JC_ACT_OK;
-  uint8_t done = jc_bm_collect(&rt->bm, jc_bm_write_ns(&rt->bm) + rt->cfg.startup_timeout_ns, &st);
+  uint8_t done = jc_bm_collect(&rt->bm, jc_bm_write_ns(&rt->bm) + wait, &st);
   if (st == JC_ACT_ERR_IO) return fail(rt, JC_REASON_BUS_IO, RT_NO_JOINT);
-  if (jc_rt_check_events(rt)) return JC_STEP_FAILED;
+  if (switch_events_fail(rt, take_answers(rt))) return JC_STEP_FAILED;
   uint8_t bad = jc_rt_update_state(rt, done, RS_CMD_SEND_ALL_VALUES_1);
   if (bad != RT_NO_JOINT) return fail(rt, JC_REASON_NONFINITE, bad);
   done &= (uint8_t)~rt->est.implausible_mask;
   for (unsigned j = 0; j < JC_NJ; ++j) {
     if ((done & (1u << j)) == 0u) {
+      /* A joint whose 0x204 is due: its silence is bounded by that wait (SWITCH_TIMEOUT). */
+      if ((rt->seq.switch_pending & (1u << j)) != 0u) continue;
       if (++rt->est.consecutive_bad[j] > rt->cfg.gravity_max_misses)
         return fail(rt, JC_REASON_GRAVITY_PHASE_MISS, (uint8_t)j);
       continue;
@@ -371,36 +468,64 @@ static void estimate_payload(jc_runtime *rt) {
   if (jc_model_set_payload(&rt->model, &p) == JCM_OK) rt->payload_est_kg = m;
 }
 
-/* The start-up outcome of a 0x204 answer to 0x203(1) (docs/protocol.md): 257 is
- * torque mode (JC_REASON_NONE). */
-static jc_reason switch_outcome(uint32_t value) {
-  switch (value) {
-    case RS_MODE_REPLY_TORQUE: return JC_REASON_NONE;
-    case RS_MODE_REPLY_POSITION: return JC_REASON_SWITCH_STAYED_POSITION;
-    case RS_MODE_REPLY_NONE: return JC_REASON_SWITCH_REFUSED;
-    default: return JC_REASON_SWITCH_UNKNOWN_REPLY;
+/* The replies of the joints fed a torque command in a switch exchange: their state, and
+ * their misses count as in the test torques (a joint whose answer is due excepted). */
+static jc_step fed_replies(jc_runtime *rt, uint8_t done, uint8_t fed) {
+  if (fed == 0u) return JC_STEP_BUSY;
+  uint8_t bad = jc_rt_update_state(rt, (uint8_t)(done & fed), RS_CMD_SEND_ALL_VALUES_1);
+  if (bad != RT_NO_JOINT) return fail(rt, JC_REASON_NONFINITE, bad);
+  for (unsigned j = 0; j < JC_NJ; ++j) {
+    if ((fed & (1u << j)) == 0u || (rt->seq.switch_pending & (1u << j)) != 0u) continue;
+    if ((done & ~rt->est.implausible_mask & (1u << j)) != 0u) {
+      rt->est.consecutive_bad[j] = 0u;
+    } else if (++rt->est.consecutive_bad[j] > rt->cfg.gravity_max_misses) {
+      return fail(rt, JC_REASON_GRAVITY_PHASE_MISS, (uint8_t)j);
+    }
   }
+  return JC_STEP_BUSY;
 }
 
-/* 0x203(1) to every joint not in torque mode yet. validate: all six at once, any
- * answer but 257 ends start-up. abr2019: the joints already switched get their
- * holding torque in the same write (a command every step keeps them inside the
- * inactivity watchdog); a joint answering 1 or 0 gets another round of test
- * torques and 0x203, up to switch_rounds, then its last answer is the fault. */
-static jc_step step_switch(jc_runtime *rt) {
+static jc_step enter_run(jc_runtime *rt);
+
+/* After each exchange of the switch phase: an answer still due waits (the next step feeds)
+ * until startup_timeout_ns, then it is asked again, up to switch_attempts, then
+ * SWITCH_TIMEOUT. An answer 1 or 0 ends start-up at once in validate and in abr2019's last
+ * round; else the round ends when every answer is in: another round of test torques for
+ * the joints that stayed in position mode, or RUN. */
+static jc_step switch_decide(jc_runtime *rt) {
+  const bool last_round = !abr2019(rt) || rt->seq.switch_round + 1u >= rt->cfg.switch_rounds;
+  if (rt->seq.switch_stayed != 0u && last_round) {
+    rt->seq.switch_round++;
+    return fail_cmd(rt, rt->seq.switch_stayed_reason, rt->seq.switch_stayed_joint, RS_CMD_SWITCH_CONTROL_MODE_REQUEST);
+  }
+  if (rt->seq.switch_pending != 0u) {
+    if (++rt->seq.switch_wait >= answer_steps(rt) && rt->seq.switch_asks >= rt->cfg.switch_attempts)
+      return fail_cmd(rt, JC_REASON_SWITCH_TIMEOUT, jc_rt_first_joint(rt->seq.switch_pending),
+                      RS_CMD_SWITCH_CONTROL_MODE_REQUEST);
+    return JC_STEP_BUSY;
+  }
+  rt->seq.switch_round++;
+  if (rt->seq.switch_stayed != 0u) {
+    enter_phase(rt, JC_PHASE_TEST_TORQUE);
+    return JC_STEP_BUSY;
+  }
+  return enter_run(rt);
+}
+
+/* 0x203(1) to the joints in ask (a new round: every joint not in torque mode yet; again:
+ * those whose answer is missing), every other joint its last command (the holding torque
+ * of a switched joint; a joint in position mode is held where it is) in the same write. */
+static jc_step switch_ask(jc_runtime *rt, uint8_t ask) {
   static const uint16_t k_mode_reply[JC_ACT_MAX_REPLIES] = {RS_CMD_SWITCH_CONTROL_MODE_REPLY, 0u, 0u};
   rs_msg_t msgs[JC_NJ];
   uint16_t expect[JC_NJ][JC_ACT_MAX_REPLIES];
   uint8_t n_expect[JC_NJ];
   memset(n_expect, 0, sizeof(n_expect));
   memset(expect, 0, sizeof(expect));
-  const uint8_t switched = rt->seq.switched_mask;
-  const uint8_t ask = (uint8_t)(RT_ALL_JOINTS & ~switched);
-  uint8_t send = ask;
-  if (switched != 0u) {
+  const uint8_t fed = (uint8_t)(RT_ALL_JOINTS & ~ask);
+  if (fed != 0u) {
     const jc_act_status es = jc_rt_encode_torque(rt, rt->ctl.tau_cmd_Nm, NULL, msgs, expect, n_expect);
     if (es != JC_ACT_OK) return fail(rt, jc_rt_send_fault(es), RT_NO_JOINT);
-    send = RT_ALL_JOINTS;
   }
   for (unsigned j = 0; j < JC_NJ; ++j) {
     if ((ask & (1u << j)) == 0u) continue;
@@ -409,64 +534,47 @@ static jc_step step_switch(jc_runtime *rt) {
     memcpy(expect[j], k_mode_reply, sizeof(k_mode_reply));
     n_expect[j] = 1u;
   }
-  /* From here on any actuator asked may be in torque mode: a failure must run the stop. */
+  /* From here on any actuator asked may be in torque mode: a failure must run the stop,
+   * and every step feeds it until its answer says otherwise. */
   rt->seq.torque_mask |= ask;
+  rt->seq.switch_pending |= ask;
+  rt->seq.switch_asks++;
+  rt->seq.switch_wait = 0u;
   const jc_act_status xs =
-      jc_bm_exchange_each(&rt->bm, msgs, send, (const uint16_t(*)[JC_ACT_MAX_REPLIES])expect, n_expect);
+      jc_bm_exchange_each(&rt->bm, msgs, RT_ALL_JOINTS, (const uint16_t(*)[JC_ACT_MAX_REPLIES])expect, n_expect);
   if (xs != JC_ACT_OK) return fail_cmd(rt, jc_rt_send_fault(xs), RT_NO_JOINT, RS_CMD_SWITCH_CONTROL_MODE_REQUEST);
   jc_act_status st = JC_ACT_OK;
-  const uint8_t done = jc_bm_collect(&rt->bm, jc_bm_write_ns(&rt->bm) + rt->cfg.startup_timeout_ns, &st);
+  const uint8_t done = jc_bm_collect(&rt->bm, jc_bm_write_ns(&rt->bm) + feed_wait_ns(rt), &st);
   if (st == JC_ACT_ERR_IO) return fail_cmd(rt, JC_REASON_BUS_IO, RT_NO_JOINT, RS_CMD_SWITCH_CONTROL_MODE_REQUEST);
-  if (jc_rt_check_events(rt)) return JC_STEP_FAILED;
-  if (switched != 0u) {
-    /* The switched joints' replies: their state, and their misses count as in the test torques. */
-    uint8_t bad = jc_rt_update_state(rt, (uint8_t)(done & switched), RS_CMD_SEND_ALL_VALUES_1);
-    if (bad != RT_NO_JOINT) return fail(rt, JC_REASON_NONFINITE, bad);
-    for (unsigned j = 0; j < JC_NJ; ++j) {
-      if ((switched & (1u << j)) == 0u) continue;
-      if ((done & ~rt->est.implausible_mask & (1u << j)) != 0u) {
-        rt->est.consecutive_bad[j] = 0u;
-      } else if (++rt->est.consecutive_bad[j] > rt->cfg.gravity_max_misses) {
-        return fail(rt, JC_REASON_GRAVITY_PHASE_MISS, (uint8_t)j);
-      }
-    }
+  if (switch_events_fail(rt, take_answers(rt))) return JC_STEP_FAILED;
+  if (fed_replies(rt, done, fed) != JC_STEP_BUSY) return JC_STEP_FAILED;
+  return switch_decide(rt);
+}
+
+/* SWITCH_TORQUE: 0x203(1) to every joint not in torque mode yet (validate: all six at
+ * once, any answer but 257 ends start-up; abr2019: the joints already switched get their
+ * holding torque in the same write, and a joint answering 1 or 0 gets another round of
+ * test torques and 0x203, up to switch_rounds, then its last answer is the fault). While
+ * an answer is due, each step is a feed (the torque command with the last command to all
+ * six, its replies waited for one reply timeout) in which a late 0x204 still counts. */
+static jc_step step_switch(jc_runtime *rt) {
+  if (rt->seq.switch_pending == 0u) {
+    rt->seq.switch_stayed = 0u;
+    rt->seq.switch_stayed_joint = RT_NO_JOINT;
+    rt->seq.switch_stayed_reason = JC_REASON_NONE;
+    rt->seq.switch_asks = 0u;
+    return switch_ask(rt, (uint8_t)(RT_ALL_JOINTS & ~rt->seq.switched_mask));
   }
-  if ((done & ask) != ask)
-    return fail_cmd(rt, JC_REASON_SWITCH_TIMEOUT, jc_rt_first_joint((uint8_t)(ask & ~done)),
-                    RS_CMD_SWITCH_CONTROL_MODE_REQUEST);
-  /* A value outside 0, 1, 257 ends start-up at once (the mode is not known); else the
-   * first joint that stayed in position mode names the outcome. */
-  uint8_t unknown_joint = RT_NO_JOINT, pos_joint = RT_NO_JOINT;
-  jc_reason pos_out = JC_REASON_NONE;
-  for (unsigned j = 0; j < JC_NJ; ++j) {
-    if ((ask & (1u << j)) == 0u) continue;
-    rs_switch_mode_reply_t r;
-    const rs_msg_t *m = jc_bm_reply(&rt->bm, j, RS_CMD_SWITCH_CONTROL_MODE_REPLY);
-    const jc_reason out = m != NULL && rs_dec_switch_mode_reply(m, &r) == RS_OK ? switch_outcome(r.value_raw)
-                                                                                : JC_REASON_SWITCH_UNKNOWN_REPLY;
-    if (out == JC_REASON_NONE) {
-      rt->seq.switched_mask |= (uint8_t)(1u << j);
-    } else if (out == JC_REASON_SWITCH_UNKNOWN_REPLY) {
-      if (unknown_joint == RT_NO_JOINT) unknown_joint = (uint8_t)j;
-    } else {
-      /* 1 and 0: the actuator says it is in position mode (an unknown value leaves
-       * it in torque_mask: the stop asks it). */
-      rt->seq.torque_mask &= (uint8_t)~(1u << j);
-      if (pos_joint == RT_NO_JOINT) {
-        pos_joint = (uint8_t)j;
-        pos_out = out;
-      }
-    }
-  }
-  if (unknown_joint != RT_NO_JOINT)
-    return fail_cmd(rt, JC_REASON_SWITCH_UNKNOWN_REPLY, unknown_joint, RS_CMD_SWITCH_CONTROL_MODE_REQUEST);
-  rt->seq.switch_round++;
-  if (pos_joint != RT_NO_JOINT) {
-    if (!abr2019(rt) || rt->seq.switch_round >= rt->cfg.switch_rounds)
-      return fail_cmd(rt, pos_out, pos_joint, RS_CMD_SWITCH_CONTROL_MODE_REQUEST);
-    enter_phase(rt, JC_PHASE_TEST_TORQUE);
-    return JC_STEP_BUSY;
-  }
+  if (rt->seq.switch_wait >= answer_steps(rt)) return switch_ask(rt, rt->seq.switch_pending);
+  jc_limit_out lim;
+  if (torque_exchange(rt, rt->ctl.tau_cmd_Nm, NULL, (uint8_t)(RT_ALL_JOINTS & ~rt->seq.torque_mask), &lim) !=
+      JC_STEP_BUSY)
+    return JC_STEP_FAILED;
+  return switch_decide(rt);
+}
+
+/* Every joint answered 257: RUN. */
+static jc_step enter_run(jc_runtime *rt) {
   jc_rt_goto(rt, JC_STATE_RUNNING, JC_REASON_TORQUE_MODE, RT_NO_JOINT);
   rt->seq.phase = JC_PHASE_RUN;
   jc_controller_reset(&rt->ctl.ctrl, &rt->est.state);
@@ -507,7 +615,14 @@ static jc_step step_dispatch(jc_runtime *rt) {
   if (rt->sv.state == JC_STATE_FAULT || rt->seq.phase == JC_PHASE_RELEASED) return JC_STEP_FAILED;
   if (rt->seq.phase == JC_PHASE_RUN) return JC_STEP_READY;
   if (rt->seq.stop_requested) {
-    /* Nothing was switched to torque mode yet (the switch is one step). */
+    if (rt->seq.torque_mask != 0u) {
+      /* Joints may be in torque mode (switched in an earlier round, or an answer due):
+       * the stop sequence takes over in the next cycle() and feeds them from there. */
+      jc_rt_goto(rt, JC_STATE_STOPPING, JC_REASON_STOP_REQUEST, RT_NO_JOINT);
+      jc_rt_begin_stop(rt);
+      return JC_STEP_FAILED;
+    }
+    /* Nothing was sent 0x203(1) yet. */
     if (rt->sv.state == JC_STATE_TORQUE_ENTRY) jc_rt_goto(rt, JC_STATE_STOPPING, JC_REASON_STOP_REQUEST, RT_NO_JOINT);
     jc_rt_goto(rt, JC_STATE_SAFE, JC_REASON_STOP_REQUEST, RT_NO_JOINT);
     rt->seq.phase = JC_PHASE_RELEASED;

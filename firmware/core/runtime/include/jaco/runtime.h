@@ -180,6 +180,11 @@ typedef struct jc_config {
                                                 last 0x204 answer of a joint still in position
                                                 mode is its fault (default 5; abr repeats
                                                 without bound) */
+  uint32_t switch_attempts;                  /* 0x203(1) sends to a joint whose 0x204 has not
+                                                come within startup_timeout_ns (both profiles,
+                                                default 3): it may be in torque mode, so it is
+                                                fed while the answer is due and asked again;
+                                                the last missing answer is SWITCH_TIMEOUT */
   /* 0x3F's data word that echoes the acknowledged command ID: -1 off (default: which
    * word, if any, is not public; armms-ros reads word 0, hostsim writes it there), or
    * 0..3: a 0x3F whose word differs from the command is ACK_MISMATCH. Both profiles. */
@@ -278,6 +283,16 @@ typedef struct jc_rt_seq_data {
                                      and jc_rt_stop_switch clear bits */
   uint8_t switched_mask;          /* step_switch: joints that answered 0x204 == 257 */
   uint32_t switch_round;          /* step_switch: abr2019 rounds of 0x203(1) so far */
+  /* The answers to 0x203(1) of the current round (step_switch, and the torque exchanges
+   * while an answer is due): a joint whose answer is due may be in torque mode, so every
+   * start-up step feeds it (and all others) until the answer comes, startup_timeout_ns
+   * counted in steps x period_ns, then it is asked again, up to switch_attempts. */
+  uint8_t switch_pending;         /* joints asked whose 0x204 has not come yet */
+  uint8_t switch_stayed;          /* joints that answered 1 or 0 in this round */
+  uint8_t switch_stayed_joint;    /* the lowest of them (RT_NO_JOINT none) ... */
+  jc_reason switch_stayed_reason; /* ... and its outcome (SWITCH_STAYED_POSITION, _REFUSED) */
+  uint32_t switch_asks;           /* 0x203(1) sends for the answers still due */
+  uint32_t switch_wait;           /* start-up steps since the last of them */
   uint16_t fault_cmd;             /* the start-up step that faulted: the command it sent
                                      (0x208, 0x213, ...; 0 none), for CONFIG_NACK and the
                                      timeouts */
@@ -398,6 +413,14 @@ jc_rt_status jc_runtime_init(jc_runtime *rt, const jc_config *cfg, const jc_bus 
  *             are reached unclamped, 0x203(1) -> 0x204] until every joint answered
  *             257; a switched joint gets its holding torque in every later exchange
  *             (in the 0x203 exchange too), never the test torque.
+ * Both: a joint that was sent 0x203(1) may be in torque mode until its 0x204 says
+ * otherwise, so from then on every step sends every joint not asked in it its last
+ * command (the holding torque) and waits for replies at most reply_timeout_ns: a joint
+ * in torque mode gets a torque command at least every second step (2 x period_ns) until
+ * RUN or the stop takes over. A 0x204 that comes after its own exchange (in a later
+ * one, as the bus master's unsolicited mode report) is the answer; one that has not come
+ * after startup_timeout_ns (steps x period_ns) is asked again, up to switch_attempts,
+ * then SWITCH_TIMEOUT.
  *   validate: 0x208 -> 0x3F, 0x214 if configured, gravity_cycles of the torque command
  *             with g(q), 0x201 -> 0x202 == 1, 0x203(1) -> 0x204 == 257.
  * 0x204: 257 torque, 1 SWITCH_STAYED_POSITION, 0 SWITCH_REFUSED, else
