@@ -661,3 +661,25 @@ TEST(CoreRuntimeStartup, LostRepliesInALaterRoundDoNotHoldUpTheFeed) {
     EXPECT_LE(gap, 2 * h.cfg.period_ns);
   }
 }
+
+// With the 0x17 mode status on (the 0x14 plan), the feeds of a joint whose answer is due
+// carry its status too: in torque mode it agrees; the lost answer is asked again and the
+// start-up completes without a MODE_FALLBACK.
+TEST(CoreRuntimeStartup, ALost0x204WithTheModeStatusBitOn) {
+  for (jc_startup_profile p : {JC_STARTUP_ABR2019, JC_STARTUP_VALIDATE}) {
+    Harness h;
+    h.cfg.startup_profile = p;
+    h.cfg.plan_command = RS_CMD_GET_POSITION_COMMAND_ALL_VALUES;
+    h.cfg.mode_status_word_0x17 = 3;
+    h.cfg.mode_status_torque_bit = 0;
+    h.expect(fake::kMissing);
+    h.arm.lose_204_joint = 5;
+    h.arm.lose_204_times = 1;
+    ASSERT_EQ(h.init(), JC_RT_OK);
+    ASSERT_EQ(h.startup(), JC_STEP_READY) << jc_reason_name(jc_runtime_fault(h.rt.get()));
+    EXPECT_EQ(h.arm.torque_requests[5], 2);
+    h.cycles(5);
+    EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_RUNNING);
+    EXPECT_LE(feed::longest_torque_gap_ns(h.arm, h.arm.now), 2 * h.cfg.period_ns);
+  }
+}

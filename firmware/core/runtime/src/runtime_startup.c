@@ -113,6 +113,9 @@ static void take_answer(jc_runtime *rt, unsigned j, jc_reason out, uint8_t *unkn
  * whose answer is unknown, or RT_NO_JOINT. */
 static uint8_t take_answers(jc_runtime *rt) {
   uint8_t unknown = RT_NO_JOINT;
+  /* A 0x17 (read in an earlier exchange) of a joint whose answer was due showed where the
+   * switch stood then, not a fallback: the answer (or its absence) decides. */
+  rt->est.status_position_mask &= (uint8_t)~rt->seq.switch_pending;
   for (unsigned j = 0; j < JC_NJ; ++j) {
     if ((rt->seq.switch_pending & (1u << j)) == 0u) continue;
     const rs_msg_t *m = jc_bm_reply(&rt->bm, j, RS_CMD_SWITCH_CONTROL_MODE_REPLY);
@@ -125,9 +128,6 @@ static uint8_t take_answers(jc_runtime *rt) {
       take_answer(rt, j, switch_outcome(value), &unknown);
     }
   }
-  /* A 0x17 of a joint whose answer is still due shows where the switch stands, not a
-   * fallback: the answer (or its absence) decides. */
-  rt->est.status_position_mask &= (uint8_t)~rt->seq.switch_pending;
   return unknown;
 }
 
