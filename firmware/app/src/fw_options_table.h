@@ -186,6 +186,8 @@ FW_KEY(DBL, "limits", "stop_brake_ms", NULL, stop_brake_ms, MS_NS, stop_brake_ns
        "controlled stop: hold law around the stop pose first, at most this long, ms")
 FW_KEY(DBL, "limits", "stop_rest_deg_s", NULL, stop_rest_deg_s, DEG, stop_rest_rad_s, 0.01, 100, -,
        "... until every |qd| is below this, deg/s")
+FW_KEY(DBL, "limits", "stop_brake_decel_deg_s2", NULL, stop_brake_decel_deg_s2, DEG, stop_brake_decel_rad_s2, 1, 100000, -,
+       "stop bound: no joint moves more than qd0^2 / (2 this) + 2 deg in a stop (else STOP_OVERRUN), deg/s^2")
 FW_KEY(DBL, "limits", "track_pos_err_max_mm", NULL, track_pos_err_max_mm, MM, limits.track_pos_err_max_m, 0.1, 1000, -,
        "task trajectories check the flange, not jointN.track_err_max_deg: |x_ref - x| above it faults, mm")
 FW_KEY(DBL, "limits", "track_rot_err_max_deg", NULL, track_rot_err_max_deg, DEG, limits.track_rot_err_max_rad, 0.01, 180, -,

@@ -98,6 +98,7 @@ void jc_config_default(jc_config *cfg) {
   cfg->stop_ramp_ns = 500000000;
   cfg->stop_brake_ns = 1000000000;
   cfg->stop_rest_rad_s = 0.035;
+  cfg->stop_brake_decel_rad_s2 = 75.0 * JC_DEG2RAD;
   cfg->gravity_from_measured = true;
   for (unsigned j = 0; j < JC_NJ; ++j) cfg->gravity_meas_max_dev_Nm[j] = j < 3u ? 6.0 : 2.0;
   cfg->entry_blend_ns = 0;
@@ -221,6 +222,8 @@ static const char *check_config(const jc_config *c) {
   if (c->stop_ramp_ns < 0 || c->stop_ramp_ns > 60000000000) return "stop_ramp_ns";
   if (c->stop_brake_ns < 0 || c->stop_brake_ns > 60000000000) return "stop_brake_ns";
   if (!jcu_is_finite(c->stop_rest_rad_s) || c->stop_rest_rad_s <= 0.0) return "stop_rest_rad_s";
+  if (!jcu_is_finite(c->stop_brake_decel_rad_s2) || c->stop_brake_decel_rad_s2 <= 0.0)
+    return "stop_brake_decel_rad_s2";
   if (c->entry_blend_ns < 0 || c->entry_blend_ns > 60000000000) return "entry_blend_ns";
   for (unsigned j = 0; j < JC_NJ; ++j)
     if (!jcu_is_finite(c->gravity_meas_max_dev_Nm[j]) || c->gravity_meas_max_dev_Nm[j] <= 0.0)

@@ -35,7 +35,7 @@ jc_act_status jc_rt_encode_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ],
     const bool send_0x14 = !plan_0x200 || j == rr;
     rs_pos_torque_cmd_t v;
     memset(&v, 0, sizeof(v));
-    v.position_deg = (float)rt->est.act_pos_deg[j];
+    v.position_deg = (float)jc_rt_position_word_deg(rt, j);
     v.torque_Nm = (float)jc_joint_map_tau_cmd_actuator_Nm(&rt->jmap, j, tau_dh_Nm[j]);
     if (plan_0x200) {
       v.torque_kp = c->torque_kp_0x200[j];
@@ -148,7 +148,7 @@ jc_step jc_runtime_cycle(jc_runtime *rt, jc_cycle_record *rec) {
     const jc_act_status ss = jc_rt_send_torque(rt, rt->ctl.tau_cmd_Nm);
     if (ss != JC_ACT_OK) jc_rt_fault(rt, jc_rt_send_fault(ss), RT_NO_JOINT);
   } else if (ph == JC_PHASE_STOP_SWITCH) {
-    jc_rt_stop_switch(rt);
+    jc_rt_stop_switch(rt, &io);
   }
 
   jc_cycle_record r;

@@ -30,13 +30,25 @@ void jc_rt_run(jc_runtime *rt, jc_rt_cycle_io *io);
 /* runtime_stop.c: STOP_RAMP: brake, ramp to g(q), limits; sets tau_cmd_Nm. The
  * stop's write stage (0x203(0) in STOP_SWITCH) is jc_rt_stop_switch. */
 void jc_rt_stop(jc_runtime *rt, jc_rt_cycle_io *io);
-void jc_rt_stop_switch(jc_runtime *rt);
+void jc_rt_stop_switch(jc_runtime *rt, const jc_rt_cycle_io *io);
+/* The stop's checks on this cycle's estimate (both stop phases): velocity, soft position
+ * limits and the bound against the trusted state at the start; sets held_mask and keeps
+ * the hold positions on trusted samples that passed. A failure names its reason (90-92). */
+void jc_rt_stop_check(jc_runtime *rt, const jc_rt_cycle_io *io);
 /* Starts the stop sequence (RELEASED at once if nothing is in torque mode). */
 void jc_rt_begin_stop(jc_runtime *rt);
 
 /* runtime_startup.c: discovery, 0x01 -> 0x02 from all six and its checks
  * (also the read-only monitor's first step): BUSY in POSITION_HOLD, or FAILED. */
 jc_step jc_rt_discover(jc_runtime *rt);
+
+/* The position word of joint j's torque command (actuator degrees, a setpoint to an
+ * actuator in position mode): in the stop the position the stop holds it at (trusted and
+ * within the stop's checks), else the last trusted sample. */
+static inline double jc_rt_position_word_deg(const jc_runtime *rt, unsigned j) {
+  const bool stopping = rt->seq.phase == JC_PHASE_STOP_RAMP || rt->seq.phase == JC_PHASE_STOP_SWITCH;
+  return stopping ? rt->stop.hold_pos_deg[j] : rt->est.act_pos_deg[j];
+}
 
 /* ---- shared by the stages and the start-up steps */
 /* Lowest joint in mask, or RT_NO_JOINT. */

@@ -206,6 +206,12 @@ typedef struct jc_config {
   int64_t stop_brake_ns;             /* default 1 s */
   double stop_rest_rad_s;            /* default 0.035 rad/s (2 deg/s) */
   uint32_t stop_switch_attempts;     /* 0x203(0) sends per actuator (default 3) */
+  /* The stop's bound: no joint moves more than qd0^2 / (2 a) + 2 deg from where it was when
+   * the stop began (qd0 its trusted speed then, a this deceleration, every joint); a trusted
+   * state past it is STOP_OVERRUN. Default 75 deg/s^2 (1.309 rad/s^2): half the lowest the
+   * brake achieved on hostsim (joint 2 from 64 deg/s: 13.9 deg, 148 deg/s^2; the wrist
+   * brakes at 340 deg/s^2 or more), see docs/firmware-core.md, "The controlled stop". */
+  double stop_brake_decel_rad_s2;
   /* state estimate */
   jc_vel_source vel_source;          /* default JC_VEL_ACTUATOR */
   double fd_hold_eps_rad;            /* eq 3.16: |q_k - q_k-1| below it holds qd (1e-7) */
@@ -333,7 +339,8 @@ typedef struct jc_rt_control_data {
   bool task_track_valid;          /* jc_rt_run sets it, jc_runtime_cycle clears it each cycle */
 } jc_rt_control_data;
 
-/* The controlled stop: jc_rt_begin_stop, jc_rt_stop (brake, ramp), jc_rt_stop_switch. */
+/* The controlled stop: jc_rt_begin_stop, jc_rt_stop (brake, ramp), jc_rt_stop_switch; the
+ * checks (jc_rt_stop_check, every cycle of the stop) write the fields below ctrl's group. */
 typedef struct jc_rt_stop_data {
   jc_controller ctrl;             /* "hold" with cfg.gains, the brake: bound by jc_runtime_init,
                                      reset by jc_rt_begin_stop, stepped by jc_rt_stop */
@@ -344,6 +351,27 @@ typedef struct jc_rt_stop_data {
   bool braking;                   /* still braking (s = 0) */
   uint64_t cycle0;                /* cycle the stop began */
   uint64_t ramp_cycle0;           /* cycle the torque ramp began */
+  /* The checks: against the trusted state at the start (jc_rt_begin_stop sets these). */
+  double q0_rad[JC_NJ];           /* trusted position when the stop began */
+  double bound_rad[JC_NJ];        /* qd0^2 / (2 stop_brake_decel) + 2 deg: |q - q0| above it
+                                     is STOP_OVERRUN */
+  double qd_max_rad_s[JC_NJ];     /* |qd| above it is STOP_VELOCITY: the limit, or |qd0| when
+                                     the stop began faster (a VELOCITY_LIMIT stop) */
+  /* The last state of each joint that was trusted and passed the checks: what a joint the
+   * stop does not trust is held at (g(q) of it, no PD, no damping), and the only positions
+   * the stop's 0x14 / 0x200 carry in their position word (a setpoint in position mode). */
+  double hold_q_rad[JC_NJ];
+  double hold_pos_deg[JC_NJ];     /* actuator degrees (est.act_pos_deg of that sample) */
+  uint8_t held_mask;              /* this cycle: joints not trusted (stale, est.trust not
+                                     TRUSTED) or tripped */
+  uint32_t untrusted_cycles[JC_NJ]; /* cycles in a row each joint was not trusted */
+  uint8_t tripped_mask;           /* joints that failed a check: held for the rest of the stop */
+  bool switch_now;                /* a check failed: 0x203(0) goes out next cycle, no ramp */
+  jc_reason check_reason;         /* first check that failed in this stop (NONE: none); it is
+                                     also logged (RUNNING/STOPPING -> FAULT, or FAULT -> FAULT
+                                     when another fault was latched first) */
+  uint8_t check_joint;            /* its joint (0xFF none) */
+  uint32_t check_failures;        /* checks failed in this stop (one per joint at most) */
 } jc_rt_stop_data;
 
 /* What is published: jc_rt_fill_record, jc_runtime_cycle, jc_runtime_step_startup. */

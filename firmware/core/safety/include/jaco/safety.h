@@ -90,6 +90,14 @@ typedef enum jc_reason {
   /* 70-74: reserved. 80-84: trust in the state estimate. 85-89: reply bookkeeping
    * (duplicates, stale repeats, one address answered twice). 90-94: the controlled
    * stop's own checks. 95-99: start-up watchdog feeding. */
+  /* 90-94: the controlled stop's own checks (on the trusted state, every cycle of the stop;
+   * the stop then holds that joint and switches to position mode at once): */
+  JC_REASON_STOP_OVERRUN = 90,       /* a joint beyond qd0^2 / (2 stop_brake_decel) + 2 deg from
+                                        where the stop began */
+  JC_REASON_STOP_VELOCITY = 91,      /* |qd| above the velocity limit (or above |qd0|) in the stop */
+  JC_REASON_STOP_POSITION_LIMIT = 92, /* the stop moved a joint further past its soft limit */
+  JC_REASON_STOP_UNTRUSTED = 93,     /* a joint not trusted for max_consecutive_misses cycles
+                                        while the stop brakes or ramps (held on g(q), unbraked) */
   /* 75-79: the read-only bus monitor (jc_runtime_monitor) */
   JC_REASON_MONITOR_REFUSED = 75     /* the monitor's allow-list guard refused a request: nothing
                                         of it was sent (a bug above the guard) */
