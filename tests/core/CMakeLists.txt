@@ -12,6 +12,7 @@ target_include_directories(jaco_core_fake_arm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 jaco_warnings(jaco_core_fake_arm)
 
 jaco_add_test(NAME core_runtime SOURCES test_core_runtime.cpp LIBS jaco_core_fake_arm LABELS core)
+jaco_add_test(NAME core_stop SOURCES test_core_stop.cpp LIBS jaco_core_fake_arm LABELS core)
 jaco_add_test(NAME core_monitor SOURCES test_core_monitor.cpp LIBS jaco_core_fake_arm LABELS core)
 jaco_add_test(NAME core_runtime_startup SOURCES test_core_runtime_startup.cpp LIBS jaco_core_fake_arm LABELS core)
 jaco_add_test(NAME core_safety SOURCES test_core_safety.cpp LIBS jaco::core_safety jaco::model_double
