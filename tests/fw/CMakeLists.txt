@@ -21,6 +21,10 @@ if(TARGET jaco-fw AND TARGET jaco-hostsim)
   # Lockstep replies are awaited against wall-clock deadlines: run alone, so a
   # parallel CPU-heavy test cannot starve the simulator into false misses.
   set_tests_properties(fw_hil PROPERTIES RUN_SERIAL TRUE)
+  jaco_add_test(NAME fw_hil_stop SOURCES test_fw_hil_stop.cpp LIBS fw_hil_util LABELS fw hil TIMEOUT 300)
+  target_compile_definitions(test_fw_hil_stop PRIVATE JACO_HOSTSIM_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini")
+  add_dependencies(test_fw_hil_stop jaco-fw jaco-hostsim)
+  set_tests_properties(fw_hil_stop PROPERTIES RUN_SERIAL TRUE)
   # The main job on {0x14, 0x200} x {abr2019, validate}.
   jaco_add_test(NAME fw_hil_matrix SOURCES test_fw_hil_matrix.cpp LIBS fw_hil_util LABELS fw hil TIMEOUT 300)
   target_compile_definitions(test_fw_hil_matrix PRIVATE JACO_HOSTSIM_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini")
