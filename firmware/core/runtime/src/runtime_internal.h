@@ -33,7 +33,7 @@ void jc_rt_stop(jc_runtime *rt, jc_rt_cycle_io *io);
 void jc_rt_stop_switch(jc_runtime *rt, const jc_rt_cycle_io *io);
 /* The stop's checks on this cycle's estimate (both stop phases): velocity, soft position
  * limits and the bound against the trusted state at the start; sets held_mask and keeps
- * the hold positions on trusted samples that passed. A failure names its reason (90-92). */
+ * the hold positions on trusted samples that passed. A failure names its reason (90-93). */
 void jc_rt_stop_check(jc_runtime *rt, const jc_rt_cycle_io *io);
 /* Starts the stop sequence (RELEASED at once if nothing is in torque mode). */
 void jc_rt_begin_stop(jc_runtime *rt);

@@ -77,11 +77,15 @@ void jc_rt_stop_check(jc_runtime *rt, const jc_rt_cycle_io *io) {
       continue;
     }
     if ((io->stale & bit) != 0u || rt->est.trust[j] != JC_TRUST_TRUSTED) {
-      /* Held on g(q) with no reading to brake it: a joint still moving coasts. As many
-       * cycles as stop the arm in RUN (max_consecutive_misses), then the switch, while
-       * braking: the actuator's own loop holds on its own encoder. */
+      /* Held on g(q) with no reading to brake it: a joint still moving coasts. One that
+       * answers with readings the estimate does not adopt hears us: after as many cycles
+       * as stop the arm in RUN (max_consecutive_misses), the switch, so its own loop holds
+       * on its own encoder. A silent one would not hear the switch either: its own
+       * inactivity watchdog ends its torque mode while the others finish their stop. */
       held |= bit;
-      if (++rt->stop.untrusted_cycles[j] >= rt->cfg.max_consecutive_misses && rt->seq.phase == JC_PHASE_STOP_RAMP)
+      const bool answers = rt->est.trust[j] != JC_TRUST_TRUSTED || (rt->est.implausible_mask & bit) != 0u;
+      rt->stop.untrusted_cycles[j] = answers ? rt->stop.untrusted_cycles[j] + 1u : 0u;
+      if (rt->stop.untrusted_cycles[j] >= rt->cfg.max_consecutive_misses && rt->seq.phase == JC_PHASE_STOP_RAMP)
         stop_check_failed(rt, JC_REASON_STOP_UNTRUSTED, j);
       continue;
     }

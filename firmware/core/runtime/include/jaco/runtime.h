@@ -210,7 +210,8 @@ typedef struct jc_config {
    * the stop began (qd0 its trusted speed then, a this deceleration, every joint); a trusted
    * state past it is STOP_OVERRUN. Default 75 deg/s^2 (1.309 rad/s^2): half the lowest the
    * brake achieved on hostsim (joint 2 from 64 deg/s: 13.9 deg, 148 deg/s^2; the wrist
-   * brakes at 340 deg/s^2 or more), see docs/firmware-core.md, "The controlled stop". */
+   * brakes at 300 deg/s^2 or more); docs/firmware-core.md, "The controlled stop checks
+   * what it does". */
   double stop_brake_decel_rad_s2;
   /* state estimate */
   jc_vel_source vel_source;          /* default JC_VEL_ACTUATOR */
@@ -364,7 +365,8 @@ typedef struct jc_rt_stop_data {
   double hold_pos_deg[JC_NJ];     /* actuator degrees (est.act_pos_deg of that sample) */
   uint8_t held_mask;              /* this cycle: joints not trusted (stale, est.trust not
                                      TRUSTED) or tripped */
-  uint32_t untrusted_cycles[JC_NJ]; /* cycles in a row each joint was not trusted */
+  uint32_t untrusted_cycles[JC_NJ]; /* cycles in a row each joint answered readings that were
+                                     not trusted (est.trust, or implausible) */
   uint8_t tripped_mask;           /* joints that failed a check: held for the rest of the stop */
   bool switch_now;                /* a check failed: 0x203(0) goes out next cycle, no ramp */
   jc_reason check_reason;         /* first check that failed in this stop (NONE: none); it is

@@ -96,8 +96,9 @@ typedef enum jc_reason {
                                         where the stop began */
   JC_REASON_STOP_VELOCITY = 91,      /* |qd| above the velocity limit (or above |qd0|) in the stop */
   JC_REASON_STOP_POSITION_LIMIT = 92, /* the stop moved a joint further past its soft limit */
-  JC_REASON_STOP_UNTRUSTED = 93,     /* a joint not trusted for max_consecutive_misses cycles
-                                        while the stop brakes or ramps (held on g(q), unbraked) */
+  JC_REASON_STOP_UNTRUSTED = 93,     /* a joint answered readings not trusted for
+                                        max_consecutive_misses cycles while the stop brakes or
+                                        ramps (held on g(q), unbraked) */
   /* 75-79: the read-only bus monitor (jc_runtime_monitor) */
   JC_REASON_MONITOR_REFUSED = 75     /* the monitor's allow-list guard refused a request: nothing
                                         of it was sent (a bug above the guard) */
