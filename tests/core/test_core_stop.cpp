@@ -200,23 +200,32 @@ TEST(CoreStop, CreepDuringTheStopDoesNotRunAway) {
   expect_setpoints_true(h, truth);
 }
 
-// The refused exit: joint 2's +90 deg reading gets back in during the ramp, joint 4
-// never confirms 0x203(0), so the switch retries and feeds a 0x14 round between attempts,
-// whose position words are setpoints to the joints already in position mode. None may
-// carry a position the joint is not at.
+// A refused exit: joint 2's +90 deg reading gets back into the estimate during the ramp
+// (the old plausibility slack grows with the misses; max_consecutive_misses is raised so
+// nothing ends the ramp before), joint 4 never confirms 0x203(0), so the switch retries and
+// feeds a 0x14 round between attempts, whose position words are setpoints to the joints
+// already in position mode. None may carry a position the joint is not at.
 TEST(CoreStop, RefusedExitAndRetryNeverSendAnUntrustedSetpoint) {
   Harness h;
   h.expect(fake::kMissing | fake::kCorrupt);
   h.arm.physics = true;
   h.cfg.stop_ramp_ns = 1000000000;
+  h.cfg.max_consecutive_misses = 1000;
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
   h.arm.ignore_stop_joint = 3;
   std::vector<Truth> truth;
-  const uint64_t b_jump = h.arm.batches + 20;
+  install(h, truth, nullptr);
+  h.cycles(10);
+  jc_runtime_request_stop(h.rt.get());
+  const StopStart s0 = snapshot(h);
+  const uint64_t b_jump = s0.batch + 5;
   Liar liar{1, [b_jump](uint64_t b) { return b >= b_jump ? 90.0 : 0.0; }};
   install(h, truth, &liar);
   ASSERT_TRUE(h.finish());
+  EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_STOP_OVERRUN);
+  EXPECT_EQ(jc_runtime_fault_joint(h.rt.get()), 1);
+  EXPECT_TRUE(logged(h.rt.get(), JC_REASON_STOP_INCOMPLETE, 3));
   EXPECT_EQ(h.arm.stop_requests[3], static_cast<int>(h.cfg.stop_switch_attempts));
   EXPECT_EQ(h.arm.mode[1], 0);
   size_t setpoints = 0;
@@ -225,6 +234,9 @@ TEST(CoreStop, RefusedExitAndRetryNeverSendAnUntrustedSetpoint) {
     if (t != nullptr && t->mode[s.joint] == 0) ++setpoints;
   }
   EXPECT_GT(setpoints, 0u) << "no 0x14 reached a joint in position mode: the retry was not exercised";
+  const auto b = bounds_rad(h, s0);
+  const auto d = moved_rad(truth, s0);
+  for (unsigned j = 0; j < 6; ++j) EXPECT_LT(d[j], b[j]) << "joint " << j + 1;
   expect_setpoints_true(h, truth);
 }
 
