@@ -10,6 +10,7 @@ add_library(jaco_core_runtime STATIC
   src/runtime_estimate.c
   src/runtime_run.c
   src/runtime_stop.c
+  src/runtime_trust.c
   src/runtime_monitor.c)
 add_library(jaco::core_runtime ALIAS jaco_core_runtime)
 target_include_directories(jaco_core_runtime PUBLIC

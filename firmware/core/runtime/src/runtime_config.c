@@ -104,6 +104,21 @@ void jc_config_default(jc_config *cfg) {
   cfg->stop_switch_attempts = 3u;
   cfg->vel_source = JC_VEL_ACTUATOR;
   cfg->fd_hold_eps_rad = 1e-7;
+  /* The trust check (runtime.h, jc_trust_cfg, says why each value). */
+  cfg->trust.pos_tol_deg = 0.1;
+  cfg->trust.vel_tol_deg_s = 10.0;
+  cfg->trust.accel_max_deg_s2 = 35000.0;
+  cfg->trust.vel_lag_s = 0.005;
+  cfg->trust.timing_slack_s = 0.002;
+  cfg->trust.window_cycles = 250u;
+  cfg->trust.window_tol_deg = 0.5;
+  cfg->trust.window_rel = 0.05;
+  cfg->trust.retrust_samples = 3u;
+  cfg->trust.reject_cycles = 4u;
+  cfg->trust.torque_tol_Nm = 1.5;
+  cfg->trust.torque_tol_peak_frac = 0.1;
+  cfg->trust.torque_rate_Nm_s = 20.0;
+  cfg->trust.torque_cycles = 25u;
   copy_name(cfg->controller, "ct_joint_pd");
   copy_name(cfg->trajectory, "hold");
   jc_ctrl_gains_default(&cfg->gains);
@@ -228,6 +243,20 @@ static const char *check_config(const jc_config *c) {
   if (c->stop_switch_attempts < 1u || c->stop_switch_attempts > 100u) return "stop_switch_attempts";
   if (c->vel_source != JC_VEL_ACTUATOR && c->vel_source != JC_VEL_FINITE_DIFF) return "vel_source";
   if (!jcu_is_finite(c->fd_hold_eps_rad) || c->fd_hold_eps_rad < 0.0) return "fd_hold_eps_rad";
+  {
+    const jc_trust_cfg *t = &c->trust;
+    const double pos[] = {t->pos_tol_deg,    t->vel_tol_deg_s,  t->accel_max_deg_s2,      t->window_tol_deg,
+                          t->torque_tol_Nm, t->torque_rate_Nm_s};
+    for (unsigned i = 0; i < sizeof(pos) / sizeof(pos[0]); ++i)
+      if (!jcu_is_finite(pos[i]) || pos[i] <= 0.0) return "trust (a tolerance, bound or rate not > 0)";
+    const double nonneg[] = {t->vel_lag_s, t->timing_slack_s, t->window_rel, t->torque_tol_peak_frac};
+    for (unsigned i = 0; i < sizeof(nonneg) / sizeof(nonneg[0]); ++i)
+      if (!jcu_is_finite(nonneg[i]) || nonneg[i] < 0.0) return "trust (a lag, slack or fraction < 0)";
+    if (t->window_cycles < 1u || t->torque_cycles < 1u) return "trust.window_cycles / torque_cycles";
+    /* Re-trust must be possible before the joint is rejected. */
+    if (t->retrust_samples < 1u || t->reject_cycles <= t->retrust_samples)
+      return "trust.retrust_samples (>= 1 and below trust.reject_cycles)";
+  }
   if (!name_ok(c->controller) || jc_controller_find(c->controller) == NULL) return "controller";
   if (!name_ok(c->trajectory) || jc_trajectory_find(c->trajectory) == NULL) return "trajectory";
   /* The hold controller ignores the reference: pairing it with a moving

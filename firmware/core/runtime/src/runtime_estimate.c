@@ -1,16 +1,22 @@
-/* The state estimate: replies -> joint state (DH), the communication checks
- * and the bus events (0x30, unsolicited 0x204, the 0x17 mode status). */
+/* The state estimate: replies -> joint state (DH) through the trust check
+ * (runtime_trust.c), the communication checks and the bus events (0x30, unsolicited
+ * 0x204, the 0x17 mode status). */
 #include <string.h>
 
 #include "runtime_internal.h"
 
-bool jc_rt_plausible(const jc_runtime *rt, unsigned j, const rs_motion_state_t *ms) {
+bool jc_rt_plausible_bounds(unsigned j, const rs_motion_state_t *ms) {
   const double v_max_deg_s = 3.0 * JC_ARM_NO_LOAD_SPEED_DPS(j);  /* 3x the no-load speed */
   const double tau_max_Nm = 3.0 * JC_ARM_PEAK_TORQUE_NM(j);
   const double v = (double)ms->velocity_degps, t = (double)ms->torque_Nm;
-  if (v > v_max_deg_s || v < -v_max_deg_s || t > tau_max_Nm || t < -tau_max_Nm) return false;
+  return !(v > v_max_deg_s || v < -v_max_deg_s || t > tau_max_Nm || t < -tau_max_Nm);
+}
+
+bool jc_rt_plausible(const jc_runtime *rt, unsigned j, const rs_motion_state_t *ms) {
+  if (!jc_rt_plausible_bounds(j, ms)) return false;
   if (rt->est.have_state && rt->est.q_sample_cycle[j] != 0u) {
     /* Position step since the last sample at up to 3x the no-load speed, plus 1 deg. */
+    const double v_max_deg_s = 3.0 * JC_ARM_NO_LOAD_SPEED_DPS(j);
     const double dt_s = (double)(rt->seq.cycle - rt->est.q_sample_cycle[j]) * (double)rt->cfg.period_ns * 1e-9;
     const double dp = (double)ms->position_deg - rt->est.act_pos_deg[j];
     const double dp_max = v_max_deg_s * dt_s + 1.0;
@@ -21,6 +27,11 @@ bool jc_rt_plausible(const jc_runtime *rt, unsigned j, const rs_motion_state_t *
 
 uint8_t jc_rt_update_state(jc_runtime *rt, uint8_t mask, uint16_t motion_cmd) {
   rt->est.implausible_mask = 0u;
+  rt->est.unadopted_mask = 0u;
+  /* The read-only monitor reports what the arm answers and never faults: it keeps the
+   * plain plausibility check; the control runtime believes only what the trust check
+   * adopts (runtime_trust.c). */
+  const bool monitor = rt->mon.guard != NULL;
   const double h_s = (double)rt->cfg.period_ns * 1e-9;
   for (unsigned j = 0; j < JC_NJ; ++j) {
     if ((mask & (1u << j)) == 0u) continue;
@@ -37,9 +48,21 @@ uint8_t jc_rt_update_state(jc_runtime *rt, uint8_t mask, uint16_t motion_cmd) {
     /* Physically impossible readings (raw framing has no integrity check: a
      * flipped bit in a float passes the decoder) are corrupt, not data: the
      * reply set counts as missing, so persistent nonsense still stops the arm. */
-    if (!jc_rt_plausible(rt, j, &ms)) {
+    if (monitor ? !jc_rt_plausible(rt, j, &ms) : !jc_rt_plausible_bounds(j, &ms)) {
+      /* Counted as a missing reply; the joint's trust state does not change (the next
+       * sample is checked against the same anchor over the longer gap). */
       jc_bm_reject_reply(&rt->bm, j);
       rt->est.implausible_mask |= (uint8_t)(1u << j);
+      rt->est.unadopted_mask |= (uint8_t)(1u << j);
+      continue;
+    }
+    /* Not adopted: the estimate keeps the last trusted state (the controller, the stop
+     * and the torque command's position word read only that). */
+    bool failed = false;
+    if (!monitor && !jc_rt_trust_sample(rt, j, &ms, &failed)) {
+      /* A failed sample counts like an implausible one did: corrupt and missing. */
+      if (failed) jc_bm_reject_reply(&rt->bm, j);
+      rt->est.unadopted_mask |= (uint8_t)(1u << j);
       continue;
     }
     const double q = jc_joint_map_q_rad(&rt->jmap, j, (double)ms.position_deg);
@@ -60,6 +83,7 @@ uint8_t jc_rt_update_state(jc_runtime *rt, uint8_t mask, uint16_t motion_cmd) {
       }
     }
     rt->est.act_pos_deg[j] = (double)ms.position_deg;
+    rt->est.anchor_vel_dps[j] = (double)ms.velocity_degps;
     rt->est.state.q_rad[j] = q;
     rt->est.state.qd_rad_s[j] = qd;
     rt->est.state.tau_meas_Nm[j] = jc_joint_map_tau_meas_Nm(&rt->jmap, j, (double)ms.torque_Nm);
@@ -81,6 +105,7 @@ uint8_t jc_rt_update_state(jc_runtime *rt, uint8_t mask, uint16_t motion_cmd) {
         (w & (1u << rt->cfg.mode_status_torque_bit)) == 0u)
       rt->est.status_position_mask |= (uint8_t)(1u << j);
   }
+  if (!monitor) jc_rt_trust_tick(rt);
   if (mask == RT_ALL_JOINTS) rt->est.have_state = true;
   return RT_NO_JOINT;
 }
@@ -148,8 +173,8 @@ void jc_rt_estimate(jc_runtime *rt, jc_rt_cycle_io *io) {
   uint8_t bad = jc_rt_update_state(rt, io->replied, RS_CMD_SEND_ALL_VALUES_1);
   if (bad != RT_NO_JOINT) jc_rt_fault(rt, JC_REASON_NONFINITE, bad);
   if (had_exchange) {
-    io->replied &= (uint8_t)~rt->est.implausible_mask;
-    io->stale |= rt->est.implausible_mask;
+    io->replied &= (uint8_t)~rt->est.unadopted_mask;
+    io->stale |= rt->est.unadopted_mask;
     for (unsigned j = 0; j < JC_NJ; ++j) {
       if ((io->replied & (1u << j)) != 0u) {
         rt->est.consecutive_bad[j] = 0u;

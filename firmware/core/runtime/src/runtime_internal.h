@@ -16,8 +16,8 @@ static inline int64_t jc_rt_now_ns(const jc_runtime *rt) { return rt->clock.now_
 typedef struct jc_rt_cycle_io {
   int64_t t0_ns;              /* cycle start (jc_runtime_cycle) */
   int64_t tc_ns;              /* replies collected, compute begins (jc_rt_estimate) */
-  uint8_t replied;            /* joints with a complete, plausible reply set (jc_rt_estimate) */
-  uint8_t stale;              /* joints without one: their state is older (jc_rt_estimate) */
+  uint8_t replied;            /* joints whose sample the estimate adopted (jc_rt_estimate) */
+  uint8_t stale;              /* the others: their state is the last trusted one (jc_rt_estimate) */
   double tau_ctrl_Nm[JC_NJ];  /* upstream torque of this cycle (jc_rt_run, jc_rt_stop) */
   jc_limit_out lim;           /* the final limit check of this cycle (jc_rt_run, jc_rt_stop) */
 } jc_rt_cycle_io;
@@ -46,12 +46,25 @@ uint8_t jc_rt_first_joint(uint8_t mask);
 void jc_rt_fault(jc_runtime *rt, jc_reason reason, uint8_t joint);
 /* Normal transition (logged). */
 void jc_rt_goto(jc_runtime *rt, jc_state to, jc_reason reason, uint8_t joint);
-/* Reads 0x15 / 0x02 / 0x11 (motion_cmd) of the joints in mask into rt->state. Returns the first
- * joint whose reply carried NaN/inf, or RT_NO_JOINT. */
+/* Reads 0x15 / 0x02 / 0x11 (motion_cmd) of the joints in mask into rt->state, the samples
+ * the trust check adopts only (rt->est.unadopted_mask: the others; a trust fault is
+ * latched here). Returns the first joint whose reply carried NaN/inf, or RT_NO_JOINT. */
 uint8_t jc_rt_update_state(jc_runtime *rt, uint8_t mask, uint16_t motion_cmd);
-/* Motion words within physical bounds: |v| and the position step since the
- * last sample within 3x the no-load speed (+1 deg), |torque| within 3x peak. */
+/* Motion words within physical bounds: |v| within 3x the no-load speed, |torque| within
+ * 3x peak (the first gate of every sample: outside it a reply is corrupt, not data). */
+bool jc_rt_plausible_bounds(unsigned j, const rs_motion_state_t *ms);
+/* The monitor's check: the bounds and the position step since the last sample within 3x
+ * the no-load speed (+1 deg). The control runtime uses the trust check instead. */
 bool jc_rt_plausible(const jc_runtime *rt, unsigned j, const rs_motion_state_t *ms);
+
+/* runtime_trust.c: the trust check of a sample of joint j that passed the bounds; true if
+ * the estimate adopts it. *failed: the sample itself failed a check (a SUSPECT joint's
+ * consistent samples before re-trust are not adopted and have not failed). May latch a
+ * fault (POSITION_DRIFT, TORQUE_MISMATCH). */
+bool jc_rt_trust_sample(jc_runtime *rt, unsigned j, const rs_motion_state_t *ms, bool *failed);
+/* Joints SUSPECT for trust.reject_cycles since their failed sample become REJECTED and
+ * fault with that sample's reason. Once per read of the states (jc_rt_update_state). */
+void jc_rt_trust_tick(jc_runtime *rt);
 /* Encodes the plan's torque command with tau_dh_Nm (already limited) for every
  * joint into msgs, with the replies each asks for; word1_raw (NULL: 0) goes into
  * word 1 where the command has it free (0x200). Sends nothing. */

@@ -253,7 +253,8 @@ static jc_step torque_exchange(jc_runtime *rt, const double target[JC_NJ], const
   if (jc_rt_check_events(rt)) return JC_STEP_FAILED;
   uint8_t bad = jc_rt_update_state(rt, done, RS_CMD_SEND_ALL_VALUES_1);
   if (bad != RT_NO_JOINT) return fail(rt, JC_REASON_NONFINITE, bad);
-  done &= (uint8_t)~rt->est.implausible_mask;
+  if (rt->sv.state == JC_STATE_FAULT) return JC_STEP_FAILED; /* the trust check rejected a joint */
+  done &= (uint8_t)~rt->est.unadopted_mask;
   for (unsigned j = 0; j < JC_NJ; ++j) {
     if ((done & (1u << j)) == 0u) {
       if (++rt->est.consecutive_bad[j] > rt->cfg.gravity_max_misses)
@@ -422,9 +423,10 @@ static jc_step step_switch(jc_runtime *rt) {
     /* The switched joints' replies: their state, and their misses count as in the test torques. */
     uint8_t bad = jc_rt_update_state(rt, (uint8_t)(done & switched), RS_CMD_SEND_ALL_VALUES_1);
     if (bad != RT_NO_JOINT) return fail(rt, JC_REASON_NONFINITE, bad);
+    if (rt->sv.state == JC_STATE_FAULT) return JC_STEP_FAILED; /* the trust check rejected a joint */
     for (unsigned j = 0; j < JC_NJ; ++j) {
       if ((switched & (1u << j)) == 0u) continue;
-      if ((done & ~rt->est.implausible_mask & (1u << j)) != 0u) {
+      if ((done & ~rt->est.unadopted_mask & (1u << j)) != 0u) {
         rt->est.consecutive_bad[j] = 0u;
       } else if (++rt->est.consecutive_bad[j] > rt->cfg.gravity_max_misses) {
         return fail(rt, JC_REASON_GRAVITY_PHASE_MISS, (uint8_t)j);

@@ -94,6 +94,50 @@ typedef enum jc_test_word1 {
                                float it gave torque errors); its meaning is not public */
 } jc_test_word1;
 
+/* The trust check of every motion reading (runtime_trust.c, docs/firmware-core.md "Trust
+ * in every reading"). Each sample of a joint is compared with the last adopted one (the
+ * anchor): the position change against the velocity words x the time between them
+ * (trapezoid), the velocity change against a bounded acceleration, the residual
+ * accumulated over a window (a slow creep), and in torque mode the torque word against
+ * the command. The defaults are wide of what hostsim's sensors and a filtered real
+ * velocity word do (reasons in the comments) and tight on the lies a failing actuator or
+ * a raw-framing bit flip tells. */
+typedef struct jc_trust_cfg {
+  double pos_tol_deg;       /* per-sample |dp - (v_a + v)/2 dt| allowance (0.1 deg): hostsim's
+                               encoder quantum is 1e-4 deg, its velocity word exact; a real
+                               actuator's position and velocity come from one encoder */
+  double vel_tol_deg_s;     /* |v - v_a| allowance beyond accel_max x dt (10 deg/s: velocity
+                               word noise of a differentiated, filtered encoder) */
+  double accel_max_deg_s2;  /* bound on |qdd| between two samples (35,000 deg/s^2): the wrist's
+                               peak torque over its reflected rotor inertia alone (6.8 Nm /
+                               0.0121 kg m^2 = 32,000 deg/s^2, hostsim's rotor assumption);
+                               every real joint, with its link, accelerates less */
+  double vel_lag_s;         /* velocity-word lag allowance x |v - v_a| (5 ms: a filtered
+                               velocity word; also covers an integrator that samples the
+                               velocity at the end of the step, dt / 2) */
+  double timing_slack_s;    /* sampling-time uncertainty x |v| (2 ms: one period of jitter) */
+  uint32_t window_cycles;   /* leaky window of the accumulated residual (250 = 0.5 s) */
+  double window_tol_deg;    /* |accumulated residual| above it: POSITION_DRIFT (0.5 deg). A
+                               creep of r deg per cycle trips after window_tol / r cycles,
+                               down to about window_tol / window_cycles per cycle */
+  double window_rel;        /* + this fraction of the path in the window (0.05: a velocity
+                               word up to 5 % off scale is not a drift) */
+  uint32_t retrust_samples; /* K consecutive consistent samples that re-trust a SUSPECT joint (3) */
+  uint32_t reject_cycles;   /* a joint not re-trusted this many cycles after its first failed
+                               sample is REJECTED and faults with that check's reason (4: below
+                               the default COMM_LOSS count of 5, so the fault names the check) */
+  double torque_tol_Nm;     /* torque mode: |tau_meas - command| allowance, absolute part
+                               (1.5 Nm: sensor noise 0.1 Nm 1 sigma, bias up to 0.3 Nm, friction
+                               up to 0.5 Nm + viscous, rotor-inertia torque) ... */
+  double torque_tol_peak_frac; /* ... plus this fraction of the joint's peak torque (0.1:
+                                  3.05 / 0.68 Nm) */
+  double torque_rate_Nm_s;  /* slowest rate the actuator's torque loop is assumed to follow the
+                               command at (20 Nm/s: hostsim's reading of abr's 0x212 0.02): the
+                               measured torque may lie anywhere between this follower and the
+                               command */
+  uint32_t torque_cycles;   /* samples in a row outside that band: TORQUE_MISMATCH (25 = 50 ms) */
+} jc_trust_cfg;
+
 /* Everything the runtime needs; every field has a default (jc_config_default). */
 typedef struct jc_config {
   /* link and plan */
@@ -209,6 +253,7 @@ typedef struct jc_config {
   /* state estimate */
   jc_vel_source vel_source;          /* default JC_VEL_ACTUATOR */
   double fd_hold_eps_rad;            /* eq 3.16: |q_k - q_k-1| below it holds qd (1e-7) */
+  jc_trust_cfg trust;                /* the trust check of every reading (above) */
   /* control */
   char controller[JC_NAME_LEN];      /* "ct_joint_pd" (default) or "hold" */
   char trajectory[JC_NAME_LEN];      /* "hold" (default) or "sinusoid" */
@@ -316,7 +361,25 @@ typedef struct jc_rt_estimate_data {
   float temperature_degC[JC_NJ];  /* jc_rt_update_state: last 0x16 temperature (raw x 0.01) */
   uint64_t temperature_cycle[JC_NJ]; /* jc_rt_update_state: cycle of that 0x16; 0 = none yet */
   double tau_meas_filt_Nm[JC_NJ]; /* step_gravity: filtered measured torque */
-  jc_trust trust[JC_NJ];          /* per joint (0 = TRUSTED after init) */
+  jc_trust trust[JC_NJ];          /* per joint (0 = TRUSTED after init); REJECTED latches */
+  /* runtime_trust.c: the anchor is the last adopted sample (act_pos_deg, q_sample_cycle
+   * and the velocity word below, actuator frame). */
+  double anchor_vel_dps[JC_NJ];   /* velocity word of the last adopted sample */
+  uint8_t unadopted_mask;         /* joints whose sample this read was not adopted (physical
+                                     bounds or the trust check): they count as missing */
+  uint64_t untrusted_cycle[JC_NJ];/* cycle of the first failed sample while not TRUSTED */
+  jc_reason suspect_reason[JC_NJ];/* the check that sample failed (the fault it becomes) */
+  uint32_t cand_count[JC_NJ];     /* SUSPECT: consecutive consistent samples so far */
+  double cand_pos_deg[JC_NJ];     /* ... the last of them (actuator frame) */
+  double cand_vel_dps[JC_NJ];
+  uint64_t cand_cycle[JC_NJ];
+  double cand_resid_deg[JC_NJ];   /* ... residual accumulated from the anchor along them */
+  double cand_bound_deg[JC_NJ];   /* ... its allowance: that of the chain's first link */
+  double drift_deg[JC_NJ];        /* leaky sum of the adopted samples' residuals */
+  double drift_path_deg[JC_NJ];   /* leaky sum of |v| dt over the same window */
+  double tau_follow_Nm[JC_NJ];    /* torque mode: the slowest follower of the command (DH) */
+  bool tau_follow_valid[JC_NJ];
+  uint32_t torque_bad[JC_NJ];     /* samples in a row outside the torque band */
 } jc_rt_estimate_data;
 
 /* Control in RUN, and the command. */

@@ -91,8 +91,17 @@ typedef enum jc_reason {
    * (duplicates, stale repeats, one address answered twice). 90-94: the controlled
    * stop's own checks. 95-99: start-up watchdog feeding. */
   /* 75-79: the read-only bus monitor (jc_runtime_monitor) */
-  JC_REASON_MONITOR_REFUSED = 75     /* the monitor's allow-list guard refused a request: nothing
+  JC_REASON_MONITOR_REFUSED = 75,    /* the monitor's allow-list guard refused a request: nothing
                                         of it was sent (a bug above the guard) */
+  /* 80-84: trust in the state estimate (runtime_trust.c); each names the joint */
+  JC_REASON_POSITION_JUMP = 80,      /* position change not explained by the velocity words x
+                                        period, and not re-trusted within trust.reject_cycles */
+  JC_REASON_VELOCITY_MISMATCH = 81,  /* velocity word changed faster than the acceleration bound
+                                        allows, and not re-trusted within trust.reject_cycles */
+  JC_REASON_POSITION_DRIFT = 82,     /* residual accumulated over the window: a slow creep */
+  JC_REASON_TORQUE_MISMATCH = 83     /* torque mode: torque word outside the band between the
+                                        command and its slowest follower, trust.torque_cycles
+                                        samples in a row */
 } jc_reason;
 
 const char *jc_state_name(jc_state s);   /* "RUNNING"...; "?" for unknown values */
