@@ -14,6 +14,7 @@ jaco_warnings(jaco_core_fake_arm)
 jaco_add_test(NAME core_runtime SOURCES test_core_runtime.cpp LIBS jaco_core_fake_arm LABELS core)
 jaco_add_test(NAME core_monitor SOURCES test_core_monitor.cpp LIBS jaco_core_fake_arm LABELS core)
 jaco_add_test(NAME core_runtime_startup SOURCES test_core_runtime_startup.cpp LIBS jaco_core_fake_arm LABELS core)
+jaco_add_test(NAME core_trust SOURCES test_core_trust.cpp LIBS jaco_core_fake_arm LABELS core)
 jaco_add_test(NAME core_safety SOURCES test_core_safety.cpp LIBS jaco::core_safety jaco::model_double
   LABELS core)
 jaco_add_test(NAME core_control SOURCES test_core_control.cpp LIBS jaco::core_control LABELS core)

@@ -306,6 +306,36 @@ FW_JOINT(DBL, "posture_qd_max_deg_s", posture_qd_max_deg_s, DEG, gains.pr_qd_max
          "posture_ref clamp of the joint-velocity reference, deg/s")
 FW_JOINTS_END
 
+/* The trust check of every reading (jc_trust_cfg in runtime.h says why each default). */
+FW_KEY(DBL, "trust", "pos_tol_deg", NULL, trust_pos_tol_deg, SAME, trust.pos_tol_deg, 0.001, 10, -,
+       "per sample: position change beyond the velocity words x period allowed, deg (else POSITION_JUMP)")
+FW_KEY(DBL, "trust", "vel_tol_deg_s", NULL, trust_vel_tol_deg_s, SAME, trust.vel_tol_deg_s, 0.01, 1000, -,
+       "per sample: velocity change beyond accel_max x period allowed, deg/s (else VELOCITY_MISMATCH)")
+FW_KEY(DBL, "trust", "accel_max_deg_s2", NULL, trust_accel_max_deg_s2, SAME, trust.accel_max_deg_s2, 1, 1e7, -,
+       "bound on a joint's acceleration between two samples, deg/s^2")
+FW_KEY(DBL, "trust", "vel_lag_s", NULL, trust_vel_lag_s, SAME, trust.vel_lag_s, 0, 1, -,
+       "lag of the velocity word (its filter), s: allows lag x |velocity change| of position residual")
+FW_KEY(DBL, "trust", "timing_slack_s", NULL, trust_timing_slack_s, SAME, trust.timing_slack_s, 0, 1, -,
+       "uncertainty of the time between two samples, s: allows slack x |velocity| of position residual")
+FW_KEY(INT, "trust", "window_cycles", NULL, trust_window_cycles, CYCLES_2MS, trust.window_cycles, 1, 100000, -,
+       "leaky window of the accumulated position residual, 2 ms cycles (scaled to period_ms)")
+FW_KEY(DBL, "trust", "window_tol_deg", NULL, trust_window_tol_deg, SAME, trust.window_tol_deg, 0.001, 100, -,
+       "accumulated position residual above it is POSITION_DRIFT (a slow creep), deg")
+FW_KEY(DBL, "trust", "window_rel", NULL, trust_window_rel, SAME, trust.window_rel, 0, 1, -,
+       "... plus this fraction of the path moved in the window (velocity word scale)")
+FW_KEY(INT, "trust", "retrust_samples", NULL, trust_retrust_samples, SAME, trust.retrust_samples, 1, 1000, -,
+       "consecutive consistent samples that trust a suspect joint again")
+FW_KEY(INT, "trust", "reject_cycles", NULL, trust_reject_cycles, CYCLES_2MS, trust.reject_cycles, 2, 1000, -,
+       "2 ms cycles after a failed sample within which the joint must be trusted again, else it faults (scaled to period_ms)")
+FW_KEY(DBL, "trust", "torque_tol_Nm", NULL, trust_torque_tol_Nm, SAME, trust.torque_tol_Nm, 0.01, 100, -,
+       "torque mode: torque word vs the command (and its slowest follower) allowed, Nm ...")
+FW_KEY(DBL, "trust", "torque_tol_peak_frac", NULL, trust_torque_tol_peak_frac, SAME, trust.torque_tol_peak_frac, 0, 1, -,
+       "... plus this fraction of the joint's peak torque")
+FW_KEY(DBL, "trust", "torque_rate_Nm_s", NULL, trust_torque_rate_Nm_s, SAME, trust.torque_rate_Nm_s, 0.01, 1e5, -,
+       "slowest rate the actuator's torque is assumed to follow the command at, Nm/s")
+FW_KEY(INT, "trust", "torque_cycles", NULL, trust_torque_cycles, CYCLES_2MS, trust.torque_cycles, 1, 100000, -,
+       "torque words in a row outside that band: TORQUE_MISMATCH, 2 ms cycles (scaled to period_ms)")
+
 FW_KEY(TEXT, "lcm", "url", "lcm-url", lcm_url, APP, -, 1, 512, "udpm://239.255.76.67:7667?ttl=0",
        "LCM provider for telemetry (udpm://..., file:///log?mode=w, memq://, none)")
 
