@@ -118,8 +118,8 @@ typedef struct jc_trust_cfg {
   double timing_slack_s;    /* sampling-time uncertainty x |v| (2 ms: one period of jitter) */
   uint32_t window_cycles;   /* leaky window of the accumulated residual (250 = 0.5 s) */
   double window_tol_deg;    /* |accumulated residual| above it: POSITION_DRIFT (0.5 deg). A
-                               creep of r deg per cycle trips after window_tol / r cycles,
-                               down to about window_tol / window_cycles per cycle */
+                               creep of r deg per cycle trips after about window_tol / r
+                               cycles; below window_tol / window_cycles per cycle never */
   double window_rel;        /* + this fraction of the path in the window (0.05: a velocity
                                word up to 5 % off scale is not a drift) */
   uint32_t retrust_samples; /* K consecutive consistent samples that re-trust a SUSPECT joint (3) */
