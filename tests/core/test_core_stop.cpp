@@ -102,6 +102,17 @@ std::array<double, 6> moved_rad(const std::vector<Truth>& truth, const StopStart
 
 StopStart snapshot(const Harness& h) { return StopStart{h.arm.batches, h.arm.q, h.arm.qd}; }
 
+// An estimate that believes every reading within the physical bounds (trust tolerances
+// opened wide): a lie it cannot tell from motion. The stop's own checks are then the only
+// guard, which is what these tests exercise; with the default tolerances the estimate
+// names such lies first (tests/core/test_core_trust.cpp).
+void believe_every_reading(jc_config& c) {
+  c.trust.pos_tol_deg = 1e6;
+  c.trust.vel_tol_deg_s = 1e6;
+  c.trust.window_tol_deg = 1e9;
+  c.trust.torque_tol_Nm = 1e6;
+}
+
 bool logged(const jc_runtime* rt, jc_reason r, uint8_t joint) {
   const jc_supervisor* sv = jc_runtime_supervisor(rt);
   for (uint32_t i = 0; i < sv->n_transitions; ++i) {
@@ -120,9 +131,9 @@ double exit_torque_error(Harness& h, unsigned j) {
 
 }  // namespace
 
-// +90 deg on joint 2's position word from RUN on, for good: COMM_LOSS (5 misses), then the
-// old plausibility slack (3 x no-load speed x elapsed + 1 deg) lets the reading back in
-// about 200 cycles later, inside the (here 1 s) ramp. The stop must not follow it: the
+// +90 deg on joint 2's position word from RUN on, for good: the estimate rejects it
+// (POSITION_JUMP; the old plausibility slack, 3 x no-load speed x elapsed + 1 deg, let the
+// reading back in about 200 cycles later, inside the (here 1 s) ramp). The stop must not follow it: the
 // joint holds, moves less than its bound and leaves torque mode at its holding torque.
 TEST(CoreStop, JumpBeforeTheStopIsHeldAndNeverFollowed) {
   Harness h;
@@ -138,7 +149,7 @@ TEST(CoreStop, JumpBeforeTheStopIsHeldAndNeverFollowed) {
   h.cycles(20);
   const StopStart s0 = snapshot(h);
   ASSERT_TRUE(h.finish());
-  EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_COMM_LOSS);
+  EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_POSITION_JUMP);
   const auto b = bounds_rad(h, s0);
   const auto d = moved_rad(truth, s0);
   for (unsigned j = 0; j < 6; ++j) EXPECT_LT(d[j], b[j]) << "joint " << j + 1;
@@ -180,6 +191,7 @@ TEST(CoreStop, JumpDuringTheStopIsHeldAndNamed) {
 TEST(CoreStop, CreepDuringTheStopDoesNotRunAway) {
   Harness h;
   h.arm.physics = true;
+  believe_every_reading(h.cfg);
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
   std::vector<Truth> truth;
@@ -211,6 +223,7 @@ TEST(CoreStop, RefusedExitAndRetryNeverSendAnUntrustedSetpoint) {
   h.arm.physics = true;
   h.cfg.stop_ramp_ns = 1000000000;
   h.cfg.max_consecutive_misses = 1000;
+  believe_every_reading(h.cfg);
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
   h.arm.ignore_stop_joint = 3;
@@ -240,13 +253,13 @@ TEST(CoreStop, RefusedExitAndRetryNeverSendAnUntrustedSetpoint) {
   expect_setpoints_true(h, truth);
 }
 
-// A reading the estimate still adopts (+1.3 deg, inside the plausibility slack) on a joint
-// whose trust state says SUSPECT. The trust checks that set it belong to the estimate; the
-// test sets rt->est.trust itself. The stop holds the joint at its last trusted position:
-// no setpoint and no hold law on the suspect reading.
+// A +1.3 deg step on joint 5's reading in the stop (inside the old plausibility slack, so
+// the old estimate adopted it): the trust check makes the joint SUSPECT, then REJECTED.
+// The stop holds the joint at its last trusted position: no setpoint and no hold law on
+// the suspect reading.
 TEST(CoreStop, SuspectJointIsHeldAtItsLastTrustedPosition) {
   Harness h;
-  h.expect(fake::kMissing);
+  h.expect(fake::kMissing | fake::kCorrupt);
   h.arm.physics = true;
   h.cfg.stop_ramp_ns = 100000000;
   ASSERT_EQ(h.init(), JC_RT_OK);
@@ -261,9 +274,8 @@ TEST(CoreStop, SuspectJointIsHeldAtItsLastTrustedPosition) {
   const uint64_t b_lie = s0.batch;
   Liar liar{4, [b_lie](uint64_t b) { return b >= b_lie ? 1.3 : 0.0; }};
   install(h, truth, &liar);
-  h.rt->est.trust[4] = JC_TRUST_SUSPECT;
   ASSERT_TRUE(h.finish());
-  EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_STOP_UNTRUSTED);
+  EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_POSITION_JUMP);
   EXPECT_EQ(jc_runtime_fault_joint(h.rt.get()), 4);
   const auto b = bounds_rad(h, s0);
   const auto d = moved_rad(truth, s0);
@@ -306,6 +318,7 @@ TEST(CoreStop, StopFromSpeedStaysWithinTheBound) {
 TEST(CoreStop, StopFromSpeedWithACreepingReadingStaysWithinTheBound) {
   Harness h;
   h.arm.physics = true;
+  believe_every_reading(h.cfg);
   h.arm.set_robot_deg({{275.35, 200.0, 80.0, 240.9, 82.7, 75.9}});
   std::strcpy(h.cfg.trajectory, "sinusoid");
   ASSERT_EQ(h.init(), JC_RT_OK);
@@ -331,6 +344,7 @@ TEST(CoreStop, ALaterStopCheckIsLoggedBehindTheFirstFault) {
   Harness h;
   h.expect(fake::kErrors | fake::kMissing);
   h.arm.physics = true;
+  believe_every_reading(h.cfg);
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
   std::vector<Truth> truth;

@@ -130,8 +130,10 @@ TEST(CoreTrust, HugeJumpIsNotReadoptedDuringTheStop) {
   EXPECT_EQ(jc_runtime_fault(r.h.rt.get()), JC_REASON_POSITION_JUMP);
   EXPECT_EQ(jc_runtime_fault_joint(r.h.rt.get()), 1);
   EXPECT_EQ(r.h.rt->est.trust[1], JC_TRUST_REJECTED);
-  // The stop ran its whole ramp (hundreds of cycles) on the last trusted state.
-  EXPECT_GT(r.h.records.size(), 20u + 250u);
+  // The stop held joint 2 on its last trusted state and, as the joint kept answering
+  // readings it does not trust, switched every actuator to position mode early
+  // (STOP_UNTRUSTED, logged behind the first fault) instead of ramping on.
+  EXPECT_GT(r.h.records.size(), 20u + r.h.cfg.max_consecutive_misses);
   expect_records_true(r.h, 1, r.q_true, 1e-4);
   expect_position_words_true(r.h, 1, 0, 1e-3);
   for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(r.h.arm.mode[j], 0) << j;
