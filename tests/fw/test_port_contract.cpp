@@ -2,13 +2,17 @@
 // headers: the clock is monotonic and waits for absolute deadlines, the bus
 // carries raw bytes both ways over a pty pair and as the core's jc_bus seam,
 // hang-ups and bad names come back as named statuses, and the stop input
-// records SIGTERM/SIGINT. The pty pair is the fixture (what hostsim offers).
+// records SIGTERM/SIGINT. The pty pair is the fixture (what hostsim offers);
+// a listening Unix socket stands in for hostsim's simulation link (sim:PATH).
 #include <gtest/gtest.h>
 
 #include "pty_pair.hpp"
 
 #include <fcntl.h>
 #include <pty.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/un.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -188,6 +192,162 @@ TEST(PortContractBus, PoolIsFixedAndClosingFreesASlot)
   EXPECT_EQ(port_bus_open(&b, ptys.back().slave_path.c_str(), 115200u, nullptr, 0), PORT_OK);
   open.push_back(b);
   for (port_bus *x : open) port_bus_close(x);
+}
+
+// A listening Unix socket at a fresh path, as jaco-hostsim --link sim:PATH makes.
+struct SimListener {
+  std::string path;
+  int fd = -1;
+  SimListener()
+  {
+    path = "/tmp/jaco-port-sim-" + std::to_string(getpid()) + "-" + std::to_string(counter()++) + ".sock";
+    sockaddr_un sa{};
+    sa.sun_family = AF_UNIX;
+    memcpy(sa.sun_path, path.c_str(), path.size() + 1);
+    fd = socket(AF_UNIX, SOCK_STREAM, 0);
+    if (fd >= 0 && (bind(fd, reinterpret_cast<const sockaddr *>(&sa), sizeof sa) != 0 || listen(fd, 4) != 0)) {
+      close(fd);
+      fd = -1;
+    }
+  }
+  ~SimListener()
+  {
+    if (fd >= 0) close(fd);
+    unlink(path.c_str());
+  }
+  std::string name() const { return "sim:" + path; }
+  static int &counter()
+  {
+    static int c = 0;
+    return c;
+  }
+};
+
+// Blocking reads from fd until n bytes or 1 s.
+std::vector<uint8_t> take_fd(int fd, size_t n)
+{
+  std::vector<uint8_t> v;
+  const int64_t until = port_clock_now_ns() + 1000000000;
+  while (v.size() < n && port_clock_now_ns() < until) {
+    pollfd p{fd, POLLIN, 0};
+    if (poll(&p, 1, 50) <= 0) continue;
+    uint8_t b[256];
+    ssize_t r = read(fd, b, sizeof b);
+    if (r <= 0) break;
+    v.insert(v.end(), b, b + r);
+  }
+  return v;
+}
+
+TEST(PortContractBus, SimLinkCarriesRawBytesBothWaysWithoutATty)
+{
+  SimListener l;
+  ASSERT_GE(l.fd, 0) << strerror(errno);
+  signal(SIGPIPE, SIG_DFL);
+  port_bus *bus = nullptr;
+  char why[256] = "x";
+  ASSERT_EQ(port_bus_open(&bus, l.name().c_str(), 3000000u, why, sizeof why), PORT_OK) << why;
+  EXPECT_STREQ(why, "");
+  const int peer = accept(l.fd, nullptr, nullptr);
+  ASSERT_GE(peer, 0);
+  EXPECT_FALSE(port_bus_latency_warning(bus)) << "a socket has no adapter buffering";
+  char d[512];
+  port_bus_describe(bus, d, sizeof d);
+  EXPECT_NE(std::string(d).find("simulation link (Unix socket " + l.path), std::string::npos) << d;
+  struct sigaction sa;
+  ASSERT_EQ(sigaction(SIGPIPE, nullptr, &sa), 0);
+  EXPECT_EQ(sa.sa_handler, SIG_IGN) << "a write to a vanished simulator must not kill the program";
+
+  // Stale bytes before start-up are discarded; later ones pass unchanged both ways.
+  const uint8_t stale[] = {1, 2, 3};
+  ASSERT_EQ(write(peer, stale, sizeof stale), (ssize_t)sizeof stale);
+  usleep(20000);
+  EXPECT_EQ(port_bus_flush_input(bus), PORT_OK);
+  const uint8_t out[] = {0x0d, 0x03, 0x13, 0x00, 0x0a, 0xff, 0x7f, 0x11};
+  size_t n = 0;
+  ASSERT_EQ(port_bus_write_until(bus, out, sizeof out, port_clock_now_ns() + 100000000, &n), PORT_OK);
+  EXPECT_EQ(n, sizeof out);
+  std::vector<uint8_t> seen = take_fd(peer, sizeof out);
+  ASSERT_EQ(seen.size(), sizeof out);
+  EXPECT_EQ(0, memcmp(seen.data(), out, sizeof out));
+  ASSERT_EQ(write(peer, out, sizeof out), (ssize_t)sizeof out);
+  uint8_t in[16];
+  size_t got = 0;
+  ASSERT_EQ(port_bus_read_until(bus, in, sizeof in, sizeof out, port_clock_now_ns() + 500000000, &got), PORT_OK);
+  EXPECT_EQ(got, sizeof out);
+  EXPECT_EQ(0, memcmp(in, out, sizeof out)) << "the stale bytes were not flushed";
+
+  // Nothing there: a timeout at the deadline, counted.
+  const int64_t deadline = port_clock_now_ns() + 3000000;
+  EXPECT_EQ(port_bus_read_until(bus, in, sizeof in, 1, deadline, &got), PORT_ERR_TIMEOUT);
+  EXPECT_EQ(got, 0u);
+  EXPECT_GE(port_clock_now_ns(), deadline);
+  port_bus_counters_t c = port_bus_counters(bus);
+  EXPECT_EQ(c.bytes_tx, sizeof out);
+  EXPECT_EQ(c.bytes_rx, sizeof out);
+  EXPECT_EQ(c.read_timeouts, 1u);
+  EXPECT_EQ(c.io_errors, 0u);
+
+  // The simulator going away: bytes it sent before are still read, then the
+  // read and the next write say PORT_ERR_CLOSED (no SIGPIPE).
+  ASSERT_EQ(write(peer, out, 2), 2);
+  close(peer);
+  ASSERT_EQ(port_bus_read_until(bus, in, sizeof in, 2, port_clock_now_ns() + 500000000, &got), PORT_OK);
+  EXPECT_EQ(got, 2u);
+  EXPECT_EQ(port_bus_read_until(bus, in, sizeof in, 1, port_clock_now_ns() + 500000000, &got), PORT_ERR_CLOSED);
+  EXPECT_EQ(port_bus_write_until(bus, out, sizeof out, port_clock_now_ns() + 100000000, &n), PORT_ERR_CLOSED);
+  port_bus_close(bus);
+}
+
+TEST(PortContractBus, SimLinkSeamSpeaksTheCoresJcBus)
+{
+  SimListener l;
+  ASSERT_GE(l.fd, 0);
+  port_bus_link link{};
+  link.write_timeout_ns = 100000000;
+  jc_bus seam = port_bus_seam(&link);
+  ASSERT_EQ(port_bus_open(&link.bus, l.name().c_str(), 3000000u, nullptr, 0), PORT_OK);
+  const int peer = accept(l.fd, nullptr, nullptr);
+  ASSERT_GE(peer, 0);
+  const uint8_t frame[] = {0x10, 0x20, 0x30, 0x40, 0x50};
+  uint8_t in[8];
+  EXPECT_EQ(seam.write(seam.ctx, frame, sizeof frame), (int32_t)sizeof frame);
+  EXPECT_EQ(take_fd(peer, sizeof frame).size(), sizeof frame);
+  EXPECT_EQ(seam.read(seam.ctx, in, sizeof in, port_clock_now_ns() + 2000000), 0);
+  ASSERT_EQ(write(peer, frame, 3), 3);
+  const int32_t r = seam.read(seam.ctx, in, sizeof in, port_clock_now_ns() + 500000000);
+  ASSERT_GE(r, 1);
+  EXPECT_EQ(in[0], frame[0]);
+  close(peer);
+  EXPECT_LT(seam.read(seam.ctx, in, sizeof in, port_clock_now_ns() + 50000000), 0);
+  EXPECT_EQ(link.last_error, PORT_ERR_CLOSED) << port_status_str(link.last_error);
+  port_bus_close(link.bus);
+}
+
+TEST(PortContractBus, SimLinkBadNamesAreNamedStatuses)
+{
+  port_bus *bus = reinterpret_cast<port_bus *>(&bus);
+  char why[256] = "";
+  // No path.
+  EXPECT_EQ(port_bus_open(&bus, "sim:", 3000000u, why, sizeof why), PORT_ERR_ARG);
+  EXPECT_EQ(bus, nullptr);
+  EXPECT_NE(std::string(why).find("'sim:' needs a socket path"), std::string::npos) << why;
+  // Nobody listens: no such socket, or a file that is not a listening socket.
+  EXPECT_EQ(port_bus_open(&bus, "sim:/nonexistent/jaco-hostsim.sock", 3000000u, why, sizeof why), PORT_ERR_OPEN);
+  EXPECT_NE(std::string(why).find("connect: No such file or directory (nobody listens there"), std::string::npos) << why;
+  const std::string file = "/tmp/jaco-port-sim-file-" + std::to_string(getpid());
+  { FILE *f = fopen(file.c_str(), "w"); ASSERT_NE(f, nullptr); fclose(f); }
+  EXPECT_EQ(port_bus_open(&bus, ("sim:" + file).c_str(), 3000000u, why, sizeof why), PORT_ERR_OPEN);
+  EXPECT_NE(std::string(why).find("Connection refused (nobody listens there"), std::string::npos) << why;
+  unlink(file.c_str());
+  // Longer than a socket address takes.
+  const std::string longname = "sim:/tmp/" + std::string(110, 'x');
+  EXPECT_EQ(port_bus_open(&bus, longname.c_str(), 3000000u, why, sizeof why), PORT_ERR_ARG);
+  EXPECT_NE(std::string(why).find("longer than the 107"), std::string::npos) << why;
+  // A rate is still required, as for a tty.
+  SimListener l;
+  EXPECT_EQ(port_bus_open(&bus, l.name().c_str(), 0u, nullptr, 0), PORT_ERR_ARG);
+  EXPECT_EQ(bus, nullptr);
 }
 
 TEST(PortContractStop, SignalsAreRecordedNotFatal)

@@ -1,7 +1,7 @@
 # The Linux port: implements the OS-neutral port contract (firmware/port/include/
 # jaco/port/: status, clock, bus, telem, stop) with C11 + POSIX. Its own headers,
 # under include/jaco/port/posix/, speak in file descriptors and errno and are
-# for this port and its tests only (serial, ring); rt.h and config.h are the
+# for this port and its tests only (serial, simlink, ring); rt.h and config.h are the
 # posix-only services the contract has no place for (real-time set-up of a
 # Linux thread, the INI file and command line).
 find_package(Threads REQUIRED)
@@ -15,6 +15,7 @@ add_library(jaco_port_posix STATIC
   src/port_bus.c
   src/port_serial.c
   src/port_serial_termios2.c
+  src/port_simlink.c
   src/port_rt.c
   src/port_stop.c
   src/port_ring.c

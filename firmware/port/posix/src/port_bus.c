@@ -1,11 +1,14 @@
-/* The contract's bus on Linux: a port_serial_t (raw tty or pty) per handle,
- * in a fixed pool. */
+/* The contract's bus on Linux: a port_serial_t per handle, in a fixed pool:
+ * a raw tty or pty, or for a "sim:PATH" name the simulation link's socket
+ * (jaco/port/posix/simlink.h), which the same read/write loops carry. */
 #include "jaco/port/bus.h"
 
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "jaco/port/posix/serial.h"
+#include "jaco/port/posix/simlink.h"
 
 /* Buses in one process: jaco-fw needs one; tests open a few at once. */
 #define PORT_BUS_MAX 4
@@ -13,6 +16,8 @@
 struct port_bus {
   port_serial_t ser;
   bool in_use;
+  bool sim;                   /* the simulation link, not a tty */
+  char sim_path[PORT_SIMLINK_PATH_MAX + 1u];
 };
 
 /* Taken and released by the start-up thread only (open, close). */
@@ -37,12 +42,35 @@ port_status_t port_bus_open(port_bus **bus, const char *name, uint32_t baud_bps,
   if (!b) {
     return PORT_ERR_BUSY;
   }
-  port_status_t st = port_serial_open(&b->ser, name, baud_bps);
-  if (st != PORT_OK) {
-    if (why && why_cap > 0) {
-      snprintf(why, why_cap, "%s", strerror(b->ser.last_errno));
+  if (port_simlink_is_name(name)) {
+    /* The rate does not apply to a socket; it is still checked like a tty's. */
+    if (baud_bps == 0) {
+      return PORT_ERR_ARG;
     }
-    return st;
+    port_status_t st = port_simlink_check_name(name, why, why_cap);
+    if (st != PORT_OK) {
+      return st;
+    }
+    st = port_simlink_open(&b->ser, name);
+    if (st != PORT_OK) {
+      if (why && why_cap > 0) {
+        const int e = b->ser.last_errno;
+        snprintf(why, why_cap, "connect: %s%s", strerror(e),
+                 (e == ENOENT || e == ECONNREFUSED) ? " (nobody listens there: start jaco-hostsim --link sim:PATH first)" : "");
+      }
+      return st;
+    }
+    b->sim = true;
+    snprintf(b->sim_path, sizeof b->sim_path, "%s", name + strlen(PORT_SIMLINK_PREFIX));
+  } else {
+    port_status_t st = port_serial_open(&b->ser, name, baud_bps);
+    if (st != PORT_OK) {
+      if (why && why_cap > 0) {
+        snprintf(why, why_cap, "%s", strerror(b->ser.last_errno));
+      }
+      return st;
+    }
+    b->sim = false;
   }
   b->in_use = true;
   *bus = b;
@@ -59,7 +87,10 @@ void port_bus_close(port_bus *bus)
 
 port_status_t port_bus_flush_input(port_bus *bus)
 {
-  return bus ? port_serial_flush_input(&bus->ser) : PORT_ERR_ARG;
+  if (!bus) {
+    return PORT_ERR_ARG;
+  }
+  return bus->sim ? port_simlink_flush_input(&bus->ser) : port_serial_flush_input(&bus->ser);
 }
 
 port_status_t port_bus_write_until(port_bus *bus, const uint8_t *buf, size_t n, int64_t deadline_ns,
@@ -105,7 +136,11 @@ port_bus_counters_t port_bus_counters(const port_bus *bus)
 
 void port_bus_describe(const port_bus *bus, char *out, size_t cap)
 {
-  if (bus) {
+  if (bus && bus->sim) {
+    if (out && cap > 0) {
+      snprintf(out, cap, "simulation link (Unix socket %s, no tty; rate not applicable)", bus->sim_path);
+    }
+  } else if (bus) {
     port_serial_describe(&bus->ser, out, cap);
   } else if (out && cap > 0) {
     snprintf(out, cap, "not open");
@@ -114,5 +149,5 @@ void port_bus_describe(const port_bus *bus, char *out, size_t cap)
 
 bool port_bus_latency_warning(const port_bus *bus)
 {
-  return bus && !bus->ser.info.is_pty && !bus->ser.info.low_latency;
+  return bus && !bus->sim && !bus->ser.info.is_pty && !bus->ser.info.low_latency;
 }

@@ -298,9 +298,10 @@ port_status_t port_serial_write_until(port_serial_t *s, const uint8_t *buf, size
       continue;
     }
     if (w < 0 && errno != EAGAIN) {
+      /* EIO: a pty whose master closed; EPIPE: the simulation link's peer. */
       s->last_errno = errno;
       s->counters.io_errors++;
-      st = (errno == EIO) ? PORT_ERR_CLOSED : PORT_ERR_IO;
+      st = (errno == EIO || errno == EPIPE) ? PORT_ERR_CLOSED : PORT_ERR_IO;
       break;
     }
     st = wait_fd(s, POLLOUT, deadline_ns, NULL);
@@ -350,10 +351,11 @@ port_status_t port_serial_read_until(port_serial_t *s, uint8_t *buf, size_t cap,
       continue;
     }
     if (r < 0 && errno != EAGAIN) {
-      /* A pty whose master closed reads EIO: the simulator went away. */
+      /* A pty whose master closed reads EIO, the simulation link's socket
+       * ECONNRESET: the simulator went away. */
       s->last_errno = errno;
       s->counters.io_errors++;
-      st = (errno == EIO) ? PORT_ERR_CLOSED : PORT_ERR_IO;
+      st = (errno == EIO || errno == ECONNRESET) ? PORT_ERR_CLOSED : PORT_ERR_IO;
       break;
     }
     if (done >= min) {

@@ -2,7 +2,9 @@
  * seam over it.
  *
  * A bus is an opaque handle into a fixed pool the port owns (no allocation):
- * on Linux a serial device or hostsim's pty, raw 8N1; on an MCU a UART. All
+ * on Linux a serial device or hostsim's pty, raw 8N1, or, for a name
+ * "sim:PATH", the simulation link to jaco-hostsim --link sim:PATH (a Unix
+ * socket, same bytes, no tty: jaco/port/posix/simlink.h); on an MCU a UART. All
  * deadlines are absolute times of port_clock_now_ns. One thread uses a bus at
  * a time: the start-up thread opens it, the cycle thread exchanges on it, the
  * start-up thread closes it after the cycle has ended. */
