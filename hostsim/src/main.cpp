@@ -26,13 +26,16 @@ void on_signal(int) {
 }
 
 const char kUsage[] =
-    "usage: jaco-hostsim --link PATH [options]\n"
+    "usage: jaco-hostsim --link PATH|sim:PATH [options]\n"
     "\n"
     "Simulated Kinova JACO2 (ODE physics, emulated actuators 0x10-0x18) on a pty.\n"
     "PATH becomes a symlink to the pty slave; open it like /dev/ttyUSB0.\n"
+    "sim:PATH instead listens on a Unix socket at PATH (the simulation link, no tty:\n"
+    "faster lockstep; jaco-fw --device sim:PATH), same bytes and rules.\n"
     "\n"
     "Link and time:\n"
     "  --link PATH              symlink to create (required; removed at exit)\n"
+    "  --link sim:PATH          or: the socket to create (PATH must not exist; removed at exit)\n"
     "  --framing raw|framed     raw: bare 20-byte messages (default); framed: A5 5A 14 msg CRC16\n"
     "  --baud N                 line rate for pacing, 8N1 (default 3000000)\n"
     "  --mode realtime|lockstep realtime (default): physics follows the wall clock;\n"
@@ -91,7 +94,8 @@ const char kUsage[] =
     "  --verbose                counters at exit on stderr\n"
     "  --help                   this text\n"
     "\n"
-    "Exit status: 0 done, 1 set-up failed (model, link, outputs), 2 bad arguments.\n"
+    "Exit status: 0 done, 1 set-up failed (model, link, outputs; a sim: PATH that exists or\n"
+    "whose directory is missing), 2 bad arguments.\n"
     "The bus contract (replies, lockstep cycle, faults, outputs) is in docs/hostsim.md.\n";
 
 int bad(const std::string& msg) {
@@ -159,7 +163,9 @@ int main(int argc, char** argv) {
       return 0;
     } else if (a == "--link") {
       if (!val(&v) || !*v) return bad("--link needs a path");
-      o.link_path = v;
+      o.link_socket = std::strncmp(v, "sim:", 4) == 0;
+      o.link_path = o.link_socket ? v + 4 : v;
+      if (o.link_path.empty()) return bad("--link sim: needs a socket path (--link sim:PATH)");
       have_link = true;
     } else if (a == "--framing") {
       if (!val(&v)) return bad("--framing needs raw or framed");
@@ -324,7 +330,8 @@ int main(int argc, char** argv) {
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
   signal(SIGPIPE, SIG_IGN);
-  std::printf("jaco-hostsim: %s -> %s (%s, %u baud, %s, model %s)\n", o.link_path.c_str(), sim.pty_path().c_str(),
+  std::printf("jaco-hostsim: %s%s -> %s (%s, %u baud, %s, model %s)\n", o.link_socket ? "sim:" : "",
+              o.link_path.c_str(), o.link_socket ? "Unix socket" : sim.pty_path().c_str(),
               rs_framing_name(static_cast<rs_framing_t>(o.framing)), o.baud,
               o.mode == hostsim::SimMode::kLockstep ? "lockstep" : "realtime", o.model_path.c_str());
   std::fflush(stdout);
@@ -334,12 +341,13 @@ int main(int argc, char** argv) {
     const hostsim::SimStats& s = sim.stats();
     std::fprintf(stderr,
                  "jaco-hostsim: t=%.3f s cycles=%llu rx=%llu tx=%llu ignored=%llu dropped=%llu corrupted=%llu "
-                 "skipped=%llu idle_closed=%llu frames=%llu collisions=%llu\n",
+                 "skipped=%llu idle_closed=%llu frames=%llu collisions=%llu link_clients=%llu link_refused=%llu\n",
                  sim.time_s(), static_cast<unsigned long long>(s.cycles), static_cast<unsigned long long>(s.msgs_rx),
                  static_cast<unsigned long long>(s.msgs_tx), static_cast<unsigned long long>(s.msgs_ignored),
                  static_cast<unsigned long long>(s.replies_dropped), static_cast<unsigned long long>(s.bytes_corrupted),
                  static_cast<unsigned long long>(s.bytes_skipped), static_cast<unsigned long long>(s.idle_closed_cycles),
-                 static_cast<unsigned long long>(s.frames), static_cast<unsigned long long>(s.bus_collisions));
+                 static_cast<unsigned long long>(s.frames), static_cast<unsigned long long>(s.bus_collisions),
+                 static_cast<unsigned long long>(s.link_clients), static_cast<unsigned long long>(s.link_refused));
   }
   return rc;
 }

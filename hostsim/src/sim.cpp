@@ -1,5 +1,5 @@
 // hostsim sim: the stepping loop (realtime and lockstep), reply timing, physics and truth
-// glue, and the pty link. The protocol is in dispatch.cpp, faults in faults.cpp, the
+// glue, and the link (the pty, or the simulation link's Unix socket). The protocol is in dispatch.cpp, faults in faults.cpp, the
 // command record in record.cpp, pictures in render.cpp.
 #include "hostsim/sim.hpp"
 
@@ -8,7 +8,9 @@
 #include <pty.h>
 #include <sched.h>
 #include <sys/prctl.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/un.h>
 #include <termios.h>
 #include <time.h>
 #include <unistd.h>
@@ -86,10 +88,11 @@ struct Sim::Impl {
   rs_stream_t rx{};
   rs_codec_cfg_t codec{};
   SimStats stats;
-  // link
+  // link: the pty master, or the connected socket of the simulation link (-1: no client)
   int master = -1;
+  int listen_fd = -1;                               // simulation link: the listening socket
   std::string slave_path;
-  bool symlinked = false, client_seen = false;
+  bool symlinked = false, socket_bound = false, client_seen = false;
   double byte_s = 0;
   std::vector<uint8_t> tx;                          // lockstep: encoded, not yet written
   size_t tx_head = 0;
@@ -119,7 +122,8 @@ struct Sim::Impl {
 
   ~Impl() {
     if (master >= 0) close(master);
-    if (symlinked) unlink(opt.link_path.c_str());
+    if (listen_fd >= 0) close(listen_fd);
+    if (symlinked || socket_bound) unlink(opt.link_path.c_str());
     if (lcm) lcm_destroy(lcm);
   }
 
@@ -386,7 +390,7 @@ struct Sim::Impl {
       if (upto < m.n) break;
     }
     if (len == 0) return;
-    const ssize_t w = ::write(master, buf, len);
+    const ssize_t w = link_write(buf, len);
     if (w < 0) {
       if (errno == EAGAIN || errno == EINTR) tx_blocked = true;
       else txq.clear();  // nobody can read them
@@ -485,7 +489,86 @@ struct Sim::Impl {
   }
 
   // ------------------------------------------------------------------ link
+  // Both links take the same bytes; the socket's writes must not raise SIGPIPE in a process
+  // that did not ignore it (tests and benchmarks run the Sim in a thread).
+  ssize_t link_write(const void* p, size_t n) {
+    if (master < 0) {
+      errno = EPIPE;
+      return -1;
+    }
+    return opt.link_socket ? ::send(master, p, n, MSG_NOSIGNAL) : ::write(master, p, n);
+  }
+
+  // The simulation link: a listening Unix stream socket at link_path. It is bound under a
+  // temporary name and hard-linked into place once it listens, so a client that sees the
+  // path can connect; link() also refuses a path that exists (no silent replacement).
+  bool open_socket(std::string* err) {
+    const std::string& path = opt.link_path;
+    sockaddr_un sa{};
+    sa.sun_family = AF_UNIX;
+    const std::string tmp = path + ".bind";
+    if (tmp.size() >= sizeof sa.sun_path) {
+      *err = "sim:" + path + ": socket path too long (at most " + std::to_string(sizeof sa.sun_path - 6) + " bytes)";
+      return false;
+    }
+    struct stat st;
+    if (lstat(path.c_str(), &st) == 0) {
+      *err = "sim:" + path + " exists; refusing to replace it (a socket left by a killed jaco-hostsim? remove it)";
+      return false;
+    }
+    std::memcpy(sa.sun_path, tmp.c_str(), tmp.size() + 1);
+    listen_fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+    if (listen_fd < 0) {
+      *err = std::string("socket: ") + std::strerror(errno);
+      return false;
+    }
+    unlink(tmp.c_str());  // a leftover of an earlier run that died between bind and link
+    if (::bind(listen_fd, reinterpret_cast<const sockaddr*>(&sa), sizeof sa) != 0) {
+      const int e = errno;
+      *err = "sim:" + path + ": bind: " + std::strerror(e) + (e == ENOENT ? " (the directory does not exist)" : "");
+      return false;
+    }
+    if (::listen(listen_fd, 1) != 0 || ::link(tmp.c_str(), path.c_str()) != 0) {
+      const int e = errno;
+      unlink(tmp.c_str());
+      *err = "sim:" + path + ": " + std::strerror(e) + (e == EEXIST ? " (refusing to replace it)" : "");
+      return false;
+    }
+    unlink(tmp.c_str());
+    socket_bound = true;
+    slave_path = path;
+    return true;
+  }
+
+  // Simulation link: takes a waiting client. While one is connected another is accepted
+  // and closed at once (one master on the bus, as TIOCEXCL gives the pty).
+  void accept_client() {
+    for (;;) {
+      const int fd = ::accept4(listen_fd, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+      if (fd < 0) return;
+      if (master >= 0) {
+        ++stats.link_refused;
+        close(fd);
+        continue;
+      }
+      master = fd;
+      ++stats.link_clients;
+    }
+  }
+
+  // Simulation link: the client went away. Lockstep ends the run (as on the pty); realtime
+  // drops what was queued for it and waits for the next one.
+  void drop_client() {
+    if (master >= 0) close(master);
+    master = -1;
+    txq.clear();
+    tx.clear();
+    tx_head = 0;
+    tx_blocked = false;
+  }
+
   bool open_link(std::string* err) {
+    if (opt.link_socket) return open_socket(err);
     int slave = -1;
     char name[256];
     if (openpty(&master, &slave, name, nullptr, nullptr) != 0) {
@@ -535,7 +618,7 @@ struct Sim::Impl {
       return;
     }
     const size_t allow = tx.size() - tx_head;
-    const ssize_t w = ::write(master, tx.data() + tx_head, allow);
+    const ssize_t w = link_write(tx.data() + tx_head, allow);
     if (w > 0) tx_head += static_cast<size_t>(w);
     if (tx_head >= tx.size()) {
       tx.clear();
@@ -543,9 +626,11 @@ struct Sim::Impl {
     }
   }
 
-  // Reads what is available; returns false when the client has gone (POLLHUP after use).
+  // Reads what is available; returns false when the client has gone (POLLHUP after use;
+  // on the simulation link the end of its stream or a reset).
   bool read_rx(double wall_now, short revents) {
     uint8_t buf[4096];
+    if (master < 0) return true;
     while (true) {
       const ssize_t n = ::read(master, buf, sizeof buf);
       if (n > 0) {
@@ -570,8 +655,13 @@ struct Sim::Impl {
         if (static_cast<size_t>(n) < sizeof buf) break;
         continue;
       }
+      if (opt.link_socket && (n == 0 || (errno != EAGAIN && errno != EINTR))) {
+        drop_client();
+        return false;
+      }
       break;
     }
+    if (opt.link_socket) return true;
     if (revents & POLLHUP) {
       if (client_seen) return false;
     } else {
@@ -685,7 +775,7 @@ bool Sim::init(const SimOptions& opt, std::string* err) {
 
 int Sim::run() {
   Impl& I = *impl_;
-  if (I.opt.no_link || I.master < 0) return 1;
+  if (I.opt.no_link || (I.master < 0 && I.listen_fd < 0)) return 1;
   const bool lock = I.opt.mode == SimMode::kLockstep;
   // Realtime: a sleep should end when the next byte is due, not up to the default 50 us
   // of timer slack later.
@@ -703,7 +793,12 @@ int Sim::run() {
     } else if (I.partial) {
       timeout_s = std::max(0.0, std::min(0.05, I.last_rx_wall + I.opt.lockstep_idle_ms * 1e-3 - wall));
     }
-    pollfd p{I.master, static_cast<short>(POLLIN | (I.tx_blocked ? POLLOUT : 0)), 0};
+    // The link (none yet on the simulation link before a client connects: poll skips a
+    // negative fd) and, on the simulation link, the listening socket.
+    pollfd pf[2] = {{I.master, static_cast<short>(POLLIN | (I.tx_blocked ? POLLOUT : 0)), 0},
+                    {I.listen_fd, POLLIN, 0}};
+    const nfds_t nfd = I.listen_fd >= 0 ? 2 : 1;
+    pollfd& p = pf[0];
     int pr = 0;
     if (lock && spin_s > 0) {
       // Opt-in busy poll: the client's next bytes usually come within tens of us, and a
@@ -714,21 +809,26 @@ int Sim::run() {
       const timespec zero{0, 0};
       const double spin_end = wall + std::min(spin_s, timeout_s);
       do {
-        pr = ppoll(&p, 1, &zero, nullptr);
+        pr = ppoll(pf, nfd, &zero, nullptr);
         if (pr == 0) sched_yield();
       } while (pr == 0 && !stop_.load(std::memory_order_relaxed) && mono_s() < spin_end);
       if (pr == 0) timeout_s = std::max(0.0, timeout_s - (mono_s() - wall));
     }
     if (pr == 0) {
       timespec ts{static_cast<time_t>(timeout_s), static_cast<long>((timeout_s - std::floor(timeout_s)) * 1e9)};
-      pr = ppoll(&p, 1, &ts, nullptr);
+      pr = ppoll(pf, nfd, &ts, nullptr);
     }
     if (pr < 0 && errno != EINTR) {
       rc = 1;
       break;
     }
     wall = mono_s();
-    if (pr > 0) {
+    if (pr > 0 && (pf[1].revents & POLLIN)) I.accept_client();
+    if (pr > 0 && p.fd >= 0 && I.opt.link_socket) {
+      // Simulation link: no permanent hang-up to nap on; the end of the stream is read.
+      if (p.revents & POLLOUT) I.tx_blocked = false;
+      if (!I.read_rx(wall, p.revents) && lock) break;  // the client closed the link
+    } else if (pr > 0 && !I.opt.link_socket) {
       if (p.revents & (POLLOUT | POLLHUP)) I.tx_blocked = false;
       if (!lock && (p.revents & POLLHUP)) I.txq.clear();  // no reader for them
       if (!I.read_rx(wall, p.revents)) {

@@ -1,16 +1,20 @@
 // Test client for jaco-hostsim: opens the pty symlink like a firmware would (termios raw),
-// sends messages through rs485_proto's framing and collects replies with a timeout.
+// or connects to the simulation link ("sim:PATH", a Unix socket), sends messages through
+// rs485_proto's framing and collects replies with a timeout.
 #pragma once
 
 #include <fcntl.h>
 #include <poll.h>
 #include <sched.h>
+#include <sys/socket.h>
+#include <sys/un.h>
 #include <termios.h>
 #include <time.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <thread>
@@ -35,17 +39,35 @@ class Client {
   bool open(const std::string& link, rs_framing_t framing, double timeout_s = 5.0) {
     framing_ = framing;
     rs_stream_init(&rx_, framing);
+    const bool sim = link.rfind("sim:", 0) == 0;
     const auto t0 = std::chrono::steady_clock::now();
     while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < timeout_s) {
-      fd_ = ::open(link.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
+      fd_ = sim ? connect_sim(link.substr(4)) : ::open(link.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
       if (fd_ >= 0) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     if (fd_ < 0) return false;
+    sim_ = sim;
+    if (sim) return true;
     termios t;
     if (tcgetattr(fd_, &t) != 0) return false;
     cfmakeraw(&t);
     return tcsetattr(fd_, TCSANOW, &t) == 0;
+  }
+  /// A connected non-blocking Unix stream socket to path, or -1.
+  static int connect_sim(const std::string& path) {
+    sockaddr_un sa{};
+    sa.sun_family = AF_UNIX;
+    if (path.size() >= sizeof sa.sun_path) return -1;
+    std::memcpy(sa.sun_path, path.c_str(), path.size() + 1);
+    const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (fd < 0) return -1;
+    if (::connect(fd, reinterpret_cast<const sockaddr*>(&sa), sizeof sa) != 0 ||
+        fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) | O_NONBLOCK) != 0) {
+      ::close(fd);
+      return -1;
+    }
+    return fd;
   }
   void close_port() {
     if (fd_ >= 0) ::close(fd_);
@@ -70,7 +92,7 @@ class Client {
   bool write_all(const uint8_t* p, size_t n) {
     size_t off = 0;
     while (off < n) {
-      const ssize_t w = ::write(fd_, p + off, n - off);
+      const ssize_t w = sim_ ? ::send(fd_, p + off, n - off, MSG_NOSIGNAL) : ::write(fd_, p + off, n - off);
       if (w > 0) off += static_cast<size_t>(w);
       else if (w < 0 && errno != EAGAIN) return false;
       else std::this_thread::sleep_for(std::chrono::microseconds(100));
@@ -127,11 +149,13 @@ class Client {
 
  private:
   int fd_ = -1;
+  bool sim_ = false;  ///< the simulation link: no SIGPIPE on a write after the sim left
   rs_framing_t framing_ = RS_FRAMING_RAW;
   rs_stream_t rx_{};
 };
 
-/// A Sim running its loop in a thread, with a pty link at a temporary path.
+/// A Sim running its loop in a thread, with a pty link (or, with o.link_socket, the
+/// simulation link) at a temporary path.
 class SimRunner {
  public:
   explicit SimRunner(hostsim::SimOptions o) : opt_(std::move(o)) {
@@ -149,7 +173,8 @@ class SimRunner {
     if (th_.joinable()) th_.join();
   }
   hostsim::Sim& sim() { return sim_; }
-  const std::string& link() const { return opt_.link_path; }
+  /// What a client opens: the pty symlink, or "sim:PATH".
+  std::string link() const { return (opt_.link_socket ? "sim:" : "") + opt_.link_path; }
   int rc() const { return rc_; }
 
  private:

@@ -1,12 +1,15 @@
 // The jaco-hostsim executable: --help, bad arguments (exit 2), SIGTERM removes the symlink,
 // a lockstep run that ends when the client closes and leaves its outputs (command
-// record, LCM truth log, snapshot and frames).
+// record, LCM truth log, snapshot and frames); the simulation link (--link sim:PATH): bad
+// paths, one client at a time, byte-timed realtime replies, the same bytes as the pty.
 #include <gtest/gtest.h>
 
 #include <dirent.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 
 #include <cstdio>
@@ -275,8 +278,10 @@ struct ExeRun {
 
 // spin_us > 0: the simulator and the client busy-poll (--lockstep-spin-us), which must not
 // change a byte.
-ExeRun run_exe(const std::string& tag, const std::string& seed, double spin_us = 0) {
-  const std::string link = tmp_path("det_link_" + tag), log = tmp_path("det_" + tag + ".lcmlog");
+// sim_link: over --link sim:PATH instead of the pty, which must not change a byte either.
+ExeRun run_exe(const std::string& tag, const std::string& seed, double spin_us = 0, bool sim_link = false) {
+  const std::string link = (sim_link ? "sim:" : "") + tmp_path("det_link_" + tag),
+                    log = tmp_path("det_" + tag + ".lcmlog");
   Proc p = spawn({"--link", link, "--mode", "lockstep", "--seed", seed, "--perturb", "5", "--fault", "drop:rate=0.05,joint=2,t=0.01",
                   "--fault", "late:joint=3,us=2500,t=0.05", "--lcm-url", "file://" + log + "?mode=w",
                   "--lockstep-spin-us", std::to_string(spin_us)});
@@ -327,7 +332,8 @@ ExeRun run_exe(const std::string& tag, const std::string& seed, double spin_us =
 }
 
 TEST(HostsimCli, LockstepRunsOfTheExecutableAreIdentical) {
-  const ExeRun a = run_exe("a", "5"), b = run_exe("b", "5"), c = run_exe("c", "6"), s = run_exe("s", "5", 100);
+  const ExeRun a = run_exe("a", "5"), b = run_exe("b", "5"), c = run_exe("c", "6"), s = run_exe("s", "5", 100),
+               k = run_exe("k", "5", 0, true), ks = run_exe("ks", "5", 100, true);
   EXPECT_GT(a.rx.size(), 100u * 18u * 20u * 9u / 10u);
   EXPECT_GE(a.truth.size(), 100u);
   EXPECT_EQ(a.rx, b.rx);
@@ -335,6 +341,114 @@ TEST(HostsimCli, LockstepRunsOfTheExecutableAreIdentical) {
   EXPECT_EQ(a.rx, s.rx) << "busy polling changes the bytes";
   EXPECT_EQ(a.truth, s.truth) << "busy polling changes the truth";
   EXPECT_NE(a.rx, c.rx) << "another seed differs";
+  EXPECT_EQ(a.rx, k.rx) << "the simulation link changes the bytes";
+  EXPECT_EQ(a.truth, k.truth) << "the simulation link changes the truth";
+  EXPECT_EQ(a.rx, ks.rx) << "busy polling on the simulation link changes the bytes";
+  EXPECT_EQ(a.truth, ks.truth);
+}
+
+// A socket at path that nobody listens on any more (what a killed simulator leaves).
+void make_stale_socket(const std::string& path) {
+  sockaddr_un sa{};
+  sa.sun_family = AF_UNIX;
+  std::memcpy(sa.sun_path, path.c_str(), path.size() + 1);
+  const int fd = socket(AF_UNIX, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(bind(fd, reinterpret_cast<const sockaddr*>(&sa), sizeof sa), 0) << std::strerror(errno);
+  close(fd);
+}
+
+TEST(HostsimCli, SimLinkRefusesBadPathsWithExitCodes) {
+  std::string out, err;
+  // No path: a usage error.
+  EXPECT_EQ(run({"--link", "sim:"}, &out, &err), 2);
+  EXPECT_NE(err.find("--link sim: needs a socket path"), std::string::npos) << err;
+  // A directory that does not exist: a set-up failure, exit 1, saying so.
+  EXPECT_EQ(run({"--link", "sim:/nonexistent-jaco-dir/hs.sock"}, &out, &err), 1);
+  EXPECT_NE(err.find("sim:/nonexistent-jaco-dir/hs.sock: bind: No such file or directory (the directory does not exist)"),
+            std::string::npos) << err;
+  // A path that exists (a file, or a stale socket) is never replaced: exit 1, left as it was.
+  const std::string file = tmp_path("sim_exists");
+  std::ofstream(file) << "keep me";
+  EXPECT_EQ(run({"--link", "sim:" + file, "--mode", "lockstep"}, &out, &err), 1);
+  EXPECT_NE(err.find("sim:" + file + " exists; refusing to replace it"), std::string::npos) << err;
+  EXPECT_EQ(slurp(file), "keep me");
+  std::remove(file.c_str());
+  const std::string stale = tmp_path("sim_stale");
+  make_stale_socket(stale);
+  EXPECT_EQ(run({"--link", "sim:" + stale, "--mode", "lockstep"}, &out, &err), 1);
+  EXPECT_NE(err.find("exists; refusing to replace it"), std::string::npos) << err;
+  EXPECT_TRUE(exists(stale));
+  std::remove(stale.c_str());
+  // Longer than a Unix socket address takes.
+  EXPECT_EQ(run({"--link", "sim:/tmp/" + std::string(120, 'x')}, &out, &err), 1);
+  EXPECT_NE(err.find("socket path too long"), std::string::npos) << err;
+}
+
+TEST(HostsimCli, SimLinkServesOneClientAndEndsWithIt) {
+  const std::string path = tmp_path("sim_one"), link = "sim:" + path;
+  Proc p = spawn({"--link", link, "--mode", "lockstep", "--verbose"});
+  Client c;
+  ASSERT_TRUE(c.open(link, RS_FRAMING_RAW, 10.0));
+  struct stat st;
+  ASSERT_EQ(lstat(path.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISSOCK(st.st_mode));
+  std::vector<rs_msg_t> v;
+  for (uint8_t a = RS_ADDR_JOINT_FIRST; a <= RS_ADDR_JOINT_LAST; ++a) v.push_back(pos_torque(a, 0.0f, 0.0f));
+  ASSERT_TRUE(c.send_all(v));
+  ASSERT_EQ(c.recv(18, 3.0).size(), 18u);
+  // A second master while the first is connected: closed at once (it reads the end of
+  // the stream), and the first one is still served.
+  Client second;
+  ASSERT_TRUE(second.open(link, RS_FRAMING_RAW, 2.0));
+  second.send_all(v);
+  EXPECT_TRUE(second.recv(1, 0.3).empty());
+  for (int k = 0; k < 10; ++k) {
+    ASSERT_TRUE(c.send_all(v));
+    ASSERT_EQ(c.recv(18, 3.0).size(), 18u) << "cycle " << k;
+  }
+  c.close_port();
+  second.close_port();
+  EXPECT_EQ(wait_exit(p), 0) << slurp(p.err);
+  EXPECT_FALSE(exists(path)) << "the socket is removed at exit";
+  const std::string e = slurp(p.err);
+  EXPECT_NE(e.find("cycles=11 "), std::string::npos) << e;
+  EXPECT_NE(e.find("link_clients=1 link_refused=1"), std::string::npos) << e;
+  EXPECT_NE(slurp(p.out).find("sim:" + path + " -> Unix socket"), std::string::npos) << slurp(p.out);
+  std::remove(p.out.c_str());
+  std::remove(p.err.c_str());
+}
+
+// Realtime over the simulation link keeps the byte timing of the modelled bus: at 115200
+// baud the 6 commands (120 bytes) take 10.4 ms to arrive and the 18 replies (360 bytes)
+// 31.2 ms to leave, so they cannot all be in before 41.7 ms. A client that leaves is
+// followed by the next one; SIGTERM removes the socket.
+TEST(HostsimCli, SimLinkKeepsTheRealtimeByteTiming) {
+  const std::string path = tmp_path("sim_rt"), link = "sim:" + path;
+  Proc p = spawn({"--link", link, "--mode", "realtime", "--baud", "115200"});
+  std::vector<rs_msg_t> v;
+  for (uint8_t a = RS_ADDR_JOINT_FIRST; a <= RS_ADDR_JOINT_LAST; ++a) v.push_back(req(RS_CMD_GET_ACTUALPOSITION, a));
+  std::vector<rs_msg_t> v14;
+  for (uint8_t a = RS_ADDR_JOINT_FIRST; a <= RS_ADDR_JOINT_LAST; ++a) v14.push_back(pos_torque(a, 0.0f, 0.0f));
+  for (int client = 0; client < 2; ++client) {
+    Client c;
+    ASSERT_TRUE(c.open(link, RS_FRAMING_RAW, 10.0));
+    ASSERT_EQ(c.send_all(v), true);
+    ASSERT_EQ(c.recv(6, 3.0).size(), 6u) << "client " << client;
+    const auto t0 = std::chrono::steady_clock::now();
+    ASSERT_TRUE(c.send_all(v14));
+    const std::vector<rs_msg_t> r = c.recv(18, 3.0);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_EQ(r.size(), 18u) << "client " << client;
+    EXPECT_GE(ms, 41.0) << "replies before their wire time, client " << client;
+    c.close_port();
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  kill(p.pid, SIGTERM);
+  EXPECT_EQ(wait_exit(p), 0) << slurp(p.err);
+  EXPECT_FALSE(exists(path));
+  std::remove(p.out.c_str());
+  std::remove(p.err.c_str());
 }
 
 }  // namespace

@@ -2,9 +2,10 @@
 //
 // Sim ties together the ODE arm (arm.hpp), nine emulated actuators (six joints 0x10-0x15,
 // three position-controlled fingers 0x16-0x18) and their protocol (dispatch.hpp), the pty
-// link with baud pacing and framing (rs485_proto for every byte), fault injection
-// (faults.hpp), the command record (record.hpp), LCM ground truth and OSMesa pictures
-// (render.hpp). The precise bus and lockstep contract is in docs/hostsim.md.
+// link (or the simulation link: a Unix socket, no tty layer) with baud pacing and framing
+// (rs485_proto for every byte), fault injection (faults.hpp), the command record
+// (record.hpp), LCM ground truth and OSMesa pictures (render.hpp). The precise bus and
+// lockstep contract is in docs/hostsim.md.
 #pragma once
 
 #include <array>
@@ -31,6 +32,11 @@ enum class Duplex { kHalf, kFull };
 
 struct SimOptions {
   std::string link_path;                  ///< symlink to the pty slave (required unless no_link)
+  /// The simulation link instead of the pty: listen on a Unix stream socket at link_path
+  /// (`--link sim:PATH`; jaco-fw `--device sim:PATH`). Same bytes, framing and lockstep
+  /// rules; realtime byte timing works as on the pty. One client at a time (a second one
+  /// is accepted and closed at once); the path must not exist and is removed at exit.
+  bool link_socket = false;
   bool no_link = false;                   ///< tests/benchmarks: no pty, feed bytes directly
   int framing = 0;                        ///< rs_framing_t
   uint32_t baud = 3000000;                ///< 8N1: 10 bits per byte
@@ -81,6 +87,8 @@ struct SimStats {
   /// Realtime, half duplex: master bytes that arrived while a reply was on the line (a
   /// collision on a real half-duplex bus; the simulator still answers both).
   uint64_t bus_collisions = 0;
+  /// Simulation link: clients accepted, and those closed at once because one was connected.
+  uint64_t link_clients = 0, link_refused = 0;
   double render_ms_total = 0;
   uint64_t frames = 0;
 };
@@ -110,7 +118,7 @@ class Sim {
   int run();
   /// Async-signal-safe.
   void stop() { stop_.store(true); }
-  /// Path of the pty slave (the symlink points here).
+  /// Path of the pty slave (the symlink points here); the socket path on the simulation link.
   const std::string& pty_path() const;
 
   // --- in-process access (tests, benchmarks) -----------------------------------------
