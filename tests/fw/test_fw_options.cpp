@@ -192,6 +192,25 @@ TEST(FwOptions, BadValuesAreNamed)
   EXPECT_EQ(fw_options_to_core(&o, &c, buf, sizeof buf), FW_EXIT_USAGE);
 }
 
+// --device sim:PATH is checked with the options: a name the simulation link
+// cannot take is a usage error before anything is opened; any path is taken.
+TEST(FwOptions, SimLinkDeviceNamesAreChecked)
+{
+  fw_options o;
+  jc_config c;
+  char buf[512];
+  ASSERT_EQ(parse(&o, {"--device", "sim:"}), 0);
+  EXPECT_EQ(fw_options_to_core(&o, &c, buf, sizeof buf), FW_EXIT_USAGE);
+  EXPECT_NE(std::string(buf).find("link.device (--device): 'sim:' needs a socket path"), std::string::npos) << buf;
+  ASSERT_EQ(parse(&o, {"--device", "sim:/tmp/" + std::string(110, 's')}), 0);
+  EXPECT_EQ(fw_options_to_core(&o, &c, buf, sizeof buf), FW_EXIT_USAGE);
+  EXPECT_NE(std::string(buf).find("longer than the 107"), std::string::npos) << buf;
+  ASSERT_EQ(parse(&o, {"--device", "sim:/nobody/listens/here.sock"}), 0);
+  EXPECT_EQ(fw_options_to_core(&o, &c, buf, sizeof buf), 0) << buf;
+  ASSERT_EQ(parse(&o, {"--device", "/dev/ttyUSB3"}), 0);
+  EXPECT_EQ(fw_options_to_core(&o, &c, buf, sizeof buf), 0) << buf;
+}
+
 TEST(FwOptions, ShippedExampleIsTheDefaults)
 {
   fw_options o;

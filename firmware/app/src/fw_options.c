@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "jaco/core_math.h"
+#include "jaco/port/posix/simlink.h"
 
 #define RAD2DEG JC_RAD2DEG /* options in degrees, the core in rad */
 
@@ -331,6 +332,16 @@ int fw_options_to_core(const fw_options *o, jc_config *c, char *err, size_t err_
 {
   char msg[256];
   jc_config_default(c);
+  /* The simulation link's name is checked here, so that a bad one is a usage
+   * error (nothing opened) like every other bad value. */
+  if (port_simlink_is_name(o->device)) {
+    char why[160];
+    if (port_simlink_check_name(o->device, why, sizeof why) != PORT_OK) {
+      snprintf(msg, sizeof msg, "link.device (--device): %s", why);
+      set_err(err, err_cap, msg);
+      return FW_EXIT_USAGE;
+    }
+  }
   if (jc_controller_find(o->controller) == NULL) {
     size_t len = (size_t)snprintf(msg, sizeof msg, "control.controller (--controller): '%s' is not one of", o->controller);
     for (size_t i = 0; i < jc_controller_count() && len < sizeof msg; i++) {
@@ -404,7 +415,7 @@ void fw_options_print_help(FILE *f)
   port_cfg_t cfg;
   port_cfg_init(&cfg, keys, fw_options_keys(&o, keys, FW_OPTIONS_N_KEYS));
   fprintf(f,
-          "usage: jaco-fw [--config FILE] [--device PATH] [--baud N] [--framing raw|framed]\n"
+          "usage: jaco-fw [--config FILE] [--device PATH|sim:PATH] [--baud N] [--framing raw|framed]\n"
           "               [--controller NAME] [--trajectory NAME] [--duration S] [--lcm-url URL]\n"
           "               [--clock realtime|lockstep] [--allow-non-rt] [--print-config] [--help]\n"
           "               [--SECTION-KEY VALUE ...]\n\n"
