@@ -123,13 +123,14 @@ bool wait_for_text(const std::string &path, const std::string &needle, double ti
   return false;
 }
 
-Hostsim::Hostsim(const TempDir &dir, const std::vector<std::string> &extra, const std::string &mode) : dir_(dir)
+Hostsim::Hostsim(const TempDir &dir, const std::vector<std::string> &extra, const std::string &mode, bool sim_link)
+    : dir_(dir), sim_link_(sim_link)
 {
   std::vector<std::string> argv = {JACO_HOSTSIM_EXE, "--link", link(), "--mode", mode, "--record", record(),
                                    "--lcm-url", "file://" + truth() + "?mode=w"};
   argv.insert(argv.end(), extra.begin(), extra.end());
   pid_ = spawn(argv, dir.file("hostsim.out"), dir.file("hostsim.err"));
-  up_ = pid_ > 0 && wait_for_path(link(), 20.0);
+  up_ = pid_ > 0 && wait_for_path(sim_link_ ? dir.file("sim.sock") : link(), 20.0);
 }
 
 Hostsim::~Hostsim() { terminate(); }

@@ -1,4 +1,5 @@
-// HIL helpers: run jaco-hostsim on a pty link in a temporary directory, run
+// HIL helpers: run jaco-hostsim on a pty link (or the simulation link, a Unix
+// socket: --link sim:PATH) in a temporary directory, run
 // jaco-fw against it, and read what both left behind (summary, LCM logs,
 // hostsim's command record).
 #ifndef JACO_TESTS_FW_HIL_UTIL_H
@@ -31,12 +32,15 @@ bool wait_for_text(const std::string &path, const std::string &needle, double ti
 
 class Hostsim {
  public:
-  // Starts jaco-hostsim --link DIR/tty --mode MODE --record DIR/record.jsonl
-  // --lcm-url file://DIR/truth.lcmlog plus extra, and waits for the link.
-  Hostsim(const TempDir &dir, const std::vector<std::string> &extra, const std::string &mode = "lockstep");
+  // Starts jaco-hostsim --link DIR/tty (sim_link: --link sim:DIR/sim.sock)
+  // --mode MODE --record DIR/record.jsonl --lcm-url file://DIR/truth.lcmlog
+  // plus extra, and waits for the link.
+  Hostsim(const TempDir &dir, const std::vector<std::string> &extra, const std::string &mode = "lockstep",
+          bool sim_link = false);
   ~Hostsim();
   bool up() const { return up_; }
-  std::string link() const { return dir_.file("tty"); }
+  // What jaco-fw --device takes: the pty symlink or "sim:PATH".
+  std::string link() const { return sim_link_ ? "sim:" + dir_.file("sim.sock") : dir_.file("tty"); }
   std::string record() const { return dir_.file("record.jsonl"); }
   std::string truth() const { return dir_.file("truth.lcmlog"); }
   // Waits for the simulator to exit (lockstep: it exits when jaco-fw closes the port).
@@ -47,6 +51,7 @@ class Hostsim {
   const TempDir &dir_;
   pid_t pid_ = -1;
   bool up_ = false;
+  bool sim_link_ = false;
 };
 
 struct FwRun {

@@ -644,4 +644,55 @@ TEST(FwHil, MissingDeviceExit3)
   EXPECT_NE(r.err.find("no-such-tty"), std::string::npos) << r.err;
 }
 
+// ---------------------------------------------------------------- simulation link
+
+// A short job over the simulation link (--device sim:PATH, hostsim --link sim:PATH):
+// start-up, the sinusoid, the stop, SAFE, every actuator back in position mode and
+// the bus within the limits; hostsim ends with the client and removes its socket.
+// And the link carries the same bytes as the pty: hostsim's command record of the
+// same lockstep job over the pty is identical.
+TEST(FwHil, SimLinkJobEndsSafeWithThePtysBytes)
+{
+  std::string record[2];
+  for (int sim = 0; sim < 2; sim++) {
+    TempDir d;
+    Hostsim hs(d, kIdealArm, "lockstep", sim == 1);
+    ASSERT_TRUE(hs.up());
+    FwRun r = run_fw(d, hs.link(), {"--trajectory", "sinusoid", "--duration", "2"});
+    if (r.rc != 0) hs.terminate();
+    ASSERT_EQ(r.rc, 0) << context(r);
+    EXPECT_EQ(hs.finish(), 0);
+    if (sim) {
+      EXPECT_NE(r.err.find("simulation link (Unix socket " + d.file("sim.sock")), std::string::npos) << r.err;
+      EXPECT_FALSE(wait_for_path(d.file("sim.sock"), 0.01)) << "hostsim left its socket behind";
+    }
+    Summary s = parse_summary(r.out);
+    ASSERT_TRUE(s.ok) << r.out;
+    EXPECT_EQ(s.final_state, "SAFE");
+    for (int j = 0; j < 6; j++) EXPECT_EQ(s.missing[j], 0) << "joint " << j + 1;
+    RecordCheck rc = check_record(hs.record(), default_tau_max(), default_tau_rate());
+    EXPECT_GE(rc.torque_cmds, 6u * 900u);
+    EXPECT_EQ(rc.violations, 0u) << rc.first_violation;
+    expect_all_position_mode(hs);
+    record[sim] = read_text(hs.record());
+  }
+  EXPECT_FALSE(record[0].empty());
+  EXPECT_TRUE(record[0] == record[1]) << "the simulation link changed what reached the actuators";
+}
+
+// Bad simulation link names: no path is a usage error (exit 2), a path nobody
+// listens on a set-up failure (exit 3); both say why, and nothing is sent.
+TEST(FwHil, SimLinkBadNamesExit2Or3)
+{
+  TempDir d;
+  FwRun r = run_fw(d, "sim:", {});
+  EXPECT_EQ(r.rc, 2) << context(r);
+  EXPECT_NE(r.err.find("'sim:' needs a socket path"), std::string::npos) << r.err;
+  const std::string nobody = "sim:" + d.file("nobody.sock");
+  r = run_fw(d, nobody, {});
+  EXPECT_EQ(r.rc, 3) << context(r);
+  EXPECT_NE(r.err.find("cannot open " + nobody + " (option --device)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("nobody listens there"), std::string::npos) << r.err;
+}
+
 }  // namespace

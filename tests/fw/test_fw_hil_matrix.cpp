@@ -6,6 +6,9 @@
 // (FwHil.SinusoidTracksOnTheFullArmWithFrictionFeedForward), keep the bus
 // within the limits, leave every actuator in position mode, and show on the
 // bus the messages of its plan and profile only (hostsim's command record).
+// The main job's own combination (0x200, abr2019) runs over the pty, as
+// scripts/main-job.sh does; the other three over the simulation link (--device
+// sim:PATH), which carries the same bytes faster.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -28,13 +31,17 @@ constexpr double kRmsBoundDeg = 1.0, kMaxBoundDeg = 2.0;
 struct Combo {
   int plan;             // torque command of the cycle
   const char *profile;  // start-up profile
+  bool sim_link;        // over the simulation link instead of the pty
 };
 
-void PrintTo(const Combo &c, std::ostream *os) { *os << "plan 0x" << std::hex << c.plan << " profile " << c.profile; }
+void PrintTo(const Combo &c, std::ostream *os)
+{
+  *os << "plan 0x" << std::hex << c.plan << " profile " << c.profile << (c.sim_link ? " sim link" : " pty");
+}
 
 std::string name(const Combo &c)
 {
-  return std::string(c.plan == 0x200 ? "Plan0x200" : "Plan0x14") + "_" + c.profile;
+  return std::string(c.plan == 0x200 ? "Plan0x200" : "Plan0x14") + "_" + c.profile + (c.sim_link ? "_SimLink" : "_Pty");
 }
 
 // Messages per (command, joint index) in hostsim's record (docs/text-format.md:
@@ -64,7 +71,7 @@ TEST_P(FwHilMatrix, MainJobEndsSafeAndTracks)
   char plan[8];
   std::snprintf(plan, sizeof plan, "0x%x", c.plan);
   TempDir d;
-  Hostsim hs(d, {});
+  Hostsim hs(d, {}, "lockstep", c.sim_link);
   ASSERT_TRUE(hs.up());
   FwRun r = run_fw(d, hs.link(),
                    {"--config", JACO_HOSTSIM_INI, "--controller", "ct_joint_pd", "--trajectory", "sinusoid",
@@ -107,8 +114,8 @@ TEST_P(FwHilMatrix, MainJobEndsSafeAndTracks)
 }
 
 INSTANTIATE_TEST_SUITE_P(PlanByProfile, FwHilMatrix,
-                         ::testing::Values(Combo{0x200, "abr2019"}, Combo{0x200, "validate"}, Combo{0x14, "abr2019"},
-                                           Combo{0x14, "validate"}),
+                         ::testing::Values(Combo{0x200, "abr2019", false}, Combo{0x200, "validate", true},
+                                           Combo{0x14, "abr2019", true}, Combo{0x14, "validate", true}),
                          [](const ::testing::TestParamInfo<Combo> &i) { return name(i.param); });
 
 }  // namespace
