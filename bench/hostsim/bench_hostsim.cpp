@@ -4,10 +4,17 @@
 //  3. lockstep over the pty with a client thread, the way the firmware drives it (target
 //     >= 50x real time): blocking poll, then busy poll (--lockstep-spin-us) on both ends
 //     for comparison
-//  4. OSMesa render time per frame and PNG write time
-// Usage: bench_hostsim [simulated_seconds (default 10) [lockstep_spin_us (default 200)]]
+//  4. side by side, in one run: ROUNDS rounds of [in-process, pty, simulation link (--link
+//     sim:PATH, a Unix socket), simulation link with both ends busy-polling], each with the
+//     same client work per cycle (encode 6 x 0x14, decode 18 replies), so only the link
+//     differs; per-round rates, their medians and the median of the per-round ratios link /
+//     in-process (target for the simulation link: >= 0.80)
+//  5. OSMesa render time per frame and PNG write time
+// Usage: bench_hostsim [simulated_seconds (default 10) [lockstep_spin_us (default 200)
+//                      [rounds (default 5)]]]
 #include <time.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -37,13 +44,107 @@ std::vector<rs_msg_t> round14() {
   return v;
 }
 
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// One lockstep measurement: real-time factors in wall and process CPU time.
+struct Rate {
+  bool ok = false;
+  double rtf_wall = 0, rtf_cpu = 0;
+};
+
+// Lockstep in-process with the client's work of a link run: the commands are encoded each
+// cycle and every reply byte goes through the client's stream decoder.
+Rate inproc_with_client_work(int cycles, double sim_s) {
+  Rate r;
+  hostsim::SimOptions o;
+  o.no_link = true;
+  o.mode = hostsim::SimMode::kLockstep;
+  o.model_path = model_path();
+  hostsim::Sim sim;
+  std::string err;
+  if (!sim.init(o, &err)) {
+    std::fprintf(stderr, "%s\n", err.c_str());
+    return r;
+  }
+  rs_stream_t rx;
+  rs_stream_init(&rx, RS_FRAMING_RAW);
+  size_t replies = 0;
+  const auto t0 = Clock::now();
+  const double c0 = cpu_s();
+  for (int k = 0; k < cycles; ++k) {
+    std::vector<uint8_t> bytes;
+    for (const rs_msg_t& m : round14()) {
+      uint8_t b[RS_FRAME_MAX];
+      size_t n = 0;
+      rs_frame_encode(RS_FRAMING_RAW, &m, b, sizeof b, &n);
+      bytes.insert(bytes.end(), b, b + n);
+    }
+    sim.feed_rx(bytes.data(), bytes.size());
+    std::vector<rs_msg_t> got;
+    for (uint8_t b : sim.take_tx()) {
+      rs_msg_t m;
+      if (rs_stream_push(&rx, b, &m)) got.push_back(m);
+    }
+    replies += got.size();
+  }
+  const double w = secs(t0, Clock::now()), cpu = cpu_s() - c0;
+  r.ok = replies == static_cast<size_t>(18 * cycles);
+  r.rtf_wall = sim_s / w;
+  r.rtf_cpu = sim_s / cpu;
+  return r;
+}
+
+// Lockstep over a link (the pty, or the simulation link with socket = true): the simulator
+// in its thread, this thread the client.
+Rate over_link(int cycles, double sim_s, bool socket, double sim_spin_us, double client_spin_us) {
+  Rate r;
+  hostsim::SimOptions o;
+  o.mode = hostsim::SimMode::kLockstep;
+  o.lockstep_spin_us = sim_spin_us;
+  o.link_socket = socket;
+  SimRunner run(o);
+  std::string err;
+  if (!run.start(&err)) {
+    std::fprintf(stderr, "%s\n", err.c_str());
+    return r;
+  }
+  Client c;
+  if (!c.open(run.link(), RS_FRAMING_RAW)) {
+    std::fprintf(stderr, "cannot open %s\n", run.link().c_str());
+    return r;
+  }
+  c.spin_us = client_spin_us;
+  size_t replies = 0;
+  const auto t0 = Clock::now();
+  const double c0 = cpu_s();
+  for (int k = 0; k < cycles; ++k) {
+    c.send_all(round14());
+    replies += c.recv(18, 1.0).size();
+  }
+  const double w = secs(t0, Clock::now()), cpu = cpu_s() - c0;
+  c.close_port();
+  run.stop();
+  r.ok = replies == static_cast<size_t>(18 * cycles);
+  r.rtf_wall = sim_s / w;
+  r.rtf_cpu = sim_s / cpu;
+  return r;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const double sim_s = argc > 1 ? std::atof(argv[1]) : 10.0;
   const double spin_us = argc > 2 ? std::atof(argv[2]) : 200.0;
-  if (!(sim_s > 0) || !(spin_us > 0 && spin_us <= 1e6)) {
-    std::fprintf(stderr, "usage: bench_hostsim [simulated_seconds > 0 [lockstep_spin_us in (0, 1e6], default 200]]\n");
+  const int rounds = argc > 3 ? std::atoi(argv[3]) : 5;
+  if (!(sim_s > 0) || !(spin_us > 0 && spin_us <= 1e6) || rounds < 1 || rounds > 100) {
+    std::fprintf(stderr,
+                 "usage: bench_hostsim [simulated_seconds > 0 [lockstep_spin_us in (0, 1e6], default 200 "
+                 "[rounds in [1, 100], default 5]]]\n");
     return 2;
   }
   const int cycles = static_cast<int>(sim_s / 0.002);
@@ -169,7 +270,57 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  {  // 4. rendering
+  {  // 4. side by side: the links against in-process, round after round
+    struct Case {
+      const char* name;
+      bool inproc, socket;
+      double sim_spin, client_spin;
+      std::vector<double> wall, cpu, ratio_wall, ratio_cpu;
+    };
+    std::vector<Case> cs = {{"in-process", true, false, 0, 0, {}, {}, {}, {}},
+                            {"pty", false, false, 0, 0, {}, {}, {}, {}},
+                            {"sim link", false, true, 0, 0, {}, {}, {}, {}},
+                            {"sim link, both spin", false, true, spin_us, spin_us, {}, {}, {}, {}}};
+    std::printf("side by side        : %d rounds of %.1f simulated s each, in turn: in-process, pty, sim link, "
+                "sim link with both ends busy-polling %.0f us; same client work per cycle\n", rounds, sim_s, spin_us);
+    bool all_ok = true;
+    for (int k = 0; k < rounds; ++k) {
+      double base_wall = 0, base_cpu = 0;
+      std::printf("  round %d          :", k + 1);
+      for (Case& c : cs) {
+        const Rate r = c.inproc ? inproc_with_client_work(cycles, sim_s)
+                                : over_link(cycles, sim_s, c.socket, c.sim_spin, c.client_spin);
+        all_ok = all_ok && r.ok;
+        if (c.inproc) {
+          base_wall = r.rtf_wall;
+          base_cpu = r.rtf_cpu;
+        }
+        c.wall.push_back(r.rtf_wall);
+        c.cpu.push_back(r.rtf_cpu);
+        c.ratio_wall.push_back(base_wall > 0 ? r.rtf_wall / base_wall : 0);
+        c.ratio_cpu.push_back(base_cpu > 0 ? r.rtf_cpu / base_cpu : 0);
+        std::printf(" %s %.1fx", c.name, r.rtf_wall);
+        std::fflush(stdout);
+      }
+      std::printf("\n");
+    }
+    for (const Case& c : cs) {
+      std::printf("  %-20s: real-time factor median %6.1fx wall (%.1f-%.1fx), %6.1fx cpu; / in-process: median %.2f wall"
+                  " (%.2f-%.2f), %.2f cpu\n",
+                  c.name, median(c.wall), *std::min_element(c.wall.begin(), c.wall.end()),
+                  *std::max_element(c.wall.begin(), c.wall.end()), median(c.cpu), median(c.ratio_wall),
+                  *std::min_element(c.ratio_wall.begin(), c.ratio_wall.end()),
+                  *std::max_element(c.ratio_wall.begin(), c.ratio_wall.end()), median(c.ratio_cpu));
+    }
+    std::printf("  sim link / in-process, median of the rounds: %.2f wall blocking, %.2f both spinning "
+                "(target >= 0.80); pty: %.2f\n",
+                median(cs[2].ratio_wall), median(cs[3].ratio_wall), median(cs[1].ratio_wall));
+    if (!all_ok) {
+      std::fprintf(stderr, "side by side: replies missing\n");
+      return 1;
+    }
+  }
+  {  // 5. rendering
     hostsim::ArmConfig c;
     c.urdf_path = model_path();
     hostsim::Arm arm;
