@@ -1,6 +1,7 @@
 // hostsim sim: the stepping loop (realtime and lockstep), reply timing, physics and truth
-// glue, and the link (the pty, or the simulation link's Unix socket). The protocol is in dispatch.cpp, faults in faults.cpp, the
-// command record in record.cpp, pictures in render.cpp.
+// glue, and the link (the pty, or the simulation link's Unix socket). The protocol is in
+// dispatch.cpp, faults in faults.cpp, the command record in record.cpp, pictures in
+// render.cpp.
 #include "hostsim/sim.hpp"
 
 #include <fcntl.h>
