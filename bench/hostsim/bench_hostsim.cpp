@@ -54,7 +54,8 @@ double median(std::vector<double> v) {
 // One lockstep measurement: real-time factors in wall and process CPU time.
 struct Rate {
   bool ok = false;
-  double rtf_wall = 0, rtf_cpu = 0;
+  double us_per_cycle = 0, rtf_wall = 0, rtf_cpu = 0;
+  size_t replies = 0;
 };
 
 // Lockstep in-process with the client's work of a link run: the commands are encoded each
@@ -119,17 +120,17 @@ Rate over_link(int cycles, double sim_s, bool socket, double sim_spin_us, double
     return r;
   }
   c.spin_us = client_spin_us;
-  size_t replies = 0;
   const auto t0 = Clock::now();
   const double c0 = cpu_s();
   for (int k = 0; k < cycles; ++k) {
     c.send_all(round14());
-    replies += c.recv(18, 1.0).size();
+    r.replies += c.recv(18, 1.0).size();
   }
   const double w = secs(t0, Clock::now()), cpu = cpu_s() - c0;
   c.close_port();
   run.stop();
-  r.ok = replies == static_cast<size_t>(18 * cycles);
+  r.ok = r.replies == static_cast<size_t>(18 * cycles);
+  r.us_per_cycle = 1e6 * w / cycles;
   r.rtf_wall = sim_s / w;
   r.rtf_cpu = sim_s / cpu;
   return r;
@@ -211,53 +212,18 @@ int main(int argc, char** argv) {
                 1e6 * w / cycles, sim_s / w, sim_s / cpu, rx);
   }
   {  // 3. lockstep over the pty, blocking and with the opt-in busy poll on both ends
-    struct PtyRun {
-      bool ok = false;
-      double us_per_cycle = 0, rtf_wall = 0, rtf_cpu = 0;
-      size_t replies = 0;
-    };
     auto run_pty = [&](double sim_spin, double client_spin) {
-      PtyRun r;
-      hostsim::SimOptions o;
-      o.mode = hostsim::SimMode::kLockstep;
-      o.lockstep_spin_us = sim_spin;
-      SimRunner run(o);
-      std::string err;
-      if (!run.start(&err)) {
-        std::fprintf(stderr, "%s\n", err.c_str());
-        return r;
-      }
-      Client c;
-      if (!c.open(run.link(), RS_FRAMING_RAW)) {
-        std::fprintf(stderr, "cannot open %s\n", run.link().c_str());
-        return r;
-      }
-      c.spin_us = client_spin;
-      const std::vector<rs_msg_t> v = round14();
-      const auto t0 = Clock::now();
-      const double c0 = cpu_s();
-      for (int k = 0; k < cycles; ++k) {
-        c.send_all(v);
-        r.replies += c.recv(18, 1.0).size();
-      }
-      const double w = secs(t0, Clock::now()), cpu = cpu_s() - c0;
-      c.close_port();
-      run.stop();
-      r.ok = r.replies == static_cast<size_t>(18 * cycles);
-      r.us_per_cycle = 1e6 * w / cycles;
-      r.rtf_wall = sim_s / w;
-      r.rtf_cpu = sim_s / cpu;
-      return r;
+      return over_link(cycles, sim_s, false, sim_spin, client_spin);
     };
-    const PtyRun b = run_pty(0.0, 0.0);
+    const Rate b = run_pty(0.0, 0.0);
     std::printf("lockstep over pty   : %8.2f us per cycle,     real-time factor %7.1fx wall, %7.1fx cpu"
                 " (sim + client threads, blocking poll; %zu/%d replies)\n",
                 b.us_per_cycle, b.rtf_wall, b.rtf_cpu, b.replies, 18 * cycles);
-    const PtyRun cl = run_pty(0.0, spin_us);
+    const Rate cl = run_pty(0.0, spin_us);
     std::printf("  client spins      : %8.2f us per cycle,     real-time factor %7.1fx wall, %7.1fx cpu"
                 " (client busy-polls %.0f us, sim blocks; %zu/%d replies)\n",
                 cl.us_per_cycle, cl.rtf_wall, cl.rtf_cpu, spin_us, cl.replies, 18 * cycles);
-    const PtyRun s = run_pty(spin_us, spin_us);
+    const Rate s = run_pty(spin_us, spin_us);
     std::printf("  both spin         : %8.2f us per cycle,     real-time factor %7.1fx wall, %7.1fx cpu"
                 " (and --lockstep-spin-us %.0f; %zu/%d replies)\n",
                 s.us_per_cycle, s.rtf_wall, s.rtf_cpu, spin_us, s.replies, 18 * cycles);
