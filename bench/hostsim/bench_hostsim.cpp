@@ -58,20 +58,27 @@ struct Rate {
   size_t replies = 0;
 };
 
-// Lockstep in-process with the client's work of a link run: the commands are encoded each
-// cycle and every reply byte goes through the client's stream decoder.
-Rate inproc_with_client_work(int cycles, double sim_s) {
-  Rate r;
+// A lockstep Sim without a link, driven in-process; false (with the reason on stderr) if it
+// cannot be built.
+bool init_inproc(hostsim::Sim* sim) {
   hostsim::SimOptions o;
   o.no_link = true;
   o.mode = hostsim::SimMode::kLockstep;
   o.model_path = model_path();
-  hostsim::Sim sim;
   std::string err;
-  if (!sim.init(o, &err)) {
+  if (!sim->init(o, &err)) {
     std::fprintf(stderr, "%s\n", err.c_str());
-    return r;
+    return false;
   }
+  return true;
+}
+
+// Lockstep in-process with the client's work of a link run: the commands are encoded each
+// cycle and every reply byte goes through the client's stream decoder.
+Rate inproc_with_client_work(int cycles, double sim_s) {
+  Rate r;
+  hostsim::Sim sim;
+  if (!init_inproc(&sim)) return r;
   rs_stream_t rx;
   rs_stream_init(&rx, RS_FRAMING_RAW);
   size_t replies = 0;
@@ -183,16 +190,8 @@ int main(int argc, char** argv) {
                 " (no friction, no rotor rows)\n", 1e6 * w1 / steps, sim_s / w1, sim_s / cpu1);
   }
   {  // 2. in-process lockstep
-    hostsim::SimOptions o;
-    o.no_link = true;
-    o.mode = hostsim::SimMode::kLockstep;
-    o.model_path = model_path();
     hostsim::Sim sim;
-    std::string err;
-    if (!sim.init(o, &err)) {
-      std::fprintf(stderr, "%s\n", err.c_str());
-      return 1;
-    }
+    if (!init_inproc(&sim)) return 1;
     std::vector<uint8_t> bytes;
     for (const rs_msg_t& m : round14()) {
       uint8_t b[RS_FRAME_MAX];

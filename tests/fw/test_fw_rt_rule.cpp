@@ -44,34 +44,26 @@ void expect_clean(const std::map<std::string, unsigned long> &m, bool realtime, 
   }
 }
 
-TEST(FwRtRule, LockstepCycleMakesNoForbiddenCalls)
+// A 4 s lockstep sinusoid over the pty, or over the simulation link.
+void lockstep_run_is_clean(bool sim_link)
 {
   TempDir d;
-  Hostsim hs(d, {"--no-friction", "--no-armature"});
+  Hostsim hs(d, {"--no-friction", "--no-armature"}, "lockstep", sim_link);
   ASSERT_TRUE(hs.up());
   std::string probe = d.file("probe.txt");
   FwRun r = run_fw(d, hs.link(), {"--trajectory", "sinusoid", "--duration", "4"},
                    {"LD_PRELOAD=" JACO_RT_PROBE, "JACO_RT_PROBE_OUT=" + probe});
   EXPECT_EQ(hs.finish(), 0);
   ASSERT_EQ(r.rc, 0) << r.out << r.err;
+  EXPECT_EQ(r.err.find("simulation link") != std::string::npos, sim_link) << r.err;
   expect_clean(read_probe(probe), false, 2000);
 }
 
+TEST(FwRtRule, LockstepCycleMakesNoForbiddenCalls) { lockstep_run_is_clean(false); }
+
 // The same over the simulation link (--device sim:PATH): its socket is read and
 // written with the same read/write/ppoll as the pty, nothing else.
-TEST(FwRtRule, LockstepCycleOverTheSimLinkMakesNoForbiddenCalls)
-{
-  TempDir d;
-  Hostsim hs(d, {"--no-friction", "--no-armature"}, "lockstep", true);
-  ASSERT_TRUE(hs.up());
-  std::string probe = d.file("probe.txt");
-  FwRun r = run_fw(d, hs.link(), {"--trajectory", "sinusoid", "--duration", "4"},
-                   {"LD_PRELOAD=" JACO_RT_PROBE, "JACO_RT_PROBE_OUT=" + probe});
-  EXPECT_EQ(hs.finish(), 0);
-  ASSERT_EQ(r.rc, 0) << r.out << r.err;
-  EXPECT_NE(r.err.find("simulation link"), std::string::npos) << r.err;
-  expect_clean(read_probe(probe), false, 2000);
-}
+TEST(FwRtRule, LockstepCycleOverTheSimLinkMakesNoForbiddenCalls) { lockstep_run_is_clean(true); }
 
 // Realtime clock against hostsim in realtime: 2 s of 2 ms cycles with sleeps.
 TEST(FwRtRule, RealtimeCycleMakesNoForbiddenCalls)
