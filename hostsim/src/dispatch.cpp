@@ -193,6 +193,7 @@ void Dispatch::motion_replies(uint8_t a, uint16_t cmd, bool extended, std::vecto
     return;
   }
   const size_t j = a - RS_ADDR_JOINT_FIRST;
+  const size_t first = out->size();
   Actuator& ac = act_[j];
   ActReading r = ac.read();
   faults_.spoil_reading(j, &r);
@@ -234,7 +235,12 @@ void Dispatch::motion_replies(uint8_t a, uint16_t cmd, bool extended, std::vecto
     }
     default: break;
   }
-  error_reports(j, out);
+  // The burst faults see this joint's replies only, not what an earlier call left in out.
+  std::vector<rs_msg_t> burst(out->begin() + static_cast<long>(first), out->end());
+  out->erase(out->begin() + static_cast<long>(first), out->end());
+  error_reports(j, &burst);
+  faults_.alter_burst(j, cmd, &burst);
+  out->insert(out->end(), burst.begin(), burst.end());
 }
 
 void Dispatch::error_reports(size_t j, std::vector<rs_msg_t>* out) const {

@@ -36,8 +36,13 @@ bool parse_fault(const std::string& spec, FaultSpec* out, std::string* err) {
   else if (kind == "nan") f.kind = FaultSpec::kNan;
   else if (kind == "overheat") f.kind = FaultSpec::kOverheat;
   else if (kind == "stuck") f.kind = FaultSpec::kStuck;
-  else return bad("unknown kind (drop, corrupt, late, silent, nan, overheat, stuck)");
-  bool have_rate = false, have_us = false, have_joint = false;
+  else if (kind == "dup") f.kind = FaultSpec::kDup;
+  else if (kind == "stale") f.kind = FaultSpec::kStale;
+  else if (kind == "wrongsrc") f.kind = FaultSpec::kWrongSrc;
+  else if (kind == "jump") f.kind = FaultSpec::kJump;
+  else if (kind == "creep") f.kind = FaultSpec::kCreep;
+  else return bad("unknown kind (drop, corrupt, late, silent, nan, overheat, stuck, dup, stale, wrongsrc, jump, creep)");
+  bool have_rate = false, have_us = false, have_joint = false, have_as = false, have_deg = false, have_dpc = false;
   if (colon != std::string::npos) {
     std::stringstream ss(spec.substr(colon + 1));
     std::string kv;
@@ -47,8 +52,11 @@ bool parse_fault(const std::string& spec, FaultSpec* out, std::string* err) {
       const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
       double d = 0;
       if (k == "field") {
-        if (v != "position" && v != "velocity" && v != "torque" && v != "current")
+        if (f.kind == FaultSpec::kJump) {
+          if (v != "position") return bad("jump: field is position");
+        } else if (v != "position" && v != "velocity" && v != "torque" && v != "current") {
           return bad("field is position, velocity, torque or current");
+        }
         f.field = v;
         continue;
       }
@@ -71,6 +79,24 @@ bool parse_fault(const std::string& spec, FaultSpec* out, std::string* err) {
       } else if (k == "temp") {
         if (d < -40 || d > 200) return bad("temp must be in [-40, 200] C");
         f.temp_C = d;
+      } else if (k == "differ" && f.kind == FaultSpec::kDup) {
+        if (d != 0 && d != 1) return bad("differ is 0 or 1");
+        f.differ = d == 1;
+      } else if (k == "n" && f.kind == FaultSpec::kStale) {
+        if (d != std::floor(d) || d < 1 || d > 1e9) return bad("n must be an integer in [1, 1e9]");
+        f.n = static_cast<int>(d);
+      } else if (k == "as" && f.kind == FaultSpec::kWrongSrc) {
+        if (d != std::floor(d) || d < 1 || d > 6) return bad("as must be 1..6");
+        f.as = static_cast<int>(d) - 1;
+        have_as = true;
+      } else if (k == "deg" && f.kind == FaultSpec::kJump) {
+        if (std::fabs(d) > 1e5) return bad("deg must be within +-1e5");
+        f.deg = d;
+        have_deg = true;
+      } else if (k == "deg_per_cycle" && f.kind == FaultSpec::kCreep) {
+        if (std::fabs(d) > 1e3) return bad("deg_per_cycle must be within +-1e3");
+        f.deg_per_cycle = d;
+        have_dpc = true;
       } else {
         return bad("unknown key '" + k + "'");
       }
@@ -91,7 +117,23 @@ bool parse_fault(const std::string& spec, FaultSpec* out, std::string* err) {
     case FaultSpec::kSilent:
     case FaultSpec::kOverheat:
     case FaultSpec::kStuck:
+    case FaultSpec::kStale:
       if (!have_joint) return bad("needs joint=");
+      break;
+    case FaultSpec::kDup:
+      if (!have_joint) return bad("needs joint=");
+      if (!have_rate) f.rate = 1;
+      break;
+    case FaultSpec::kWrongSrc:
+      if (!have_joint || !have_as) return bad("needs joint= and as=");
+      if (f.as == f.joint) return bad("as must name another joint");
+      break;
+    case FaultSpec::kJump:
+      if (!have_joint || !have_deg) return bad("needs joint= and deg=");
+      f.field = "position";
+      break;
+    case FaultSpec::kCreep:
+      if (!have_joint || !have_dpc) return bad("needs joint= and deg_per_cycle=");
       break;
   }
   *out = f;
@@ -101,8 +143,11 @@ bool parse_fault(const std::string& spec, FaultSpec* out, std::string* err) {
 void Faults::init(const std::vector<FaultSpec>& specs, uint64_t seed) {
   specs_ = specs;
   on_.assign(specs.size(), false);
+  bursts_.assign(specs.size(), 0);
   bits_ = {};
   late_us_ = {};
+  for (auto& b : last_burst_) b.clear();
+  last_cmd_ = {};
   rng_ = Rng(seed);
 }
 
@@ -132,6 +177,11 @@ void Faults::update(double t_s, std::array<Actuator, 6>* act) {
           bits_[ju] |= kFaultLate;
           late_us_[ju] += f.us;
           break;
+        case FaultSpec::kDup: bits_[ju] |= kFaultDup; break;
+        case FaultSpec::kStale: bits_[ju] |= kFaultStale; break;
+        case FaultSpec::kWrongSrc: bits_[ju] |= kFaultWrongSrc; break;
+        case FaultSpec::kJump: bits_[ju] |= kFaultJump; break;
+        case FaultSpec::kCreep: bits_[ju] |= kFaultCreep; break;
         default: break;
       }
     }
@@ -141,7 +191,15 @@ void Faults::update(double t_s, std::array<Actuator, 6>* act) {
   }
 }
 
-void Faults::spoil_reading(size_t joint, ActReading* r) const {
+void Faults::spoil_reading(size_t joint, ActReading* r) {
+  // Jump and creep move the position word only: the velocity word keeps the true speed, as
+  // an encoder that slipped or a corrupted offset would.
+  for (size_t i = 0; i < specs_.size(); ++i) {
+    const FaultSpec& f = specs_[i];
+    if (!on_[i] || f.joint != static_cast<int>(joint)) continue;
+    if (f.kind == FaultSpec::kJump) r->position_deg += f.deg;
+    if (f.kind == FaultSpec::kCreep) r->position_deg += f.deg_per_cycle * static_cast<double>(++bursts_[i]);
+  }
   if (!(bits_[joint] & kFaultNan)) return;
   const double nan = std::nan("");
   const std::string& f = nan_field_[joint];
@@ -149,6 +207,42 @@ void Faults::spoil_reading(size_t joint, ActReading* r) const {
   if (f == "velocity") r->velocity_degps = nan;
   if (f == "torque") r->torque_Nm = nan;
   if (f == "current") r->current_A = nan;
+}
+
+void Faults::alter_burst(size_t joint, uint16_t cmd, std::vector<rs_msg_t>* msgs) {
+  if (msgs->empty()) return;
+  // Stale: the fresh burst is built (one noise draw, as always) but the previous one of the
+  // same command goes out instead, byte for byte; the kept burst stays the last fresh one.
+  bool replaced = false;
+  for (size_t i = 0; i < specs_.size() && !replaced; ++i) {
+    const FaultSpec& f = specs_[i];
+    if (!on_[i] || f.kind != FaultSpec::kStale || f.joint != static_cast<int>(joint)) continue;
+    if (last_burst_[joint].empty() || last_cmd_[joint] != cmd) continue;
+    if (f.n > 0 && bursts_[i] >= static_cast<uint64_t>(f.n)) continue;
+    ++bursts_[i];
+    *msgs = last_burst_[joint];
+    replaced = true;
+  }
+  if (!replaced) {
+    last_burst_[joint] = *msgs;
+    last_cmd_[joint] = cmd;
+  }
+  for (size_t i = 0; i < specs_.size(); ++i) {
+    const FaultSpec& f = specs_[i];
+    if (!on_[i] || f.kind != FaultSpec::kWrongSrc || f.joint != static_cast<int>(joint)) continue;
+    for (rs_msg_t& m : *msgs) m.src = static_cast<uint8_t>(RS_ADDR_JOINT_FIRST + f.as);
+  }
+  for (size_t i = 0; i < specs_.size(); ++i) {
+    const FaultSpec& f = specs_[i];
+    if (!on_[i] || f.kind != FaultSpec::kDup || f.joint != static_cast<int>(joint)) continue;
+    // rate 1 draws nothing, so the other faults' random sequence is that of a run without it.
+    if (f.rate < 1 && !(rng_.uniform() < f.rate)) continue;
+    rs_msg_t copy = (*msgs)[0];
+    float pos = 0;
+    // Word 1 is the position in every state reply (0x02, 0x11, 0x15).
+    if (f.differ && rs_msg_get_f32(&copy, 1, &pos) == RS_OK) rs_msg_set_f32(&copy, 1, pos + kDupDifferDeg);
+    msgs->insert(msgs->begin() + 1, copy);
+  }
 }
 
 double Faults::reply_rate(FaultSpec::Kind kind, int joint) const {

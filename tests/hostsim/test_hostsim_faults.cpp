@@ -482,3 +482,146 @@ TEST(HostsimDeterminism, TwoLockstepRunsAreBitIdentical) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------- lying actuators
+namespace {
+
+TEST(HostsimLyingFaults, SpecsAreParsedAndBadOnesExplained) {
+  hostsim::FaultSpec f;
+  std::string err;
+  ASSERT_TRUE(hostsim::parse_fault("dup:joint=2,t=0.5,differ=1", &f, &err)) << err;
+  EXPECT_EQ(f.kind, hostsim::FaultSpec::kDup);
+  EXPECT_EQ(f.joint, 1);
+  EXPECT_TRUE(f.differ);
+  EXPECT_DOUBLE_EQ(f.rate, 1.0) << "dup without rate: every burst";
+  ASSERT_TRUE(hostsim::parse_fault("stale:joint=3,t=1,n=4", &f, &err)) << err;
+  EXPECT_EQ(f.kind, hostsim::FaultSpec::kStale);
+  EXPECT_EQ(f.n, 4);
+  ASSERT_TRUE(hostsim::parse_fault("wrongsrc:joint=4,as=5,t=2", &f, &err)) << err;
+  EXPECT_EQ(f.as, 4);
+  ASSERT_TRUE(hostsim::parse_fault("jump:joint=2,t=1.5,deg=-3,field=position", &f, &err)) << err;
+  EXPECT_DOUBLE_EQ(f.deg, -3.0);
+  ASSERT_TRUE(hostsim::parse_fault("creep:joint=6,t=1,deg_per_cycle=1.2", &f, &err)) << err;
+  EXPECT_DOUBLE_EQ(f.deg_per_cycle, 1.2);
+  for (const char* bad :
+       {"dup:t=1", "dup:joint=2,differ=2", "dup:joint=2,rate=1.5", "stale:t=1", "stale:joint=1,n=0",
+        "stale:joint=1,n=2.5", "wrongsrc:joint=1", "wrongsrc:joint=1,as=1", "wrongsrc:joint=1,as=7",
+        "jump:joint=1", "jump:deg=3", "jump:joint=1,deg=3,field=velocity", "jump:joint=1,deg=x",
+        "creep:joint=1", "creep:joint=1,deg_per_cycle=nan", "creep:joint=1,deg=1", "stale:joint=1,as=2",
+        "drop:rate=0.1,n=3", "jump:joint=1,deg=3,differ=1"}) {
+    err.clear();
+    EXPECT_FALSE(hostsim::parse_fault(bad, &f, &err)) << bad;
+    EXPECT_NE(err.find("bad --fault"), std::string::npos) << bad;
+  }
+}
+
+TEST(HostsimLyingFaults, DupSendsTheFirstReplyTwiceAndDifferChangesTheCopy) {
+  for (const bool differ : {false, true}) {
+    Bus bus(with_fault(differ ? "dup:joint=2,t=0.004,differ=1" : "dup:joint=2,t=0.004"));
+    ASSERT_TRUE(bus.ok);
+    uint32_t bits = 0;
+    bus.sim.set_truth_observer([&](const hostsim::Truth& t) { bits = t.faults[1]; });
+    std::vector<rs_msg_t> r = bus.cycle(RS_CMD_GET_POSITION_COMMAND_ALL_VALUES);
+    EXPECT_EQ(of_cmd(r, RS_CMD_SEND_ALL_VALUES_1, kJ0 + 1).size(), 1u) << "not before t";
+    const std::array<float, 6> p = pos_of(r, RS_CMD_SEND_ALL_VALUES_1);
+    for (int k = 0; k < 3; ++k) r = bus.cycle(RS_CMD_GET_POSITION_COMMAND_ALL_VALUES, p);
+    const std::vector<rs_msg_t> d = of_cmd(r, RS_CMD_SEND_ALL_VALUES_1, kJ0 + 1);
+    ASSERT_EQ(d.size(), 2u) << "the same reply type twice in one burst";
+    EXPECT_EQ(of_cmd(r, RS_CMD_SEND_ALL_VALUES_2, kJ0 + 1).size(), 1u) << "only the first reply";
+    EXPECT_EQ(of_cmd(r, RS_CMD_SEND_ALL_VALUES_1, kJ0 + 2).size(), 1u) << "only joint 2";
+    if (differ) {
+      EXPECT_FLOAT_EQ(f32(d[1], 1), f32(d[0], 1) + hostsim::kDupDifferDeg);
+      EXPECT_EQ(f32(d[1], 2), f32(d[0], 2)) << "the other words as the first copy";
+    } else {
+      EXPECT_EQ(0, std::memcmp(d[0].data, d[1].data, sizeof d[0].data)) << "identical copies";
+    }
+    EXPECT_EQ(bits, static_cast<uint32_t>(hostsim::kFaultDup));
+  }
+}
+
+TEST(HostsimLyingFaults, StaleResendsThePreviousBurstByteForByteNTimes) {
+  Bus bus(with_fault("stale:joint=3,t=0.006,n=3"));
+  ASSERT_TRUE(bus.ok);
+  std::vector<std::vector<uint8_t>> words;  // joint 3's 0x15 data, per cycle
+  std::vector<rs_msg_t> r = bus.cycle(RS_CMD_GET_POSITION_COMMAND_ALL_VALUES);
+  std::array<float, 6> p = pos_of(r, RS_CMD_SEND_ALL_VALUES_1);
+  p[2] += 5.0f;  // joint 3 moves, so every fresh reading differs
+  for (int k = 0; k < 8; ++k) {
+    r = bus.cycle(RS_CMD_GET_POSITION_COMMAND_ALL_VALUES, p);
+    const std::vector<rs_msg_t> m = of_cmd(r, RS_CMD_SEND_ALL_VALUES_1, kJ0 + 2);
+    ASSERT_EQ(m.size(), 1u);
+    words.emplace_back(m[0].data, m[0].data + sizeof m[0].data);
+  }
+  // Cycles 1, 2 fresh (t = 2, 4 ms); the fault is due at 6 ms: the replies of cycles 3..5 are
+  // cycle 2's bytes; then fresh again.
+  EXPECT_NE(words[0], words[1]);
+  EXPECT_EQ(words[1], words[2]);
+  EXPECT_EQ(words[1], words[3]);
+  EXPECT_EQ(words[1], words[4]);
+  EXPECT_NE(words[4], words[5]) << "n = 3: fresh again";
+  EXPECT_NE(words[5], words[6]);
+}
+
+TEST(HostsimLyingFaults, StaleWithoutNFreezesTheBurstFromT) {
+  Bus bus(with_fault("stale:joint=1,t=0.004"));
+  ASSERT_TRUE(bus.ok);
+  std::vector<rs_msg_t> first, last;
+  for (int k = 0; k < 50; ++k) {
+    const std::vector<rs_msg_t> r = bus.cycle(RS_CMD_GET_ACTUALPOSITION);
+    if (k == 1) first = of_cmd(r, RS_CMD_SEND_ACTUALPOSITION, kJ0);  // the last fresh one
+    last = of_cmd(r, RS_CMD_SEND_ACTUALPOSITION, kJ0);
+  }
+  ASSERT_EQ(first.size(), 1u);
+  ASSERT_EQ(last.size(), 1u);
+  EXPECT_EQ(0, std::memcmp(first[0].data, last[0].data, sizeof first[0].data)) << "noise bits included";
+}
+
+TEST(HostsimLyingFaults, WrongSourceAddressesJointRepliesAsAnother) {
+  Bus bus(with_fault("wrongsrc:joint=4,as=5,t=0.004"));
+  ASSERT_TRUE(bus.ok);
+  std::vector<rs_msg_t> r = bus.cycle(RS_CMD_GET_POSITION_COMMAND_ALL_VALUES);
+  EXPECT_EQ(of_cmd(r, RS_CMD_SEND_ALL_VALUES_1, kJ0 + 3).size(), 1u);
+  const std::array<float, 6> p = pos_of(r, RS_CMD_SEND_ALL_VALUES_1);
+  for (int k = 0; k < 2; ++k) r = bus.cycle(RS_CMD_GET_POSITION_COMMAND_ALL_VALUES, p);
+  EXPECT_TRUE(of_cmd(r, RS_CMD_SEND_ALL_VALUES_1, kJ0 + 3).empty()) << "nothing from joint 4's address";
+  const std::vector<rs_msg_t> as5 = of_cmd(r, RS_CMD_SEND_ALL_VALUES_1, kJ0 + 4);
+  ASSERT_EQ(as5.size(), 2u) << "joint 5's own and joint 4's under its address";
+  EXPECT_NEAR(f32(as5[0], 1), p[3], 0.5) << "joint 4's reading (address order: joint 4 answers first)";
+  EXPECT_NEAR(f32(as5[1], 1), p[4], 0.5);
+  EXPECT_EQ(r.size(), 18u) << "every reply is still sent";
+}
+
+TEST(HostsimLyingFaults, JumpOffsetsPositionAndStaysWithTheVelocityWordTrue) {
+  hostsim::SimOptions a = with_fault("jump:joint=2,t=0.004,deg=3");
+  hostsim::SimOptions b;
+  Bus ja(a), jb(b);
+  ASSERT_TRUE(ja.ok && jb.ok);
+  for (int k = 0; k < 20; ++k) {
+    const std::vector<rs_msg_t> ra = ja.cycle(RS_CMD_GET_POSITION_COMMAND_ALL_VALUES);
+    const std::vector<rs_msg_t> rb = jb.cycle(RS_CMD_GET_POSITION_COMMAND_ALL_VALUES);
+    const rs_msg_t ma = of_cmd(ra, RS_CMD_SEND_ALL_VALUES_1, kJ0 + 1)[0];
+    const rs_msg_t mb = of_cmd(rb, RS_CMD_SEND_ALL_VALUES_1, kJ0 + 1)[0];
+    // Due at 4 ms: the commands of cycle k arrive at 2k ms, so cycle 2's replies on.
+    const double off = k < 2 ? 0.0 : 3.0;
+    EXPECT_NEAR(f32(ma, 1) - f32(mb, 1), off, 1e-3) << k;
+    EXPECT_EQ(f32(ma, 2), f32(mb, 2)) << "velocity word unchanged, k " << k;
+    EXPECT_NEAR(f32(of_cmd(ra, RS_CMD_SEND_ALL_VALUES_2, kJ0 + 1)[0], 1) - f32(mb, 1), off, 1e-3)
+        << "optical position too";
+  }
+}
+
+TEST(HostsimLyingFaults, CreepGrowsTheOffsetEveryCycleWithTheVelocityWordTrue) {
+  Bus ja(with_fault("creep:joint=6,t=0.004,deg_per_cycle=1.2")), jb{hostsim::SimOptions{}};
+  ASSERT_TRUE(ja.ok && jb.ok);
+  uint32_t bits = 0;
+  ja.sim.set_truth_observer([&](const hostsim::Truth& t) { bits = t.faults[5]; });
+  for (int k = 0; k < 20; ++k) {
+    const rs_msg_t ma = of_cmd(ja.cycle(RS_CMD_GET_ACTUALPOSITION), RS_CMD_SEND_ACTUALPOSITION, kJ0 + 5)[0];
+    const rs_msg_t mb = of_cmd(jb.cycle(RS_CMD_GET_ACTUALPOSITION), RS_CMD_SEND_ACTUALPOSITION, kJ0 + 5)[0];
+    EXPECT_NEAR(f32(ma, 1) - f32(mb, 1), 1.2 * std::max(0, k - 1), 1e-3) << k;  // from cycle 2 on
+    EXPECT_EQ(f32(ma, 2), f32(mb, 2)) << k;
+  }
+  EXPECT_EQ(bits, static_cast<uint32_t>(hostsim::kFaultCreep));
+}
+
+}  // namespace

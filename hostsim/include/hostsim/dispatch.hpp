@@ -30,8 +30,8 @@ bool is_motion_cmd(uint16_t cmd);
 class Dispatch {
  public:
   /// The actuators and fingers commanded, the arm (accelerometer frame) and the faults
-  /// (nan readings); all outlive the Dispatch.
-  Dispatch(std::array<Actuator, 6>& act, std::array<Finger, 3>& fingers, const Arm& arm, const Faults& faults)
+  /// (nan readings, lying replies: they keep state per burst); all outlive the Dispatch.
+  Dispatch(std::array<Actuator, 6>& act, std::array<Finger, 3>& fingers, const Arm& arm, Faults& faults)
       : act_(act), finger_(fingers), arm_(arm), faults_(faults) {}
 
   /// The codec of the 0x14 reply-flag word, and bit j: joint j reports its torque with the
@@ -58,7 +58,8 @@ class Dispatch {
   /// Setting or request m to an actuator: applies it at now_s and appends its reply.
   void apply_setting(const rs_msg_t& m, double now_s, std::vector<rs_msg_t>* out);
   /// The replies of motion command cmd to addr, with the state now (one noise draw per
-  /// reading); extended adds 0x17 to the 0x14 replies.
+  /// reading); extended adds 0x17 to the 0x14 replies. A joint's burst passes through the
+  /// reading and burst faults (Faults::spoil_reading, Faults::alter_burst).
   void motion_replies(uint8_t addr, uint16_t cmd, bool extended, std::vector<rs_msg_t>* out);
 
  private:
@@ -66,7 +67,7 @@ class Dispatch {
   std::array<Actuator, 6>& act_;
   std::array<Finger, 3>& finger_;
   const Arm& arm_;
-  const Faults& faults_;
+  Faults& faults_;
   rs_codec_cfg_t codec_{};
   uint16_t torque_sign_flip_ = 0;
   uint32_t refusal_answer_ = RS_MODE_REPLY_NONE;

@@ -3,6 +3,10 @@
 // A fault becomes active at its time t and stays active. Joint faults act on the actuator
 // (stuck, overheat) or on what the bus carries for it (silent, nan, late); link faults act on
 // the reply bytes (drop, corrupt), drawn from one seeded generator so a run repeats exactly.
+// Lying-actuator faults change what one joint's reply burst says while the joint itself is
+// sound: a repeated reply (dup), the previous burst re-sent byte for byte (stale), another
+// joint's source address (wrongsrc), a reported position offset (jump) or an offset that grows
+// every burst (creep); their velocity words stay the truth, so only cross-checks can see them.
 // The command line and the effects are described in docs/hostsim.md.
 #pragma once
 
@@ -13,6 +17,7 @@
 #include <vector>
 
 #include "hostsim/actuator.hpp"
+#include "hostsim/proto.hpp"
 #include "hostsim/rng.hpp"
 
 namespace hostsim {
@@ -20,14 +25,23 @@ namespace hostsim {
 /// One --fault SPEC. Joints are numbered 1..6 (address 0x0F + joint) on the command line and
 /// stored 0-based here; -1 = every joint.
 struct FaultSpec {
-  enum Kind { kDrop, kCorrupt, kLate, kSilent, kNan, kOverheat, kStuck } kind = kDrop;
+  enum Kind { kDrop, kCorrupt, kLate, kSilent, kNan, kOverheat, kStuck, kDup, kStale, kWrongSrc, kJump, kCreep } kind =
+      kDrop;
   int joint = -1;
-  double rate = 0;        ///< drop: per reply message; corrupt: per reply byte
+  double rate = 0;        ///< drop: per reply message; corrupt: per reply byte; dup: per burst
   double t_s = 0;         ///< activation time (simulated seconds)
   double us = 0;          ///< late: extra reply latency
   std::string field;      ///< nan: position | velocity | torque | current
   double temp_C = 80;     ///< overheat: frame temperature forced at t
+  bool differ = false;    ///< dup: the second copy reports other values (position + kDupDifferDeg)
+  int n = 0;              ///< stale: bursts re-sent (0: every burst from t on)
+  int as = -1;            ///< wrongsrc: the joint (0-based) whose source address the replies carry
+  double deg = 0;         ///< jump: reported position offset, deg
+  double deg_per_cycle = 0;  ///< creep: growth of the reported position offset per burst, deg
 };
+
+/// dup with differ=1: the second copy's position word is this much above the first's (deg).
+constexpr float kDupDifferDeg = 2.0f;
 
 /// Parses "kind:key=value,key=value". false and a message on error.
 bool parse_fault(const std::string& spec, FaultSpec* out, std::string* err);
@@ -39,6 +53,11 @@ enum FaultBit : uint32_t {
   kFaultStuck = 4,
   kFaultOverheat = 8,
   kFaultLate = 16,
+  kFaultDup = 32,
+  kFaultStale = 64,
+  kFaultWrongSrc = 128,
+  kFaultJump = 256,
+  kFaultCreep = 512,
 };
 
 /// The faults of one run: which are active, what they do to each joint and to the replies.
@@ -56,8 +75,14 @@ class Faults {
   bool silent(size_t joint) const { return (bits_[joint] & kFaultSilent) != 0; }
   /// Extra reply latency (us) of actuator index 0..8 (joints, then fingers).
   double late_us(size_t actuator) const { return late_us_[actuator]; }
-  /// A nan fault makes its field of the reading NaN.
-  void spoil_reading(size_t joint, ActReading* r) const;
+  /// Once per reply burst of a joint: a nan fault makes its field of the reading NaN; jump and
+  /// creep offset the reported position (creep grows by its rate at every call, i.e. every
+  /// burst, which is every cycle of a client that commands each joint once a cycle).
+  void spoil_reading(size_t joint, ActReading* r);
+  /// Once per reply burst of joint (after the reading is encoded, error reports included):
+  /// stale replaces the burst by the previous fresh one of the same command, wrongsrc
+  /// re-addresses it, dup repeats its first reply (differ: with another position).
+  void alter_burst(size_t joint, uint16_t cmd, std::vector<rs_msg_t>* msgs);
 
   /// Largest active rate of a reply fault (kDrop or kCorrupt) for a joint (-1: a finger,
   /// reached only by the all-joint faults). 0 when none is active.
@@ -73,6 +98,9 @@ class Faults {
   std::array<uint32_t, 6> bits_{};
   std::array<std::string, 6> nan_field_;
   std::array<double, 9> late_us_{};
+  std::vector<uint64_t> bursts_;                    // creep / stale: bursts since activation
+  std::array<std::vector<rs_msg_t>, 6> last_burst_;  // stale: the last fresh burst per joint
+  std::array<uint16_t, 6> last_cmd_{};
   Rng rng_{1};
 };
 
