@@ -1,0 +1,17 @@
+# Tools: the fault campaign's bad-input paths and table (fast), and a bounded campaign sample
+# against this tree's jaco-fw and jaco-hostsim that fails on any violation (docs/campaign.md).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+if(TARGET jaco-hostsim AND TARGET jaco-fw)
+  add_test(NAME campaign_cli
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_campaign_cli.py --bin ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties(campaign_cli PROPERTIES TIMEOUT 120 LABELS "tools;campaign")
+  # JACO_CAMPAIGN_CI_SEEDS seeds in 2 worker processes: measured at most 3 minutes on the 2-core
+  # development VM under load (docs/campaign.md). The result files stay in
+  # build*/tests/campaign-ci for jaco-fault-campaign --merge and the replay lines.
+  set(JACO_CAMPAIGN_CI_SEEDS "1-40" CACHE STRING "seeds of the campaign_ci test")
+  add_test(NAME campaign_ci
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/campaign/jaco-fault-campaign.py
+      --seeds ${JACO_CAMPAIGN_CI_SEEDS} -j 2 --quiet --bin ${CMAKE_BINARY_DIR}/bin
+      --out ${CMAKE_BINARY_DIR}/tests/campaign-ci)
+  set_tests_properties(campaign_ci PROPERTIES TIMEOUT 300 LABELS "tools;campaign" RUN_SERIAL TRUE)
+endif()
