@@ -239,7 +239,7 @@ void Dispatch::motion_replies(uint8_t a, uint16_t cmd, bool extended, std::vecto
   std::vector<rs_msg_t> burst(out->begin() + static_cast<long>(first), out->end());
   out->erase(out->begin() + static_cast<long>(first), out->end());
   error_reports(j, &burst);
-  faults_.alter_burst(j, cmd, &burst);
+  alter_burst(j, cmd, &burst);
   out->insert(out->end(), burst.begin(), burst.end());
 }
 
@@ -250,6 +250,42 @@ void Dispatch::error_reports(size_t j, std::vector<rs_msg_t>* out) const {
     rs_error_report_t er{type, true, 0, 0, 0};
     rs_msg_t m;
     if (rs_enc_error_report(&m, static_cast<uint8_t>(RS_ADDR_JOINT_FIRST + j), &er) == RS_OK) out->push_back(m);
+  }
+}
+
+void Dispatch::alter_burst(size_t joint, uint16_t cmd, std::vector<rs_msg_t>* msgs) {
+  if (msgs->empty()) return;
+  // Stale: the fresh burst is built (one noise draw, as always) but the previous one of the
+  // same command goes out instead, byte for byte; the kept burst stays the last fresh one.
+  bool replaced = false;
+  for (size_t i = 0; i < faults_.specs().size() && !replaced; ++i) {
+    const FaultSpec& f = faults_.specs()[i];
+    if (!faults_.active(i) || f.kind != FaultSpec::kStale || f.joint != static_cast<int>(joint)) continue;
+    if (last_burst_[joint].empty() || last_cmd_[joint] != cmd) continue;
+    if (f.n > 0 && faults_.bursts(i) >= static_cast<uint64_t>(f.n)) continue;
+    faults_.count_burst(i);
+    *msgs = last_burst_[joint];
+    replaced = true;
+  }
+  if (!replaced) {
+    last_burst_[joint] = *msgs;
+    last_cmd_[joint] = cmd;
+  }
+  for (size_t i = 0; i < faults_.specs().size(); ++i) {
+    const FaultSpec& f = faults_.specs()[i];
+    if (!faults_.active(i) || f.kind != FaultSpec::kWrongSrc || f.joint != static_cast<int>(joint)) continue;
+    for (rs_msg_t& m : *msgs) m.src = static_cast<uint8_t>(RS_ADDR_JOINT_FIRST + f.as);
+  }
+  for (size_t i = 0; i < faults_.specs().size(); ++i) {
+    const FaultSpec& f = faults_.specs()[i];
+    if (!faults_.active(i) || f.kind != FaultSpec::kDup || f.joint != static_cast<int>(joint)) continue;
+    // rate 1 draws nothing, so the other faults' random sequence is that of a run without it.
+    if (f.rate < 1 && !faults_.draw(f.rate)) continue;
+    rs_msg_t copy = (*msgs)[0];
+    float pos = 0;
+    // Word 1 is the position in every state reply (0x02, 0x11, 0x15).
+    if (f.differ && rs_msg_get_f32(&copy, 1, &pos) == RS_OK) rs_msg_set_f32(&copy, 1, pos + kDupDifferDeg);
+    msgs->insert(msgs->begin() + 1, copy);
   }
 }
 

@@ -146,8 +146,6 @@ void Faults::init(const std::vector<FaultSpec>& specs, uint64_t seed) {
   bursts_.assign(specs.size(), 0);
   bits_ = {};
   late_us_ = {};
-  for (auto& b : last_burst_) b.clear();
-  last_cmd_ = {};
   rng_ = Rng(seed);
 }
 
@@ -207,42 +205,6 @@ void Faults::spoil_reading(size_t joint, ActReading* r) {
   if (f == "velocity") r->velocity_degps = nan;
   if (f == "torque") r->torque_Nm = nan;
   if (f == "current") r->current_A = nan;
-}
-
-void Faults::alter_burst(size_t joint, uint16_t cmd, std::vector<rs_msg_t>* msgs) {
-  if (msgs->empty()) return;
-  // Stale: the fresh burst is built (one noise draw, as always) but the previous one of the
-  // same command goes out instead, byte for byte; the kept burst stays the last fresh one.
-  bool replaced = false;
-  for (size_t i = 0; i < specs_.size() && !replaced; ++i) {
-    const FaultSpec& f = specs_[i];
-    if (!on_[i] || f.kind != FaultSpec::kStale || f.joint != static_cast<int>(joint)) continue;
-    if (last_burst_[joint].empty() || last_cmd_[joint] != cmd) continue;
-    if (f.n > 0 && bursts_[i] >= static_cast<uint64_t>(f.n)) continue;
-    ++bursts_[i];
-    *msgs = last_burst_[joint];
-    replaced = true;
-  }
-  if (!replaced) {
-    last_burst_[joint] = *msgs;
-    last_cmd_[joint] = cmd;
-  }
-  for (size_t i = 0; i < specs_.size(); ++i) {
-    const FaultSpec& f = specs_[i];
-    if (!on_[i] || f.kind != FaultSpec::kWrongSrc || f.joint != static_cast<int>(joint)) continue;
-    for (rs_msg_t& m : *msgs) m.src = static_cast<uint8_t>(RS_ADDR_JOINT_FIRST + f.as);
-  }
-  for (size_t i = 0; i < specs_.size(); ++i) {
-    const FaultSpec& f = specs_[i];
-    if (!on_[i] || f.kind != FaultSpec::kDup || f.joint != static_cast<int>(joint)) continue;
-    // rate 1 draws nothing, so the other faults' random sequence is that of a run without it.
-    if (f.rate < 1 && !(rng_.uniform() < f.rate)) continue;
-    rs_msg_t copy = (*msgs)[0];
-    float pos = 0;
-    // Word 1 is the position in every state reply (0x02, 0x11, 0x15).
-    if (f.differ && rs_msg_get_f32(&copy, 1, &pos) == RS_OK) rs_msg_set_f32(&copy, 1, pos + kDupDifferDeg);
-    msgs->insert(msgs->begin() + 1, copy);
-  }
 }
 
 double Faults::reply_rate(FaultSpec::Kind kind, int joint) const {

@@ -92,7 +92,8 @@ TEST(HostsimCli, HelpListsTheOptionsAndBadArgumentsExitTwo) {
   EXPECT_EQ(run({"--help"}, &out, &err), 0);
   for (const char* opt : {"--link", "--framing", "--baud", "--mode", "--model", "--payload", "--initial-angles",
                           "--duration", "--lcm-url", "--fault drop:rate=", "--snapshot", "--frames", "--record",
-                          "--lockstep-spin-us"})
+                          "--lockstep-spin-us", "--fault dup:joint=", "--fault stale:joint=", "--fault wrongsrc:joint=",
+                          "--fault jump:joint=", "--fault creep:joint="})
     EXPECT_NE(out.find(opt), std::string::npos) << opt;
   const std::vector<std::vector<std::string>> bad = {
       {},
@@ -101,6 +102,8 @@ TEST(HostsimCli, HelpListsTheOptionsAndBadArgumentsExitTwo) {
       {"--link", "/tmp/x", "--framing", "hdlc"},
       {"--link", "/tmp/x", "--baud", "12x"},
       {"--link", "/tmp/x", "--fault", "melt:joint=1"},
+      {"--link", "/tmp/x", "--fault", "jump:joint=1"},
+      {"--link", "/tmp/x", "--fault", "wrongsrc:joint=2,as=2"},
       {"--link", "/tmp/x", "--initial-angles", "1,2,3"},
       {"--link", "/tmp/x", "--payload", "-1"},
       {"--link", "/tmp/x", "--frobnicate"},

@@ -59,11 +59,15 @@ class Dispatch {
   void apply_setting(const rs_msg_t& m, double now_s, std::vector<rs_msg_t>* out);
   /// The replies of motion command cmd to addr, with the state now (one noise draw per
   /// reading); extended adds 0x17 to the 0x14 replies. A joint's burst passes through the
-  /// reading and burst faults (Faults::spoil_reading, Faults::alter_burst).
+  /// reading and burst faults (Faults::spoil_reading, alter_burst).
   void motion_replies(uint8_t addr, uint16_t cmd, bool extended, std::vector<rs_msg_t>* out);
 
  private:
   void error_reports(size_t joint, std::vector<rs_msg_t>* out) const;
+  // Once per reply burst of a joint (error reports included): stale replaces it by the last
+  // fresh burst of the same command, wrongsrc re-addresses it, dup repeats its first reply
+  // (differ: with the position kDupDifferDeg higher).
+  void alter_burst(size_t joint, uint16_t cmd, std::vector<rs_msg_t>* msgs);
   std::array<Actuator, 6>& act_;
   std::array<Finger, 3>& finger_;
   const Arm& arm_;
@@ -71,6 +75,8 @@ class Dispatch {
   rs_codec_cfg_t codec_{};
   uint16_t torque_sign_flip_ = 0;
   uint32_t refusal_answer_ = RS_MODE_REPLY_NONE;
+  std::array<std::vector<rs_msg_t>, 6> last_burst_;  // stale: the last fresh burst per joint
+  std::array<uint16_t, 6> last_cmd_{};
 };
 
 }  // namespace hostsim

@@ -17,7 +17,6 @@
 #include <vector>
 
 #include "hostsim/actuator.hpp"
-#include "hostsim/proto.hpp"
 #include "hostsim/rng.hpp"
 
 namespace hostsim {
@@ -79,10 +78,14 @@ class Faults {
   /// creep offset the reported position (creep grows by its rate at every call, i.e. every
   /// burst, which is every cycle of a client that commands each joint once a cycle).
   void spoil_reading(size_t joint, ActReading* r);
-  /// Once per reply burst of joint (after the reading is encoded, error reports included):
-  /// stale replaces the burst by the previous fresh one of the same command, wrongsrc
-  /// re-addresses it, dup repeats its first reply (differ: with another position).
-  void alter_burst(size_t joint, uint16_t cmd, std::vector<rs_msg_t>* msgs);
+  /// The burst faults (stale, wrongsrc, dup) act on encoded messages, so Dispatch applies
+  /// them (Dispatch::alter_burst): the run's specifications, whether spec i is active, its
+  /// count of bursts acted on, and one draw of the reply-fault generator.
+  const std::vector<FaultSpec>& specs() const { return specs_; }
+  bool active(size_t i) const { return on_[i]; }
+  uint64_t bursts(size_t i) const { return bursts_[i]; }
+  void count_burst(size_t i) { ++bursts_[i]; }
+  bool draw(double rate) { return rng_.uniform() < rate; }
 
   /// Largest active rate of a reply fault (kDrop or kCorrupt) for a joint (-1: a finger,
   /// reached only by the all-joint faults). 0 when none is active.
@@ -98,9 +101,7 @@ class Faults {
   std::array<uint32_t, 6> bits_{};
   std::array<std::string, 6> nan_field_;
   std::array<double, 9> late_us_{};
-  std::vector<uint64_t> bursts_;                    // creep / stale: bursts since activation
-  std::array<std::vector<rs_msg_t>, 6> last_burst_;  // stale: the last fresh burst per joint
-  std::array<uint16_t, 6> last_cmd_{};
+  std::vector<uint64_t> bursts_;  // creep / stale: bursts acted on since activation
   Rng rng_{1};
 };
 
