@@ -68,7 +68,9 @@ class SeedArguments(unittest.TestCase):
                      ["--seed", "1", "--out", "/proc/no/such/dir", "--bin", BIN],
                      ["--seed", "1", "--out", os.path.join(d, "new"), "--bin", os.path.join(d, "nobin")],
                      ["--seed", "3", "--out", os.path.join(d, "o"), "--bin", BIN],
-                     ["--seed", "1", "--out", d, "--bogus"]]
+                     ["--seed", "1", "--out", d, "--bogus"],
+                     ["--seed", "1", "--out", d, "--arm", "wooden"],
+                     ["--seed", "1", "--out", d, "--fw-config", os.path.join(d, "none.ini")]]
             for c in cases:
                 rc, text = run(SEED, *c)
                 self.assertEqual(rc, 2, "%s: %s" % (c, text))

@@ -8,6 +8,7 @@ foreach(pair "jaco-fault-seed.py;jaco-fault-seed" "jaco-fault-campaign.py;jaco-f
   list(GET pair 1 dst)
   file(READ ${CMAKE_CURRENT_SOURCE_DIR}/${src} _body)
   string(REGEX REPLACE "^#![^\n]*\n" "#!${Python3_EXECUTABLE}\n" _body "${_body}")
+  string(REPLACE "@JACO_FW_HOSTSIM_INI@" "${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini" _body "${_body}")
   file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${dst} "${_body}")
   file(COPY ${CMAKE_CURRENT_BINARY_DIR}/${dst} DESTINATION ${CMAKE_BINARY_DIR}/bin
        FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)

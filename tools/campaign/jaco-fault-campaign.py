@@ -3,6 +3,7 @@
 
 usage: jaco-fault-campaign --seeds SPEC --out DIR [-j N] [--bin DIR] [--seed-tool PATH]
                            [--brake-decel DEG_S2] [--reply-timeout-ms MS] [--timeout S]
+                           [--arm full|modelled] [--fw-config FILE|none]
        jaco-fault-campaign --merge DIR
 
 SPEC is a list of seeds and ranges, e.g. 1-1000 or 1-40,77,200-210. Each seed runs as its own
@@ -131,6 +132,8 @@ def main(argv=None):
     ap.add_argument("--brake-decel", type=float, default=None, help="passed to jaco-fault-seed")
     ap.add_argument("--reply-timeout-ms", type=float, default=None, help="passed to jaco-fault-seed")
     ap.add_argument("--timeout", type=float, default=None, help="passed to jaco-fault-seed")
+    ap.add_argument("--arm", default=None, help="passed to jaco-fault-seed")
+    ap.add_argument("--fw-config", default=None, help="passed to jaco-fault-seed")
     ap.add_argument("--quiet", action="store_true", help="print only failing seeds while running")
     a = ap.parse_args(argv)
     if a.merge:
@@ -171,6 +174,9 @@ def main(argv=None):
                    ("--timeout", a.timeout)):
         if v is not None:
             base += [opt, "%g" % v]
+    for opt, v in (("--arm", a.arm), ("--fw-config", a.fw_config)):
+        if v is not None:
+            base += [opt, v]
     # A quick argument check on one seed before the pool: a bad --bin fails once, not N times.
     rc, text = run_one(base + ["--seed", str(seeds[0]), "--dry-run"])
     if rc != 0:

@@ -2,11 +2,13 @@
 """jaco-fault-seed: one seeded fault run of jaco-fw against jaco-hostsim, checked from hostsim's side.
 
 usage: jaco-fault-seed --seed N --out DIR [--bin DIR] [--brake-decel DEG_S2]
+                       [--arm full|modelled] [--fw-config FILE|none]
                        [--reply-timeout-ms MS] [--timeout S] [--keep] [--dry-run]
 
 The seed alone picks the run (docs/campaign.md): controller, trajectory, duration, framing, one
 hostsim fault (kind, joint, time, parameters). jaco-hostsim runs in lockstep on a pty with its
-command record and ground truth; jaco-fw runs against it with its default limits. The verdict
+command record and ground truth (its full arm by default); jaco-fw runs against it with
+config/jaco-fw-hostsim.ini (friction feed-forward, the shipped limits), as in the main job. The verdict
 comes from hostsim's record and truth, not from what jaco-fw says about itself:
 
   limits     every 0x14/0x200 torque within [jointN] tau_max_Nm, every step within
@@ -47,6 +49,14 @@ SLACK_DEG = 2.0
 SETPOINT_TOL_DEG = 2.0
 DEFAULT_BRAKE_DECEL = 75.0   # deg/s^2, the stop's documented default
 DEFAULT_REPLY_TIMEOUT_MS = 25.0
+# The main job's pairing (scripts/main-job.sh): hostsim's full arm (friction, rotor inertia) and
+# jaco-fw with config/jaco-fw-hostsim.ini (that friction as feed-forward; limits as shipped).
+# The build substitutes the source tree's path; run from the source tree, it is found beside.
+DEFAULT_FW_CONFIG = "@JACO_FW_HOSTSIM_INI@"
+if DEFAULT_FW_CONFIG.startswith("@"):
+    DEFAULT_FW_CONFIG = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config",
+                                     "jaco-fw-hostsim.ini")
+DEFAULT_FW_CONFIG = os.path.normpath(DEFAULT_FW_CONFIG)
 # Start-up takes about 0.11 s simulated (gravity cycles, switch); RUNNING follows.
 T_RUN = 0.12
 
@@ -414,6 +424,8 @@ def run(a):
     f = p["fault"]
     spec = fault_spec(f)
     fw_common = ["--controller", p["controller"], "--trajectory", p["trajectory"], "--framing", p["framing"]]
+    if a.fw_config != "none":
+        fw_common = ["--config", os.path.abspath(a.fw_config)] + fw_common
     cfg_run = subprocess.run([fw_exe, "--print-config"] + fw_common, stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, universal_newlines=True)
     if cfg_run.returncode != 0:
@@ -432,8 +444,13 @@ def run(a):
         replay += " --brake-decel %g" % a.brake_decel
     if a.reply_timeout_ms != DEFAULT_REPLY_TIMEOUT_MS:
         replay += " --reply-timeout-ms %g" % a.reply_timeout_ms
+    if a.arm != "full":
+        replay += " --arm " + a.arm
+    if a.fw_config != DEFAULT_FW_CONFIG:
+        replay += " --fw-config " + (a.fw_config if a.fw_config == "none" else os.path.abspath(a.fw_config))
     tty = os.path.join(work, "tty")
-    hs_cmd = [hs_exe, "--link", tty, "--mode", "lockstep", "--no-friction", "--no-armature", "--seed", str(a.seed),
+    arm = ["--no-friction", "--no-armature"] if a.arm == "modelled" else []
+    hs_cmd = [hs_exe, "--link", tty, "--mode", "lockstep"] + arm + ["--seed", str(a.seed),
               "--framing", p["framing"], "--record", os.path.join(work, "record.jsonl"),
               "--lcm-url", "file://%s?mode=w" % os.path.join(work, "truth.lcmlog")]
     if spec:
@@ -561,6 +578,11 @@ def main(argv=None):
     ap.add_argument("--reply-timeout-ms", type=float, default=DEFAULT_REPLY_TIMEOUT_MS,
                     help="jaco-fw [link] reply_timeout_ms: the wall time a missing reply costs (default %g)"
                          % DEFAULT_REPLY_TIMEOUT_MS)
+    ap.add_argument("--arm", choices=["full", "modelled"], default="full",
+                    help="hostsim's arm: full (friction, rotor inertia; default) or modelled (--no-friction "
+                         "--no-armature)")
+    ap.add_argument("--fw-config", default=DEFAULT_FW_CONFIG,
+                    help="jaco-fw --config FILE, or none for jaco-fw's defaults (default: %s)" % DEFAULT_FW_CONFIG)
     ap.add_argument("--timeout", type=float, default=300.0, help="wall-time bound of the jaco-fw run, s (default 300)")
     ap.add_argument("--keep", action="store_true", help="keep DIR/seed-N/ (record, truth, logs) when the run passes")
     ap.add_argument("--dry-run", action="store_true", help="print the picks and command lines, run nothing")
@@ -573,6 +595,8 @@ def main(argv=None):
         ap.error("--reply-timeout-ms must be in [1, 10000]")
     if not (math.isfinite(a.timeout) and a.timeout > 0):
         ap.error("--timeout must be > 0")
+    if a.fw_config != "none" and not os.path.isfile(a.fw_config):
+        ap.error("--fw-config %s is not a file" % a.fw_config)
     return run(a)
 
 
