@@ -134,6 +134,8 @@ class Checks(unittest.TestCase):
         self.assertEqual(len(seed_mod.check_setpoints(far, truth)), 1)
         torque_mode = [self.rec(0.012, "torque", 0x14, 0x12, torque_Nm=0.0, position_deg=90.0)]
         self.assertEqual(seed_mod.check_setpoints(torque_mode, truth), [], "ignored in torque mode")
+        self.assertEqual(seed_mod.check_setpoints(far, truth, (2, 0.01)), [], "a silent joint hears nothing")
+        self.assertEqual(len(seed_mod.check_setpoints(far, truth, (2, 0.02))), 1, "before it went silent")
 
     def test_stop_bound_from_the_speed_at_the_start(self):
         # qd0 = 30 deg/s (DH rad/s in the truth: read back as |deg/s|), a_brake 75: 6 + 2 deg.

@@ -248,13 +248,16 @@ def check_limits(record, tau_max, rate):
     return bad
 
 
-def check_setpoints(record, truth):
+def check_setpoints(record, truth, deaf=None):
+    """deaf: (joint 0-based, t): a silent joint hears nothing from t on, so what it is sent is moot."""
     bad, ta = [], TruthAt(truth)
     for t, mode, m in record:
         if m is None or mode != "position" or m.get("cmd") not in (0x10, 0x14, 0x200):
             continue
         a = m.get("dst", -1)
         if not 0x10 <= a <= 0x15:
+            continue
+        if deaf is not None and a - 0x10 == deaf[0] and t >= deaf[1] - 1e-9:
             continue
         pos = m.get("fields", {}).get("position_deg")
         if pos is None:
@@ -512,7 +515,7 @@ def run(a):
     silent = {f["joint"] - 1} if f["kind"] == "silent" and f["t"] <= t_end else set()
     checks = {}
     checks["limits"] = check_limits(record, tau_max, rate)
-    checks["setpoint"] = check_setpoints(record, truth)
+    checks["setpoint"] = check_setpoints(record, truth, (f["joint"] - 1, f["t"]) if silent else None)
     last = truth[-1]
     checks["mode"] = ["joint %d still in torque mode at the end" % (j + 1) for j in range(6)
                       if last[3][j] != 0 and j not in silent]
