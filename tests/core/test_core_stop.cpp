@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <vector>
 
 #include "harness.hpp"
@@ -389,4 +390,48 @@ TEST(CoreStop, VelocityAboveTheLimitInTheStopIsNamed) {
   ASSERT_TRUE(h.finish());
   EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_STOP_VELOCITY);
   EXPECT_EQ(jc_runtime_fault_joint(h.rt.get()), 3);
+}
+
+// NaN in joint 3's position word from the sinusoid's fastest point on: NONFINITE names
+// it, the other joints are still read every cycle (their state in the stop is fresh, not
+// the one of the cycle the NaN arrived), and the stop, which cannot brake a joint it has
+// no reading of, switches every actuator to position mode once that joint has answered
+// NaN for max_consecutive_misses cycles: its own position loop stops it within the bound.
+TEST(CoreStop, NanReadingStopsNamedAndTheOtherJointsStayRead) {
+  Harness h;
+  h.expect(fake::kNonfinite | fake::kMissing);
+  h.arm.physics = true;
+  h.arm.set_robot_deg({{275.35, 200.0, 80.0, 240.9, 82.7, 75.9}});
+  std::strcpy(h.cfg.trajectory, "sinusoid");
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  ASSERT_EQ(h.startup(), JC_STEP_READY);
+  std::vector<Truth> truth;
+  install(h, truth, nullptr);
+  h.cycles(1000);
+  const StopStart s0 = snapshot(h);
+  const uint64_t b_nan = s0.batch;
+  h.arm.reply_hook = [arm = &h.arm, &truth, b_nan](uint64_t batch, std::vector<rs_msg_t>& replies) {
+    Truth t{batch, arm->q, arm->qd, {}, arm->tau_applied, arm->mode};
+    for (unsigned j = 0; j < 6; ++j) t.act_deg[j] = arm->act_deg(j);
+    truth.push_back(t);
+    if (batch < b_nan) return;
+    for (rs_msg_t& m : replies) {
+      if (m.cmd != RS_CMD_SEND_ALL_VALUES_1 || m.src != RS_ADDR_JOINT_FIRST + 2) continue;
+      rs_motion_state_t s;
+      ASSERT_EQ(rs_dec_all_values_1(&m, &s), RS_OK);
+      s.position_deg = std::numeric_limits<float>::quiet_NaN();
+      ASSERT_EQ(rs_enc_all_values_1(&m, m.src, &s), RS_OK);
+    }
+  };
+  ASSERT_TRUE(h.finish());
+  EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_NONFINITE);
+  EXPECT_EQ(jc_runtime_fault_joint(h.rt.get()), 2);
+  EXPECT_TRUE(logged(h.rt.get(), JC_REASON_STOP_UNTRUSTED, 2));
+  // Joints 4..6 (after the NaN joint in the read order) were still adopted in the stop.
+  for (unsigned j = 3; j < 6; ++j)
+    EXPECT_GT(h.rt->est.q_sample_cycle[j], h.rt->stop.cycle0 + 2u) << "joint " << j + 1 << " not read in the stop";
+  const auto b = bounds_rad(h, s0);
+  const auto d = moved_rad(truth, s0);
+  for (unsigned j = 0; j < 6; ++j) EXPECT_LT(d[j], b[j]) << "joint " << j + 1;
+  for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(h.arm.mode[j], 0) << j;
 }

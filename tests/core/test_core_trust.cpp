@@ -306,6 +306,53 @@ TEST(CoreTrust, NoisySensorsOnAMovingArmRaiseNothing) {
   for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(h.rt->est.trust[j], JC_TRUST_TRUSTED) << j;
 }
 
+// A stuck encoder as hostsim models it: the position word frozen and the velocity word 0,
+// "at rest", while the joint really follows the sinusoid (consistent with itself, and with
+// a torque friction could be holding). Nothing but the moving reference can tell it: the
+// word does not change by a single count while joint 5's reference moves 1 deg, so
+// POSITION_FROZEN names it, before the reading lies by much more than that.
+TEST(CoreTrust, StuckEncoderWhileTheReferenceMovesFaultsFrozen) {
+  Harness h;
+  h.expect(fake::kMissing | fake::kCorrupt);  // a rejected joint's replies count as corrupt
+  h.arm.physics = true;
+  std::snprintf(h.cfg.trajectory, sizeof h.cfg.trajectory, "%s", "sinusoid");
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  ASSERT_EQ(h.startup(), JC_STEP_READY);
+  h.cycles(500);
+  const uint64_t b0 = h.arm.batches;
+  const double q0_true = h.arm.q[4];
+  float frozen = 0.0f;
+  bool have = false;
+  double lie_deg = 0.0;
+  fake::FakeArm* arm = &h.arm;
+  h.arm.reply_hook = [&, arm](uint64_t batch, std::vector<rs_msg_t>& replies) {
+    if (batch < b0) return;
+    for (rs_msg_t& m : replies) {
+      if (m.cmd != RS_CMD_SEND_ALL_VALUES_1 || m.src != RS_ADDR_JOINT_FIRST + 4) continue;
+      rs_motion_state_t s;
+      ASSERT_EQ(rs_dec_all_values_1(&m, &s), RS_OK);
+      if (!have) frozen = s.position_deg, have = true;
+      lie_deg = std::max(lie_deg, std::fabs(arm->q[4] - q0_true) / fake::kDeg);
+      s.position_deg = frozen;
+      s.velocity_degps = 0.0f;
+      ASSERT_EQ(rs_enc_all_values_1(&m, m.src, &s), RS_OK);
+    }
+  };
+  ASSERT_LT(h.cycles(4000), 4000);
+  EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_POSITION_FROZEN);
+  EXPECT_EQ(jc_runtime_fault_joint(h.rt.get()), 4);
+  EXPECT_LT(lie_deg, 3.0) << "the reading lied by that much before the fault";
+}
+
+// A joint at rest under the hold trajectory keeps its encoder count for seconds: no fault.
+TEST(CoreTrust, EncoderAtRestUnderHoldIsNoFrozenFault) {
+  Harness h;
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  ASSERT_EQ(h.startup(), JC_STEP_READY);
+  ASSERT_EQ(h.cycles(3000), 3000);
+  EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_RUNNING) << jc_reason_name(jc_runtime_fault(h.rt.get()));
+}
+
 // The [trust] keys are validated: re-trust must fit before rejection.
 TEST(CoreTrust, ConfigRejectsRetrustSlowerThanRejection) {
   Harness h;

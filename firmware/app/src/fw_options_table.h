@@ -341,6 +341,8 @@ FW_KEY(DBL, "trust", "torque_rate_Nm_s", NULL, trust_torque_rate_Nm_s, SAME, tru
        "slowest rate the actuator's torque is assumed to follow the command at, Nm/s")
 FW_KEY(INT, "trust", "torque_cycles", NULL, trust_torque_cycles, CYCLES_2MS, trust.torque_cycles, 1, 100000, -,
        "torque words in a row outside that band: TORQUE_MISMATCH, 2 ms cycles (scaled to period_ms)")
+FW_KEY(DBL, "trust", "frozen_ref_move_deg", NULL, trust_frozen_ref_move_deg, SAME, trust.frozen_ref_move_deg, 0, 360, -,
+       "RUN, joint trajectories: a position word unchanged while the reference moved this far: POSITION_FROZEN, deg (0 = off)")
 
 FW_KEY(TEXT, "lcm", "url", "lcm-url", lcm_url, APP, -, 1, 512, "udpm://239.255.76.67:7667?ttl=0",
        "LCM provider for telemetry (udpm://..., file:///log?mode=w, memq://, none)")

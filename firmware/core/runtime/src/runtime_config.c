@@ -122,6 +122,7 @@ void jc_config_default(jc_config *cfg) {
   cfg->trust.torque_tol_peak_frac = 0.1;
   cfg->trust.torque_rate_Nm_s = 20.0;
   cfg->trust.torque_cycles = 25u;
+  cfg->trust.frozen_ref_move_deg = 1.0;
   copy_name(cfg->controller, "ct_joint_pd");
   copy_name(cfg->trajectory, "hold");
   jc_ctrl_gains_default(&cfg->gains);
@@ -261,6 +262,7 @@ static const char *check_config(const jc_config *c) {
     for (unsigned i = 0; i < sizeof(nonneg) / sizeof(nonneg[0]); ++i)
       if (!jcu_is_finite(nonneg[i]) || nonneg[i] < 0.0) return "trust (a lag, slack or fraction < 0)";
     if (t->window_cycles < 1u || t->torque_cycles < 1u) return "trust.window_cycles / torque_cycles";
+    if (!jcu_is_finite(t->frozen_ref_move_deg) || t->frozen_ref_move_deg < 0.0) return "trust.frozen_ref_move_deg";
     /* Re-trust must be possible before the joint is rejected. */
     if (t->retrust_samples < 1u || t->reject_cycles <= t->retrust_samples)
       return "trust.retrust_samples (>= 1 and below trust.reject_cycles)";

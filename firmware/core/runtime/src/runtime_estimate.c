@@ -28,6 +28,8 @@ bool jc_rt_plausible(const jc_runtime *rt, unsigned j, const rs_motion_state_t *
 uint8_t jc_rt_update_state(jc_runtime *rt, uint8_t mask, uint16_t motion_cmd) {
   rt->est.implausible_mask = 0u;
   rt->est.unadopted_mask = 0u;
+  rt->est.nonfinite_mask = 0u;
+  uint8_t first_nonfinite = RT_NO_JOINT;
   /* The read-only monitor reports what the arm answers and never faults: it keeps the
    * plain plausibility check; the control runtime believes only what the trust check
    * adopts (runtime_trust.c). */
@@ -43,8 +45,15 @@ uint8_t jc_rt_update_state(jc_runtime *rt, uint8_t mask, uint16_t motion_cmd) {
                      : motion_cmd == RS_CMD_SEND_POSITION_CURRENT ? rs_dec_position_current(m, &ms)
                                                                   : rs_dec_all_values_1(m, &ms);
     if (st != RS_OK) continue;
-    /* NaN or inf anywhere in the motion words is a fault, not a value. */
-    if (ms.nonfinite_mask != 0u) return (uint8_t)j;
+    /* NaN or inf anywhere in the motion words is a fault, not a value. The other joints
+     * are still read (a stop after it needs their state), and the joint counts as one
+     * that answers with readings the estimate does not adopt. */
+    if (ms.nonfinite_mask != 0u) {
+      if (first_nonfinite == RT_NO_JOINT) first_nonfinite = (uint8_t)j;
+      rt->est.nonfinite_mask |= (uint8_t)(1u << j);
+      rt->est.unadopted_mask |= (uint8_t)(1u << j);
+      continue;
+    }
     /* Physically impossible readings (raw framing has no integrity check: a
      * flipped bit in a float passes the decoder) are corrupt, not data: the
      * reply set counts as missing, so persistent nonsense still stops the arm. */
@@ -106,8 +115,8 @@ uint8_t jc_rt_update_state(jc_runtime *rt, uint8_t mask, uint16_t motion_cmd) {
       rt->est.status_position_mask |= (uint8_t)(1u << j);
   }
   if (!monitor) jc_rt_trust_tick(rt);
-  if (mask == RT_ALL_JOINTS) rt->est.have_state = true;
-  return RT_NO_JOINT;
+  if (mask == RT_ALL_JOINTS && first_nonfinite == RT_NO_JOINT) rt->est.have_state = true;
+  return first_nonfinite;
 }
 
 void jc_rt_update_gravity(jc_runtime *rt) {

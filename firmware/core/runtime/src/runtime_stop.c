@@ -83,7 +83,7 @@ void jc_rt_stop_check(jc_runtime *rt, const jc_rt_cycle_io *io) {
        * on its own encoder. A silent one would not hear the switch either: its own
        * inactivity watchdog ends its torque mode while the others finish their stop. */
       held |= bit;
-      const bool answers = rt->est.trust[j] != JC_TRUST_TRUSTED || (rt->est.implausible_mask & bit) != 0u;
+      const bool answers = rt->est.trust[j] != JC_TRUST_TRUSTED || ((rt->est.implausible_mask | rt->est.nonfinite_mask) & bit) != 0u;
       rt->stop.untrusted_cycles[j] = answers ? rt->stop.untrusted_cycles[j] + 1u : 0u;
       if (rt->stop.untrusted_cycles[j] >= rt->cfg.max_consecutive_misses && rt->seq.phase == JC_PHASE_STOP_RAMP)
         stop_check_failed(rt, JC_REASON_STOP_UNTRUSTED, j);

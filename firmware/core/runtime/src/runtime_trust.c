@@ -80,6 +80,26 @@ static void check_torque(jc_runtime *rt, unsigned j, double tau_meas_Nm, double 
   }
 }
 
+/* RUN with a joint trajectory: a position word that does not change by a single count
+ * while the joint's reference moves frozen_ref_move_deg (trust.frozen_ref_move_deg). The
+ * reference read here is the one the last command was computed for. */
+static void check_frozen(jc_runtime *rt, unsigned j, float p_deg) {
+  jc_rt_estimate_data *e = &rt->est;
+  const double lim_deg = rt->cfg.trust.frozen_ref_move_deg;
+  if (lim_deg <= 0.0 || rt->seq.phase != JC_PHASE_RUN || rt->ctl.ref.task_valid) {
+    e->frozen_valid[j] = false;
+    return;
+  }
+  const double ref = rt->ctl.ref.q_rad[j];
+  if (!e->frozen_valid[j] || p_deg != e->frozen_pos_deg[j]) {
+    e->frozen_valid[j] = true;
+    e->frozen_pos_deg[j] = p_deg;
+    e->frozen_ref_rad[j] = ref;
+    return;
+  }
+  if (absd(ref - e->frozen_ref_rad[j]) > lim_deg * JC_DEG2RAD) reject(rt, j, JC_REASON_POSITION_FROZEN);
+}
+
 /* Adopted: the drift window and the torque band (a trusted joint only). Returns false
  * if either rejected the joint. */
 static bool adopt_checks(jc_runtime *rt, unsigned j, const rs_motion_state_t *ms, double resid, double dt_s) {
@@ -94,6 +114,7 @@ static bool adopt_checks(jc_runtime *rt, unsigned j, const rs_motion_state_t *ms
     return false;
   }
   check_torque(rt, j, jc_joint_map_tau_meas_Nm(&rt->jmap, j, (double)ms->torque_Nm), dt_s);
+  if (e->trust[j] == JC_TRUST_TRUSTED) check_frozen(rt, j, ms->position_deg);
   return e->trust[j] == JC_TRUST_TRUSTED;
 }
 

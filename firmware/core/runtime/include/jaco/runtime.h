@@ -136,6 +136,18 @@ typedef struct jc_trust_cfg {
                                measured torque may lie anywhere between this follower and the
                                command */
   uint32_t torque_cycles;   /* samples in a row outside that band: TORQUE_MISMATCH (25 = 50 ms) */
+  double frozen_ref_move_deg; /* RUN with a joint trajectory: a position word that stays
+                               bit-identical while the joint's reference moves this far is
+                               POSITION_FROZEN (1 deg; 0 = off). hostsim's stuck encoder
+                               reports position and velocity 0 "at rest": consistent with
+                               itself, and with a torque that friction could be holding, so
+                               no other check can tell it; a real joint that tracks a moving
+                               reference changes its encoder count many times per degree
+                               (the main job's worst tracking error is about 1.5 deg at the
+                               wrist, but that is a lag of a moving joint, not a frozen count).
+                               A blocked joint trips it too, which is what a user wants. Task
+                               trajectories are not checked (their q_ref is only the IK
+                               interpolation, which a task law may leave). */
 } jc_trust_cfg;
 
 /* Everything the runtime needs; every field has a default (jc_config_default). */
@@ -399,7 +411,11 @@ typedef struct jc_rt_estimate_data {
    * and the velocity word below, actuator frame). */
   double anchor_vel_dps[JC_NJ];   /* velocity word of the last adopted sample */
   uint8_t unadopted_mask;         /* joints whose sample this read was not adopted (physical
-                                     bounds or the trust check): they count as missing */
+                                     bounds, NaN/inf or the trust check): they count as missing */
+  uint8_t nonfinite_mask;         /* joints whose sample this read carried NaN/inf */
+  bool frozen_valid[JC_NJ];       /* runtime_trust.c: a frozen-position run is being timed */
+  float frozen_pos_deg[JC_NJ];    /* its position word (compared bit for bit) */
+  double frozen_ref_rad[JC_NJ];   /* the joint's reference when the word last changed */
   uint64_t untrusted_cycle[JC_NJ];/* cycle of the first failed sample while not TRUSTED */
   jc_reason suspect_reason[JC_NJ];/* the check that sample failed (the fault it becomes) */
   uint32_t cand_count[JC_NJ];     /* SUSPECT: consecutive consistent samples so far */

@@ -119,7 +119,11 @@ typedef enum jc_reason {
   JC_REASON_POSITION_DRIFT = 82,     /* residual accumulated over the window: a slow creep */
   JC_REASON_TORQUE_MISMATCH = 83     /* torque mode: torque word outside the band between the
                                         command and its slowest follower, trust.torque_cycles
-                                        samples in a row */
+                                        samples in a row */,
+  JC_REASON_POSITION_FROZEN = 84     /* RUN, joint trajectory: the position word did not change
+                                        by a single count while the joint's reference moved
+                                        trust.frozen_ref_move_deg: an encoder that reads "at
+                                        rest" while the joint moves, or a blocked joint */
 } jc_reason;
 
 const char *jc_state_name(jc_state s);   /* "RUNNING"...; "?" for unknown values */
