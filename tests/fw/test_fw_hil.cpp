@@ -305,7 +305,14 @@ TEST(FwHil, SilentActuatorStopsWithinTheConfiguredCycles)
   const int N = 4;
   FwRun r = run_fw(d, hs.link(), {"--trajectory", "sinusoid", "--duration", "4",
                                   "--limits-max-consecutive-misses", std::to_string(N),
-                                  "--link-reply-timeout-ms", "20"});
+                                  "--link-reply-timeout-ms", "20",
+                                  // The silent actuator hears nothing and falls back by its own
+                                  // watchdog; in lockstep simulated time runs only while the stop
+                                  // sends, and a stop check (the wrist pushed by the unbraked,
+                                  // silent joint: STOP_OVERRUN) may switch the others early, so
+                                  // the watchdog is made shorter than any such stop (0x214).
+                                  "--startup-torque-inactivity-ms", "150"});
+  SCOPED_TRACE(context(r));
   EXPECT_EQ(hs.finish(), 0);
   EXPECT_EQ(r.rc, 1) << context(r);
   Summary s = parse_summary(r.out);
@@ -433,9 +440,10 @@ TEST(FwHil, StuckEncoderEndsInAControlledStop)
   EXPECT_EQ(r.rc, 1) << context(r);
   Summary s = parse_summary(r.out);
   EXPECT_EQ(s.final_state, "FAULT");
-  EXPECT_TRUE(s.fault == "ACTUATOR_ERROR" || s.fault == "TRACKING_LIMIT" || s.fault == "VELOCITY_LIMIT" ||
-              s.fault == "POSITION_LIMIT")
-      << s.fault;
+  // The frozen word ("at rest", velocity 0) while the sinusoid's reference moves is named
+  // as such, long before the tracking limit (20 deg) would see it.
+  EXPECT_EQ(s.fault, "POSITION_FROZEN");
+  EXPECT_NE(r.err.find("POSITION_FROZEN, joint 5"), std::string::npos) << r.err;
   expect_bus_within_limits(hs);
   expect_all_position_mode(hs);
 }
