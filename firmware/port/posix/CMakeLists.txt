@@ -22,7 +22,8 @@ add_library(jaco_port_posix STATIC
   src/port_telem.c
   src/port_config.c)
 target_include_directories(jaco_port_posix PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(jaco_port_posix PUBLIC jaco::port_contract Threads::Threads PkgConfig::INIH m)
+include(${CMAKE_CURRENT_SOURCE_DIR}/simring.cmake)
+target_link_libraries(jaco_port_posix PUBLIC jaco::simring jaco::port_contract Threads::Threads PkgConfig::INIH m)
 jaco_warnings(jaco_port_posix)
 target_compile_options(jaco_port_posix PRIVATE -Wconversion -Wsign-conversion)
 add_library(jaco::port_posix ALIAS jaco_port_posix)

@@ -1,6 +1,7 @@
 /* The contract's bus on Linux: a port_serial_t per handle, in a fixed pool:
- * a raw tty or pty, or for a "sim:PATH" name the simulation link's socket
- * (jaco/port/posix/simlink.h), which the same read/write loops carry. */
+ * a raw tty or pty, or for a "sim:PATH" name the simulation link
+ * (jaco/port/posix/simlink.h): its shared-memory ring, or for "simsock:PATH"
+ * its socket, which the serial line's read/write loops carry. */
 #include "jaco/port/bus.h"
 
 #include <errno.h>
@@ -17,6 +18,7 @@ struct port_bus {
   port_serial_t ser;
   bool in_use;
   bool sim;                   /* the simulation link, not a tty */
+  port_simring *ring;         /* its shared-memory ring ("sim:"), NULL on "simsock:" */
   char sim_path[PORT_SIMLINK_PATH_MAX + 1u];
 };
 
@@ -51,17 +53,23 @@ port_status_t port_bus_open(port_bus **bus, const char *name, uint32_t baud_bps,
     if (st != PORT_OK) {
       return st;
     }
-    st = port_simlink_open(&b->ser, name);
+    st = port_simlink_open(&b->ser, name, &b->ring);
     if (st != PORT_OK) {
       if (why && why_cap > 0) {
         const int e = b->ser.last_errno;
-        snprintf(why, why_cap, "connect: %s%s", strerror(e),
-                 (e == ENOENT || e == ECONNREFUSED) ? " (nobody listens there: start jaco-hostsim --link sim:PATH first)" : "");
+        if (e == ECONNRESET || e == ETIMEDOUT) {
+          snprintf(why, why_cap, "the simulator did not take the shared-memory ring: %s%s", strerror(e),
+                   e == ECONNRESET ? " (another master has the link?)" : "");
+        } else {
+          snprintf(why, why_cap, "connect: %s%s", strerror(e),
+                   (e == ENOENT || e == ECONNREFUSED) ? " (nobody listens there: start jaco-hostsim --link sim:PATH first)"
+                                                      : "");
+        }
       }
       return st;
     }
     b->sim = true;
-    snprintf(b->sim_path, sizeof b->sim_path, "%s", name + strlen(PORT_SIMLINK_PREFIX));
+    snprintf(b->sim_path, sizeof b->sim_path, "%s", port_simlink_path(name));
   } else {
     port_status_t st = port_serial_open(&b->ser, name, baud_bps);
     if (st != PORT_OK) {
@@ -71,6 +79,7 @@ port_status_t port_bus_open(port_bus **bus, const char *name, uint32_t baud_bps,
       return st;
     }
     b->sim = false;
+    b->ring = NULL;
   }
   b->in_use = true;
   *bus = b;
@@ -80,7 +89,12 @@ port_status_t port_bus_open(port_bus **bus, const char *name, uint32_t baud_bps,
 void port_bus_close(port_bus *bus)
 {
   if (bus && bus->in_use) {
-    port_serial_close(&bus->ser);
+    if (bus->sim) {
+      port_simlink_close(&bus->ser, bus->ring);
+      bus->ring = NULL;
+    } else {
+      port_serial_close(&bus->ser);
+    }
     bus->in_use = false;
   }
 }
@@ -90,7 +104,7 @@ port_status_t port_bus_flush_input(port_bus *bus)
   if (!bus) {
     return PORT_ERR_ARG;
   }
-  return bus->sim ? port_simlink_flush_input(&bus->ser) : port_serial_flush_input(&bus->ser);
+  return bus->sim ? port_simlink_flush_input(&bus->ser, bus->ring) : port_serial_flush_input(&bus->ser);
 }
 
 port_status_t port_bus_write_until(port_bus *bus, const uint8_t *buf, size_t n, int64_t deadline_ns,
@@ -101,6 +115,9 @@ port_status_t port_bus_write_until(port_bus *bus, const uint8_t *buf, size_t n, 
       *written = 0;
     }
     return PORT_ERR_ARG;
+  }
+  if (bus->ring) {
+    return port_simlink_ring_write_until(&bus->ser, bus->ring, buf, n, deadline_ns, written);
   }
   return port_serial_write_until(&bus->ser, buf, n, deadline_ns, written);
 }
@@ -113,6 +130,10 @@ port_status_t port_bus_read_until(port_bus *bus, uint8_t *buf, size_t cap, size_
       *got = 0;
     }
     return PORT_ERR_ARG;
+  }
+  if (bus->ring) {
+    return port_simlink_ring_read_until(&bus->ser, bus->ring, buf, cap, min, deadline_ns,
+                                        PORT_SIMRING_SPIN_NS_DEFAULT, got);
   }
   return port_serial_read_until(&bus->ser, buf, cap, min, deadline_ns, got);
 }
@@ -138,7 +159,13 @@ void port_bus_describe(const port_bus *bus, char *out, size_t cap)
 {
   if (bus && bus->sim) {
     if (out && cap > 0) {
-      snprintf(out, cap, "simulation link (Unix socket %s, no tty; rate not applicable)", bus->sim_path);
+      if (bus->ring) {
+        snprintf(out, cap, "simulation link (Unix socket %s, bytes in a shared-memory ring, spin %d us; no tty, rate "
+                 "not applicable)", bus->sim_path, PORT_SIMRING_SPIN_NS_DEFAULT / 1000);
+      } else {
+        snprintf(out, cap, "simulation link (Unix socket %s, bytes on the socket; no tty, rate not applicable)",
+                 bus->sim_path);
+      }
     }
   } else if (bus) {
     port_serial_describe(&bus->ser, out, cap);
