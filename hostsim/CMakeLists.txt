@@ -23,11 +23,13 @@ add_library(hostsim_lib STATIC
   src/sim.cpp
   src/render.cpp)
 add_library(jaco::hostsim_lib ALIAS hostsim_lib)
+# The simulation link's shared-memory rings, the same code as jaco-fw's port.
+include(${CMAKE_SOURCE_DIR}/firmware/port/posix/simring.cmake)
 target_include_directories(hostsim_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # -lOSMesa must come before -lGL (docs/ode-osmesa.md): OSMesa is listed first, GLU pulls GL.
 target_link_libraries(hostsim_lib
   PUBLIC Eigen3::Eigen jaco::arm
-  PRIVATE jaco::rs485_proto jaco::lcmtypes PkgConfig::ODE PkgConfig::URDFDOM
+  PRIVATE jaco::rs485_proto jaco::simring jaco::lcmtypes PkgConfig::ODE PkgConfig::URDFDOM
           PkgConfig::OSMESA PkgConfig::GLU PkgConfig::PNG PkgConfig::LCM util)
 target_compile_definitions(hostsim_lib PUBLIC
   JACO_HOSTSIM_SOURCE_MODEL="${JACO_HOSTSIM_MODEL_DIR}/jaco2.urdf")

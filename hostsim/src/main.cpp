@@ -46,6 +46,8 @@ const char kUsage[] =
     "  --lockstep-idle-ms MS    close a partial cycle after the link is idle this long (default 100)\n"
     "  --lockstep-spin-us US    lockstep: poll the pty without sleeping up to US before blocking\n"
     "                           (default 0 = block at once; trades a busy core for wake-up latency)\n"
+    "  --ring-spin-us US        lockstep on the simulation link's shared-memory ring: spin up to US\n"
+    "                           before sleeping on its futex (default 100; 0 = sleep at once)\n"
     "  --duration S             simulated seconds, then exit (default: until SIGINT/SIGTERM;\n"
     "                           lockstep also exits when the client closes the port)\n"
     "  --reply-latency-us N[,N..] reply latency, one value or 9 (0x10..0x18) (default 100)\n"
@@ -196,6 +198,9 @@ int main(int argc, char** argv) {
     } else if (a == "--lockstep-spin-us") {
       if (!val(&v) || !num(v, &d) || d < 0 || d > 100000) return bad("--lockstep-spin-us needs a value in [0, 100000]");
       o.lockstep_spin_us = d;
+    } else if (a == "--ring-spin-us") {
+      if (!val(&v) || !num(v, &d) || d < 0 || d > 2000) return bad("--ring-spin-us needs a value in [0, 2000]");
+      o.ring_spin_us = d;
     } else if (a == "--lockstep-idle-ms") {
       if (!val(&v) || !num(v, &d) || d < 1 || d > 60000) return bad("--lockstep-idle-ms needs a value in [1, 60000]");
       o.lockstep_idle_ms = d;
@@ -341,13 +346,15 @@ int main(int argc, char** argv) {
     const hostsim::SimStats& s = sim.stats();
     std::fprintf(stderr,
                  "jaco-hostsim: t=%.3f s cycles=%llu rx=%llu tx=%llu ignored=%llu dropped=%llu corrupted=%llu "
-                 "skipped=%llu idle_closed=%llu frames=%llu collisions=%llu link_clients=%llu link_refused=%llu\n",
+                 "skipped=%llu idle_closed=%llu frames=%llu collisions=%llu link_clients=%llu link_refused=%llu "
+                 "link_ring_clients=%llu\n",
                  sim.time_s(), static_cast<unsigned long long>(s.cycles), static_cast<unsigned long long>(s.msgs_rx),
                  static_cast<unsigned long long>(s.msgs_tx), static_cast<unsigned long long>(s.msgs_ignored),
                  static_cast<unsigned long long>(s.replies_dropped), static_cast<unsigned long long>(s.bytes_corrupted),
                  static_cast<unsigned long long>(s.bytes_skipped), static_cast<unsigned long long>(s.idle_closed_cycles),
                  static_cast<unsigned long long>(s.frames), static_cast<unsigned long long>(s.bus_collisions),
-                 static_cast<unsigned long long>(s.link_clients), static_cast<unsigned long long>(s.link_refused));
+                 static_cast<unsigned long long>(s.link_clients), static_cast<unsigned long long>(s.link_refused),
+                 static_cast<unsigned long long>(s.link_ring_clients));
   }
   return rc;
 }

@@ -4,6 +4,8 @@
 // render.cpp.
 #include "hostsim/sim.hpp"
 
+#include "jaco/port/posix/simring.h"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <pty.h>
@@ -92,6 +94,12 @@ struct Sim::Impl {
   // link: the pty master, or the connected socket of the simulation link (-1: no client)
   int master = -1;
   int listen_fd = -1;                               // simulation link: the listening socket
+  // Simulation link: the client's shared-memory ring once it passed one (its bytes then go
+  // through the ring, the socket only says when the client is gone), and whether its first
+  // message (a ring, or bytes of the bus) is still to come.
+  port_simring* ring = nullptr;
+  bool hello_pending = false;
+  double next_socket_check = 0;
   std::string slave_path;
   bool symlinked = false, socket_bound = false, client_seen = false;
   double byte_s = 0;
@@ -122,6 +130,7 @@ struct Sim::Impl {
   double t0_wall = 0;
 
   ~Impl() {
+    if (ring) port_simring_detach(ring, PORT_SIMRING_TO_MASTER);
     if (master >= 0) close(master);
     if (listen_fd >= 0) close(listen_fd);
     if (symlinked || socket_bound) unlink(opt.link_path.c_str());
@@ -497,6 +506,14 @@ struct Sim::Impl {
       errno = EPIPE;
       return -1;
     }
+    if (ring) {
+      const size_t w = port_simring_put(ring, PORT_SIMRING_TO_MASTER, static_cast<const uint8_t*>(p), n);
+      if (w == 0 && n > 0) {
+        errno = EAGAIN;
+        return -1;
+      }
+      return static_cast<ssize_t>(w);
+    }
     return opt.link_socket ? ::send(master, p, n, MSG_NOSIGNAL) : ::write(master, p, n);
   }
 
@@ -553,6 +570,7 @@ struct Sim::Impl {
         continue;
       }
       master = fd;
+      hello_pending = true;
       ++stats.link_clients;
     }
   }
@@ -560,6 +578,9 @@ struct Sim::Impl {
   // Simulation link: the client went away. Lockstep ends the run (as on the pty); realtime
   // drops what was queued for it and waits for the next one.
   void drop_client() {
+    if (ring) port_simring_detach(ring, PORT_SIMRING_TO_MASTER);
+    ring = nullptr;
+    hello_pending = false;
     if (master >= 0) close(master);
     master = -1;
     txq.clear();
@@ -629,28 +650,102 @@ struct Sim::Impl {
 
   // Reads what is available; returns false when the client has gone (POLLHUP after use;
   // on the simulation link the end of its stream or a reset).
+  // Bytes of the bus from the client, however they came.
+  void consume_rx(const uint8_t* buf, size_t n, double wall_now) {
+    client_seen = true;
+    last_rx_wall = wall_now;
+    if (opt.mode == SimMode::kLockstep) {
+      decode_bytes(buf, n);
+    } else {
+      for (size_t k = 0; k < n; ++k) {
+        // The bytes came over a line at the configured baud: a byte read now started
+        // now at the earliest and each one follows the one before, so its last bit is
+        // in one byte time later. The decoder copy marks the bytes that complete a
+        // message: the loop wakes for those, not for every byte.
+        rx_last_arrival = std::max(wall_now, rx_last_arrival) + byte_s;
+        rs_msg_t m;
+        const bool completes = rs_stream_push(&rx_ahead, buf[k], &m);
+        rx_bytes.push_back(RxByte{buf[k], completes, rx_last_arrival});
+      }
+    }
+  }
+
+  // Simulation link: the client's first message. With a region (SCM_RIGHTS) and the magic,
+  // its ring carries the bytes from now on and the client hears 'R'; a region it cannot
+  // map closes the client. Without one, what came is bytes of the bus on the socket.
+  // False when the client has gone.
+  bool take_hello(double wall_now) {
+    uint8_t buf[4096];
+    iovec iov{buf, sizeof buf};
+    alignas(cmsghdr) char ctl[CMSG_SPACE(sizeof(int))];
+    msghdr m{};
+    m.msg_iov = &iov;
+    m.msg_iovlen = 1;
+    m.msg_control = ctl;
+    m.msg_controllen = sizeof ctl;
+    const ssize_t n = ::recvmsg(master, &m, MSG_DONTWAIT | MSG_CMSG_CLOEXEC);
+    if (n < 0 && (errno == EAGAIN || errno == EINTR)) return true;
+    int fd = -1;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&m); c; c = CMSG_NXTHDR(&m, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_RIGHTS && c->cmsg_len >= CMSG_LEN(sizeof(int))) {
+        std::memcpy(&fd, CMSG_DATA(c), sizeof fd);
+      }
+    }
+    if (n <= 0) {
+      if (fd >= 0) close(fd);
+      drop_client();
+      return false;
+    }
+    hello_pending = false;
+    if (fd < 0) {
+      consume_rx(buf, static_cast<size_t>(n), wall_now);
+      return true;
+    }
+    const bool hello = n == 8 && std::memcmp(buf, PORT_SIMRING_MAGIC, 8) == 0;
+    ring = hello ? port_simring_attach(fd) : nullptr;
+    close(fd);
+    const char ack = 'R';
+    if (!ring || ::send(master, &ack, 1, MSG_NOSIGNAL) != 1) {
+      drop_client();
+      return false;
+    }
+    ++stats.link_ring_clients;
+    return true;
+  }
+
   bool read_rx(double wall_now, short revents) {
     uint8_t buf[4096];
     if (master < 0) return true;
+    if (opt.link_socket && hello_pending) {
+      if (!(revents & (POLLIN | POLLHUP | POLLERR))) return true;
+      if (!take_hello(wall_now)) return false;
+      if (!ring) return true;
+      revents = 0;
+    }
+    if (ring) {
+      // The socket says only that the client is gone: its end of stream (or a reset).
+      if (revents & (POLLIN | POLLHUP | POLLERR)) {
+        const ssize_t n = ::read(master, buf, sizeof buf);
+        if (n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR)) {
+          drop_client();
+          return false;
+        }
+      }
+      for (;;) {
+        const size_t n = port_simring_get(ring, PORT_SIMRING_TO_SIM, buf, sizeof buf);
+        if (n == 0) break;
+        consume_rx(buf, n, wall_now);
+      }
+      if (port_simring_writer_closed(ring, PORT_SIMRING_TO_SIM)) {
+        drop_client();
+        return false;
+      }
+      return true;
+    }
     while (true) {
       const ssize_t n = ::read(master, buf, sizeof buf);
       if (n > 0) {
-        client_seen = true;
-        last_rx_wall = wall_now;
-        if (opt.mode == SimMode::kLockstep) {
-          decode_bytes(buf, static_cast<size_t>(n));
-        } else {
-          for (ssize_t k = 0; k < n; ++k) {
-            // The bytes came over a line at the configured baud: a byte read now started
-            // now at the earliest and each one follows the one before, so its last bit is
-            // in one byte time later. The decoder copy marks the bytes that complete a
-            // message: the loop wakes for those, not for every byte.
-            rx_last_arrival = std::max(wall_now, rx_last_arrival) + byte_s;
-            rs_msg_t m;
-            const bool completes = rs_stream_push(&rx_ahead, buf[k], &m);
-            rx_bytes.push_back(RxByte{buf[k], completes, rx_last_arrival});
-          }
-        }
+        consume_rx(buf, static_cast<size_t>(n), wall_now);
         // A short read emptied the pty: what comes later is seen by the next poll, so the
         // read that would only return EAGAIN is saved.
         if (static_cast<size_t>(n) < sizeof buf) break;
@@ -796,12 +891,32 @@ int Sim::run() {
     }
     // The link (none yet on the simulation link before a client connects: poll skips a
     // negative fd) and, on the simulation link, the listening socket.
-    pollfd pf[2] = {{I.master, static_cast<short>(POLLIN | (I.tx_blocked ? POLLOUT : 0)), 0},
+    pollfd pf[2] = {{I.master, static_cast<short>(POLLIN | (I.tx_blocked && !I.ring ? POLLOUT : 0)), 0},
                     {I.listen_fd, POLLIN, 0}};
     const nfds_t nfd = I.listen_fd >= 0 ? 2 : 1;
     pollfd& p = pf[0];
     int pr = 0;
-    if (lock && spin_s > 0) {
+    bool ring_ready = false;
+    if (I.ring) {
+      // The shared-memory ring: spin (lockstep), then sleep on its futex up to the timeout;
+      // the sockets are looked at without waiting every 10 ms (a client gone without
+      // closing its ring, another one knocking). A full ring is retried every ms.
+      const double lim = std::min(timeout_s, I.tx_blocked ? 0.001 : 0.01);
+      const int64_t now_ns = port_simring_now_ns();
+      const int64_t spin_ns = lock ? static_cast<int64_t>(std::max(0.0, I.opt.ring_spin_us) * 1e3) : 0;
+      const port_simring_wait_t w = port_simring_wait(I.ring, PORT_SIMRING_TO_SIM, now_ns + spin_ns,
+                                                      now_ns + static_cast<int64_t>(lim * 1e9));
+      ring_ready = w != PORT_SIMRING_TIMEOUT;  // bytes, or a closed end to read
+      wall = mono_s();
+      if (wall >= I.next_socket_check) {
+        I.next_socket_check = wall + 0.01;
+        const timespec zero{0, 0};
+        pr = ppoll(pf, nfd, &zero, nullptr);
+      }
+      if (I.tx_blocked && port_simring_readable(I.ring, PORT_SIMRING_TO_MASTER) < PORT_SIMRING_BYTES) {
+        I.tx_blocked = false;
+      }
+    } else if (lock && spin_s > 0) {
       // Opt-in busy poll: the client's next bytes usually come within tens of us, and a
       // zero-timeout poll sees them without the sleep and wake-up a blocking ppoll costs.
       // The pty hands bytes over in a kernel worker: yielding between polls lets it run on
@@ -815,7 +930,7 @@ int Sim::run() {
       } while (pr == 0 && !stop_.load(std::memory_order_relaxed) && mono_s() < spin_end);
       if (pr == 0) timeout_s = std::max(0.0, timeout_s - (mono_s() - wall));
     }
-    if (pr == 0) {
+    if (pr == 0 && !I.ring) {
       timespec ts{static_cast<time_t>(timeout_s), static_cast<long>((timeout_s - std::floor(timeout_s)) * 1e9)};
       pr = ppoll(pf, nfd, &ts, nullptr);
     }
@@ -825,10 +940,10 @@ int Sim::run() {
     }
     wall = mono_s();
     if (pr > 0 && (pf[1].revents & POLLIN)) I.accept_client();
-    if (pr > 0 && p.fd >= 0 && I.opt.link_socket) {
+    if ((pr > 0 && p.fd >= 0 && I.opt.link_socket) || ring_ready) {
       // Simulation link: no permanent hang-up to nap on; the end of the stream is read.
-      if (p.revents & POLLOUT) I.tx_blocked = false;
-      if (!I.read_rx(wall, p.revents) && lock) break;  // the client closed the link
+      if (pr > 0 && (p.revents & POLLOUT)) I.tx_blocked = false;
+      if (!I.read_rx(wall, pr > 0 ? p.revents : 0) && lock) break;  // the client closed the link
     } else if (pr > 0 && !I.opt.link_socket) {
       if (p.revents & (POLLOUT | POLLHUP)) I.tx_blocked = false;
       if (!lock && (p.revents & POLLHUP)) I.txq.clear();  // no reader for them

@@ -33,10 +33,16 @@ enum class Duplex { kHalf, kFull };
 struct SimOptions {
   std::string link_path;                  ///< symlink to the pty slave (required unless no_link)
   /// The simulation link instead of the pty: listen on a Unix stream socket at link_path
-  /// (`--link sim:PATH`; jaco-fw `--device sim:PATH`). Same bytes, framing and lockstep
-  /// rules; realtime byte timing works as on the pty. One client at a time (a second one
-  /// is accepted and closed at once); the path must not exist and is removed at exit.
+  /// (`--link sim:PATH`; jaco-fw `--device sim:PATH` or `simsock:PATH`). Same bytes, framing
+  /// and lockstep rules; realtime byte timing works as on the pty. A client that passes a
+  /// shared-memory region first (jaco/port/posix/simring.h: jaco-fw's `sim:`) has its bytes
+  /// carried by the region's rings, any other by the socket itself. One client at a time (a
+  /// second one is accepted and closed at once); the path must not exist and is removed at
+  /// exit.
   bool link_socket = false;
+  /// Lockstep on the shared-memory ring: spin on it for up to this long before sleeping on
+  /// its futex (a busy core for a wake-up saved per cycle); 0 = sleep at once.
+  double ring_spin_us = 100;
   bool no_link = false;                   ///< tests/benchmarks: no pty, feed bytes directly
   int framing = 0;                        ///< rs_framing_t
   uint32_t baud = 3000000;                ///< 8N1: 10 bits per byte
@@ -89,6 +95,8 @@ struct SimStats {
   uint64_t bus_collisions = 0;
   /// Simulation link: clients accepted, and those closed at once because one was connected.
   uint64_t link_clients = 0, link_refused = 0;
+  /// Simulation link: clients whose bytes went through the shared-memory ring.
+  uint64_t link_ring_clients = 0;
   double render_ms_total = 0;
   uint64_t frames = 0;
 };
