@@ -122,7 +122,9 @@ static port_status_t hand_over_ring(port_serial_t *s, int fd, port_simring **rin
   close(mfd); /* the simulator holds its own copy, the mapping stays */
   port_status_t st = PORT_OK;
   if (w != (ssize_t)sizeof hello) {
-    s->last_errno = w < 0 ? send_errno : EIO;
+    /* A simulator that closed the link at once (it has another master)
+     * reads as a refusal, however early it closed. */
+    s->last_errno = w < 0 ? (send_errno == EPIPE ? ECONNRESET : send_errno) : EIO;
     st = PORT_ERR_OPEN;
   } else {
     const int64_t until = port_simring_now_ns() + PORT_SIMLINK_HELLO_TIMEOUT_NS;
@@ -250,8 +252,10 @@ port_status_t port_simlink_flush_input(port_serial_t *s, port_simring *ring)
 
 /* The ring's peer check, made only when a wait ran out: the simulator never
  * writes to the socket after its 'R', so anything readable there is its end
- * of stream (or a reset): it is gone. */
-static bool simulator_gone(port_serial_t *s)
+ * of stream (or a reset): it is gone, and the ring is marked so, so that every
+ * later read and write says PORT_ERR_CLOSED at once (as a pty's EIO does)
+ * instead of waiting out its deadline first. */
+static bool simulator_gone(port_serial_t *s, port_simring *ring)
 {
   struct pollfd p = {s->fd, POLLIN, 0};
   const struct timespec zero = {0, 0};
@@ -262,6 +266,7 @@ static bool simulator_gone(port_serial_t *s)
   const ssize_t r = read(s->fd, &b, 1);
   if (r == 0 || (r < 0 && errno != EAGAIN && errno != EINTR)) {
     s->last_errno = r == 0 ? ECONNRESET : errno;
+    port_simring_mark_writer_gone(ring, PORT_SIMRING_TO_MASTER);
     return true;
   }
   return false;
@@ -292,7 +297,7 @@ port_status_t port_simlink_ring_write_until(port_serial_t *s, port_simring *ring
       continue;
     }
     if (!port_simring_wait_room(ring, PORT_SIMRING_TO_SIM, deadline_ns)) {
-      if (simulator_gone(s)) {
+      if (simulator_gone(s, ring)) {
         s->counters.io_errors++;
         st = PORT_ERR_CLOSED;
       } else {
@@ -328,12 +333,14 @@ port_status_t port_simlink_ring_read_until(port_serial_t *s, port_simring *ring,
     if (done >= min || done == cap) {
       break;
     }
-    const int64_t spin_until = port_simring_now_ns() + spin_ns;
-    const port_simring_wait_t w = port_simring_wait(ring, PORT_SIMRING_TO_MASTER, spin_until, deadline_ns);
+    const int64_t now = port_simring_now_ns();
+    const port_simring_wait_t w = port_simring_wait(ring, PORT_SIMRING_TO_MASTER, now + spin_ns, deadline_ns);
     if (w == PORT_SIMRING_READY) {
       continue;
     }
-    if (w == PORT_SIMRING_CLOSED || simulator_gone(s)) {
+    /* A read that only looked (its deadline already past: the bus master's
+     * drain) does not ask the socket; one that waited in vain does. */
+    if (w == PORT_SIMRING_CLOSED || (deadline_ns > now && simulator_gone(s, ring))) {
       if (w == PORT_SIMRING_CLOSED) {
         s->last_errno = ECONNRESET;
       }

@@ -4,6 +4,7 @@
 #include "jaco/port/posix/simring.h"
 
 #include <errno.h>
+#include <sched.h>
 #include <linux/futex.h>
 #include <stdatomic.h>
 #include <string.h>
@@ -150,6 +151,11 @@ size_t port_simring_readable(const port_simring *r, int dir)
   return (size_t)(uint32_t)(h - t);
 }
 
+void port_simring_mark_writer_gone(port_simring *r, int dir)
+{
+  atomic_store(&r->ctl[dir & 1].closed, 1u);
+}
+
 bool port_simring_writer_closed(const port_simring *r, int dir)
 {
   return atomic_load(&r->ctl[dir & 1].closed) != 0u;
@@ -207,13 +213,23 @@ port_simring_wait_t port_simring_wait(port_simring *r, int dir, int64_t spin_unt
   if (spin_until_ns > deadline_ns) {
     spin_until_ns = deadline_ns;
   }
-  /* The spin: reads of a shared line only, a clock read every 64 turns. */
+  /* The spin: reads of a shared line only; every 64 turns (a few us) a clock
+   * read and a sched_yield. The yield matters: when the scheduler put both ends
+   * on one core, a pure spin would burn its whole time slice while the other
+   * end, the one that has to write, waits for that core (measured: the rate
+   * falls to a sixth); with it the writer runs at once. With a core each it
+   * costs a system call that returns at once. */
   for (unsigned k = 0;; k++) {
     if (atomic_load_explicit(&c->head, memory_order_acquire) != t) {
       return PORT_SIMRING_READY;
     }
-    if ((k & 63u) == 0u && port_simring_now_ns() >= spin_until_ns) {
-      break;
+    if ((k & 63u) == 0u) {
+      if (port_simring_now_ns() >= spin_until_ns) {
+        break;
+      }
+      if (k > 0u) {
+        (void)sched_yield();
+      }
     }
     cpu_relax();
   }

@@ -10,8 +10,9 @@
  * consumer's "sleeping" word sit on cache lines of their own, so the two ends
  * never write the same line.
  *
- * Waiting: a reader spins on the head up to a bound it is given (no system
- * call: on two free cores the other end's bytes are seen within a microsecond),
+ * Waiting: a reader spins on the head up to a bound it is given (on two free
+ * cores the other end's bytes are seen within a microsecond; a sched_yield
+ * every few microseconds hands the core over when both ends share one),
  * then announces that it sleeps and sleeps on the head word with FUTEX_WAIT
  * up to its absolute deadline (CLOCK_MONOTONIC). A writer makes a FUTEX_WAKE
  * call only when the reader announced it sleeps (a seq_cst fence on both sides
@@ -89,7 +90,12 @@ size_t port_simring_get(port_simring *r, int dir, uint8_t *buf, size_t cap);
  * a sleeping reader; returns how many. */
 size_t port_simring_put(port_simring *r, int dir, const uint8_t *buf, size_t n);
 
-/* True when the writer of ring dir closed its end. */
+/* Sets the closed word of ring dir on behalf of its writer, one found dead
+ * (its socket ended without it closing): every later wait on the ring, and
+ * the check below, then see it at once. */
+void port_simring_mark_writer_gone(port_simring *r, int dir);
+
+/* True when the writer of ring dir closed its end (or was marked gone). */
 bool port_simring_writer_closed(const port_simring *r, int dir);
 
 /* Waits for bytes in ring dir: spins until spin_until_ns, then sleeps on the
