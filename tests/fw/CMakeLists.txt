@@ -37,6 +37,8 @@ endif()
 
 if(TARGET jaco-fw AND TARGET jaco-hostsim)
   add_library(fw_rt_probe MODULE rt_probe_shim.c)
+  # The ring's magic and futex word offsets (simring.h): its futex calls are the bus's.
+  target_include_directories(fw_rt_probe PRIVATE ${CMAKE_SOURCE_DIR}/firmware/port/posix/include)
   target_link_libraries(fw_rt_probe PRIVATE ${CMAKE_DL_LIBS})
   set_target_properties(fw_rt_probe PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   jaco_warnings(fw_rt_probe)

@@ -152,6 +152,15 @@ void Hostsim::terminate()
   }
 }
 
+void Hostsim::kill_now(int sig)
+{
+  if (pid_ > 0) {
+    kill(pid_, sig);
+    wait_exit(pid_, 10.0);
+    pid_ = -1;
+  }
+}
+
 FwRun run_fw(const TempDir &dir, const std::string &link, const std::vector<std::string> &extra,
              const std::vector<std::string> &env, double timeout_s)
 {

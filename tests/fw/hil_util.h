@@ -41,11 +41,15 @@ class Hostsim {
   bool up() const { return up_; }
   // What jaco-fw --device takes: the pty symlink or "sim:PATH".
   std::string link() const { return sim_link_ ? "sim:" + dir_.file("sim.sock") : dir_.file("tty"); }
+  // The simulation link with its bytes on the socket itself (no shared ring).
+  std::string socket_link() const { return "simsock:" + dir_.file("sim.sock"); }
   std::string record() const { return dir_.file("record.jsonl"); }
   std::string truth() const { return dir_.file("truth.lcmlog"); }
   // Waits for the simulator to exit (lockstep: it exits when jaco-fw closes the port).
   int finish(double timeout_s = 30.0);
   void terminate();
+  // Sends sig (SIGKILL: the simulator dies without closing anything) and reaps it.
+  void kill_now(int sig);
 
  private:
   const TempDir &dir_;

@@ -2,7 +2,15 @@
  * "jaco-fw-cycle" (jaco-fw names its cycle thread so from the end of start-up
  * to the end of the stop), every call to the allocator, to pthread locks and
  * waits, and to blocking or stdio calls; and, separately, the calls the cycle
- * is allowed: read/write (bus), ppoll (bus deadline), clock_nanosleep (period).
+ * is allowed: read/write (bus), ppoll (bus deadline), clock_nanosleep (period),
+ * and on the simulation link's shared-memory ring (jaco/port/posix/simring.h)
+ * its bus wait: a futex call on one of the ring's control words (recognised by
+ * the ring's magic at the start of the word's page and the word's offset) and
+ * the sched_yield of its bounded spin. A futex call anywhere else (a lock's
+ * word, a condition variable's) and any other syscall() are counted as
+ * forbidden; so is every pthread lock call whether it contends or not.
+ * clock_gettime calls are counted too: over the ring they are the sign that
+ * the probe saw the cycle thread (its bus I/O makes no read/write calls).
  * Writes "name count" lines to $JACO_RT_PROBE_OUT at exit.
  * Test-only code: never linked into the product. */
 #define _GNU_SOURCE
@@ -21,8 +29,11 @@
 #include <sys/prctl.h>
 #include <sys/select.h>
 #include <sys/socket.h>
+#include <sys/syscall.h>
 #include <time.h>
 #include <unistd.h>
+
+#include "jaco/port/posix/simring.h"
 
 extern void *__libc_malloc(size_t);
 extern void __libc_free(void *);
@@ -34,14 +45,16 @@ enum {
   C_MALLOC, C_CALLOC, C_REALLOC, C_FREE, C_MEMALIGN,
   C_MUTEX_LOCK, C_MUTEX_TRYLOCK, C_COND_WAIT, C_SEM_WAIT,
   C_OPEN, C_CLOSE, C_STDIO, C_SLEEP_OTHER, C_POLL_OTHER, C_SOCKET_IO,
-  C_BUS_READ, C_BUS_WRITE, C_BUS_PPOLL, C_PERIOD_SLEEP,
+  C_FUTEX_OTHER, C_SYSCALL_OTHER,
+  C_BUS_READ, C_BUS_WRITE, C_BUS_PPOLL, C_PERIOD_SLEEP, C_BUS_FUTEX, C_BUS_YIELD, C_CLOCK,
   C_N
 };
 static const char *const k_names[C_N] = {
   "malloc", "calloc", "realloc", "free", "memalign",
   "pthread_mutex_lock", "pthread_mutex_trylock", "pthread_cond_wait", "sem_wait",
   "open", "close", "stdio", "sleep_other", "poll_other", "socket_io",
-  "bus_read", "bus_write", "bus_ppoll", "period_sleep"};
+  "futex_other", "syscall_other",
+  "bus_read", "bus_write", "bus_ppoll", "period_sleep", "bus_futex", "bus_yield", "clock"};
 static _Atomic unsigned long g_count[C_N];
 
 static int on_cycle_thread(void)
@@ -145,6 +158,49 @@ ssize_t read(int fd, void *b, size_t n) { count(C_BUS_READ); REAL(ssize_t, read,
 ssize_t write(int fd, const void *b, size_t n) { count(C_BUS_WRITE); REAL(ssize_t, write, (int, const void *, size_t)); return real_write(fd, b, n); }
 ssize_t send(int s, const void *b, size_t n, int f) { count(C_SOCKET_IO); REAL(ssize_t, send, (int, const void *, size_t, int)); return real_send(s, b, n, f); }
 ssize_t recv(int s, void *b, size_t n, int f) { count(C_SOCKET_IO); REAL(ssize_t, recv, (int, void *, size_t, int)); return real_recv(s, b, n, f); }
+
+/* ---- the simulation link's ring: futex words and the spin's yield ---- */
+
+/* True when a is one of the ring's control words: the page it is in starts
+ * with the ring's magic and a sits at a head, tail, sleeping or closed word
+ * (PORT_SIMRING_HEAD_OFFSET(dir) + 64 k, k < 4). */
+static int is_ring_word(const void *a)
+{
+  const uintptr_t u = (uintptr_t)a;
+  const uintptr_t page = u & ~(uintptr_t)4095u;
+  if (memcmp((const void *)page, PORT_SIMRING_MAGIC, 8) != 0) {
+    return 0;
+  }
+  const uintptr_t off = u - page;
+  for (unsigned dir = 0; dir < 2u; dir++) {
+    const uintptr_t h = PORT_SIMRING_HEAD_OFFSET(dir);
+    if (off >= h && off < h + 256u && (off - h) % 64u == 0u) {
+      return 1;
+    }
+  }
+  return 0;
+}
+
+long syscall(long n, ...)
+{
+  va_list ap;
+  va_start(ap, n);
+  long a[6];
+  for (int i = 0; i < 6; i++) {
+    a[i] = va_arg(ap, long);
+  }
+  va_end(ap);
+  if (n == SYS_futex) {
+    count(is_ring_word((const void *)a[0]) ? C_BUS_FUTEX : C_FUTEX_OTHER);
+  } else {
+    count(C_SYSCALL_OTHER);
+  }
+  REAL(long, syscall, (long, ...));
+  return real_syscall(n, a[0], a[1], a[2], a[3], a[4], a[5]);
+}
+
+int sched_yield(void) { count(C_BUS_YIELD); REAL(int, sched_yield, (void)); return real_sched_yield(); }
+int clock_gettime(clockid_t c, struct timespec *ts) { count(C_CLOCK); REAL(int, clock_gettime, (clockid_t, struct timespec *)); return real_clock_gettime(c, ts); }
 
 __attribute__((destructor)) static void report(void)
 {

@@ -646,38 +646,74 @@ TEST(FwHil, MissingDeviceExit3)
 
 // ---------------------------------------------------------------- simulation link
 
-// A short job over the simulation link (--device sim:PATH, hostsim --link sim:PATH):
-// start-up, the sinusoid, the stop, SAFE, every actuator back in position mode and
-// the bus within the limits; hostsim ends with the client and removes its socket.
-// And the link carries the same bytes as the pty: hostsim's command record of the
-// same lockstep job over the pty is identical.
+// A short job over the simulation link (--device sim:PATH: the shared-memory
+// ring; simsock:PATH: the bytes on the socket; hostsim --link sim:PATH serves
+// both): start-up, the sinusoid, the stop, SAFE, every actuator back in
+// position mode and the bus within the limits; hostsim ends with the client
+// and removes its socket. And both carry the same bytes as the pty: hostsim's
+// command record of the same lockstep job is identical over the three.
 TEST(FwHil, SimLinkJobEndsSafeWithThePtysBytes)
 {
-  std::string record[2];
-  for (int sim = 0; sim < 2; sim++) {
+  const char *const kind[3] = {"pty", "sim (ring)", "simsock"};
+  std::string record[3];
+  for (int k = 0; k < 3; k++) {
     TempDir d;
-    Hostsim hs(d, kIdealArm, "lockstep", sim == 1);
-    ASSERT_TRUE(hs.up());
-    FwRun r = run_fw(d, hs.link(), {"--trajectory", "sinusoid", "--duration", "2"});
+    Hostsim hs(d, kIdealArm, "lockstep", k > 0);
+    ASSERT_TRUE(hs.up()) << kind[k];
+    FwRun r = run_fw(d, k == 2 ? hs.socket_link() : hs.link(), {"--trajectory", "sinusoid", "--duration", "2"});
     if (r.rc != 0) hs.terminate();
-    ASSERT_EQ(r.rc, 0) << context(r);
-    EXPECT_EQ(hs.finish(), 0);
-    if (sim) {
-      EXPECT_NE(r.err.find("simulation link (Unix socket " + d.file("sim.sock")), std::string::npos) << r.err;
+    ASSERT_EQ(r.rc, 0) << kind[k] << "\n" << context(r);
+    EXPECT_EQ(hs.finish(), 0) << kind[k];
+    if (k > 0) {
+      const std::string how = k == 1 ? "bytes in a shared-memory ring" : "bytes on the socket";
+      EXPECT_NE(r.err.find("simulation link (Unix socket " + d.file("sim.sock") + ", " + how), std::string::npos)
+          << r.err;
       EXPECT_FALSE(wait_for_path(d.file("sim.sock"), 0.01)) << "hostsim left its socket behind";
     }
     Summary s = parse_summary(r.out);
     ASSERT_TRUE(s.ok) << r.out;
-    EXPECT_EQ(s.final_state, "SAFE");
-    for (int j = 0; j < 6; j++) EXPECT_EQ(s.missing[j], 0) << "joint " << j + 1;
+    EXPECT_EQ(s.final_state, "SAFE") << kind[k];
+    for (int j = 0; j < 6; j++) EXPECT_EQ(s.missing[j], 0) << kind[k] << " joint " << j + 1;
     RecordCheck rc = check_record(hs.record(), default_tau_max(), default_tau_rate());
-    EXPECT_GE(rc.torque_cmds, 6u * 900u);
-    EXPECT_EQ(rc.violations, 0u) << rc.first_violation;
+    EXPECT_GE(rc.torque_cmds, 6u * 900u) << kind[k];
+    EXPECT_EQ(rc.violations, 0u) << kind[k] << ": " << rc.first_violation;
     expect_all_position_mode(hs);
-    record[sim] = read_text(hs.record());
+    record[k] = read_text(hs.record());
   }
   EXPECT_FALSE(record[0].empty());
-  EXPECT_TRUE(record[0] == record[1]) << "the simulation link changed what reached the actuators";
+  EXPECT_TRUE(record[0] == record[1]) << "the ring changed what reached the actuators";
+  EXPECT_TRUE(record[0] == record[2]) << "the socket changed what reached the actuators";
+}
+
+// The simulator dies in the middle of a job over the ring (SIGKILL: nothing
+// closed, nothing said): jaco-fw's next read that runs out of time finds the
+// socket's end of stream (PORT_ERR_CLOSED), the cycle faults with BUS_IO at
+// once and the run ends (exit 1), within a few cycles, not a hang.
+TEST(FwHil, SimLinkSimulatorThatDiesEndsTheRunWithABusFault)
+{
+  TempDir d;
+  Hostsim hs(d, kIdealArm, "lockstep", true);
+  ASSERT_TRUE(hs.up());
+  std::chrono::steady_clock::time_point killed;
+  std::thread killer([&] {
+    // Into the sinusoid (lockstep runs far faster than real time).
+    wait_for_text(d.file("fw.err"), "RUNNING", 20.0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    hs.kill_now(SIGKILL);
+    killed = std::chrono::steady_clock::now();
+  });
+  FwRun r = run_fw(d, hs.link(), {"--trajectory", "sinusoid", "--duration", "600"}, {}, 60.0);
+  const auto ended = std::chrono::steady_clock::now();
+  killer.join();
+  EXPECT_EQ(r.rc, 1) << context(r);
+  // Its stop sequence meets a closed bus at once, read after read (not one
+  // reply timeout each).
+  EXPECT_LT(std::chrono::duration<double>(ended - killed).count(), 5.0);
+  Summary s = parse_summary(r.out);
+  ASSERT_TRUE(s.ok) << r.out;
+  EXPECT_EQ(s.final_state, "FAULT");
+  EXPECT_NE(r.out.find("BUS_IO"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("RUNNING -> FAULT (BUS_IO)"), std::string::npos) << r.err;
 }
 
 // Bad simulation link names: no path is a usage error (exit 2), a path nobody
@@ -692,6 +728,13 @@ TEST(FwHil, SimLinkBadNamesExit2Or3)
   r = run_fw(d, nobody, {});
   EXPECT_EQ(r.rc, 3) << context(r);
   EXPECT_NE(r.err.find("cannot open " + nobody + " (option --device)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("nobody listens there"), std::string::npos) << r.err;
+  r = run_fw(d, "simsock:", {});
+  EXPECT_EQ(r.rc, 2) << context(r);
+  EXPECT_NE(r.err.find("'simsock:' needs a socket path"), std::string::npos) << r.err;
+  const std::string nobody_sock = "simsock:" + d.file("nobody.sock");
+  r = run_fw(d, nobody_sock, {});
+  EXPECT_EQ(r.rc, 3) << context(r);
   EXPECT_NE(r.err.find("nobody listens there"), std::string::npos) << r.err;
 }
 
