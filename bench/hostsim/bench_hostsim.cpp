@@ -4,11 +4,14 @@
 //  3. lockstep over the pty with a client thread, the way the firmware drives it (target
 //     >= 50x real time): blocking poll, then busy poll (--lockstep-spin-us) on both ends
 //     for comparison
-//  4. side by side, in one run: ROUNDS rounds of [in-process, pty, simulation link (--link
-//     sim:PATH, a Unix socket), simulation link with both ends busy-polling], each with the
-//     same client work per cycle (encode 6 x 0x14, decode 18 replies), so only the link
-//     differs; per-round rates, their medians and the median of the per-round ratios link /
-//     in-process (target for the simulation link: >= 0.80)
+//  4. side by side, in one run: ROUNDS rounds of [in-process, pty, the simulation link's
+//     socket (jaco-fw's simsock:PATH), the socket with both ends busy-polling, the
+//     simulation link's shared-memory ring (jaco-fw's sim:PATH, through jaco-fw's own port
+//     code) with both ends spinning up to US before their futex sleep, the ring with no
+//     spin (a futex wake-up each way)], each with the same client work per cycle (encode
+//     6 x 0x14, decode 18 replies), so only the link differs; per-round rates, their
+//     medians and the median of the per-round ratios link / in-process (target for the
+//     simulation link: >= 0.80)
 //  5. OSMesa render time per frame and PNG write time
 // Usage: bench_hostsim [simulated_seconds (default 10) [lockstep_spin_us (default 200)
 //                      [rounds (default 5)]]]
@@ -23,6 +26,7 @@
 
 #include "../../tests/hostsim/client.hpp"
 #include "hostsim/render.hpp"
+#include "jaco/port/posix/simlink.h"
 
 using namespace hstest;
 using Clock = std::chrono::steady_clock;
@@ -42,6 +46,16 @@ std::vector<rs_msg_t> round14() {
   std::vector<rs_msg_t> v;
   for (uint8_t a = RS_ADDR_JOINT_FIRST; a <= RS_ADDR_JOINT_LAST; ++a) v.push_back(pos_torque(a, 0.0f, 0.0f));
   return v;
+}
+
+// The 1, 5 and 15 minute load averages: the numbers mean little without them on a shared
+// machine.
+std::string loadavg() {
+  double l[3] = {0, 0, 0};
+  if (getloadavg(l, 3) != 3) return "?";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.2f %.2f %.2f", l[0], l[1], l[2]);
+  return b;
 }
 
 double median(std::vector<double> v) {
@@ -135,6 +149,67 @@ Rate over_link(int cycles, double sim_s, bool socket, double sim_spin_us, double
   }
   const double w = secs(t0, Clock::now()), cpu = cpu_s() - c0;
   c.close_port();
+  run.stop();
+  r.ok = r.replies == static_cast<size_t>(18 * cycles);
+  r.us_per_cycle = 1e6 * w / cycles;
+  r.rtf_wall = sim_s / w;
+  r.rtf_cpu = sim_s / cpu;
+  return r;
+}
+
+// Lockstep over the simulation link's shared-memory ring, the client being jaco-fw's port
+// (port_simlink_open "sim:PATH", its ring read and write); both ends spin up to spin_us
+// (0: each sleeps on the futex at once).
+Rate over_ring(int cycles, double sim_s, double spin_us) {
+  Rate r;
+  hostsim::SimOptions o;
+  o.mode = hostsim::SimMode::kLockstep;
+  o.link_socket = true;
+  o.ring_spin_us = spin_us;
+  SimRunner run(o);
+  std::string err;
+  if (!run.start(&err)) {
+    std::fprintf(stderr, "%s\n", err.c_str());
+    return r;
+  }
+  const std::string name = run.link();
+  port_serial_t ser;
+  port_simring* ring = nullptr;
+  port_status_t st = PORT_ERR_OPEN;
+  for (int k = 0; k < 500 && st != PORT_OK; ++k) {  // the listener may not be up yet
+    st = port_simlink_open(&ser, name.c_str(), &ring);
+    if (st != PORT_OK) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  if (st != PORT_OK || !ring) {
+    std::fprintf(stderr, "cannot open %s: %s\n", name.c_str(), port_status_str(st));
+    return r;
+  }
+  const int64_t spin_ns = static_cast<int64_t>(spin_us * 1e3);
+  rs_stream_t rx;
+  rs_stream_init(&rx, RS_FRAMING_RAW);
+  const auto t0 = Clock::now();
+  const double c0 = cpu_s();
+  for (int k = 0; k < cycles; ++k) {
+    uint8_t out[6 * RS_FRAME_MAX];
+    size_t len = 0;
+    for (const rs_msg_t& m : round14()) {
+      size_t n = 0;
+      rs_frame_encode(RS_FRAMING_RAW, &m, out + len, sizeof out - len, &n);
+      len += n;
+    }
+    size_t n = 0;
+    if (port_simlink_ring_write_until(&ser, ring, out, len, port_simring_now_ns() + 1000000000, &n) != PORT_OK) break;
+    uint8_t in[18 * RS_MSG_SIZE];
+    size_t got = 0;
+    port_simlink_ring_read_until(&ser, ring, in, sizeof in, sizeof in, port_simring_now_ns() + 1000000000, spin_ns,
+                                 &got);
+    for (size_t b = 0; b < got; ++b) {
+      rs_msg_t m;
+      if (rs_stream_push(&rx, in[b], &m)) ++r.replies;
+    }
+  }
+  const double w = secs(t0, Clock::now()), cpu = cpu_s() - c0;
+  port_simlink_close(&ser, ring);
   run.stop();
   r.ok = r.replies == static_cast<size_t>(18 * cycles);
   r.us_per_cycle = 1e6 * w / cycles;
@@ -238,22 +313,27 @@ int main(int argc, char** argv) {
   {  // 4. side by side: the links against in-process, round after round
     struct Case {
       const char* name;
-      bool inproc, socket;
+      bool inproc, socket, ring;
       double sim_spin, client_spin;
       std::vector<double> wall, cpu, ratio_wall, ratio_cpu;
     };
-    std::vector<Case> cs = {{"in-process", true, false, 0, 0, {}, {}, {}, {}},
-                            {"pty", false, false, 0, 0, {}, {}, {}, {}},
-                            {"sim link", false, true, 0, 0, {}, {}, {}, {}},
-                            {"sim link, both spin", false, true, spin_us, spin_us, {}, {}, {}, {}}};
-    std::printf("side by side        : %d rounds of %.1f simulated s each, in turn: in-process, pty, sim link, "
-                "sim link with both ends busy-polling %.0f us; same client work per cycle\n", rounds, sim_s, spin_us);
+    std::vector<Case> cs = {{"in-process", true, false, false, 0, 0, {}, {}, {}, {}},
+                            {"pty", false, false, false, 0, 0, {}, {}, {}, {}},
+                            {"socket", false, true, false, 0, 0, {}, {}, {}, {}},
+                            {"socket, both spin", false, true, false, spin_us, spin_us, {}, {}, {}, {}},
+                            {"ring, both spin", false, true, true, spin_us, spin_us, {}, {}, {}, {}},
+                            {"ring, no spin", false, true, true, 0, 0, {}, {}, {}, {}}};
+    std::printf("side by side        : %d rounds of %.1f simulated s each, in turn: in-process, pty, socket "
+                "(simsock:), socket with both ends busy-polling %.0f us, ring (sim:) with both ends spinning "
+                "%.0f us, ring without spinning; same client work per cycle; load %s\n",
+                rounds, sim_s, spin_us, spin_us, loadavg().c_str());
     bool all_ok = true;
     for (int k = 0; k < rounds; ++k) {
       double base_wall = 0, base_cpu = 0;
       std::printf("  round %d          :", k + 1);
       for (Case& c : cs) {
         const Rate r = c.inproc ? inproc_with_client_work(cycles, sim_s)
+                       : c.ring ? over_ring(cycles, sim_s, c.sim_spin)
                                 : over_link(cycles, sim_s, c.socket, c.sim_spin, c.client_spin);
         all_ok = all_ok && r.ok;
         if (c.inproc) {
@@ -277,9 +357,10 @@ int main(int argc, char** argv) {
                   *std::min_element(c.ratio_wall.begin(), c.ratio_wall.end()),
                   *std::max_element(c.ratio_wall.begin(), c.ratio_wall.end()), median(c.ratio_cpu));
     }
-    std::printf("  sim link / in-process, median of the rounds: %.2f wall blocking, %.2f both spinning "
-                "(target >= 0.80); pty: %.2f\n",
-                median(cs[2].ratio_wall), median(cs[3].ratio_wall), median(cs[1].ratio_wall));
+    std::printf("  / in-process, median of the rounds: ring %.2f both spinning, %.2f no spin (target for the "
+                "simulation link, sim:, >= 0.80: %s); socket %.2f blocking, %.2f both spinning; pty %.2f; load %s\n",
+                median(cs[4].ratio_wall), median(cs[5].ratio_wall), median(cs[4].ratio_wall) >= 0.80 ? "met" : "NOT met",
+                median(cs[2].ratio_wall), median(cs[3].ratio_wall), median(cs[1].ratio_wall), loadavg().c_str());
     if (!all_ok) {
       std::fprintf(stderr, "side by side: replies missing\n");
       return 1;
