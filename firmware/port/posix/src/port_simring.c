@@ -213,17 +213,19 @@ port_simring_wait_t port_simring_wait(port_simring *r, int dir, int64_t spin_unt
   if (spin_until_ns > deadline_ns) {
     spin_until_ns = deadline_ns;
   }
-  /* The spin: reads of a shared line only; every 64 turns (a few us) a clock
-   * read and a sched_yield. The yield matters: when the scheduler put both ends
-   * on one core, a pure spin would burn its whole time slice while the other
-   * end, the one that has to write, waits for that core (measured: the rate
-   * falls to a sixth); with it the writer runs at once. With a core each it
-   * costs a system call that returns at once. */
+  /* The spin: reads of a shared line only; every 8 turns (well under a
+   * microsecond) a clock read and a sched_yield. The yield matters: when the
+   * scheduler put both ends on one core, a pure spin would burn its whole time
+   * slice while the other end, the one that has to write, waits for that core
+   * (measured: the rate falls to a sixth); with it the writer runs at once.
+   * With a core each it is a system call that returns at once (every 8 turns
+   * measured a little faster than every 64 with one core free, the same with
+   * two). */
   for (unsigned k = 0;; k++) {
     if (atomic_load_explicit(&c->head, memory_order_acquire) != t) {
       return PORT_SIMRING_READY;
     }
-    if ((k & 63u) == 0u) {
+    if ((k & 7u) == 0u) {
       if (port_simring_now_ns() >= spin_until_ns) {
         break;
       }
