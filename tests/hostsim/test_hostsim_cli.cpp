@@ -95,7 +95,7 @@ TEST(HostsimCli, HelpListsTheOptionsAndBadArgumentsExitTwo) {
   EXPECT_EQ(run({"--help"}, &out, &err), 0);
   for (const char* opt : {"--link", "--framing", "--baud", "--mode", "--model", "--payload", "--initial-angles",
                           "--duration", "--lcm-url", "--fault drop:rate=", "--snapshot", "--frames", "--record",
-                          "--lockstep-spin-us"})
+                          "--lockstep-spin-us", "--ring-spin-us"})
     EXPECT_NE(out.find(opt), std::string::npos) << opt;
   const std::vector<std::vector<std::string>> bad = {
       {},
@@ -108,6 +108,8 @@ TEST(HostsimCli, HelpListsTheOptionsAndBadArgumentsExitTwo) {
       {"--link", "/tmp/x", "--payload", "-1"},
       {"--link", "/tmp/x", "--frobnicate"},
       {"--link", "/tmp/x", "--lockstep-spin-us", "-1"},
+      {"--link", "sim:/tmp/x", "--ring-spin-us", "-1"},
+      {"--link", "sim:/tmp/x", "--ring-spin-us", "5000"},
   };
   for (const auto& args : bad) {
     EXPECT_EQ(run(args, &out, &err), 2) << (args.empty() ? "(none)" : args.back());

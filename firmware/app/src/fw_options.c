@@ -415,7 +415,7 @@ void fw_options_print_help(FILE *f)
   port_cfg_t cfg;
   port_cfg_init(&cfg, keys, fw_options_keys(&o, keys, FW_OPTIONS_N_KEYS));
   fprintf(f,
-          "usage: jaco-fw [--config FILE] [--device PATH|sim:PATH] [--baud N] [--framing raw|framed]\n"
+          "usage: jaco-fw [--config FILE] [--device PATH|sim:PATH|simsock:PATH] [--baud N] [--framing raw|framed]\n"
           "               [--controller NAME] [--trajectory NAME] [--duration S] [--lcm-url URL]\n"
           "               [--clock realtime|lockstep] [--allow-non-rt] [--print-config] [--help]\n"
           "               [--SECTION-KEY VALUE ...]\n\n"

@@ -57,7 +57,7 @@
 #endif
 
 FW_KEY(TEXT, "link", "device", "device", device, APP, -, 1, 256, "/dev/ttyUSB0",
-       "serial device of the RS-485 adapter, hostsim's pty link, or sim:PATH (hostsim's simulation link: no tty)")
+       "serial device of the RS-485 adapter, hostsim's pty link, or sim:PATH (hostsim's simulation link: no tty; simsock:PATH its socket alone)")
 FW_KEY(U32, "link", "baud", "baud", baud, APP, -, 1200, 12000000, 3000000u,
        "bus rate, bit/s (any integer: termios2/BOTHER)")
 FW_KEY(NAMES, "link", "framing", "framing", framing, SAME, framing, -, k_framing, -,
