@@ -693,7 +693,7 @@ TEST(FwOptions, EveryKeyIsAnOptionAndInTheHelp)
 TEST(FwOptions, EveryCoreKeyChangesTheCoreConfiguration)
 {
   const std::set<std::string> program_only = {
-      "link.device", "link.baud", "design.zeta", "design.outer_bandwidth_rad_s",  // only with a bandwidth
+      "link.device", "link.baud", "link.sim_spin_us", "design.zeta", "design.outer_bandwidth_rad_s",  // only with a bandwidth
       "run.duration_s", "run.fault_dump", "lcm.url", "rt.priority", "rt.cpu", "rt.lock_memory",
       "rt.allow_non_rt", "monitor.enabled", "monitor.rate_hz", "monitor.print_every"};
   static Table d;

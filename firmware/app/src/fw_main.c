@@ -12,6 +12,7 @@
 #define _GNU_SOURCE
 #include <errno.h>
 #include <inttypes.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -22,6 +23,7 @@
 #include "fw_stats.h"
 #include "fw_telemetry.h"
 #include "jaco/port/bus.h"
+#include "jaco/port/posix/simlink.h"
 #include "jaco/port/clock.h"
 #include "jaco/port/posix/rt.h"
 #include "jaco/port/status.h"
@@ -295,6 +297,10 @@ int main(int argc, char **argv)
     port_status_print("jaco-fw: cannot open %s (option --device): %s: %s\n", o.device, port_status_str(ps), why);
     shutdown_telemetry(lcm);
     return FW_EXIT_SETUP;
+  }
+  if (port_simlink_is_name(o.device) && !port_simlink_is_socket_name(o.device)) {
+    /* In range by the option's own bounds (0..2000 us). */
+    (void)port_bus_set_sim_spin_ns(g_bus.bus, (int64_t)llround(o.sim_spin_us * 1e3));
   }
   port_bus_describe(g_bus.bus, line, sizeof line);
   port_status_print("jaco-fw: %s: %s\n", o.device, line);

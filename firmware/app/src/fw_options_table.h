@@ -64,6 +64,8 @@ FW_KEY(NAMES, "link", "framing", "framing", framing, SAME, framing, -, k_framing
        "bytes on the wire: bare 20-byte messages or A5 5A framed with CRC")
 FW_KEY(DBL, "link", "reply_timeout_ms", NULL, reply_timeout_ms, APP, -, 0, 10000, 0.0,
        "write -> reply deadline in a cycle, ms (0: 1.8 realtime, 100 lockstep)")
+FW_KEY(DBL, "link", "sim_spin_us", NULL, sim_spin_us, APP, -, 0, 2000, 100.0,
+       "simulation link (sim:PATH): a read spins on the ring up to this long, then sleeps on its futex, us (0: at once)")
 FW_KEY(DBL, "link", "min_reply_latency_us", NULL, min_reply_latency_us, US_NS, min_reply_latency_ns, 0, 100000, -,
        "replies faster than this after the write are stale, us (0: off)")
 FW_KEY(DBL, "link", "startup_timeout_ms", NULL, startup_timeout_ms, MS_NS, startup_timeout_ns, 1, 60000, -,

@@ -19,6 +19,7 @@ struct port_bus {
   bool in_use;
   bool sim;                   /* the simulation link, not a tty */
   port_simring *ring;         /* its shared-memory ring ("sim:"), NULL on "simsock:" */
+  int64_t spin_ns;            /* a ring read's spin before its futex sleep */
   char sim_path[PORT_SIMLINK_PATH_MAX + 1u];
 };
 
@@ -69,6 +70,7 @@ port_status_t port_bus_open(port_bus **bus, const char *name, uint32_t baud_bps,
       return st;
     }
     b->sim = true;
+    b->spin_ns = PORT_SIMRING_SPIN_NS_DEFAULT;
     snprintf(b->sim_path, sizeof b->sim_path, "%s", port_simlink_path(name));
   } else {
     port_status_t st = port_serial_open(&b->ser, name, baud_bps);
@@ -132,8 +134,7 @@ port_status_t port_bus_read_until(port_bus *bus, uint8_t *buf, size_t cap, size_
     return PORT_ERR_ARG;
   }
   if (bus->ring) {
-    return port_simlink_ring_read_until(&bus->ser, bus->ring, buf, cap, min, deadline_ns,
-                                        PORT_SIMRING_SPIN_NS_DEFAULT, got);
+    return port_simlink_ring_read_until(&bus->ser, bus->ring, buf, cap, min, deadline_ns, bus->spin_ns, got);
   }
   return port_serial_read_until(&bus->ser, buf, cap, min, deadline_ns, got);
 }
@@ -160,8 +161,8 @@ void port_bus_describe(const port_bus *bus, char *out, size_t cap)
   if (bus && bus->sim) {
     if (out && cap > 0) {
       if (bus->ring) {
-        snprintf(out, cap, "simulation link (Unix socket %s, bytes in a shared-memory ring, spin %d us; no tty, rate "
-                 "not applicable)", bus->sim_path, PORT_SIMRING_SPIN_NS_DEFAULT / 1000);
+        snprintf(out, cap, "simulation link (Unix socket %s, bytes in a shared-memory ring, spin %lld us; no tty, rate "
+                 "not applicable)", bus->sim_path, (long long)(bus->spin_ns / 1000));
       } else {
         snprintf(out, cap, "simulation link (Unix socket %s, bytes on the socket; no tty, rate not applicable)",
                  bus->sim_path);
@@ -177,4 +178,13 @@ void port_bus_describe(const port_bus *bus, char *out, size_t cap)
 bool port_bus_latency_warning(const port_bus *bus)
 {
   return bus && !bus->sim && !bus->ser.info.is_pty && !bus->ser.info.low_latency;
+}
+
+port_status_t port_bus_set_sim_spin_ns(port_bus *bus, int64_t ns)
+{
+  if (!bus || !bus->in_use || !bus->sim || ns < 0 || ns > PORT_SIMRING_SPIN_NS_MAX) {
+    return PORT_ERR_ARG;
+  }
+  bus->spin_ns = ns;
+  return PORT_OK;
 }

@@ -85,6 +85,12 @@ port_status_t port_simlink_ring_write_until(port_serial_t *s, port_simring *ring
 port_status_t port_simlink_ring_read_until(port_serial_t *s, port_simring *ring, uint8_t *buf, size_t cap,
                                            size_t min, int64_t deadline_ns, int64_t spin_ns, size_t *got);
 
+/* How long a read on bus's ring spins before it sleeps (from the start-up
+ * thread, before the cycle starts): ns in [0, PORT_SIMRING_SPIN_NS_MAX];
+ * PORT_ERR_ARG otherwise or when bus is not a simulation link. */
+struct port_bus;
+port_status_t port_bus_set_sim_spin_ns(struct port_bus *bus, int64_t ns);
+
 /* Closes the ring (the simulator sees its end closed at once) and the socket. */
 void port_simlink_close(port_serial_t *s, port_simring *ring);
 
