@@ -654,18 +654,24 @@ TEST(FwHil, MissingDeviceExit3)
 // command record of the same lockstep job is identical over the three.
 TEST(FwHil, SimLinkJobEndsSafeWithThePtysBytes)
 {
-  const char *const kind[3] = {"pty", "sim (ring)", "simsock"};
-  std::string record[3];
-  for (int k = 0; k < 3; k++) {
+  // The ring twice: spinning (the default), and with no spin on either side
+  // (every wait a futex sleep and a wake-up).
+  const char *const kind[4] = {"pty", "sim (ring)", "simsock", "sim (ring), no spin"};
+  std::string record[4];
+  for (int k = 0; k < 4; k++) {
     TempDir d;
-    Hostsim hs(d, kIdealArm, "lockstep", k > 0);
+    Hostsim hs(d, k == 3 ? cat(kIdealArm, {"--ring-spin-us", "0"}) : kIdealArm, "lockstep", k > 0);
     ASSERT_TRUE(hs.up()) << kind[k];
-    FwRun r = run_fw(d, k == 2 ? hs.socket_link() : hs.link(), {"--trajectory", "sinusoid", "--duration", "2"});
+    std::vector<std::string> args = {"--trajectory", "sinusoid", "--duration", "2"};
+    if (k == 3) args = cat(args, {"--link-sim-spin-us", "0"});
+    FwRun r = run_fw(d, k == 2 ? hs.socket_link() : hs.link(), args);
     if (r.rc != 0) hs.terminate();
     ASSERT_EQ(r.rc, 0) << kind[k] << "\n" << context(r);
     EXPECT_EQ(hs.finish(), 0) << kind[k];
     if (k > 0) {
-      const std::string how = k == 1 ? "bytes in a shared-memory ring" : "bytes on the socket";
+      const std::string how = k == 2 ? "bytes on the socket"
+                              : k == 1 ? "bytes in a shared-memory ring, spin 100 us"
+                                       : "bytes in a shared-memory ring, spin 0 us";
       EXPECT_NE(r.err.find("simulation link (Unix socket " + d.file("sim.sock") + ", " + how), std::string::npos)
           << r.err;
       EXPECT_FALSE(wait_for_path(d.file("sim.sock"), 0.01)) << "hostsim left its socket behind";
@@ -683,6 +689,7 @@ TEST(FwHil, SimLinkJobEndsSafeWithThePtysBytes)
   EXPECT_FALSE(record[0].empty());
   EXPECT_TRUE(record[0] == record[1]) << "the ring changed what reached the actuators";
   EXPECT_TRUE(record[0] == record[2]) << "the socket changed what reached the actuators";
+  EXPECT_TRUE(record[0] == record[3]) << "the ring without spinning changed what reached the actuators";
 }
 
 // The simulator dies in the middle of a job over the ring (SIGKILL: nothing
