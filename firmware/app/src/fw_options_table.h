@@ -57,13 +57,15 @@
 #endif
 
 FW_KEY(TEXT, "link", "device", "device", device, APP, -, 1, 256, "/dev/ttyUSB0",
-       "serial device of the RS-485 adapter, hostsim's pty link, or sim:PATH (hostsim's simulation link: no tty)")
+       "serial device of the RS-485 adapter, hostsim's pty link, or sim:PATH (hostsim's simulation link: no tty; simsock:PATH its socket alone)")
 FW_KEY(U32, "link", "baud", "baud", baud, APP, -, 1200, 12000000, 3000000u,
        "bus rate, bit/s (any integer: termios2/BOTHER)")
 FW_KEY(NAMES, "link", "framing", "framing", framing, SAME, framing, -, k_framing, -,
        "bytes on the wire: bare 20-byte messages or A5 5A framed with CRC")
 FW_KEY(DBL, "link", "reply_timeout_ms", NULL, reply_timeout_ms, APP, -, 0, 10000, 0.0,
        "write -> reply deadline in a cycle, ms (0: 1.8 realtime, 100 lockstep)")
+FW_KEY(DBL, "link", "sim_spin_us", NULL, sim_spin_us, APP, -, 0, 2000, 100.0,
+       "simulation link (sim:PATH): a read spins on the ring up to this long, then sleeps on its futex, us (0: at once)")
 FW_KEY(DBL, "link", "min_reply_latency_us", NULL, min_reply_latency_us, US_NS, min_reply_latency_ns, 0, 100000, -,
        "replies faster than this after the write are stale, us (0: off)")
 FW_KEY(INT, "link", "stale_repeat_limit", NULL, stale_repeat_limit, SAME, stale_repeat_limit, 0, 1000, -,
