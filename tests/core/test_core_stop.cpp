@@ -242,12 +242,17 @@ TEST(CoreStop, RefusedExitAndRetryNeverSendAnUntrustedSetpoint) {
   EXPECT_TRUE(logged(h.rt.get(), JC_REASON_STOP_INCOMPLETE, 3));
   EXPECT_EQ(h.arm.stop_requests[3], static_cast<int>(h.cfg.stop_switch_attempts));
   EXPECT_EQ(h.arm.mode[1], 0);
-  size_t setpoints = 0;
+  // Between the attempts the joint that refuses is still fed (it is in torque mode), and
+  // no torque command, whose position word would be a setpoint, reaches a joint already
+  // in position mode.
+  size_t setpoints = 0, fed_refusing = 0;
   for (const Sent14& s : h.arm.sent14) {
     const Truth* t = truth_at(truth, s.batch);
     if (t != nullptr && t->mode[s.joint] == 0) ++setpoints;
+    if (t != nullptr && s.joint == 3 && t->mode[1] == 0) ++fed_refusing;
   }
-  EXPECT_GT(setpoints, 0u) << "no 0x14 reached a joint in position mode: the retry was not exercised";
+  EXPECT_EQ(setpoints, 0u) << "a torque command reached a joint in position mode";
+  EXPECT_GT(fed_refusing, 0u) << "the refusing joint was not fed between the attempts: the retry was not exercised";
   const auto b = bounds_rad(h, s0);
   const auto d = moved_rad(truth, s0);
   for (unsigned j = 0; j < 6; ++j) EXPECT_LT(d[j], b[j]) << "joint " << j + 1;
@@ -433,5 +438,34 @@ TEST(CoreStop, NanReadingStopsNamedAndTheOtherJointsStayRead) {
   const auto b = bounds_rad(h, s0);
   const auto d = moved_rad(truth, s0);
   for (unsigned j = 0; j < 6; ++j) EXPECT_LT(d[j], b[j]) << "joint " << j + 1;
+  for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(h.arm.mode[j], 0) << j;
+}
+
+// An actuator that sends an error report may hold by itself (hostsim's does: position
+// mode): a torque command's position word would then be a setpoint, from a reading that
+// may be what went wrong. The stop sends it 0x203(0) only, never another torque command.
+TEST(CoreStop, AJointThatReportedAnErrorGetsNoPositionWord) {
+  Harness h;
+  h.expect(fake::kErrors | fake::kMissing);
+  h.arm.physics = true;
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  ASSERT_EQ(h.startup(), JC_STEP_READY);
+  h.arm.error_joint = 2;
+  h.arm.error_at = h.arm.batches + 5;
+  const uint64_t b_err = h.arm.error_at;
+  h.arm.reply_hook = [arm = &h.arm, b_err](uint64_t batch, std::vector<rs_msg_t>&) {
+    if (batch == b_err) arm->mode[2] = 0;  // the actuator holds by itself on its error
+  };
+  ASSERT_TRUE(h.finish());
+  EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_ACTUATOR_ERROR);
+  EXPECT_EQ(jc_runtime_fault_joint(h.rt.get()), 2);
+  size_t after = 0, others = 0;
+  for (const Sent14& s : h.arm.sent14) {
+    if (s.batch <= b_err) continue;
+    if (s.joint == 2) ++after; else ++others;
+  }
+  EXPECT_EQ(after, 0u) << "a torque command (with its position word) reached the joint after its error report";
+  EXPECT_GT(others, 0u) << "the stop did not ramp the other joints";
+  EXPECT_GE(h.arm.stop_requests[2], 1) << "the joint was not asked 0x203(0)";
   for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(h.arm.mode[j], 0) << j;
 }

@@ -64,7 +64,16 @@ jc_act_status jc_rt_send_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ]) {
   uint8_t n_expect[JC_NJ];
   const jc_act_status es = jc_rt_encode_torque(rt, tau_dh_Nm, NULL, msgs, expect, n_expect);
   if (es != JC_ACT_OK) return es;
-  return jc_bm_exchange_each(&rt->bm, msgs, RT_ALL_JOINTS, (const uint16_t(*)[JC_ACT_MAX_REPLIES])expect, n_expect);
+  /* In the stop, a torque command goes only to the joints still in torque mode whose mode
+   * is known: to an actuator in position mode (one that confirmed 0x203(0), reported a fall
+   * back, or sent an error report, after which it may hold by itself) the command's position
+   * word is a setpoint, and a reading that lied (an encoder stuck "at rest" that every check
+   * believed) would then move it. Those get 0x203(0) only; one still in torque mode leaves it
+   * by its own inactivity watchdog at the latest. */
+  uint8_t send = RT_ALL_JOINTS;
+  if (rt->seq.phase == JC_PHASE_STOP_RAMP || rt->seq.phase == JC_PHASE_STOP_SWITCH)
+    send = (uint8_t)(rt->seq.torque_mask & ~rt->seq.no_motion_mask);
+  return jc_bm_exchange_each(&rt->bm, msgs, send, (const uint16_t(*)[JC_ACT_MAX_REPLIES])expect, n_expect);
 }
 
 void jc_rt_fill_record(jc_runtime *rt, jc_cycle_record *r, int64_t t0, int64_t compute_ns,

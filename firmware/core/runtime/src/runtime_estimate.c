@@ -198,6 +198,8 @@ bool jc_rt_check_events(jc_runtime *rt) {
     }
     fallback |= (uint8_t)(1u << j);
   }
+  /* Their mode is no longer known: the stop sends them no position word (jc_rt_send_torque). */
+  rt->seq.no_motion_mask |= (uint8_t)(errors | fallback);
   if (fallback != 0u) {
     jc_rt_fault(rt, JC_REASON_MODE_FALLBACK, jc_rt_first_joint(fallback));
     fired = true;

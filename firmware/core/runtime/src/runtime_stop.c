@@ -100,11 +100,20 @@ void jc_rt_stop_check(jc_runtime *rt, const jc_rt_cycle_io *io) {
                                                                           : rt->stop.q0_rad[j];
     const double q_hi = rt->cfg.limits.q_max_rad[j] > rt->stop.q0_rad[j] ? rt->cfg.limits.q_max_rad[j]
                                                                           : rt->stop.q0_rad[j];
+    /* Where the joint would come to rest: moving away from q0 at qd, it covers qd x two
+     * periods before a switch sent on this verdict takes effect, then qd^2 / (2 a_brake)
+     * at the deceleration the bound assumes. The check trips when that passes the bound,
+     * so the joint is switched while the bound can still hold (a stop that brakes at least
+     * at a_brake never trips it: |dq| + qd^2 / (2 a_brake) only falls along such a stop). */
+    const double aqd = qd < 0.0 ? -qd : qd;
+    double reach = dq < 0.0 ? -dq : dq;
+    if (dq * qd > 0.0)
+      reach += aqd * 2.0 * (double)rt->cfg.period_ns * 1e-9 + aqd * aqd / (2.0 * rt->cfg.stop_brake_decel_rad_s2);
     jc_reason r = JC_REASON_NONE;
-    if (dq > rt->stop.bound_rad[j] || dq < -rt->stop.bound_rad[j]) {
-      r = JC_REASON_STOP_OVERRUN;
-    } else if (qd > rt->stop.qd_max_rad_s[j] || qd < -rt->stop.qd_max_rad_s[j]) {
+    if (qd > rt->stop.qd_max_rad_s[j] || qd < -rt->stop.qd_max_rad_s[j]) {
       r = JC_REASON_STOP_VELOCITY;
+    } else if (reach > rt->stop.bound_rad[j]) {
+      r = JC_REASON_STOP_OVERRUN;
     } else if ((outside & bit) != 0u && (q > q_hi + STOP_LIMIT_SLACK_RAD || q < q_lo - STOP_LIMIT_SLACK_RAD)) {
       r = JC_REASON_STOP_POSITION_LIMIT;
     }

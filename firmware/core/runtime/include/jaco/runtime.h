@@ -357,6 +357,9 @@ typedef struct jc_rt_seq_data {
                                      answered they are in position mode), jc_rt_check_events
                                      and jc_rt_stop_switch clear bits */
   uint8_t switched_mask;          /* step_switch: joints that answered 0x204 == 257 */
+  uint8_t no_motion_mask;         /* jc_rt_check_events: joints that sent an error report (0x30)
+                                     or reported a fall back to position mode; the stop sends
+                                     them 0x203(0) only, never a position word */
   uint32_t switch_round;          /* step_switch: abr2019 rounds of 0x203(1) so far */
   /* The answers to 0x203(1) of the current round (step_switch, and the torque exchanges
    * while an answer is due): a joint whose answer is due may be in torque mode, so every
