@@ -64,15 +64,16 @@ jc_act_status jc_rt_send_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ]) {
   uint8_t n_expect[JC_NJ];
   const jc_act_status es = jc_rt_encode_torque(rt, tau_dh_Nm, NULL, msgs, expect, n_expect);
   if (es != JC_ACT_OK) return es;
-  /* In the stop, a torque command goes only to the joints still in torque mode whose mode
-   * is known: to an actuator in position mode (one that confirmed 0x203(0), reported a fall
-   * back, or sent an error report, after which it may hold by itself) the command's position
-   * word is a setpoint, and a reading that lied (an encoder stuck "at rest" that every check
-   * believed) would then move it. Those get 0x203(0) only; one still in torque mode leaves it
-   * by its own inactivity watchdog at the latest. */
+  /* In the stop, no torque command goes to a joint whose mode is not known: an actuator
+   * that reported a fall back or sent an error report may hold by itself in position mode,
+   * where the command's position word is a setpoint, and the reading behind it may be what
+   * went wrong (an encoder stuck "at rest" that every check believed). It gets 0x203(0)
+   * only; if it is still in torque mode, its own inactivity watchdog ends that. The joints
+   * that confirmed 0x203(0) are still fed between attempts, with their held, trusted
+   * positions (in lockstep the feed is what advances the simulator holding a late reply). */
   uint8_t send = RT_ALL_JOINTS;
   if (rt->seq.phase == JC_PHASE_STOP_RAMP || rt->seq.phase == JC_PHASE_STOP_SWITCH)
-    send = (uint8_t)(rt->seq.torque_mask & ~rt->seq.no_motion_mask);
+    send = (uint8_t)(RT_ALL_JOINTS & ~rt->seq.no_motion_mask);
   return jc_bm_exchange_each(&rt->bm, msgs, send, (const uint16_t(*)[JC_ACT_MAX_REPLIES])expect, n_expect);
 }
 

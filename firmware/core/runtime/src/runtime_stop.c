@@ -4,6 +4,8 @@
 
 #include "runtime_internal.h"
 
+/* Periods a joint keeps moving after the stop's check trips (see jc_rt_stop_check). */
+#define STOP_REACT_PERIODS 5.0
 /* The slack of the stop's bound beyond the braking distance (2 deg). */
 #define STOP_BOUND_SLACK_RAD (2.0 * JC_DEG2RAD)
 /* How far past its soft limit (and past where the stop found it) a joint may go before
@@ -100,15 +102,13 @@ void jc_rt_stop_check(jc_runtime *rt, const jc_rt_cycle_io *io) {
                                                                           : rt->stop.q0_rad[j];
     const double q_hi = rt->cfg.limits.q_max_rad[j] > rt->stop.q0_rad[j] ? rt->cfg.limits.q_max_rad[j]
                                                                           : rt->stop.q0_rad[j];
-    /* Where the joint would come to rest: moving away from q0 at qd, it covers qd x two
-     * periods before a switch sent on this verdict takes effect, then qd^2 / (2 a_brake)
-     * at the deceleration the bound assumes. The check trips when that passes the bound,
-     * so the joint is switched while the bound can still hold (a stop that brakes at least
-     * at a_brake never trips it: |dq| + qd^2 / (2 a_brake) only falls along such a stop). */
+    /* Where the joint gets to before a switch sent on this verdict holds it: moving away
+     * from q0 at qd, it covers qd x STOP_REACT_PERIODS more (the 0x203(0) goes out next
+     * cycle, then the actuator's own position loop stops it; hostsim's within about three
+     * periods at the wrist's speeds). The check trips on that, so the bound still holds. */
     const double aqd = qd < 0.0 ? -qd : qd;
     double reach = dq < 0.0 ? -dq : dq;
-    if (dq * qd > 0.0)
-      reach += aqd * 2.0 * (double)rt->cfg.period_ns * 1e-9 + aqd * aqd / (2.0 * rt->cfg.stop_brake_decel_rad_s2);
+    if (dq * qd > 0.0) reach += aqd * STOP_REACT_PERIODS * (double)rt->cfg.period_ns * 1e-9;
     jc_reason r = JC_REASON_NONE;
     if (qd > rt->stop.qd_max_rad_s[j] || qd < -rt->stop.qd_max_rad_s[j]) {
       r = JC_REASON_STOP_VELOCITY;
