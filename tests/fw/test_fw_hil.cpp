@@ -754,3 +754,48 @@ TEST(FwHil, SimLinkBadNamesExit2Or3)
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------- lying actuators
+
+// hostsim's lying-actuator faults against jaco-fw (the trust check, the reply bookkeeping,
+// the checking stop): each ends in the fault that names it, on the joint it names, with
+// every command inside the limits and every actuator back in position mode.
+struct LieCase {
+  const char *name;
+  const char *fault;
+  std::vector<std::string> reasons;  // any of these, first in the log
+  std::string joint;                 // the joint the log names ("joint N")
+};
+
+class FwHilLies : public ::testing::TestWithParam<LieCase> {};
+
+TEST_P(FwHilLies, EndsInTheNamedFault)
+{
+  const LieCase &c = GetParam();
+  TempDir d;
+  Hostsim hs(d, cat(kIdealArm, {"--fault", c.fault}));
+  ASSERT_TRUE(hs.up());
+  FwRun r = run_fw(d, hs.link(), {"--trajectory", "sinusoid", "--duration", "3", "--link-reply-timeout-ms", "25"});
+  SCOPED_TRACE(context(r));
+  EXPECT_EQ(hs.finish(), 0);
+  EXPECT_EQ(r.rc, 1);
+  Summary s = parse_summary(r.out);
+  EXPECT_EQ(s.final_state, "FAULT");
+  EXPECT_NE(std::find(c.reasons.begin(), c.reasons.end(), s.fault), c.reasons.end()) << s.fault;
+  EXPECT_NE(r.err.find(s.fault + ", " + c.joint), std::string::npos) << "expected " << c.joint;
+  expect_bus_within_limits(hs);
+  expect_all_position_mode(hs);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Kinds, FwHilLies,
+    ::testing::Values(LieCase{"Jump3Deg", "jump:joint=2,t=1,deg=3", {"POSITION_JUMP"}, "joint 2"},
+                      LieCase{"Jump90Deg", "jump:joint=2,t=1,deg=90", {"POSITION_JUMP"}, "joint 2"},
+                      LieCase{"FastCreep", "creep:joint=3,t=1,deg_per_cycle=1.2", {"POSITION_JUMP"}, "joint 3"},
+                      LieCase{"SlowCreep", "creep:joint=3,t=1,deg_per_cycle=0.05", {"POSITION_JUMP", "POSITION_DRIFT"},
+                              "joint 3"},
+                      LieCase{"DifferingDuplicates", "dup:joint=4,t=1,differ=1", {"ADDRESS_CONFLICT"}, "joint 4"},
+                      LieCase{"StaleRepeats", "stale:joint=5,t=1", {"STALE_REPLY"}, "joint 5"},
+                      LieCase{"WrongSource", "wrongsrc:joint=3,as=4,t=1", {"ADDRESS_CONFLICT"}, "joint 4"},
+                      LieCase{"StuckEncoder", "stuck:joint=2,t=1", {"POSITION_FROZEN"}, "joint 2"}),
+    [](const ::testing::TestParamInfo<LieCase> &i) { return std::string(i.param.name); });
