@@ -61,9 +61,16 @@ static void enter_phase(jc_runtime *rt, jc_phase p) {
  * the one that asks it again), whatever the others answer, until RUN or the stop takes
  * over. */
 
-/* The longest an exchange waits for its replies while a joint may be in torque mode. */
+/* The longest an exchange waits for its replies while a joint may be in torque mode: the
+ * reply timeout, the start-up timeout, and a tenth of the actuators' inactivity watchdog
+ * (0x214's time when it is sent, else their 200 ms), so that even with a long lockstep
+ * reply timeout two exchanges in a row stay well inside it. */
 static int64_t feed_wait_ns(const jc_runtime *rt) {
-  return rt->cfg.reply_timeout_ns < rt->cfg.startup_timeout_ns ? rt->cfg.reply_timeout_ns : rt->cfg.startup_timeout_ns;
+  const double watchdog_ms = rt->cfg.torque_inactivity_ms > 0.0f ? (double)rt->cfg.torque_inactivity_ms : 200.0;
+  int64_t w = rt->cfg.reply_timeout_ns < rt->cfg.startup_timeout_ns ? rt->cfg.reply_timeout_ns : rt->cfg.startup_timeout_ns;
+  const int64_t cap = (int64_t)(watchdog_ms * 1e5); /* ms / 10, in ns */
+  if (cap > 0 && w > cap) w = cap;
+  return w;
 }
 
 /* startup_timeout_ns in start-up steps (one period apart: real time, or simulated time in
