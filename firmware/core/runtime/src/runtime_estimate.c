@@ -174,6 +174,23 @@ static bool check_reply_anomalies(jc_runtime *rt) {
   return false;
 }
 
+/* The joints in errors whose error report may have ended torque mode or says their position
+ * reading is wrong: velocity and position-limit errors (hostsim's actuator then holds in
+ * position mode, as docs/hostsim.md models it), an absolute / relative position (encoder)
+ * error, a command error (the inactivity watchdog), or a type this runtime does not know.
+ * Temperature, current and torque errors derate an actuator that stays in torque mode: the
+ * stop keeps ramping those joints to g(q). */
+static uint8_t mode_unknown_errors(const jc_runtime *rt, uint8_t errors) {
+  uint8_t m = 0u;
+  for (unsigned j = 0; j < JC_NJ; ++j) {
+    if ((errors & (1u << j)) == 0u) continue;
+    const uint32_t t = rt->bm.error_type[j];
+    if (t != RS_ERROR_TEMPERATURE_1 && t != RS_ERROR_TEMPERATURE_2 && t != RS_ERROR_CURRENT && t != RS_ERROR_TORQUE)
+      m |= (uint8_t)(1u << j);
+  }
+  return m;
+}
+
 bool jc_rt_check_events(jc_runtime *rt) {
   bool fired = false;
   const uint8_t errors = jc_bm_error_mask(&rt->bm);
@@ -199,7 +216,7 @@ bool jc_rt_check_events(jc_runtime *rt) {
     fallback |= (uint8_t)(1u << j);
   }
   /* Their mode is no longer known: the stop sends them no position word (jc_rt_send_torque). */
-  rt->seq.no_motion_mask |= (uint8_t)(errors | fallback);
+  rt->seq.no_motion_mask |= (uint8_t)(mode_unknown_errors(rt, errors) | fallback);
   if (fallback != 0u) {
     jc_rt_fault(rt, JC_REASON_MODE_FALLBACK, jc_rt_first_joint(fallback));
     fired = true;
