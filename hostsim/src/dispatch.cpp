@@ -70,6 +70,17 @@ bool Dispatch::apply_motion(const rs_msg_t& m, double now_s, bool* extended) {
   return true;
 }
 
+bool Dispatch::lose_answer(size_t joint) {
+  for (size_t i = 0; i < faults_.specs().size(); ++i) {
+    const FaultSpec& f = faults_.specs()[i];
+    if (!faults_.active(i) || f.kind != FaultSpec::kLose204 || f.joint != static_cast<int>(joint)) continue;
+    if (f.n > 0 && faults_.bursts(i) >= static_cast<uint64_t>(f.n)) continue;
+    faults_.count_burst(i);
+    return true;
+  }
+  return false;
+}
+
 void Dispatch::apply_setting(const rs_msg_t& m, double now_s, std::vector<rs_msg_t>* out) {
   const uint8_t a = m.dst;
   const bool joint = rs_addr_is_joint(a);
@@ -103,6 +114,8 @@ void Dispatch::apply_setting(const rs_msg_t& m, double now_s, std::vector<rs_msg
         if (md == ActMode::kTorque) reply = RS_MODE_REPLY_TORQUE;
         else reply = want_torque ? refusal_answer_ : static_cast<uint32_t>(RS_MODE_REPLY_POSITION);
       }
+      // lose204: the switch to torque mode happens, its answer is lost (the first n times).
+      if (known && raw == RS_CTRL_MODE_TORQUE && lose_answer(j)) break;
       if (rs_enc_switch_mode_reply(&r, a, reply) == RS_OK) out->push_back(r);
       break;
     }

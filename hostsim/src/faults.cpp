@@ -41,7 +41,8 @@ bool parse_fault(const std::string& spec, FaultSpec* out, std::string* err) {
   else if (kind == "wrongsrc") f.kind = FaultSpec::kWrongSrc;
   else if (kind == "jump") f.kind = FaultSpec::kJump;
   else if (kind == "creep") f.kind = FaultSpec::kCreep;
-  else return bad("unknown kind (drop, corrupt, late, silent, nan, overheat, stuck, dup, stale, wrongsrc, jump, creep)");
+  else if (kind == "lose204") f.kind = FaultSpec::kLose204;
+  else return bad("unknown kind (drop, corrupt, late, silent, nan, overheat, stuck, dup, stale, wrongsrc, jump, creep, lose204)");
   bool have_rate = false, have_us = false, have_joint = false, have_as = false, have_deg = false, have_dpc = false;
   if (colon != std::string::npos) {
     std::stringstream ss(spec.substr(colon + 1));
@@ -82,6 +83,9 @@ bool parse_fault(const std::string& spec, FaultSpec* out, std::string* err) {
       } else if (k == "differ" && f.kind == FaultSpec::kDup) {
         if (d != 0 && d != 1) return bad("differ is 0 or 1");
         f.differ = d == 1;
+      } else if (k == "n" && f.kind == FaultSpec::kLose204) {
+        if (d != std::floor(d) || d < 0 || d > 1e9) return bad("n must be an integer in [0, 1e9]");
+        f.n = static_cast<int>(d);
       } else if (k == "n" && f.kind == FaultSpec::kStale) {
         if (d != std::floor(d) || d < 1 || d > 1e9) return bad("n must be an integer in [1, 1e9]");
         f.n = static_cast<int>(d);
@@ -134,6 +138,10 @@ bool parse_fault(const std::string& spec, FaultSpec* out, std::string* err) {
       break;
     case FaultSpec::kCreep:
       if (!have_joint || !have_dpc) return bad("needs joint= and deg_per_cycle=");
+      break;
+    case FaultSpec::kLose204:
+      if (!have_joint) return bad("needs joint=");
+      if (f.n == 0 && spec.find("n=") == std::string::npos) f.n = 1;
       break;
   }
   *out = f;

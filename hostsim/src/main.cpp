@@ -92,6 +92,8 @@ const char kUsage[] =
     "  --fault wrongsrc:joint=J,as=K[,t=T]       joint J's replies carry joint K's source address\n"
     "  --fault jump:joint=J,deg=D[,t=T][,field=position]  reported position + D deg from T (stays)\n"
     "  --fault creep:joint=J,deg_per_cycle=R[,t=T]  reported position offset grows R deg a burst\n"
+    "  --fault lose204:joint=J[,n=N][,t=T]  the switch to torque mode happens, its 0x204 answer is\n"
+    "                           lost, the first N times (default 1; 0: every time)\n"
     "                                            (jump, creep: the velocity word stays true)\n"
     "\n"
     "Outputs:\n"

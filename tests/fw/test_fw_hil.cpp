@@ -799,3 +799,62 @@ INSTANTIATE_TEST_SUITE_P(
                       LieCase{"WrongSource", "wrongsrc:joint=3,as=4,t=1", {"ADDRESS_CONFLICT"}, "joint 4"},
                       LieCase{"StuckEncoder", "stuck:joint=2,t=1", {"POSITION_FROZEN"}, "joint 2"}),
     [](const ::testing::TestParamInfo<LieCase> &i) { return std::string(i.param.name); });
+
+// ---------------------------------------------------------------- a lost 0x204
+
+// 0x203(1) requests to the joint with address dst (joint 3: 0x12) ("words":[1: torque) in hostsim's record.
+size_t torque_switch_requests(const std::string &record, int dst)
+{
+  std::ifstream in(record);
+  std::string line;
+  size_t n = 0;
+  const std::string to = "\"dst\":" + std::to_string(dst) + ",";
+  while (std::getline(in, line))
+    if (line.find("\"cmd\":515,") != std::string::npos && line.find(to) != std::string::npos &&
+        line.find("\"words\":[1,") != std::string::npos)
+      ++n;
+  return n;
+}
+
+// The answer to joint 3's 0x203(1) lost once, then twice: the start-up keeps feeding the
+// joints that may be in torque mode, asks joint 3 again and completes; the run ends SAFE
+// (both profiles). On the main job's arm (friction, rotor inertia): while the answer is
+// due, the switched joints get their holding torque open loop, which that arm holds; on
+// hostsim's ideal arm (neither) the wrist runs into its velocity error within ~10 ms.
+TEST(FwHil, LostSwitchAnswerIsAskedAgainAndTheStartupCompletes)
+{
+  for (const char *profile : {"abr2019", "validate"}) {
+    for (int lost : {1, 2}) {
+      SCOPED_TRACE(std::string(profile) + ", lost " + std::to_string(lost));
+      TempDir d;
+      Hostsim hs(d, {"--fault", "lose204:joint=3,n=" + std::to_string(lost)});
+      ASSERT_TRUE(hs.up());
+      FwRun r = run_fw(d, hs.link(), {"--config", JACO_HOSTSIM_INI, "--startup-profile", profile, "--duration", "1"});
+      SCOPED_TRACE(context(r));
+      EXPECT_EQ(hs.finish(), 0);
+      EXPECT_EQ(r.rc, 0);
+      EXPECT_EQ(parse_summary(r.out).final_state, "SAFE");
+      EXPECT_EQ(torque_switch_requests(hs.record(), 0x12), static_cast<size_t>(lost) + 1u);
+      expect_bus_within_limits(hs);
+      expect_all_position_mode(hs);
+    }
+  }
+}
+
+// Never answered: SWITCH_TIMEOUT on joint 3 after startup.switch_attempts asks, and every
+// actuator, joint 3 too (it did switch), is back in position mode.
+TEST(FwHil, NeverAnsweredSwitchIsSwitchTimeoutAndEveryJointReturns)
+{
+  TempDir d;
+  Hostsim hs(d, {"--fault", "lose204:joint=3,n=0"});
+  ASSERT_TRUE(hs.up());
+  FwRun r = run_fw(d, hs.link(), {"--config", JACO_HOSTSIM_INI, "--duration", "1"});
+  SCOPED_TRACE(context(r));
+  EXPECT_EQ(hs.finish(), 0);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_EQ(parse_summary(r.out).fault, "SWITCH_TIMEOUT");
+  EXPECT_NE(r.err.find("SWITCH_TIMEOUT, joint 3"), std::string::npos);
+  EXPECT_EQ(torque_switch_requests(hs.record(), 0x12), 3u);  // switch_attempts
+  expect_bus_within_limits(hs, 0);
+  expect_all_position_mode(hs);
+}

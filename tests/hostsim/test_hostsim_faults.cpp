@@ -625,3 +625,36 @@ TEST(HostsimLyingFaults, CreepGrowsTheOffsetEveryCycleWithTheVelocityWordTrue) {
 }
 
 }  // namespace
+
+// lose204: joint 2's answer to 0x203(1) is lost the first n times (whatever the request did);
+// the others answer every time.
+TEST(HostsimLyingFaults, Lose204SwitchesButLosesTheAnswerNTimes) {
+  Bus b(with_fault("lose204:joint=2,n=2"));
+  ASSERT_TRUE(b.ok);
+  b.cycle(RS_CMD_GET_ACTUALPOSITION);
+  auto ask = [&b]() {
+    std::vector<rs_msg_t> v;
+    for (size_t j = 0; j < 6; ++j) {
+      rs_msg_t m;
+      EXPECT_EQ(rs_enc_switch_mode_request(&m, static_cast<uint8_t>(kJ0 + j), RS_CTRL_MODE_TORQUE), RS_OK);
+      v.push_back(m);
+    }
+    b.send(v);
+    return of_cmd(b.recv(), RS_CMD_SWITCH_CONTROL_MODE_REPLY);
+  };
+  for (int k = 0; k < 3; ++k) {
+    const std::vector<rs_msg_t> r = ask();
+    bool j2 = false;
+    for (const rs_msg_t& m : r) j2 = j2 || m.src == kJ0 + 1;
+    EXPECT_EQ(r.size(), k < 2 ? 5u : 6u) << "ask " << k;
+    EXPECT_EQ(j2, k >= 2) << "ask " << k;
+  }
+  hostsim::FaultSpec f;
+  std::string err;
+  ASSERT_TRUE(hostsim::parse_fault("lose204:joint=1", &f, &err)) << err;
+  EXPECT_EQ(f.n, 1);
+  ASSERT_TRUE(hostsim::parse_fault("lose204:joint=1,n=0", &f, &err)) << err;
+  EXPECT_EQ(f.n, 0);
+  for (const char* bad : {"lose204", "lose204:joint=1,n=-1", "lose204:joint=1,n=1.5", "lose204:joint=9"})
+    EXPECT_FALSE(hostsim::parse_fault(bad, &f, &err)) << bad;
+}

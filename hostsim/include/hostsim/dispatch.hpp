@@ -68,6 +68,8 @@ class Dispatch {
   // fresh burst of the same command, wrongsrc re-addresses it, dup repeats its first reply
   // (differ: with the position kDupDifferDeg higher).
   void alter_burst(size_t joint, uint16_t cmd, std::vector<rs_msg_t>* msgs);
+  /// lose204: true if joint's answer to this 0x203(1) is to be lost (counts it).
+  bool lose_answer(size_t joint);
   std::array<Actuator, 6>& act_;
   std::array<Finger, 3>& finger_;
   const Arm& arm_;

@@ -24,7 +24,7 @@ namespace hostsim {
 /// One --fault SPEC. Joints are numbered 1..6 (address 0x0F + joint) on the command line and
 /// stored 0-based here; -1 = every joint.
 struct FaultSpec {
-  enum Kind { kDrop, kCorrupt, kLate, kSilent, kNan, kOverheat, kStuck, kDup, kStale, kWrongSrc, kJump, kCreep } kind =
+  enum Kind { kDrop, kCorrupt, kLate, kSilent, kNan, kOverheat, kStuck, kDup, kStale, kWrongSrc, kJump, kCreep, kLose204 } kind =
       kDrop;
   int joint = -1;
   double rate = 0;        ///< drop: per reply message; corrupt: per reply byte; dup: per burst
@@ -33,7 +33,7 @@ struct FaultSpec {
   std::string field;      ///< nan: position | velocity | torque | current
   double temp_C = 80;     ///< overheat: frame temperature forced at t
   bool differ = false;    ///< dup: the second copy reports other values (position + kDupDifferDeg)
-  int n = 0;              ///< stale: bursts re-sent (0: every burst from t on)
+  int n = 0;              ///< stale: bursts re-sent (0: every burst from t on); lose204: answers lost (0: all)
   int as = -1;            ///< wrongsrc: the joint (0-based) whose source address the replies carry
   double deg = 0;         ///< jump: reported position offset, deg
   double deg_per_cycle = 0;  ///< creep: growth of the reported position offset per burst, deg
