@@ -91,12 +91,6 @@ static bool is_reply_type(uint16_t cmd) {
   }
 }
 
-/* All 20 bytes equal (header and data, noise bits included). */
-static bool msg_equal(const rs_msg_t *a, const rs_msg_t *b) {
-  return a->cmd == b->cmd && a->src == b->src && a->dst == b->dst &&
-         memcmp(a->data, b->data, sizeof(a->data)) == 0;
-}
-
 /* The replies the state estimate reads (rule 3b): a fresh one carries new
  * sensor noise. */
 static bool is_motion_reply(uint16_t cmd) {
@@ -107,7 +101,7 @@ static bool is_motion_reply(uint16_t cmd) {
 /* Remembers m as joint j's last motion reply; true if it is the stale_repeats-th
  * (or later) byte-identical repeat in a row. */
 static bool is_stale_repeat(jc_bus_master *bm, unsigned j, const rs_msg_t *m) {
-  if (bm->have_last_motion[j] && msg_equal(&bm->last_motion[j], m)) {
+  if (bm->have_last_motion[j] && rs_msg_equal(&bm->last_motion[j], m)) {
     if (bm->repeat_run[j] < UINT32_MAX) bm->repeat_run[j]++;
   } else {
     bm->repeat_run[j] = 0u;
@@ -172,7 +166,7 @@ static void on_msg(jc_bus_master *bm, const rs_msg_t *m, bool in_window, int64_t
    * upon). A second copy in one window is an anomaly, not an overwrite (rule 3). */
   for (unsigned k = 0; k < rs->n_got; ++k) {
     if (slot_cmd(rs->msg[k].cmd) != slot_cmd(m->cmd)) continue;
-    if (msg_equal(&rs->msg[k], m)) {
+    if (rs_msg_equal(&rs->msg[k], m)) {
       c->duplicates++;
       return;
     }
