@@ -13,8 +13,7 @@
 #define STOP_LIMIT_SLACK_RAD (0.25 * JC_DEG2RAD)
 
 void jc_rt_begin_stop(jc_runtime *rt) {
-  if (rt->seq.phase == JC_PHASE_STOP_RAMP || rt->seq.phase == JC_PHASE_STOP_SWITCH ||
-      rt->seq.phase == JC_PHASE_RELEASED)
+  if (jc_rt_in_stop(rt) || rt->seq.phase == JC_PHASE_RELEASED)
     return;
   if (rt->seq.torque_mask == 0u) {
     rt->seq.phase = JC_PHASE_RELEASED;
@@ -32,7 +31,7 @@ void jc_rt_begin_stop(jc_runtime *rt) {
   jc_controller_reset(&rt->stop.ctrl, &rt->est.state);
   for (unsigned j = 0; j < JC_NJ; ++j) {
     const double qd0 = rt->est.state.qd_rad_s[j];
-    const double v0 = jcu_is_finite(qd0) ? (qd0 < 0.0 ? -qd0 : qd0) : 0.0;
+    const double v0 = jcu_is_finite(qd0) ? jcu_abs(qd0) : 0.0;
     const double qd_lim = rt->cfg.limits.qd_max_rad_s[j];
     rt->stop.q0_rad[j] = rt->est.state.q_rad[j];
     rt->stop.bound_rad[j] = v0 * v0 / (2.0 * rt->cfg.stop_brake_decel_rad_s2) + STOP_BOUND_SLACK_RAD;
@@ -106,9 +105,8 @@ void jc_rt_stop_check(jc_runtime *rt, const jc_rt_cycle_io *io) {
      * from q0 at qd, it covers qd x STOP_REACT_PERIODS more (the 0x203(0) goes out next
      * cycle, then the actuator's own position loop stops it; hostsim's within about three
      * periods at the wrist's speeds). The check trips on that, so the bound still holds. */
-    const double aqd = qd < 0.0 ? -qd : qd;
-    double reach = dq < 0.0 ? -dq : dq;
-    if (dq * qd > 0.0) reach += aqd * STOP_REACT_PERIODS * (double)rt->cfg.period_ns * 1e-9;
+    double reach = jcu_abs(dq);
+    if (dq * qd > 0.0) reach += jcu_abs(qd) * STOP_REACT_PERIODS * (double)rt->cfg.period_ns * 1e-9;
     jc_reason r = JC_REASON_NONE;
     if (qd > rt->stop.qd_max_rad_s[j] || qd < -rt->stop.qd_max_rad_s[j]) {
       r = JC_REASON_STOP_VELOCITY;

@@ -23,8 +23,6 @@
  * REJECTED latches until the next jc_runtime_init: time passing never re-trusts. */
 #include "runtime_internal.h"
 
-static double absd(double x) { return x < 0.0 ? -x : x; }
-
 /* One link: sample (p, v) at cycle c against the reference (p0, v0) at c0. Returns the
  * failed check (JC_REASON_NONE if none); *resid is the unexplained position change and
  * *bound its allowance. */
@@ -32,12 +30,12 @@ static jc_reason link_check(const jc_runtime *rt, double p0, double v0, uint64_t
                             double *resid, double *bound) {
   const jc_trust_cfg *t = &rt->cfg.trust;
   const double dt = (double)(c - c0) * (double)rt->cfg.period_ns * 1e-9;
-  const double dv = absd(v - v0);
+  const double dv = jcu_abs(v - v0);
   *resid = p - p0 - 0.5 * (v0 + v) * dt;
   *bound = t->pos_tol_deg + 0.25 * t->accel_max_deg_s2 * dt * dt + t->vel_lag_s * dv +
-           t->timing_slack_s * 0.5 * (absd(v0) + absd(v));
+           t->timing_slack_s * 0.5 * (jcu_abs(v0) + jcu_abs(v));
   if (dv > t->accel_max_deg_s2 * dt + t->vel_tol_deg_s) return JC_REASON_VELOCITY_MISMATCH;
-  if (absd(*resid) > *bound) return JC_REASON_POSITION_JUMP;
+  if (jcu_abs(*resid) > *bound) return JC_REASON_POSITION_JUMP;
   return JC_REASON_NONE;
 }
 
@@ -97,7 +95,7 @@ static void check_frozen(jc_runtime *rt, unsigned j, float p_deg) {
     e->frozen_ref_rad[j] = ref;
     return;
   }
-  if (absd(ref - e->frozen_ref_rad[j]) > lim_deg * JC_DEG2RAD) reject(rt, j, JC_REASON_POSITION_FROZEN);
+  if (jcu_abs(ref - e->frozen_ref_rad[j]) > lim_deg * JC_DEG2RAD) reject(rt, j, JC_REASON_POSITION_FROZEN);
 }
 
 /* Adopted: the drift window and the torque band (a trusted joint only). Returns false
@@ -108,8 +106,8 @@ static bool adopt_checks(jc_runtime *rt, unsigned j, const rs_motion_state_t *ms
   const double keep = 1.0 - 1.0 / (double)t->window_cycles;
   const double v = (double)ms->velocity_degps;
   e->drift_deg[j] = keep * e->drift_deg[j] + resid;
-  e->drift_path_deg[j] = keep * e->drift_path_deg[j] + 0.5 * (absd(e->anchor_vel_dps[j]) + absd(v)) * dt_s;
-  if (absd(e->drift_deg[j]) > t->window_tol_deg + t->window_rel * e->drift_path_deg[j]) {
+  e->drift_path_deg[j] = keep * e->drift_path_deg[j] + 0.5 * (jcu_abs(e->anchor_vel_dps[j]) + jcu_abs(v)) * dt_s;
+  if (jcu_abs(e->drift_deg[j]) > t->window_tol_deg + t->window_rel * e->drift_path_deg[j]) {
     reject(rt, j, JC_REASON_POSITION_DRIFT);
     return false;
   }
@@ -173,7 +171,7 @@ bool jc_rt_trust_sample(jc_runtime *rt, unsigned j, const rs_motion_state_t *ms,
   e->cand_pos_deg[j] = p;
   e->cand_vel_dps[j] = v;
   e->cand_cycle[j] = c;
-  if (e->cand_count[j] < rt->cfg.trust.retrust_samples || absd(e->cand_resid_deg[j]) > e->cand_bound_deg[j])
+  if (e->cand_count[j] < rt->cfg.trust.retrust_samples || jcu_abs(e->cand_resid_deg[j]) > e->cand_bound_deg[j])
     return false;
   e->trust[j] = JC_TRUST_TRUSTED;
   e->cand_count[j] = 0u;

@@ -4,6 +4,7 @@
  *
  *   JC_PI, JC_DEG2RAD, JC_RAD2DEG      constants (double)
  *   jcu_is_finite, jcu_is_finite_f     NaN/inf test without libm
+ *   jcu_abs                            |x| (NaN stays NaN)
  *   jcu_all_finite                     every element of a vector finite
  *   jcu_nan                            a quiet NaN (for results that must stay bad)
  *   jcu_sqrt                           square root (the model's double build uses it too)
@@ -27,6 +28,9 @@
 static inline bool jcu_is_finite(double x) { return (x - x) == 0.0; }
 /* The same for a float (no promotion to double: soft-float double on an M4F). */
 static inline bool jcu_is_finite_f(float x) { return (x - x) == 0.0f; }
+
+/* |x| without libm's fabs (NaN stays NaN: it compares false). */
+static inline double jcu_abs(double x) { return x < 0.0 ? -x : x; }
 
 /* True if every one of the n elements is finite (true for n == 0). */
 bool jcu_all_finite(const double *v, size_t n);
