@@ -72,7 +72,7 @@ jc_act_status jc_rt_send_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ]) {
    * that confirmed 0x203(0) are still fed between attempts, with their held, trusted
    * positions (in lockstep the feed is what advances the simulator holding a late reply). */
   uint8_t send = RT_ALL_JOINTS;
-  if (rt->seq.phase == JC_PHASE_STOP_RAMP || rt->seq.phase == JC_PHASE_STOP_SWITCH)
+  if (jc_rt_in_stop(rt))
     send = (uint8_t)(RT_ALL_JOINTS & ~rt->seq.no_motion_mask);
   return jc_bm_exchange_each(&rt->bm, msgs, send, (const uint16_t(*)[JC_ACT_MAX_REPLIES])expect, n_expect);
 }
@@ -124,7 +124,7 @@ jc_step jc_runtime_cycle(jc_runtime *rt, jc_cycle_record *rec) {
     return JC_STEP_DONE;
   }
   /* Before torque mode, cycle() has nothing to do (start-up steps drive the bus). */
-  if (rt->seq.phase != JC_PHASE_RUN && rt->seq.phase != JC_PHASE_STOP_RAMP && rt->seq.phase != JC_PHASE_STOP_SWITCH)
+  if (rt->seq.phase != JC_PHASE_RUN && !jc_rt_in_stop(rt))
     return JC_STEP_BUSY;
 
   rt->seq.cycle++;
@@ -173,7 +173,7 @@ jc_step jc_runtime_cycle(jc_runtime *rt, jc_cycle_record *rec) {
 void jc_runtime_request_stop(jc_runtime *rt) {
   if (rt == NULL || rt->seq.phase == JC_PHASE_RELEASED) return;
   rt->seq.stop_requested = true;
-  if (rt->seq.phase != JC_PHASE_RUN && rt->seq.phase != JC_PHASE_STOP_RAMP && rt->seq.phase != JC_PHASE_STOP_SWITCH &&
+  if (rt->seq.phase != JC_PHASE_RUN && !jc_rt_in_stop(rt) &&
       rt->seq.torque_mask == 0u && rt->sv.state != JC_STATE_FAULT) {
     /* Nothing is in torque mode: release now, no bus traffic needed. */
     if (rt->sv.state == JC_STATE_TORQUE_ENTRY) jc_rt_goto(rt, JC_STATE_STOPPING, JC_REASON_STOP_REQUEST, RT_NO_JOINT);

@@ -42,12 +42,16 @@ void jc_rt_begin_stop(jc_runtime *rt);
  * (also the read-only monitor's first step): BUSY in POSITION_HOLD, or FAILED. */
 jc_step jc_rt_discover(jc_runtime *rt);
 
+/* The controlled stop is under way (its ramp or its switch to position mode). */
+static inline bool jc_rt_in_stop(const jc_runtime *rt) {
+  return rt->seq.phase == JC_PHASE_STOP_RAMP || rt->seq.phase == JC_PHASE_STOP_SWITCH;
+}
+
 /* The position word of joint j's torque command (actuator degrees, a setpoint to an
  * actuator in position mode): in the stop the position the stop holds it at (trusted and
  * within the stop's checks), else the last trusted sample. */
 static inline double jc_rt_position_word_deg(const jc_runtime *rt, unsigned j) {
-  const bool stopping = rt->seq.phase == JC_PHASE_STOP_RAMP || rt->seq.phase == JC_PHASE_STOP_SWITCH;
-  return stopping ? rt->stop.hold_pos_deg[j] : rt->est.act_pos_deg[j];
+  return jc_rt_in_stop(rt) ? rt->stop.hold_pos_deg[j] : rt->est.act_pos_deg[j];
 }
 
 /* ---- shared by the stages and the start-up steps */
