@@ -73,7 +73,7 @@ bool Dispatch::apply_motion(const rs_msg_t& m, double now_s, bool* extended) {
 bool Dispatch::lose_answer(size_t joint) {
   for (size_t i = 0; i < faults_.specs().size(); ++i) {
     const FaultSpec& f = faults_.specs()[i];
-    if (!faults_.active(i) || f.kind != FaultSpec::kLose204 || f.joint != static_cast<int>(joint)) continue;
+    if (!faults_.acts_on(i, FaultSpec::kLose204, joint)) continue;
     if (f.n > 0 && faults_.bursts(i) >= static_cast<uint64_t>(f.n)) continue;
     faults_.count_burst(i);
     return true;
@@ -273,7 +273,7 @@ void Dispatch::alter_burst(size_t joint, uint16_t cmd, std::vector<rs_msg_t>* ms
   bool replaced = false;
   for (size_t i = 0; i < faults_.specs().size() && !replaced; ++i) {
     const FaultSpec& f = faults_.specs()[i];
-    if (!faults_.active(i) || f.kind != FaultSpec::kStale || f.joint != static_cast<int>(joint)) continue;
+    if (!faults_.acts_on(i, FaultSpec::kStale, joint)) continue;
     if (last_burst_[joint].empty() || last_cmd_[joint] != cmd) continue;
     if (f.n > 0 && faults_.bursts(i) >= static_cast<uint64_t>(f.n)) continue;
     faults_.count_burst(i);
@@ -286,12 +286,12 @@ void Dispatch::alter_burst(size_t joint, uint16_t cmd, std::vector<rs_msg_t>* ms
   }
   for (size_t i = 0; i < faults_.specs().size(); ++i) {
     const FaultSpec& f = faults_.specs()[i];
-    if (!faults_.active(i) || f.kind != FaultSpec::kWrongSrc || f.joint != static_cast<int>(joint)) continue;
+    if (!faults_.acts_on(i, FaultSpec::kWrongSrc, joint)) continue;
     for (rs_msg_t& m : *msgs) m.src = static_cast<uint8_t>(RS_ADDR_JOINT_FIRST + f.as);
   }
   for (size_t i = 0; i < faults_.specs().size(); ++i) {
     const FaultSpec& f = faults_.specs()[i];
-    if (!faults_.active(i) || f.kind != FaultSpec::kDup || f.joint != static_cast<int>(joint)) continue;
+    if (!faults_.acts_on(i, FaultSpec::kDup, joint)) continue;
     // rate 1 draws nothing, so the other faults' random sequence is that of a run without it.
     if (f.rate < 1 && !faults_.draw(f.rate)) continue;
     rs_msg_t copy = (*msgs)[0];

@@ -83,6 +83,10 @@ class Faults {
   /// count of bursts acted on, and one draw of the reply-fault generator.
   const std::vector<FaultSpec>& specs() const { return specs_; }
   bool active(size_t i) const { return on_[i]; }
+  /// Spec i is active, of this kind and on this one joint (0-based).
+  bool acts_on(size_t i, FaultSpec::Kind kind, size_t joint) const {
+    return on_[i] && specs_[i].kind == kind && specs_[i].joint == static_cast<int>(joint);
+  }
   uint64_t bursts(size_t i) const { return bursts_[i]; }
   void count_burst(size_t i) { ++bursts_[i]; }
   bool draw(double rate) { return rng_.uniform() < rate; }
