@@ -10,6 +10,8 @@ bool jcu_all_finite(const double *v, size_t n) {
   return true;
 }
 
+double jcu_abs(double x) { return x < 0.0 ? -x : x; }
+
 double jcu_nan(void) {
   const uint64_t bits = 0x7FF8000000000000ull;
   double d;

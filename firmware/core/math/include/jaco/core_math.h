@@ -29,8 +29,9 @@ static inline bool jcu_is_finite(double x) { return (x - x) == 0.0; }
 /* The same for a float (no promotion to double: soft-float double on an M4F). */
 static inline bool jcu_is_finite_f(float x) { return (x - x) == 0.0f; }
 
-/* |x| without libm's fabs (NaN stays NaN: it compares false). */
-static inline double jcu_abs(double x) { return x < 0.0 ? -x : x; }
+/* |x| without libm's fabs (NaN stays NaN: it compares false). Out of line, like jcu_nan:
+ * the model's fixed build includes this header with -mgeneral-regs-only. */
+double jcu_abs(double x);
 
 /* True if every one of the n elements is finite (true for n == 0). */
 bool jcu_all_finite(const double *v, size_t n);
