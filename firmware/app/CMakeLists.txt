@@ -8,7 +8,8 @@ if(NOT TARGET jaco::core_runtime OR NOT TARGET jaco_port_posix)
 endif()
 
 # Everything but main() in a library, so tests can check option handling.
-add_library(jaco_fw_app STATIC src/fw_options.c src/fw_stats.c src/fw_telemetry.c src/fw_monitor.c)
+add_library(jaco_fw_app STATIC src/fw_options.c src/fw_stats.c src/fw_run.c src/fw_telem_encode.c
+  src/fw_telemetry.c src/fw_monitor.c)
 target_include_directories(jaco_fw_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(jaco_fw_app PUBLIC jaco::core_runtime jaco::core_math jaco::port_posix jaco_lcmtypes m)
 jaco_warnings(jaco_fw_app)
