@@ -8,3 +8,7 @@ endif()
 if(NOT CMAKE_CROSSCOMPILING AND JACO_BUILD_FIRMWARE_PORT AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt)
   add_subdirectory(app)
 endif()
+# firmware/mcu: the same controller as Cortex-M firmware (cross trees).
+if(CMAKE_CROSSCOMPILING AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mcu/CMakeLists.txt)
+  add_subdirectory(mcu)
+endif()

@@ -15,9 +15,13 @@ extern "C" {
 #endif
 
 /* 1 us bins up to 20 ms, then 1 ms bins up to 1 s; longer samples go to the
- * overflow count (and max). */
+ * overflow count (and max). An MCU build sets fewer (firmware/mcu: RAM). */
+#ifndef FW_HIST_FINE_BINS
 #define FW_HIST_FINE_BINS 20000u
+#endif
+#ifndef FW_HIST_COARSE_BINS
 #define FW_HIST_COARSE_BINS 980u
+#endif
 #define FW_HIST_BINS (FW_HIST_FINE_BINS + FW_HIST_COARSE_BINS)
 
 typedef struct fw_hist {

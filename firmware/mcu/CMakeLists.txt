@@ -1,0 +1,80 @@
+# jaco-fw-mcu: the controller as bare-metal Cortex-M firmware (cross trees
+# only). One image per configuration: jaco_mcu_image(NAME ARGS ...) compiles
+# the INI and options given (jaco-fw-config-gen, cmake/JacoMcuConfig.cmake)
+# into bin/jaco-fw-mcu-NAME.elf, with its .bin, .hex, map and a size report
+# per module printed by the build.
+if(NOT CMAKE_CROSSCOMPILING OR NOT TARGET jaco::core_runtime OR NOT TARGET jaco::port_cortex_m
+   OR NOT COMMAND jaco_mcu_config OR NOT TARGET jaco::fw_options_core)
+  message(STATUS "jaco-fw-mcu: the Cortex-M port or the configuration generator is missing, skipped")
+  return()
+endif()
+
+# LCM types, encoded with lcm-gen's C encoders as on Linux; lcm_coretypes.h
+# (header only) is copied from the host's LCM into the build tree, so the
+# cross compiler sees that one header and nothing else of /usr/include.
+find_program(JACO_LCM_GEN lcm-gen REQUIRED)
+find_file(JACO_LCM_CORETYPES lcm_coretypes.h PATHS /usr/include/lcm NO_DEFAULT_PATH NO_CMAKE_FIND_ROOT_PATH REQUIRED)
+set(_lcm_inc ${CMAKE_BINARY_DIR}/lcm-include)
+configure_file(${JACO_LCM_CORETYPES} ${_lcm_inc}/lcm/lcm_coretypes.h COPYONLY)
+set(_gen ${CMAKE_BINARY_DIR}/lcmgen/c)
+set(_lcm_c)
+foreach(t jaco_fw_joint_state_t jaco_fw_status_t jaco_fw_event_t)
+  set(_f ${PROJECT_SOURCE_DIR}/lcmtypes/${t}.lcm)
+  list(APPEND _lcm_c ${_gen}/${t}.c)
+  add_custom_command(OUTPUT ${_gen}/${t}.c ${_gen}/${t}.h
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${_gen}
+    COMMAND ${JACO_LCM_GEN} -c --c-cpath ${_gen} --c-hpath ${_gen} --c-no-pubsub ${_f}
+    DEPENDS ${_f} COMMENT "lcm-gen ${t}.lcm (C, for the MCU)")
+endforeach()
+add_library(jaco_lcmtypes_mcu STATIC ${_lcm_c})
+target_include_directories(jaco_lcmtypes_mcu SYSTEM PUBLIC ${_gen} ${_lcm_inc})
+
+# The run shared with jaco-fw (firmware/app/src), compiled for the MCU.
+set(_app ${PROJECT_SOURCE_DIR}/firmware/app/src)
+add_library(jaco_fw_run_mcu STATIC ${_app}/fw_run.c ${_app}/fw_stats.c ${_app}/fw_telem_encode.c)
+target_include_directories(jaco_fw_run_mcu PUBLIC ${_app})
+target_link_libraries(jaco_fw_run_mcu PUBLIC jaco::fw_options_core jaco::core_runtime jaco::port_cortex_m
+  jaco_lcmtypes_mcu m)
+jaco_warnings(jaco_fw_run_mcu)
+# The summary's histograms: 1 us bins up to FINE us, then 1 ms bins (4 per
+# histogram, 4 bytes a bin: 80 KiB at the defaults against jaco-fw's 328 KiB).
+set(JACO_MCU_HIST_FINE_BINS 5000 CACHE STRING "summary histograms: 1 us bins")
+set(JACO_MCU_HIST_COARSE_BINS 100 CACHE STRING "summary histograms: 1 ms bins after the fine ones")
+target_compile_definitions(jaco_fw_run_mcu PUBLIC FW_HIST_FINE_BINS=${JACO_MCU_HIST_FINE_BINS}u
+  FW_HIST_COARSE_BINS=${JACO_MCU_HIST_COARSE_BINS}u)
+
+# The flight recorder's copy at the fault (one more recorder in RAM).
+option(JACO_MCU_FAULT_SNAPSHOT "keep the flight recorder as it was when a fault latched" ON)
+set(JACO_MCU_TELEM_BAUD 3000000 CACHE STRING "telemetry UART rate, bit/s")
+if(JACO_MCU_FAULT_SNAPSHOT)
+  set(MCU_FAULT_SNAPSHOT 1)
+else()
+  set(MCU_FAULT_SNAPSHOT 0)
+endif()
+configure_file(src/mcu_build.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/mcu_build.h @ONLY)
+
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+set(_size_report ${PROJECT_SOURCE_DIR}/cmake/mcu_size_report.py)
+
+# jaco_mcu_image(NAME [ARGS generator args...] [DEPENDS files...])
+function(jaco_mcu_image name)
+  cmake_parse_arguments(I "" "" "ARGS;DEPENDS" ${ARGN})
+  set(_t jaco-fw-mcu-${name})
+  jaco_mcu_config(${name} OUT_VAR _cfg_src ARGS ${I_ARGS} DEPENDS ${I_DEPENDS})
+  add_executable(${_t} ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/src/mcu_main.c ${_cfg_src})
+  target_include_directories(${_t} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/include)
+  target_link_libraries(${_t} PRIVATE jaco_fw_run_mcu jaco_fw_config_${name})
+  jaco_cortex_m_elf(${_t})
+  add_custom_command(TARGET ${_t} POST_BUILD
+    COMMAND ${CMAKE_OBJCOPY} -O binary $<TARGET_FILE:${_t}> $<TARGET_FILE_DIR:${_t}>/${_t}.bin
+    COMMAND ${CMAKE_OBJCOPY} -O ihex $<TARGET_FILE:${_t}> $<TARGET_FILE_DIR:${_t}>/${_t}.hex
+    COMMAND ${CMAKE_SIZE} $<TARGET_FILE:${_t}>
+    COMMAND ${Python3_EXECUTABLE} ${_size_report} $<TARGET_FILE:${_t}>.map --title ${_t}
+    COMMENT "${_t}: .bin, .hex and size report" VERBATIM)
+endfunction()
+
+# The main job's scenario (scripts/main-job.sh): ct_joint_pd on the eq 5.3
+# sinusoid for 16 s, lockstep, hostsim's friction as feed-forward.
+set(_hostsim_ini ${PROJECT_SOURCE_DIR}/config/jaco-fw-hostsim.ini)
+jaco_mcu_image(mainjob ARGS --config ${_hostsim_ini} --controller ct_joint_pd --trajectory sinusoid
+  --duration 16 --clock lockstep DEPENDS ${_hostsim_ini})

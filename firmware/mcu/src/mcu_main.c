@@ -1,0 +1,186 @@
+/* jaco-fw-mcu: the JACO2 controller as bare-metal firmware on a Cortex-M.
+ *
+ * The same run as jaco-fw on Linux (fw_run.h: start-up into torque mode,
+ * 2 ms cycles, controlled stop, summary), on the Cortex-M port: the RS-485
+ * bus on the board's bus UART, telemetry as framed LCM messages on its
+ * telemetry UART (jaco-uart-bridge republishes them on the PC), the stop
+ * request arriving on that same UART, status text and the summary on the
+ * semihosting console. There is no file system: the configuration is the
+ * INI compiled into the image (fw_config_builtin.h, made at build time by
+ * jaco-fw-config-gen with jaco-fw's own parser and validation).
+ *
+ * Without threads, telemetry is published cooperatively: after each step
+ * (lockstep) or in the rest of each 2 ms slot (realtime) the records waiting
+ * are encoded and framed into the UART's transmit ring, which its interrupt
+ * drains; a full ring drops records (counted), the cycle never waits for it.
+ * Exit code (semihosting, qemu's own): jaco-fw's (fw_options.h). */
+#include <stdio.h>
+#include <string.h>
+
+#include "fw_config_builtin.h"
+#include "fw_options.h"
+#include "fw_run.h"
+#include "fw_telem_record.h"
+#include "jaco/port/bus.h"
+#include "jaco/port/clock.h"
+#include "jaco/port/cortex_m/board.h"
+#include "jaco/port/cortex_m/port_cortex_m.h"
+#include "jaco/port/status.h"
+#include "jaco/port/stop.h"
+#include "jaco/port/telem.h"
+#include "jaco/runtime.h"
+#include "mcu_build.h"
+
+/* Records waiting for the line: at 600 framed bytes a cycle, 64 records are
+ * 128 ms of telemetry (32 KiB of RAM). */
+#ifndef MCU_TELEM_RING_LEN
+#define MCU_TELEM_RING_LEN 64u
+#endif
+
+/* Everything is static: sized at build time, no allocation. */
+static jc_runtime g_rt;
+static fw_stats g_stats;
+static port_bus_link g_bus;
+static fw_telem_rec g_ring_buf[MCU_TELEM_RING_LEN];
+static fw_telem_rec g_scratch;
+static port_telem *g_telem;
+#if MCU_FAULT_SNAPSHOT
+static jc_recorder g_fault_snapshot;
+#endif
+
+typedef struct mcu_sink {
+  uint8_t buf[FW_TELEM_MSG_MAX];
+  uint64_t publish_errors;
+} mcu_sink;
+static mcu_sink g_sink;
+
+static int emit_frame(void *ctx, const char *channel, const uint8_t *msg, size_t n)
+{
+  (void)ctx;
+  return port_telem_send_lcm(channel, msg, n) == PORT_OK ? 0 : -1;
+}
+
+/* The publisher's sink, in the cycle's idle time: the event line on the
+ * console, the messages on the telemetry UART. */
+static int mcu_sink_fn(void *ctx, const void *rec)
+{
+  mcu_sink *s = (mcu_sink *)ctx;
+  const fw_telem_rec *r = (const fw_telem_rec *)rec;
+  if (r->kind == FW_REC_EVENT) {
+    fw_telem_print_event(r);
+  }
+  int rc = fw_telem_encode(r, s->buf, sizeof s->buf, emit_frame, s);
+  if (rc != 0) {
+    s->publish_errors++;
+  }
+  return rc;
+}
+
+/* Lockstep: hand over what waits after every step (the bus paces the cycle). */
+static void after_step(void *ctx)
+{
+  (void)ctx;
+  (void)port_telem_service(g_telem, 0);
+}
+
+/* Realtime: publish while the slot leaves time for it (a record's encoding
+ * and framing take far less than this margin), then wait for the slot. */
+#define MCU_IDLE_MARGIN_NS 200000
+static void wait_slot(void *ctx, int64_t slot_ns)
+{
+  (void)ctx;
+  (void)port_telem_service(g_telem, slot_ns - MCU_IDLE_MARGIN_NS);
+  (void)port_clock_sleep_until_ns(slot_ns);
+}
+
+int main(void)
+{
+  static fw_options o;
+  static jc_config cfg;
+  char err[512];
+  port_status_t ps = port_board_init();
+  if (ps == PORT_OK) {
+    ps = port_clock_init();
+  }
+  if (ps != PORT_OK) {
+    port_status_print("jaco-fw-mcu: board set-up failed: %s\n", port_status_str(ps));
+    return FW_EXIT_SETUP;
+  }
+  port_status_print("jaco-fw-mcu %s on %s, configuration %s\n", MCU_BUILD_VERSION, port_board_name(),
+                    fw_config_builtin_source);
+  o = fw_config_builtin;
+  if (fw_options_to_core(&o, &cfg, err, sizeof err) != 0) {
+    port_status_print("jaco-fw-mcu: %s\n", err);
+    return FW_EXIT_USAGE;
+  }
+  if (o.monitor) {
+    port_status_print("jaco-fw-mcu: the read-only monitor (monitor.enabled) runs on Linux only\n");
+    return FW_EXIT_USAGE;
+  }
+  g_bus.bus = NULL;
+  g_bus.write_timeout_ns = cfg.reply_timeout_ns;
+  jc_bus bus = port_bus_seam(&g_bus);
+  jc_clock clk = port_clock_seam();
+  jc_rt_status rs = jc_runtime_init(&g_rt, &cfg, &bus, &clk);
+  if (rs != JC_RT_OK) {
+    port_status_print("jaco-fw-mcu: configuration rejected by the runtime: %s (%s)\n", g_rt.config_error,
+                      jc_rt_status_name(rs));
+    return FW_EXIT_USAGE;
+  }
+  const bool realtime = o.clock == FW_CLOCK_REALTIME;
+
+  ps = port_telem_link_open(MCU_TELEM_BAUD);
+  const port_telem_config_t tcfg = {g_ring_buf, sizeof g_ring_buf[0], MCU_TELEM_RING_LEN, mcu_sink_fn,
+                                    &g_sink, &g_scratch, cfg.period_ns};
+  if (ps == PORT_OK) {
+    ps = port_telem_start(&g_telem, &tcfg);
+  }
+  if (ps == PORT_OK) {
+    ps = port_stop_install();
+  }
+  if (ps != PORT_OK) {
+    port_status_print("jaco-fw-mcu: cannot start telemetry and the stop input on UART %u: %s\n",
+                      port_board_telem_uart(), port_status_str(ps));
+    return FW_EXIT_SETUP;
+  }
+  char why[128];
+  ps = port_bus_open(&g_bus.bus, "bus", o.baud, why, sizeof why);
+  if (ps != PORT_OK) {
+    port_status_print("jaco-fw-mcu: cannot open the bus UART: %s: %s\n", port_status_str(ps), why);
+    return FW_EXIT_SETUP;
+  }
+  char line[160];
+  port_bus_describe(g_bus.bus, line, sizeof line);
+  port_status_print("jaco-fw-mcu: bus %s\n", line);
+  port_status_print("jaco-fw: %s clock, %.0f Hz, controller %s, trajectory %s, duration %g s\n",
+                    realtime ? "realtime" : "lockstep", 1e9 / (double)cfg.period_ns, cfg.controller,
+                    cfg.trajectory, o.duration_s);
+  fw_run_print_plan(&cfg, o.baud);
+
+  static fw_run run;
+  run.rt = &g_rt;
+  run.cfg = &cfg;
+  run.stats = &g_stats;
+  run.telem = g_telem;
+  run.realtime = realtime;
+  run.duration_s = o.duration_s;
+#if MCU_FAULT_SNAPSHOT
+  run.fault_snapshot = &g_fault_snapshot;
+#else
+  run.fault_snapshot = NULL;
+#endif
+  fw_run_begin(&run);
+  const fw_run_platform plat = {NULL, realtime ? wait_slot : NULL, realtime ? NULL : after_step, NULL};
+  fw_run_startup(&run, &plat);
+  fw_run_cycles(&run, &plat);
+  const port_bus_counters_t bus_counters = port_bus_counters(g_bus.bus);
+  port_bus_close(g_bus.bus);
+  port_telem_stop(g_telem);
+  (void)port_telem_link_drain(port_clock_now_ns() + 2000000000);
+  int rc = fw_run_report(&run, &bus_counters, g_sink.publish_errors, NULL, stdout);
+  printf("mcu telemetry link     frames %llu, dropped %llu\n", (unsigned long long)port_telem_link_sent(),
+         (unsigned long long)port_telem_link_dropped());
+  printf("mcu stack high water   %u bytes\n", (unsigned)port_stack_high_water());
+  (void)fflush(stdout);
+  return rc;
+}
