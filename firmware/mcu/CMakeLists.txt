@@ -78,3 +78,13 @@ endfunction()
 set(_hostsim_ini ${PROJECT_SOURCE_DIR}/config/jaco-fw-hostsim.ini)
 jaco_mcu_image(mainjob ARGS --config ${_hostsim_ini} --controller ct_joint_pd --trajectory sinusoid
   --duration 16 --clock lockstep DEPENDS ${_hostsim_ini})
+
+# The fault cases of tests/mcu (the Linux HIL suite's options, on hostsim's
+# modelled arm): the silent actuator's short miss streak and watchdog; a
+# 4 s sinusoid with the defaults (NaN), the same with framed bus bytes
+# (corruption); an endless sinusoid the bridge's stop request ends.
+jaco_mcu_image(faults ARGS --trajectory sinusoid --duration 4 --clock lockstep
+  --limits-max-consecutive-misses 4 --link-reply-timeout-ms 20 --startup-torque-inactivity-ms 150)
+jaco_mcu_image(sinus4 ARGS --trajectory sinusoid --duration 4 --clock lockstep)
+jaco_mcu_image(sinus4_framed ARGS --trajectory sinusoid --duration 4 --clock lockstep --framing framed)
+jaco_mcu_image(endless ARGS --trajectory sinusoid --duration 0 --clock lockstep)

@@ -1,0 +1,18 @@
+# The MCU firmware closed on hostsim: the Cortex-M7 image (firmware/mcu) under
+# qemu's mps2-an500, its bus UART on hostsim's simulation link socket, its
+# telemetry UART on a socket that jaco-uart-bridge republishes on LCM.
+# Registered in the host tree when scripts/test.sh passes the M7 tree.
+set(JACO_ARM_M7_BUILD_DIR "" CACHE PATH "Cortex-M7 cross build tree")
+if(NOT JACO_ARM_M7_BUILD_DIR OR NOT TARGET fw_hil_util OR NOT TARGET jaco-uart-bridge)
+  return()
+endif()
+find_program(JACO_QEMU_ARM qemu-system-arm REQUIRED)
+jaco_add_test(NAME mcu_hil SOURCES test_mcu_hil.cpp LIBS fw_hil_util LABELS mcu hil cross TIMEOUT 900)
+target_compile_definitions(test_mcu_hil PRIVATE
+  JMH_QEMU="${JACO_QEMU_ARM}" JMH_MACHINE="mps2-an500"
+  JMH_ELF_DIR="${JACO_ARM_M7_BUILD_DIR}/bin"
+  JMH_BRIDGE="$<TARGET_FILE:jaco-uart-bridge>"
+  JACO_HOSTSIM_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini")
+add_dependencies(test_mcu_hil jaco-fw jaco-hostsim jaco-uart-bridge)
+# Lockstep replies are awaited against deadlines (as fw_hil): run alone.
+set_tests_properties(mcu_hil PROPERTIES RUN_SERIAL TRUE)

@@ -1,0 +1,236 @@
+// The MCU image closed on hostsim: jaco-fw-mcu-*.elf in qemu (mps2-an500,
+// Cortex-M7), UART0 on hostsim's simulation link socket (lockstep), UART1 on
+// a socket jaco-uart-bridge reads and republishes on LCM (file:// log).
+//  - the main job's scenario ends SAFE within the main job's bounds, and
+//    hostsim's command record is byte-identical to the PC build's (jaco-fw
+//    with the same options);
+//  - the telemetry arrives through the bridge as jaco-fw's does: one joint
+//    message per cycle, the same measured and commanded values as the PC's;
+//  - the fault cases of the Linux HIL suite that apply to the MCU (silent
+//    actuator, NaN, comm loss by corruption, stop request from the bridge)
+//    end in the same named faults, every actuator back in position mode.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "hil_util.h"
+
+using namespace hil;
+
+namespace {
+
+const std::vector<std::string> kIdealArm = {"--no-friction", "--no-armature"};
+constexpr int kFault = 7;
+
+std::vector<std::string> cat(std::vector<std::string> a, const std::vector<std::string> &b)
+{
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+std::string elf(const std::string &name) { return std::string(JMH_ELF_DIR) + "/jaco-fw-mcu-" + name + ".elf"; }
+
+struct McuRun {
+  int rc = -1;          // qemu's exit code: the image's (semihosting exit)
+  int bridge_rc = -1;
+  std::string out;      // the image's console (status lines and the summary)
+  std::string bridge_out, bridge_err, qemu_err;
+  std::string log;      // the bridge's LCM log
+};
+
+std::string context(const McuRun &r)
+{
+  return "console:\n" + r.out + "\nqemu stderr:\n" + r.qemu_err + "\nbridge:\n" + r.bridge_out + r.bridge_err;
+}
+
+// Runs the image against the simulator listening at sim_sock. If stop_after_s
+// >= 0, the bridge gets SIGINT that long after the image reports RUNNING.
+McuRun run_mcu(const TempDir &d, const std::string &image, const std::string &sim_sock, double stop_after_s = -1,
+               double timeout_s = 600)
+{
+  McuRun r;
+  r.log = d.file("mcu.lcmlog");
+  const std::string tel = d.file("tel.sock");
+  pid_t q = spawn({JMH_QEMU, "-M", JMH_MACHINE, "-nographic", "-monitor", "none", "-semihosting-config",
+                   "enable=on,target=native", "-kernel", elf(image), "-chardev",
+                   "socket,id=bus,path=" + sim_sock, "-serial", "chardev:bus", "-chardev",
+                   "socket,id=tel,path=" + tel + ",server=on,wait=on", "-serial", "chardev:tel"},
+                  d.file("qemu.out"), d.file("qemu.err"));
+  if (q <= 0) return r;
+  pid_t b = -1;
+  if (wait_for_path(tel, 30.0)) {
+    b = spawn({JMH_BRIDGE, "--device", "unix:" + tel, "--lcm-url", "file://" + r.log + "?mode=w"},
+              d.file("bridge.out"), d.file("bridge.err"));
+  }
+  if (b > 0 && stop_after_s >= 0) {
+    if (wait_for_text(d.file("qemu.out"), "-> RUNNING", 120.0)) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(stop_after_s));
+      kill(b, SIGINT);
+    }
+  }
+  r.rc = wait_exit(q, timeout_s);
+  r.bridge_rc = b > 0 ? wait_exit(b, 60.0) : -1;
+  r.out = read_text(d.file("qemu.out"));
+  r.qemu_err = read_text(d.file("qemu.err"));
+  r.bridge_out = read_text(d.file("bridge.out"));
+  r.bridge_err = read_text(d.file("bridge.err"));
+  return r;
+}
+
+void expect_all_position_mode(const Hostsim &hs)
+{
+  Truth t = last_truth(hs.truth());
+  ASSERT_TRUE(t.ok) << "no ground truth in " << hs.truth();
+  for (int j = 0; j < 6; j++) EXPECT_EQ(t.mode[j], 0) << "joint " << j + 1 << " left in torque mode";
+}
+
+// First line where two records differ, with its number (0: identical).
+std::pair<size_t, std::string> first_difference(const std::string &a, const std::string &b)
+{
+  std::ifstream fa(a), fb(b);
+  std::string la, lb;
+  size_t n = 0;
+  for (;;) {
+    n++;
+    bool ga = static_cast<bool>(std::getline(fa, la)), gb = static_cast<bool>(std::getline(fb, lb));
+    if (!ga && !gb) return {0, ""};
+    if (ga != gb || la != lb) return {n, "MCU: " + (ga ? la : "<end>") + "\nPC:  " + (gb ? lb : "<end>")};
+  }
+}
+
+}  // namespace
+
+// The main job's scenario (scripts/main-job.sh): hostsim's full arm, its friction as
+// feed-forward, ct_joint_pd on the eq 5.3 sinusoid for 16 s, in lockstep.
+TEST(McuHil, MainJobEndsSafeAndCommandsWhatThePcBuildCommands)
+{
+  TempDir d;
+  TempDir dpc;
+  std::string pc_record;
+  {
+    Hostsim hs(dpc, {}, "lockstep", true);
+    ASSERT_TRUE(hs.up());
+    FwRun r = run_fw(dpc, hs.socket_link(), {"--config", JACO_HOSTSIM_INI, "--controller", "ct_joint_pd",
+                                             "--trajectory", "sinusoid", "--duration", "16"});
+    EXPECT_EQ(hs.finish(), 0);
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    pc_record = hs.record();
+  }
+  Hostsim hs(d, {}, "lockstep", true);
+  ASSERT_TRUE(hs.up());
+  McuRun r = run_mcu(d, "mainjob", d.file("sim.sock"));
+  SCOPED_TRACE(context(r));
+  EXPECT_EQ(hs.finish(), 0);
+  ASSERT_EQ(r.rc, 0);
+  Summary s = parse_summary(r.out);
+  ASSERT_TRUE(s.ok);
+  EXPECT_EQ(s.final_state, "SAFE");
+  // The main job's bounds (tests/fw: RMS 0.14-0.71 deg measured).
+  for (int j = 0; j < 6; j++) {
+    EXPECT_LT(s.rms_deg[j], 1.0) << "joint " << j + 1;
+    EXPECT_LT(s.max_deg[j], 2.0) << "joint " << j + 1;
+  }
+  expect_all_position_mode(hs);
+  RecordCheck rc = check_record(hs.record(), default_tau_max(), default_tau_rate());
+  EXPECT_EQ(rc.violations, 0u) << rc.first_violation;
+  EXPECT_GE(rc.torque_cmds, 6u * 8000u);
+  // Both builds compute in IEEE double with contraction off and the model's own
+  // sin/cos: the simulated actuators receive the same bytes.
+  auto diff = first_difference(hs.record(), pc_record);
+  EXPECT_EQ(diff.first, 0u) << "records differ from line " << diff.first << ":\n" << diff.second;
+  // Telemetry through the bridge: every cycle's messages, none lost on the way.
+  EXPECT_EQ(r.bridge_rc, 0);
+  FwLog log = read_fw_log(r.log);
+  EXPECT_GE(log.joint_msgs, 8000);
+  EXPECT_GE(log.status.size(), 8000u);
+  EXPECT_NE(r.out.find("dropped 0,"), std::string::npos);
+  EXPECT_NE(log.events.size(), 0u);
+}
+
+TEST(McuHil, SilentActuatorIsCommLossAndEveryOtherJointReturnsToPosition)
+{
+  TempDir d;
+  Hostsim hs(d, cat(kIdealArm, {"--fault", "silent:joint=3,t=1"}), "lockstep", true);
+  ASSERT_TRUE(hs.up());
+  McuRun r = run_mcu(d, "faults", d.file("sim.sock"));
+  SCOPED_TRACE(context(r));
+  EXPECT_EQ(hs.finish(), 0);
+  EXPECT_EQ(r.rc, 1);
+  Summary s = parse_summary(r.out);
+  EXPECT_EQ(s.final_state, "FAULT");
+  EXPECT_EQ(s.fault, "COMM_LOSS");
+  EXPECT_NE(r.out.find("COMM_LOSS, joint 3"), std::string::npos);
+  RecordCheck rc = check_record(hs.record(), default_tau_max(), default_tau_rate());
+  EXPECT_EQ(rc.violations, 0u) << rc.first_violation;
+  for (int j : {0, 1, 3, 4, 5}) EXPECT_GE(rc.mode_switch_to_position[j], 1u) << "joint " << j + 1;
+  expect_all_position_mode(hs);
+  FwLog log = read_fw_log(r.log);
+  bool faulted = false;
+  for (const auto &ev : log.events) faulted = faulted || ev.to == kFault;
+  EXPECT_TRUE(faulted) << "the fault transition did not reach the bridge";
+}
+
+TEST(McuHil, NanMeasurementIsNonfinite)
+{
+  TempDir d;
+  Hostsim hs(d, cat(kIdealArm, {"--fault", "nan:joint=4,t=1"}), "lockstep", true);
+  ASSERT_TRUE(hs.up());
+  McuRun r = run_mcu(d, "sinus4", d.file("sim.sock"));
+  SCOPED_TRACE(context(r));
+  EXPECT_EQ(hs.finish(), 0);
+  EXPECT_EQ(r.rc, 1);
+  Summary s = parse_summary(r.out);
+  EXPECT_EQ(s.final_state, "FAULT");
+  EXPECT_EQ(s.fault, "NONFINITE");
+  // The flight recorder's last cycles on the console.
+  EXPECT_NE(r.out.find("flight recorder, last"), std::string::npos);
+  RecordCheck rc = check_record(hs.record(), default_tau_max(), default_tau_rate());
+  EXPECT_EQ(rc.violations, 0u) << rc.first_violation;
+  expect_all_position_mode(hs);
+}
+
+TEST(McuHil, HeavyCorruptionIsCommLoss)
+{
+  TempDir d;
+  Hostsim hs(d, cat(kIdealArm, {"--framing", "framed", "--fault", "corrupt:rate=0.02,t=1"}), "lockstep", true);
+  ASSERT_TRUE(hs.up());
+  McuRun r = run_mcu(d, "sinus4_framed", d.file("sim.sock"));
+  SCOPED_TRACE(context(r));
+  EXPECT_EQ(hs.finish(), 0);
+  EXPECT_EQ(r.rc, 1);
+  Summary s = parse_summary(r.out);
+  EXPECT_EQ(s.final_state, "FAULT");
+  EXPECT_EQ(s.fault, "COMM_LOSS");
+  RecordCheck rc = check_record(hs.record(), default_tau_max(), default_tau_rate());
+  EXPECT_EQ(rc.violations, 0u) << rc.first_violation;
+  expect_all_position_mode(hs);
+}
+
+// The operator's stop: SIGINT to the bridge sends the stop frame; the image runs
+// its controlled stop and ends SAFE, every joint back in position mode.
+TEST(McuHil, StopRequestFromTheBridgeEndsSafeInPositionMode)
+{
+  TempDir d;
+  Hostsim hs(d, kIdealArm, "lockstep", true);
+  ASSERT_TRUE(hs.up());
+  McuRun r = run_mcu(d, "endless", d.file("sim.sock"), 3.0);
+  SCOPED_TRACE(context(r));
+  EXPECT_EQ(hs.finish(), 0);
+  EXPECT_EQ(r.rc, 0);
+  Summary s = parse_summary(r.out);
+  EXPECT_EQ(s.final_state, "SAFE");
+  EXPECT_NE(r.out.find("stop                   signal"), std::string::npos);
+  EXPECT_NE(r.out.find("RUNNING -> STOPPING (STOP_REQUEST)"), std::string::npos);
+  RecordCheck rc = check_record(hs.record(), default_tau_max(), default_tau_rate());
+  EXPECT_EQ(rc.violations, 0u) << rc.first_violation;
+  for (int j = 0; j < 6; j++) EXPECT_GE(rc.mode_switch_to_position[j], 1u) << "joint " << j + 1;
+  expect_all_position_mode(hs);
+}
