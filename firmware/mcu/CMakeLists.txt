@@ -88,3 +88,10 @@ jaco_mcu_image(faults ARGS --trajectory sinusoid --duration 4 --clock lockstep
 jaco_mcu_image(sinus4 ARGS --trajectory sinusoid --duration 4 --clock lockstep)
 jaco_mcu_image(sinus4_framed ARGS --trajectory sinusoid --duration 4 --clock lockstep --framing framed)
 jaco_mcu_image(endless ARGS --trajectory sinusoid --duration 0 --clock lockstep)
+
+# bench/mcu/mcu-cost.sh: one image per controller, on hostsim's modelled arm
+# (no friction: the model is the arm), 4 s, lockstep.
+jaco_mcu_image(cost_ct_joint_pd ARGS --controller ct_joint_pd --trajectory sinusoid --duration 4 --clock lockstep)
+foreach(c jt_pid nullspace_pinv nullspace_dyn posture_ref)
+  jaco_mcu_image(cost_${c} ARGS --controller ${c} --trajectory task_quintic --duration 4 --clock lockstep)
+endforeach()
