@@ -30,7 +30,20 @@
 extern "C" {
 #endif
 
-#define JC_RECORDER_LEN 256u    /* cycles kept by the flight recorder */
+/* Cycles kept by the flight recorder. A build option (CMake JACO_RECORDER_LEN, a
+ * public compile definition of the safety library, so every translation unit sees
+ * the same ring): a record is about 440 bytes, and 256 of them do not fit a small
+ * MCU's RAM. A power of two, so the ring's index is a mask, not a 64-bit division. */
+#ifndef JC_RECORDER_LEN
+#define JC_RECORDER_LEN 256u
+#endif
+#ifdef __cplusplus
+static_assert(JC_RECORDER_LEN >= 1u && (JC_RECORDER_LEN & (JC_RECORDER_LEN - 1u)) == 0u,
+              "JC_RECORDER_LEN is a power of two");
+#else
+_Static_assert(JC_RECORDER_LEN >= 1u && (JC_RECORDER_LEN & (JC_RECORDER_LEN - 1u)) == 0u,
+               "JC_RECORDER_LEN is a power of two");
+#endif
 #define JC_TRANSITION_LOG_LEN 64u
 
 /* Supervisor states. Numeric values are published (telemetry): append only. */
