@@ -1,19 +1,54 @@
-# Cortex-M port (cross builds only), for the QEMU MPS2 boards (mps2/: board
-# constants, start-up code, linker script, the clock's timer): the port library implementing
-# what it can of the contract (include/jaco/port/cortex_m/port_cortex_m.h
-# lists it), and two ELFs run by tests/cross under qemu:
-#   bin/jaco-model-selftest.elf  the model's golden set, bit-compared with the host
-#   bin/jaco-port-selftest.elf   the port's clock and its NOT_SUPPORTED services
-set(_ld ${CMAKE_CURRENT_SOURCE_DIR}/mps2/mps2.ld)
+# Cortex-M port (cross builds only): the port library implementing what it can
+# of the contract (include/jaco/port/cortex_m/port_cortex_m.h lists it) over one
+# board folder, and the ELFs tests/cross runs under qemu:
+#   bin/jaco-model-selftest.elf    the model's golden set, bit-compared with the host
+#   bin/jaco-port-selftest.elf     the port's clock and its NOT_SUPPORTED services
+#   bin/jaco-runtime-fit.elf       the whole core linked for the board's real memory map
+#   bin/jaco-board-selftest.elf    the board's UARTs and its clock across wraps (netduinoplus2)
+# JACO_CORTEX_M_BOARD picks the board folder (board constants, start-up code,
+# linker script, the clock's timer, the UARTs):
+#   mps2           QEMU mps2-an386 (M4) / mps2-an500 (M7)
+#   netduinoplus2  QEMU netduinoplus2, STM32F405 (M4F), linked for the real chip's map
+set(JACO_CORTEX_M_BOARD mps2 CACHE STRING "Cortex-M board folder: mps2 or netduinoplus2")
+set_property(CACHE JACO_CORTEX_M_BOARD PROPERTY STRINGS mps2 netduinoplus2)
+set(_board ${CMAKE_CURRENT_SOURCE_DIR}/${JACO_CORTEX_M_BOARD})
+if(NOT EXISTS ${_board}/board.h OR NOT EXISTS ${_board}/${JACO_CORTEX_M_BOARD}.ld)
+  message(FATAL_ERROR "JACO_CORTEX_M_BOARD=${JACO_CORTEX_M_BOARD}: no board folder ${_board} with board.h and ${JACO_CORTEX_M_BOARD}.ld")
+endif()
+if(JACO_CORTEX_M_BOARD STREQUAL "netduinoplus2" AND NOT JACO_ARM_CPU STREQUAL "m4")
+  message(FATAL_ERROR "netduinoplus2 is a Cortex-M4F: configure it with -DJACO_ARM_CPU=m4")
+endif()
+message(STATUS "Cortex-M board: ${JACO_CORTEX_M_BOARD} (${JACO_ARM_CPU}), flight recorder ${JACO_RECORDER_LEN} cycles")
+set(_ld ${_board}/${JACO_CORTEX_M_BOARD}.ld)
+set(_ld_deps ${_ld})
+if(JACO_CORTEX_M_BOARD STREQUAL "netduinoplus2")
+  # QEMU 7.2 maps no CCM: its image puts the CCM's 64 KiB where QEMU has SRAM
+  # and the chip has none (netduinoplus2-qemu.ld); "chip" links for flashing.
+  set(JACO_NETDUINOPLUS2_MAP qemu CACHE STRING "netduinoplus2 memory map: qemu (CCM stand-in at 0x20020000) or chip")
+  set_property(CACHE JACO_NETDUINOPLUS2_MAP PROPERTY STRINGS qemu chip)
+  if(JACO_NETDUINOPLUS2_MAP STREQUAL "qemu")
+    set(_ld ${_board}/netduinoplus2-qemu.ld)
+  elseif(NOT JACO_NETDUINOPLUS2_MAP STREQUAL "chip")
+    message(FATAL_ERROR "JACO_NETDUINOPLUS2_MAP=${JACO_NETDUINOPLUS2_MAP}: qemu or chip")
+  endif()
+  set(_ld_deps ${_ld} ${_board}/netduinoplus2-sections.ld)
+endif()
+set(_startup ${_board}/startup.c)
+# The board's part of the port library: its clock, and its UART functions
+# where it has them.
+set(_board_sources ${_board}/port_clock.c)
+if(EXISTS ${_board}/port_board.c)
+  list(APPEND _board_sources ${_board}/port_board.c)
+endif()
 function(jaco_cortex_m_elf target)
-  set_target_properties(${target} PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${_ld})
+  set_target_properties(${target} PROPERTIES SUFFIX ".elf" LINK_DEPENDS "${_ld_deps}")
   target_link_options(${target} PRIVATE -nostartfiles --specs=rdimon.specs
-    -T${_ld} -Wl,-Map=$<TARGET_FILE:${target}>.map)
+    -L${_board} -T${_ld} -Wl,-Map=$<TARGET_FILE:${target}>.map)
   jaco_warnings(${target})
 endfunction()
 
 if(TARGET jaco_model_fixed AND TARGET jaco_model_float AND TARGET jaco_model_double)
-  add_executable(jaco-model-selftest mps2/startup.c model_golden.c selftest_main.c)
+  add_executable(jaco-model-selftest ${_startup} model_golden.c selftest_main.c)
   target_link_libraries(jaco-model-selftest PRIVATE jaco::model_fixed jaco::model_float jaco::model_double)
   jaco_cortex_m_elf(jaco-model-selftest)
 endif()
@@ -21,7 +56,7 @@ endif()
 if(TARGET jaco_port_contract)
   add_library(jaco_port_cortex_m STATIC
     ${JACO_PORT_CONTRACT_SOURCES}
-    mps2/port_clock.c
+    ${_board_sources}
     src/port_status.c
     src/port_unsupported.c)
   target_include_directories(jaco_port_cortex_m PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -29,7 +64,23 @@ if(TARGET jaco_port_contract)
   jaco_strict_warnings(jaco_port_cortex_m)
   add_library(jaco::port_cortex_m ALIAS jaco_port_cortex_m)
 
-  add_executable(jaco-port-selftest mps2/startup.c port_selftest_main.c)
+  add_executable(jaco-port-selftest ${_startup} port_selftest_main.c)
   target_link_libraries(jaco-port-selftest PRIVATE jaco::port_cortex_m)
   jaco_cortex_m_elf(jaco-port-selftest)
+
+  # The whole core in the board's memory map (the link fails if it does not fit).
+  if(TARGET jaco_core_runtime)
+    add_executable(jaco-runtime-fit ${_startup} model_golden.c runtime_fit_main.c)
+    target_link_libraries(jaco-runtime-fit PRIVATE jaco::core_runtime jaco::model_fixed jaco::model_float
+      jaco::model_double jaco::port_cortex_m)
+    jaco_cortex_m_elf(jaco-runtime-fit)
+  endif()
+
+  # The board's UART functions (polled and through their interrupt) and its
+  # clock across wraps.
+  if(EXISTS ${_board}/port_board.c)
+    add_executable(jaco-board-selftest ${_startup} board_selftest_main.c)
+    target_link_libraries(jaco-board-selftest PRIVATE jaco::port_cortex_m)
+    jaco_cortex_m_elf(jaco-board-selftest)
+  endif()
 endif()
