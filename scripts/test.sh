@@ -4,7 +4,9 @@
 #   build/            host build, warnings as errors (unit, HIL, tool tests)
 #   build-asan/       rs485_proto and the core under ASan+UBSan
 #   build-fuzz/       libFuzzer targets (clang-14)
-#   build-arm-m4/ m7/ freestanding Cortex-M builds, run under qemu-system-arm
+#   build-arm-m4/ m7/ freestanding Cortex-M builds (mps2 boards), run under qemu-system-arm
+#   build-arm-n2/     the Cortex-M4F netduinoplus2 board (STM32F405), the flight recorder
+#                     at 128 cycles so the core fits the chip's 128 KiB SRAM
 # Environment: JACO_FUZZ_SECONDS (default 60) bounds each fuzz run.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -27,10 +29,16 @@ for cpu in m4 m7; do
     -DCMAKE_TOOLCHAIN_FILE="$here/cmake/toolchain-arm-none-eabi.cmake" -DJACO_ARM_CPU=$cpu -DJACO_WERROR=ON
   cmake --build "build-arm-$cpu" -j"$jobs"
 done
+# About 12 s on an idle 2-core machine (the M4 tree's time: the same core, two more ELFs).
+cmake -S . -B build-arm-n2 "${gen[@]}" -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_TOOLCHAIN_FILE="$here/cmake/toolchain-arm-none-eabi.cmake" -DJACO_ARM_CPU=m4 -DJACO_WERROR=ON \
+  -DJACO_CORTEX_M_BOARD=netduinoplus2 -DJACO_RECORDER_LEN=128
+cmake --build build-arm-n2 -j"$jobs"
 
 cmake -S . -B build "${gen[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DJACO_WERROR=ON \
   -DJACO_ASAN_BUILD_DIR="$here/build-asan" -DJACO_FUZZ_BUILD_DIR="$here/build-fuzz" \
   -DJACO_ARM_M4_BUILD_DIR="$here/build-arm-m4" -DJACO_ARM_M7_BUILD_DIR="$here/build-arm-m7" \
+  -DJACO_ARM_N2_BUILD_DIR="$here/build-arm-n2" \
   -DJACO_FUZZ_SECONDS="${JACO_FUZZ_SECONDS:-60}"
 cmake --build build -j"$jobs"
 

@@ -1,15 +1,17 @@
 # Cross-target proof of the firmware core, registered in the host tree when scripts/test.sh
 # passes the Cortex-M trees: the model self-test under qemu must print exactly what the host
 # prints, the Cortex-M fixed library must be integer only, and the Cortex-M port's clock
-# must run at the host's rate.
-set(JACO_ARM_M4_BUILD_DIR "" CACHE PATH "Cortex-M4 cross build tree")
-set(JACO_ARM_M7_BUILD_DIR "" CACHE PATH "Cortex-M7 cross build tree")
+# must run at the host's rate. The netduinoplus2 tree (STM32F405) adds its board's UARTs
+# over host sockets, its clock across counter wraps, and the whole core fitted to the chip.
+set(JACO_ARM_M4_BUILD_DIR "" CACHE PATH "Cortex-M4 cross build tree (mps2-an386)")
+set(JACO_ARM_M7_BUILD_DIR "" CACHE PATH "Cortex-M7 cross build tree (mps2-an500)")
+set(JACO_ARM_N2_BUILD_DIR "" CACHE PATH "Cortex-M4F cross build tree of the netduinoplus2 board (STM32F405)")
 
 set(_port ${PROJECT_SOURCE_DIR}/firmware/port/cortex_m)
 if(NOT TARGET jaco_model_fixed OR NOT TARGET jaco_model_float OR NOT TARGET jaco_model_double)
   return()
 endif()
-if(NOT JACO_ARM_M4_BUILD_DIR AND NOT JACO_ARM_M7_BUILD_DIR)
+if(NOT JACO_ARM_M4_BUILD_DIR AND NOT JACO_ARM_M7_BUILD_DIR AND NOT JACO_ARM_N2_BUILD_DIR)
   return()
 endif()
 
@@ -24,13 +26,16 @@ target_link_libraries(jaco_model_golden_host PRIVATE jaco::model_fixed jaco::mod
 set_target_properties(jaco_model_golden_host PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 jaco_warnings(jaco_model_golden_host)
 
-foreach(cpu m4 m7)
+foreach(cpu m4 m7 n2)
   if(cpu STREQUAL "m4")
     set(_dir ${JACO_ARM_M4_BUILD_DIR})
     set(_machine mps2-an386)
-  else()
+  elseif(cpu STREQUAL "m7")
     set(_dir ${JACO_ARM_M7_BUILD_DIR})
     set(_machine mps2-an500)
+  else()
+    set(_dir ${JACO_ARM_N2_BUILD_DIR})
+    set(_machine netduinoplus2)
   endif()
   if(NOT _dir)
     continue()
@@ -52,4 +57,21 @@ foreach(cpu m4 m7)
   target_compile_definitions(test_cross_model_fixed_integer_only_${cpu} PRIVATE
     JCM_OBJDUMP="${JACO_ARM_OBJDUMP}" JCM_NM="${JACO_ARM_NM}" JCM_ARCH="arm"
     JCM_LIB="${_dir}/lib/libjaco_model_fixed.a" JCM_LIB_FLOAT="${_dir}/lib/libjaco_model_float.a")
+
+  if(cpu STREQUAL "n2")
+    # The tree's own recorder depth, which the image must report.
+    load_cache(${_dir} READ_WITH_PREFIX _n2_ JACO_RECORDER_LEN JACO_CORTEX_M_BOARD JACO_NETDUINOPLUS2_MAP)
+    if(NOT _n2_JACO_CORTEX_M_BOARD STREQUAL "netduinoplus2" OR NOT _n2_JACO_NETDUINOPLUS2_MAP STREQUAL "qemu")
+      message(FATAL_ERROR "JACO_ARM_N2_BUILD_DIR=${_dir}: not a netduinoplus2 tree with the qemu map "
+        "(board '${_n2_JACO_CORTEX_M_BOARD}', map '${_n2_JACO_NETDUINOPLUS2_MAP}')")
+    endif()
+    jaco_add_test(NAME cross_board_${cpu} SOURCES test_cross_board.cpp LABELS cross port TIMEOUT 90)
+    target_compile_definitions(test_cross_board_${cpu} PRIVATE JCB_QEMU="${JACO_QEMU_ARM}"
+      JCB_MACHINE="${_machine}" JCB_ELF="${_dir}/bin/jaco-board-selftest.elf")
+    # The real STM32F405: 1 MiB flash, 128 KiB SRAM, 64 KiB CCM.
+    jaco_add_test(NAME cross_runtime_fit_${cpu} SOURCES test_cross_fit.cpp LABELS cross TIMEOUT 120)
+    target_compile_definitions(test_cross_runtime_fit_${cpu} PRIVATE JCF_QEMU="${JACO_QEMU_ARM}"
+      JCF_MACHINE="${_machine}" JCF_SIZE="${JACO_ARM_SIZE}" JCF_ELF="${_dir}/bin/jaco-runtime-fit.elf"
+      JCF_RECORDER_LEN=${_n2_JACO_RECORDER_LEN} JCF_FLASH=1048576 JCF_RAM=131072 JCF_CCM=65536)
+  endif()
 endforeach()

@@ -3,7 +3,7 @@
 # board folder, and the ELFs tests/cross runs under qemu:
 #   bin/jaco-model-selftest.elf    the model's golden set, bit-compared with the host
 #   bin/jaco-port-selftest.elf     the port's clock and its NOT_SUPPORTED services
-#   bin/jaco-runtime-fit.elf       the whole core linked for the board's real memory map
+#   bin/jaco-runtime-fit.elf       the whole core linked for the real chip's map (netduinoplus2)
 #   bin/jaco-board-selftest.elf    the board's UARTs and its clock across wraps (netduinoplus2)
 # JACO_CORTEX_M_BOARD picks the board folder (board constants, start-up code,
 # linker script, the clock's timer, the UARTs):
@@ -68,8 +68,9 @@ if(TARGET jaco_port_contract)
   target_link_libraries(jaco-port-selftest PRIVATE jaco::port_cortex_m)
   jaco_cortex_m_elf(jaco-port-selftest)
 
-  # The whole core in the board's memory map (the link fails if it does not fit).
-  if(TARGET jaco_core_runtime)
+  # The whole core in the board's memory map (the link fails if it does not
+  # fit): for the board whose map is the real chip's.
+  if(TARGET jaco_core_runtime AND JACO_CORTEX_M_BOARD STREQUAL "netduinoplus2")
     add_executable(jaco-runtime-fit ${_startup} model_golden.c runtime_fit_main.c)
     target_link_libraries(jaco-runtime-fit PRIVATE jaco::core_runtime jaco::model_fixed jaco::model_float
       jaco::model_double jaco::port_cortex_m)
