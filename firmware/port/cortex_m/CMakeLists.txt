@@ -40,7 +40,20 @@ set(_board_sources ${_board}/port_clock.c)
 if(EXISTS ${_board}/port_board.c)
   list(APPEND _board_sources ${_board}/port_board.c)
 endif()
+# jaco_cortex_m_elf(target): an executable of any directory becomes an image
+# for the tree's board: its start-up code (vector table, reset handler) is
+# added to the target, and it links with the board's linker script. Global
+# properties, because a function sees its caller's variables, not these.
+set_property(GLOBAL PROPERTY JACO_CORTEX_M_STARTUP ${_startup})
+set_property(GLOBAL PROPERTY JACO_CORTEX_M_LD ${_ld})
+set_property(GLOBAL PROPERTY JACO_CORTEX_M_LD_DEPS ${_ld_deps})
+set_property(GLOBAL PROPERTY JACO_CORTEX_M_BOARD_DIR ${_board})
 function(jaco_cortex_m_elf target)
+  get_property(_startup GLOBAL PROPERTY JACO_CORTEX_M_STARTUP)
+  get_property(_ld GLOBAL PROPERTY JACO_CORTEX_M_LD)
+  get_property(_ld_deps GLOBAL PROPERTY JACO_CORTEX_M_LD_DEPS)
+  get_property(_board GLOBAL PROPERTY JACO_CORTEX_M_BOARD_DIR)
+  target_sources(${target} PRIVATE ${_startup})
   set_target_properties(${target} PROPERTIES SUFFIX ".elf" LINK_DEPENDS "${_ld_deps}")
   target_link_options(${target} PRIVATE -nostartfiles --specs=rdimon.specs
     -L${_board} -T${_ld} -Wl,-Map=$<TARGET_FILE:${target}>.map)
@@ -48,7 +61,7 @@ function(jaco_cortex_m_elf target)
 endfunction()
 
 if(TARGET jaco_model_fixed AND TARGET jaco_model_float AND TARGET jaco_model_double)
-  add_executable(jaco-model-selftest ${_startup} model_golden.c selftest_main.c)
+  add_executable(jaco-model-selftest model_golden.c selftest_main.c)
   target_link_libraries(jaco-model-selftest PRIVATE jaco::model_fixed jaco::model_float jaco::model_double)
   jaco_cortex_m_elf(jaco-model-selftest)
 endif()
@@ -64,14 +77,14 @@ if(TARGET jaco_port_contract)
   jaco_strict_warnings(jaco_port_cortex_m)
   add_library(jaco::port_cortex_m ALIAS jaco_port_cortex_m)
 
-  add_executable(jaco-port-selftest ${_startup} port_selftest_main.c)
+  add_executable(jaco-port-selftest port_selftest_main.c)
   target_link_libraries(jaco-port-selftest PRIVATE jaco::port_cortex_m)
   jaco_cortex_m_elf(jaco-port-selftest)
 
   # The whole core in the board's memory map (the link fails if it does not
   # fit): for the board whose map is the real chip's.
   if(TARGET jaco_core_runtime AND JACO_CORTEX_M_BOARD STREQUAL "netduinoplus2")
-    add_executable(jaco-runtime-fit ${_startup} model_golden.c runtime_fit_main.c)
+    add_executable(jaco-runtime-fit model_golden.c runtime_fit_main.c)
     target_link_libraries(jaco-runtime-fit PRIVATE jaco::core_runtime jaco::model_fixed jaco::model_float
       jaco::model_double jaco::port_cortex_m)
     jaco_cortex_m_elf(jaco-runtime-fit)
@@ -80,7 +93,7 @@ if(TARGET jaco_port_contract)
   # The board's UART functions (polled and through their interrupt) and its
   # clock across wraps.
   if(EXISTS ${_board}/port_board.c)
-    add_executable(jaco-board-selftest ${_startup} board_selftest_main.c)
+    add_executable(jaco-board-selftest board_selftest_main.c)
     target_link_libraries(jaco-board-selftest PRIVATE jaco::port_cortex_m)
     jaco_cortex_m_elf(jaco-board-selftest)
   endif()
