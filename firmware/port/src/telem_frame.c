@@ -100,6 +100,15 @@ static void drop(telem_frame_decoder *d, size_t k, bool count)
   }
 }
 
+/* The frame handed out last is consumed once the caller asks for more. */
+static void consume(telem_frame_decoder *d)
+{
+  if (d->need > 0u) {
+    drop(d, d->need, false);
+    d->need = 0;
+  }
+}
+
 /* Looks for a good frame at the start of the bytes held, dropping what cannot
  * start one. True with *out filled when one is complete. */
 static bool scan(telem_frame_decoder *d, telem_frame *out)
@@ -160,11 +169,7 @@ static bool scan(telem_frame_decoder *d, telem_frame *out)
 
 bool telem_frame_push(telem_frame_decoder *d, uint8_t byte, telem_frame *out)
 {
-  if (d->need > 0u) {
-    /* The frame handed out last time is consumed now. */
-    drop(d, d->need, false);
-    d->need = 0;
-  }
+  consume(d);
   if (d->len == sizeof d->buf) {
     /* Cannot happen (a frame is complete at TELEM_FRAME_MAX bytes at the
      * latest), kept so that no input can write past the buffer. */
@@ -173,4 +178,31 @@ bool telem_frame_push(telem_frame_decoder *d, uint8_t byte, telem_frame *out)
   d->buf[d->len++] = byte;
   telem_frame tmp;
   return scan(d, out ? out : &tmp);
+}
+
+bool telem_frame_next(telem_frame_decoder *d, telem_frame *out)
+{
+  telem_frame tmp;
+  consume(d);
+  return scan(d, out ? out : &tmp);
+}
+
+bool telem_frame_flush(telem_frame_decoder *d, telem_frame *out)
+{
+  telem_frame tmp;
+  consume(d);
+  while (d->len > 0u) {
+    if (scan(d, out ? out : &tmp)) {
+      return true;
+    }
+    /* What is left starts an incomplete frame (or is a lone sync byte):
+     * no more bytes will complete it. */
+    drop(d, 1u, true);
+  }
+  return false;
+}
+
+size_t telem_frame_held(const telem_frame_decoder *d)
+{
+  return d->len - d->need;
 }

@@ -100,6 +100,21 @@ void telem_frame_decoder_init(telem_frame_decoder *d);
  * broken one is still found): one push may take O(TELEM_FRAME_MAX) steps. */
 bool telem_frame_push(telem_frame_decoder *d, uint8_t byte, telem_frame *out);
 
+/* A frame already complete among the bytes held, without a new byte: after a
+ * resynchronisation several may be (the broken frame's length covered them).
+ * Call after every push that returned true, until false, so no frame waits
+ * for later bytes. */
+bool telem_frame_next(telem_frame_decoder *d, telem_frame *out);
+
+/* The stream has ended: the incomplete frame held (if any) is broken. Rescans
+ * the bytes after its sync for good frames, one per call; false when none is
+ * left, and then every byte that was held is counted in skipped_bytes and the
+ * decoder is empty. */
+bool telem_frame_flush(telem_frame_decoder *d, telem_frame *out);
+
+/* Bytes held that are not part of a frame handed out (an incomplete frame). */
+size_t telem_frame_held(const telem_frame_decoder *d);
+
 #ifdef __cplusplus
 }
 #endif
