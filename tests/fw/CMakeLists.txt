@@ -7,6 +7,11 @@ if(TARGET jaco_port_posix)
   jaco_add_test(NAME fw_port_contract SOURCES test_port_contract.cpp LIBS jaco::port_posix LABELS fw TIMEOUT 60)
 endif()
 
+# The telemetry frame needs only its own library (both ends of the MCU's link use it).
+if(TARGET jaco_telem_frame)
+  jaco_add_test(NAME fw_port_telem_frame SOURCES test_port_telem_frame.cpp LIBS jaco::telem_frame LABELS fw TIMEOUT 60)
+endif()
+
 # HIL: jaco-fw against jaco-hostsim over a pty (lockstep), and the real-time rule.
 if(TARGET jaco-fw AND TARGET jaco-hostsim)
   add_library(fw_hil_util STATIC hil_util.cpp)
