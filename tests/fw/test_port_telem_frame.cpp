@@ -267,7 +267,9 @@ TEST(TelemFrame, FramesCoveredByABrokenLengthComeOutAtOnce)
   const Bytes f1 = lcm_frame(1, "F1", 100, 1), f2 = lcm_frame(2, "F2", 100, 2), f3 = lcm_frame(3, "F3", 100, 3);
   // Cut the long frame after 20 bytes: its claimed 600 bytes swallow f1..f3.
   head.resize(20);
-  Bytes tail(700, 0x00);  // more than the claimed length: the CRC check happens
+  // Idle bytes up to exactly the claimed length: its CRC is checked on the
+  // last one, and no later byte pushes the frames inside out one by one.
+  Bytes tail(telem_frame_size(4, 600) - head.size() - f1.size() - f2.size() - f3.size(), 0x00);
   telem_frame_decoder d;
   telem_frame_decoder_init(&d);
   const auto got = feed(d, cat({head, f1, f2, f3, tail}), false);
