@@ -15,3 +15,14 @@ if(TARGET jaco-hostsim AND TARGET jaco-fw)
       --out ${CMAKE_BINARY_DIR}/tests/campaign-ci)
   set_tests_properties(campaign_ci PROPERTIES TIMEOUT 300 LABELS "tools;campaign" RUN_SERIAL TRUE)
 endif()
+
+# jaco-uart-bridge against a fake MCU on a Unix socket and a pty (docs/mcu-telemetry.md).
+if(TARGET jaco-uart-bridge)
+  add_test(NAME uart_bridge
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_uart_bridge.py --bin ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties(uart_bridge PROPERTIES TIMEOUT 120 LABELS "tools;mcu")
+endif()
+if(TARGET jaco_uart_bridge)
+  jaco_add_test(NAME uart_bridge_frames SOURCES test_uart_bridge_frames.cpp LIBS jaco_uart_bridge
+    LABELS tools mcu TIMEOUT 60)
+endif()
