@@ -1,6 +1,7 @@
 /* jaco-uart-bridge, the frame side: every good LCM frame of the MCU goes to
  * LCM as it came (channel and payload bytes untouched), the decoder's
  * counters become the run summary. */
+#define _POSIX_C_SOURCE 200809L
 #include "uart_bridge.h"
 
 #include <inttypes.h>

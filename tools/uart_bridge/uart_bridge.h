@@ -4,7 +4,8 @@
  * unchanged, the operator's stop request out; jaco/port/telem_frame.h), the
  * line (a tty/pty or a Unix stream socket) and the LCM side (the URL's output
  * checked before anything is read). Prefix ub_. docs/mcu-telemetry.md
- * describes the tool.
+ * describes the tool. POSIX (sigset_t): C files define _POSIX_C_SOURCE or
+ * _GNU_SOURCE before including it.
  */
 #ifndef JACO_TOOLS_UART_BRIDGE_H
 #define JACO_TOOLS_UART_BRIDGE_H
@@ -36,7 +37,7 @@ typedef struct {
   uint64_t publish_errors;  /* frames it refused, or whose channel holds a NUL byte */
   uint64_t not_lcm;         /* good frames of another kind (a stop frame has no place MCU -> PC) */
   uint64_t stops_sent;      /* stop frames written whole to the line */
-  uint64_t held_at_end;     /* bytes of an incomplete frame when the stream ended */
+  uint64_t held_at_end;     /* bytes held in an incomplete frame when the stream ended */
   uint16_t tx_seq;          /* the bridge's own sequence number, PC -> MCU */
 } ub_bridge;
 
