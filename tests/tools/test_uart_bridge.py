@@ -92,7 +92,9 @@ class Bridge:
             raise AssertionError("bridge not ready: " + "".join(self.err))
 
     def finish(self, timeout=20):
-        out, _ = self.p.communicate(timeout=timeout)
+        # stderr belongs to the drain thread; stdout holds only the summary.
+        self.p.wait(timeout=timeout)
+        out = self.p.stdout.read()
         self.t.join(5)
         return self.p.returncode, out, "".join(self.err)
 
@@ -210,6 +212,7 @@ class UartBridgeTest(unittest.TestCase):
         path = os.ttyname(slave)
         tty.setraw(slave)
         os.close(slave)
+        os.set_blocking(master, False)
         b = Bridge(["--device", path, "--baud", "115200", "--lcm-url", self.log_url(), "--stop-timeout", "10"])
         b.wait_ready()
         before = [(b"JACO_FW_STATE", payload(100, i)) for i in range(10)]
@@ -246,18 +249,20 @@ class UartBridgeTest(unittest.TestCase):
 
     def _serve_forever(self, srv, stop_evt, got):
         conn, _ = srv.accept()
-        conn.setblocking(False)
+        conn.settimeout(None)  # blocking sends; recv polls with MSG_DONTWAIT (no timeout wait inside)
         seq = 0
         while not stop_evt.is_set():
             try:
                 conn.sendall(frame(LCM, seq, b"TICK", payload(64, seq)))
-            except (BrokenPipeError, ConnectionResetError, BlockingIOError):
+            except OSError:  # the bridge has gone
                 break
             seq += 1
             try:
-                got.extend(conn.recv(64))
-            except BlockingIOError:
+                got.extend(conn.recv(64, socket.MSG_DONTWAIT))
+            except (BlockingIOError, InterruptedError):
                 pass
+            except OSError:
+                break
             time.sleep(0.002)
         conn.close()
 
