@@ -1,16 +1,41 @@
-# jaco-fw: the controller executable (Linux port + the OS-free core).
-# lcmtypes/ is added after firmware/ (top-level order), so its target is
-# referenced by name and resolved at generate time; our jaco_fw_*.lcm files
-# guarantee it exists.
-if(NOT TARGET jaco::core_runtime OR NOT TARGET jaco_port_posix)
-  message(STATUS "jaco-fw: core runtime or port missing, skipped")
+# jaco-fw: the controller executable (Linux port + the OS-free core), and the
+# part of its options every target builds (the MCU's configuration).
+if(NOT TARGET jaco::core_runtime)
+  message(STATUS "jaco-fw: core runtime missing, skipped")
   return()
 endif()
 
+# The settings, their defaults and the conversion into jc_config: no file, no
+# OS (fw_options_core.h). fw_options_to_core is each target's: the MCU's here,
+# Linux's with the reading of the options (jaco_fw_options below).
+add_library(jaco_fw_options_core STATIC src/fw_options_core.c)
+target_include_directories(jaco_fw_options_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(jaco_fw_options_core PUBLIC jaco::core_runtime PRIVATE jaco::core_math m)
+jaco_warnings(jaco_fw_options_core)
+add_library(jaco::fw_options_core ALIAS jaco_fw_options_core)
+
+if(CMAKE_CROSSCOMPILING)
+  target_sources(jaco_fw_options_core PRIVATE src/fw_options_mcu.c)
+  return()
+endif()
+
+if(NOT TARGET jaco_port_posix)
+  message(STATUS "jaco-fw: Linux port missing, skipped")
+  return()
+endif()
+
+# Reading the options on Linux: INI file and command line (fw_options.h).
+add_library(jaco_fw_options STATIC src/fw_options.c)
+target_link_libraries(jaco_fw_options PUBLIC jaco_fw_options_core jaco::port_posix)
+jaco_warnings(jaco_fw_options)
+
+# lcmtypes/ is added after firmware/ (top-level order), so its target is
+# referenced by name and resolved at generate time; our jaco_fw_*.lcm files
+# guarantee it exists.
 # Everything but main() in a library, so tests can check option handling.
-add_library(jaco_fw_app STATIC src/fw_options.c src/fw_stats.c src/fw_telemetry.c src/fw_monitor.c)
+add_library(jaco_fw_app STATIC src/fw_stats.c src/fw_telemetry.c src/fw_monitor.c)
 target_include_directories(jaco_fw_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(jaco_fw_app PUBLIC jaco::core_runtime jaco::core_math jaco::port_posix jaco_lcmtypes m)
+target_link_libraries(jaco_fw_app PUBLIC jaco_fw_options jaco::core_runtime jaco::core_math jaco::port_posix jaco_lcmtypes m)
 jaco_warnings(jaco_fw_app)
 
 add_executable(jaco-fw src/fw_main.c)

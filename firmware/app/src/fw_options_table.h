@@ -1,9 +1,11 @@
 /* jaco-fw settings: the one table. Included several times (no include guard):
  * each includer defines the row macros it needs, and the table expands into
- * the fw_options struct (fw_options.h), the key table behind the INI file, the
- * long options, --help and --print-config, the defaults and the conversion
- * into jc_config (fw_options.c). Row order is the order of --help and
- * --print-config. A new setting is one row here (plus its jc_config field).
+ * the fw_options struct (fw_options_core.h), the defaults and the conversion
+ * into jc_config (fw_options_core.c), the key table behind the INI file, the
+ * long options, --help and --print-config (fw_options.c) and the MCU's
+ * compiled-in configuration (fw_config_emit.c). Row order is the order of
+ * --help and --print-config. A new setting is one row here (plus its
+ * jc_config field).
  *
  * Rows (a '-' cell is not used by that row):
  *   FW_KEY  (type, section, key, alias, field, conv, core, lo, hi, def, help)
@@ -31,7 +33,7 @@
  *            F32        double -> float32 (a wire word); shown as its shortest decimal
  *          and the default is the core's (jc_config_default), converted back;
  *            APP        stays in the program (fw_main, design, limits): default def
- *            DERIVED    default and effect written out in fw_options.c
+ *            DERIVED    default and effect written out in fw_options_core.c
  *   help   one line with the unit (shown in --help and --print-config)
  */
 #ifndef FW_KEY
