@@ -16,6 +16,16 @@ add_library(jaco::fw_options_core ALIAS jaco_fw_options_core)
 
 if(CMAKE_CROSSCOMPILING)
   target_sources(jaco_fw_options_core PRIVATE src/fw_options_mcu.c)
+  # An MCU image's configuration, generated at build time from the main job's
+  # scenario on hostsim (cmake/JacoMcuConfig.cmake): libjaco_fw_config_hostsim.a.
+  include(JacoMcuConfig)
+  jaco_mcu_config(hostsim OUT_VAR _hostsim_c
+    ARGS --config ${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini
+         --controller ct_joint_pd --trajectory sinusoid --duration 16 --clock lockstep
+    DEPENDS ${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini)
+  add_library(jaco_fw_config_hostsim STATIC ${_hostsim_c})
+  target_link_libraries(jaco_fw_config_hostsim PUBLIC jaco_fw_options_core)
+  jaco_warnings(jaco_fw_config_hostsim)
   return()
 endif()
 
@@ -28,6 +38,11 @@ endif()
 add_library(jaco_fw_options STATIC src/fw_options.c)
 target_link_libraries(jaco_fw_options PUBLIC jaco_fw_options_core jaco::port_posix)
 jaco_warnings(jaco_fw_options)
+
+# The MCU's configuration as C, checked as jaco-fw checks it (needs no LCM).
+add_executable(jaco-fw-config-gen src/fw_config_gen.c src/fw_config_emit.c)
+target_link_libraries(jaco-fw-config-gen PRIVATE jaco_fw_options)
+jaco_warnings(jaco-fw-config-gen)
 
 # lcmtypes/ is added after firmware/ (top-level order), so its target is
 # referenced by name and resolved at generate time; our jaco_fw_*.lcm files
