@@ -56,6 +56,28 @@ if(TARGET jaco_fw_app)
   target_compile_definitions(test_fw_options PRIVATE JACO_EXAMPLE_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw.ini")
 endif()
 
+# The MCU's compiled-in configuration: generated at build time (as a cross
+# tree does, cmake/JacoMcuConfig.cmake) and compared with jaco-fw's own.
+if(TARGET jaco-fw-config-gen AND TARGET jaco-fw)
+  include(JacoMcuConfig)
+  set(_gen_args --config ${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini
+    --controller ct_joint_pd --trajectory sinusoid --duration 16 --clock lockstep)
+  jaco_mcu_config(hostsim_test OUT_VAR _gen_c ARGS ${_gen_args}
+    DEPENDS ${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini)
+  jaco_add_test(NAME fw_config_gen SOURCES test_fw_config_gen.cpp ${_gen_c} LIBS jaco_fw_options LABELS fw TIMEOUT 60)
+  string(JOIN "|" _gen_args_def ${_gen_args})
+  target_compile_definitions(test_fw_config_gen PRIVATE JACO_GEN_ARGS="${_gen_args_def}"
+    JACO_FW_EXE="$<TARGET_FILE:jaco-fw>")
+  add_dependencies(test_fw_config_gen jaco-fw)
+  # Bad INI files and options, unwritable outputs, and a build that runs it.
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+  add_test(NAME fw_config_gen_cli
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_fw_config_gen_cli.py
+      --gen $<TARGET_FILE:jaco-fw-config-gen> --fw $<TARGET_FILE:jaco-fw> --source ${CMAKE_SOURCE_DIR}
+      --cmake ${CMAKE_COMMAND} --generator ${CMAKE_GENERATOR})
+  set_tests_properties(fw_config_gen_cli PROPERTIES TIMEOUT 180 LABELS fw)
+endif()
+
 if(TARGET fw_hil_util)
   jaco_add_test(NAME fw_tools SOURCES test_fw_tools.cpp LIBS fw_hil_util LABELS fw hil TIMEOUT 300)
   target_compile_definitions(test_fw_tools PRIVATE JACO_PLOT_EXE="${CMAKE_BINARY_DIR}/bin/jaco-plot"
