@@ -15,6 +15,16 @@
 # tree's target jaco-fw-config-gen, else (a cross tree) one built for the host
 # from this source tree in ${CMAKE_BINARY_DIR}/host-tools, with only what it
 # needs (the host's compiler, inih and LCM as for any host tree).
+
+# The main job's scenario on hostsim (scripts/main-job.sh) as generator
+# arguments: the cross trees' jaco_fw_config_hostsim and the host's tests of
+# it are built from the same.
+set(JACO_MCU_CONFIG_HOSTSIM_INI ${CMAKE_CURRENT_LIST_DIR}/../config/jaco-fw-hostsim.ini)
+cmake_path(NORMAL_PATH JACO_MCU_CONFIG_HOSTSIM_INI)
+set(JACO_MCU_CONFIG_HOSTSIM_ARGS --config ${JACO_MCU_CONFIG_HOSTSIM_INI}
+  --controller ct_joint_pd --trajectory sinusoid --duration 16 --clock lockstep)
+
+# The rest once: functions are global, the variables above are per directory.
 include_guard(GLOBAL)
 
 set(JACO_FW_CONFIG_GEN "" CACHE FILEPATH

@@ -19,13 +19,24 @@ if(CMAKE_CROSSCOMPILING)
   # An MCU image's configuration, generated at build time from the main job's
   # scenario on hostsim (cmake/JacoMcuConfig.cmake): libjaco_fw_config_hostsim.a.
   include(JacoMcuConfig)
-  jaco_mcu_config(hostsim OUT_VAR _hostsim_c
-    ARGS --config ${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini
-         --controller ct_joint_pd --trajectory sinusoid --duration 16 --clock lockstep
-    DEPENDS ${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini)
+  jaco_mcu_config(hostsim OUT_VAR _hostsim_c ARGS ${JACO_MCU_CONFIG_HOSTSIM_ARGS}
+    DEPENDS ${JACO_MCU_CONFIG_HOSTSIM_INI})
   add_library(jaco_fw_config_hostsim STATIC ${_hostsim_c})
   target_link_libraries(jaco_fw_config_hostsim PUBLIC jaco_fw_options_core)
   jaco_warnings(jaco_fw_config_hostsim)
+  # bin/jaco-config-selftest.elf: that configuration converted and validated on
+  # the MCU, printed for tests/cross to compare with the host's.
+  # Linked as the port's self-tests are (start-up code, linker script, semihosting).
+  set(_mps2 ${PROJECT_SOURCE_DIR}/firmware/port/cortex_m/mps2)
+  if(TARGET jaco::port_cortex_m AND EXISTS ${_mps2}/startup.c AND EXISTS ${_mps2}/mps2.ld)
+    add_executable(jaco-config-selftest ${_mps2}/startup.c selftest/fw_config_dump.c
+      selftest/fw_config_selftest_main.c)
+    target_include_directories(jaco-config-selftest PRIVATE selftest)
+    target_link_libraries(jaco-config-selftest PRIVATE jaco_fw_config_hostsim jaco::port_cortex_m)
+    set_target_properties(jaco-config-selftest PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${_mps2}/mps2.ld)
+    target_link_options(jaco-config-selftest PRIVATE -nostartfiles --specs=rdimon.specs -T${_mps2}/mps2.ld)
+    jaco_warnings(jaco-config-selftest)
+  endif()
   return()
 endif()
 

@@ -24,6 +24,23 @@ target_link_libraries(jaco_model_golden_host PRIVATE jaco::model_fixed jaco::mod
 set_target_properties(jaco_model_golden_host PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 jaco_warnings(jaco_model_golden_host)
 
+# The MCU's compiled-in configuration as the host converts it (the cross trees'
+# bin/jaco-config-selftest.elf prints the same, firmware/app/CMakeLists.txt).
+set(_have_config_selftest OFF)
+if(TARGET jaco-fw-config-gen AND TARGET jaco_fw_options)
+  include(JacoMcuConfig)
+  jaco_mcu_config(cross_hostsim OUT_VAR _cross_cfg_c ARGS ${JACO_MCU_CONFIG_HOSTSIM_ARGS}
+    DEPENDS ${JACO_MCU_CONFIG_HOSTSIM_INI})
+  set(_selftest ${PROJECT_SOURCE_DIR}/firmware/app/selftest)
+  add_executable(jaco_config_selftest_host ${_cross_cfg_c} ${_selftest}/fw_config_dump.c
+    ${_selftest}/fw_config_selftest_main.c)
+  target_include_directories(jaco_config_selftest_host PRIVATE ${_selftest})
+  target_link_libraries(jaco_config_selftest_host PRIVATE jaco_fw_options)
+  set_target_properties(jaco_config_selftest_host PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  jaco_warnings(jaco_config_selftest_host)
+  set(_have_config_selftest ON)
+endif()
+
 foreach(cpu m4 m7)
   if(cpu STREQUAL "m4")
     set(_dir ${JACO_ARM_M4_BUILD_DIR})
@@ -46,6 +63,14 @@ foreach(cpu m4 m7)
   jaco_add_test(NAME cross_port_${cpu} SOURCES test_cross_port.cpp LABELS cross port TIMEOUT 90)
   target_compile_definitions(test_cross_port_${cpu} PRIVATE JCP_QEMU="${JACO_QEMU_ARM}"
     JCP_MACHINE="${_machine}" JCP_ELF="${_dir}/bin/jaco-port-selftest.elf")
+
+  if(_have_config_selftest)
+    jaco_add_test(NAME cross_config_${cpu} SOURCES test_cross_config.cpp LABELS cross fw TIMEOUT 90)
+    add_dependencies(test_cross_config_${cpu} jaco_config_selftest_host)
+    target_compile_definitions(test_cross_config_${cpu} PRIVATE JCC_QEMU="${JACO_QEMU_ARM}"
+      JCC_MACHINE="${_machine}" JCC_ELF="${_dir}/bin/jaco-config-selftest.elf"
+      JCC_HOST="$<TARGET_FILE:jaco_config_selftest_host>")
+  endif()
 
   jaco_add_test(NAME cross_model_fixed_integer_only_${cpu}
     SOURCES ${PROJECT_SOURCE_DIR}/tests/model/test_model_disasm.cpp LABELS cross model TIMEOUT 60)
