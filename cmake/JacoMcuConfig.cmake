@@ -4,9 +4,10 @@
 #
 # adds the build step that runs jaco-fw-config-gen --output
 # ${CMAKE_CURRENT_BINARY_DIR}/fw_config_<name>.c <ARGS> and sets <var> to that
-# file: it defines fw_config_builtin and fw_config_builtin_ini
-# (firmware/app/src/fw_config_builtin.h); compile it into the image with
-# jaco::fw_options_core. The step reruns when an INI file in DEPENDS or the
+# file: it defines fw_config_builtin, fw_config_builtin_ini and
+# fw_config_builtin_source (firmware/app/src/fw_config_builtin.h). Where the
+# tree has jaco::fw_options_core, it also adds the static library
+# jaco_fw_config_<name> of that file for an image to link. The step reruns when an INI file in DEPENDS or the
 # generator changes, and a bad setting fails the build with jaco-fw's message.
 # ARGS and DEPENDS are relative to the current source directory.
 #
@@ -78,5 +79,10 @@ function(jaco_mcu_config name)
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
     COMMENT "jaco-fw-config-gen: MCU configuration ${name}"
     VERBATIM)
+  if(TARGET jaco_fw_options_core)
+    add_library(jaco_fw_config_${name} STATIC ${_out})
+    target_link_libraries(jaco_fw_config_${name} PUBLIC jaco_fw_options_core)
+    jaco_warnings(jaco_fw_config_${name})
+  endif()
   set(${C_OUT_VAR} ${_out} PARENT_SCOPE)
 endfunction()

@@ -6,7 +6,7 @@ if(NOT TARGET jaco::core_runtime)
 endif()
 
 # The settings, their defaults and the conversion into jc_config: no file, no
-# OS (fw_options_core.h). fw_options_to_core is each target's: the MCU's here,
+# OS (fw_options.h). fw_options_to_core is each target's: the MCU's here,
 # Linux's with the reading of the options (jaco_fw_options below).
 add_library(jaco_fw_options_core STATIC src/fw_options_core.c)
 target_include_directories(jaco_fw_options_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -17,25 +17,30 @@ add_library(jaco::fw_options_core ALIAS jaco_fw_options_core)
 if(CMAKE_CROSSCOMPILING)
   target_sources(jaco_fw_options_core PRIVATE src/fw_options_mcu.c)
   # An MCU image's configuration, generated at build time from the main job's
-  # scenario on hostsim (cmake/JacoMcuConfig.cmake): libjaco_fw_config_hostsim.a.
+  # scenario on hostsim (cmake/JacoMcuConfig.cmake, which also gives the
+  # firmware its jaco_mcu_config): libjaco_fw_config_hostsim.a.
   include(JacoMcuConfig)
   jaco_mcu_config(hostsim OUT_VAR _hostsim_c ARGS ${JACO_MCU_CONFIG_HOSTSIM_ARGS}
     DEPENDS ${JACO_MCU_CONFIG_HOSTSIM_INI})
-  add_library(jaco_fw_config_hostsim STATIC ${_hostsim_c})
-  target_link_libraries(jaco_fw_config_hostsim PUBLIC jaco_fw_options_core)
-  jaco_warnings(jaco_fw_config_hostsim)
   # bin/jaco-config-selftest.elf: that configuration converted and validated on
   # the MCU, printed for tests/cross to compare with the host's.
-  # Linked as the port's self-tests are (start-up code, linker script, semihosting).
+  # Linked as the port's self-tests are (start-up code, linker script,
+  # semihosting): by jaco_cortex_m_elf where the port publishes its board
+  # (JACO_CORTEX_M_STARTUP), else with the mps2 board's files.
   set(_mps2 ${PROJECT_SOURCE_DIR}/firmware/port/cortex_m/mps2)
-  if(TARGET jaco::port_cortex_m AND EXISTS ${_mps2}/startup.c AND EXISTS ${_mps2}/mps2.ld)
-    add_executable(jaco-config-selftest ${_mps2}/startup.c selftest/fw_config_dump.c
-      selftest/fw_config_selftest_main.c)
+  get_property(_board_startup GLOBAL PROPERTY JACO_CORTEX_M_STARTUP)
+  if(TARGET jaco::port_cortex_m AND (_board_startup OR EXISTS ${_mps2}/mps2.ld))
+    add_executable(jaco-config-selftest selftest/fw_config_dump.c selftest/fw_config_selftest_main.c)
     target_include_directories(jaco-config-selftest PRIVATE selftest)
     target_link_libraries(jaco-config-selftest PRIVATE jaco_fw_config_hostsim jaco::port_cortex_m)
-    set_target_properties(jaco-config-selftest PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${_mps2}/mps2.ld)
-    target_link_options(jaco-config-selftest PRIVATE -nostartfiles --specs=rdimon.specs -T${_mps2}/mps2.ld)
-    jaco_warnings(jaco-config-selftest)
+    if(_board_startup)
+      jaco_cortex_m_elf(jaco-config-selftest)
+    else()
+      target_sources(jaco-config-selftest PRIVATE ${_mps2}/startup.c)
+      set_target_properties(jaco-config-selftest PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${_mps2}/mps2.ld)
+      target_link_options(jaco-config-selftest PRIVATE -nostartfiles --specs=rdimon.specs -T${_mps2}/mps2.ld)
+      jaco_warnings(jaco-config-selftest)
+    endif()
   endif()
   return()
 endif()
@@ -45,9 +50,11 @@ if(NOT TARGET jaco_port_posix)
   return()
 endif()
 
-# Reading the options on Linux: INI file and command line (fw_options.h).
-add_library(jaco_fw_options STATIC src/fw_options.c)
+# Reading the options on Linux: INI file and command line (fw_options_cli.h,
+# which fw_options.h includes for whoever links this).
+add_library(jaco_fw_options STATIC src/fw_options_cli.c)
 target_link_libraries(jaco_fw_options PUBLIC jaco_fw_options_core jaco::port_posix)
+target_compile_definitions(jaco_fw_options PUBLIC JACO_FW_OPTIONS_CLI)
 jaco_warnings(jaco_fw_options)
 
 # The MCU's configuration as C, checked as jaco-fw checks it (needs no LCM).

@@ -32,10 +32,9 @@ if(TARGET jaco-fw-config-gen AND TARGET jaco_fw_options)
   jaco_mcu_config(cross_hostsim OUT_VAR _cross_cfg_c ARGS ${JACO_MCU_CONFIG_HOSTSIM_ARGS}
     DEPENDS ${JACO_MCU_CONFIG_HOSTSIM_INI})
   set(_selftest ${PROJECT_SOURCE_DIR}/firmware/app/selftest)
-  add_executable(jaco_config_selftest_host ${_cross_cfg_c} ${_selftest}/fw_config_dump.c
-    ${_selftest}/fw_config_selftest_main.c)
+  add_executable(jaco_config_selftest_host ${_selftest}/fw_config_dump.c ${_selftest}/fw_config_selftest_main.c)
   target_include_directories(jaco_config_selftest_host PRIVATE ${_selftest})
-  target_link_libraries(jaco_config_selftest_host PRIVATE jaco_fw_options)
+  target_link_libraries(jaco_config_selftest_host PRIVATE jaco_fw_config_cross_hostsim jaco_fw_options)
   set_target_properties(jaco_config_selftest_host PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   jaco_warnings(jaco_config_selftest_host)
   set(_have_config_selftest ON)

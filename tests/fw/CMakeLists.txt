@@ -62,7 +62,8 @@ if(TARGET jaco-fw-config-gen AND TARGET jaco-fw)
   include(JacoMcuConfig)
   set(_gen_args ${JACO_MCU_CONFIG_HOSTSIM_ARGS})
   jaco_mcu_config(hostsim_test OUT_VAR _gen_c ARGS ${_gen_args} DEPENDS ${JACO_MCU_CONFIG_HOSTSIM_INI})
-  jaco_add_test(NAME fw_config_gen SOURCES test_fw_config_gen.cpp ${_gen_c} LIBS jaco_fw_options LABELS fw TIMEOUT 60)
+  jaco_add_test(NAME fw_config_gen SOURCES test_fw_config_gen.cpp
+    LIBS jaco_fw_config_hostsim_test jaco_fw_options LABELS fw TIMEOUT 60)
   string(JOIN "|" _gen_args_def ${_gen_args})
   target_compile_definitions(test_fw_config_gen PRIVATE JACO_GEN_ARGS="${_gen_args_def}"
     JACO_FW_EXE="$<TARGET_FILE:jaco-fw>")

@@ -83,6 +83,14 @@ TEST(FwConfigGen, BuiltinPrintsWhatJacoFwPrints)
   EXPECT_EQ(std::string(fw_config_builtin_ini), want);
 }
 
+TEST(FwConfigGen, SourceNamesTheOptions)
+{
+  std::string joined;
+  for (const auto &a : gen_args()) joined += (joined.empty() ? "" : " ") + a;
+  EXPECT_EQ(std::string(fw_config_builtin_source), joined);
+  EXPECT_EQ(std::string(fw_config_builtin_source).rfind("--config /", 0), 0u);
+}
+
 TEST(FwConfigGen, BuiltinIsTheParsedOptionsBitForBit)
 {
   fw_options parsed;

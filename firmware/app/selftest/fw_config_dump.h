@@ -4,7 +4,7 @@
 #ifndef JACO_FW_CONFIG_DUMP_H
 #define JACO_FW_CONFIG_DUMP_H
 
-#include "fw_options_core.h"
+#include "fw_options.h"
 
 #ifdef __cplusplus
 extern "C" {

@@ -6,7 +6,7 @@
 #ifndef JACO_FW_CONFIG_BUILTIN_H
 #define JACO_FW_CONFIG_BUILTIN_H
 
-#include "fw_options_core.h"
+#include "fw_options.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -19,6 +19,10 @@ extern const fw_options fw_config_builtin;
 /* jaco-fw --print-config of that configuration, NUL-terminated: the INI text
  * the MCU shows at start-up. */
 extern const char fw_config_builtin_ini[];
+
+/* The jaco-fw options it was made from, on one line ("--config FILE
+ * --controller NAME ..."), for the start-up log. */
+extern const char fw_config_builtin_source[];
 
 #ifdef __cplusplus
 }

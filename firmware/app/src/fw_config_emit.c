@@ -1,5 +1,5 @@
 /* The generated C file: one designated initializer per table row, so the
- * compiler checks every field name against fw_options_core.h. */
+ * compiler checks every field name against fw_options.h. */
 #include "fw_config_emit.h"
 
 #include <inttypes.h>
@@ -111,6 +111,11 @@ int fw_config_emit(FILE *f, const fw_options *o, const char *ini, const char *co
       fputc('\n', f);
     }
   }
-  fputs(";\n", f);
+  fputs(";\n\nconst char fw_config_builtin_source[] = \"", f);
+  for (int i = 0; i < n_args; i++) {
+    put_chars(f, i ? " " : "", i ? 1u : 0u);
+    put_chars(f, args[i], strlen(args[i]));
+  }
+  fputs("\";\n", f);
   return ferror(f) ? -1 : 0;
 }

@@ -10,7 +10,7 @@
 #include <unistd.h>
 
 #include "fw_config_emit.h"
-#include "fw_options.h"
+#include "fw_options_cli.h"
 #include "jaco/port/bus.h"
 #include "jaco/port/clock.h"
 

@@ -1,6 +1,6 @@
 /* jaco-fw options on every target: defaults and the conversion into
  * jc_config, expanded from the table (fw_options_table.h). */
-#include "fw_options_core.h"
+#include "fw_options.h"
 
 #include <math.h>
 #include <stdio.h>

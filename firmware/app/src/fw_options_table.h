@@ -1,8 +1,8 @@
 /* jaco-fw settings: the one table. Included several times (no include guard):
  * each includer defines the row macros it needs, and the table expands into
- * the fw_options struct (fw_options_core.h), the defaults and the conversion
+ * the fw_options struct (fw_options.h), the defaults and the conversion
  * into jc_config (fw_options_core.c), the key table behind the INI file, the
- * long options, --help and --print-config (fw_options.c) and the MCU's
+ * long options, --help and --print-config (fw_options_cli.c) and the MCU's
  * compiled-in configuration (fw_config_emit.c). Row order is the order of
  * --help and --print-config. A new setting is one row here (plus its
  * jc_config field).

@@ -1,7 +1,7 @@
 /* jaco-fw options on Linux: the INI file and the command line through the
  * port's strict parser, --help, --print-config, and the device-name check. */
 #define _GNU_SOURCE
-#include "fw_options.h"
+#include "fw_options_cli.h"
 
 #include <getopt.h>
 #include <string.h>
