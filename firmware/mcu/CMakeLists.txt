@@ -33,7 +33,7 @@ target_include_directories(jaco_lcmtypes_mcu SYSTEM PUBLIC ${_gen} ${_lcm_inc})
 set(_app ${PROJECT_SOURCE_DIR}/firmware/app/src)
 add_library(jaco_fw_run_mcu STATIC ${_app}/fw_run.c ${_app}/fw_stats.c ${_app}/fw_telem_encode.c)
 target_include_directories(jaco_fw_run_mcu PUBLIC ${_app})
-target_link_libraries(jaco_fw_run_mcu PUBLIC jaco::fw_options_core jaco::core_runtime jaco::port_cortex_m
+target_link_libraries(jaco_fw_run_mcu PUBLIC jaco::fw_options_core jaco::core_runtime jaco::core_math jaco::port_cortex_m
   jaco_lcmtypes_mcu m)
 jaco_warnings(jaco_fw_run_mcu)
 # The summary's histograms: 1 us bins up to FINE us, then 1 ms bins (4 per

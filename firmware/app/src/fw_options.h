@@ -1,13 +1,19 @@
-/* jaco-fw options: every setting of the program, its INI key and long option.
+/* jaco-fw options: every setting of the program, its defaults and the
+ * conversion into jc_config, on every target.
  *
  * One table (fw_options_table.h) describes each setting once: this struct,
- * the defaults, the INI keys and long options (applied by the port's strict
- * parser, jaco/port/config.h), --help, --print-config and the conversion into
- * jc_config are all expanded from it. User-facing units are the ones people
- * write down: robot degrees, deg/s, Nm, Nm/s, ms; fw_options_to_core()
- * converts into jc_config (DH rad, rad/s, Nm per cycle, ns). The values stay
- * here in those units, so --print-config gives back exactly what was read.
- * Precedence: defaults < --config FILE < options.
+ * the defaults, the INI keys and long options, --help, --print-config and the
+ * conversion into jc_config are all expanded from it. User-facing units are
+ * the ones people write down: robot degrees, deg/s, Nm, Nm/s, ms;
+ * fw_options_to_core() converts into jc_config (DH rad, rad/s, Nm per cycle,
+ * ns). The values stay here in those units, so --print-config gives back
+ * exactly what was read.
+ *
+ * Plain C11 with snprintf and <math.h>: no file, no OS, so it compiles for
+ * the MCU too, where the settings come compiled in (fw_config_builtin.h, made
+ * by jaco-fw-config-gen). Reading them (INI file, command line, --help,
+ * --print-config) is the Linux side's, fw_options_cli.h, which this header
+ * includes where it is built (JACO_FW_OPTIONS_CLI, set by jaco_fw_options).
  */
 #ifndef JACO_FW_OPTIONS_H
 #define JACO_FW_OPTIONS_H
@@ -15,16 +21,13 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
-#include <stdio.h>
 
-#include "jaco/port/config.h"
-#include "jaco/runtime.h"
 #include "jaco/arm.h"
+#include "jaco/runtime.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
-
 
 typedef enum { FW_CLOCK_REALTIME = 0, FW_CLOCK_LOCKSTEP = 1 } fw_clock_mode;
 
@@ -78,22 +81,22 @@ enum {
  * program's own from the table. */
 void fw_options_default(fw_options *o);
 
-/* Parses argv: --config FILE first, then every option (which override the
- * file). Returns 0, or FW_EXIT_USAGE with the message in err. */
-int fw_options_parse(fw_options *o, int argc, char **argv, char *err, size_t err_cap);
-
 /* Builds the core configuration. Returns 0, or FW_EXIT_USAGE with the
- * option named in err (names that the registries do not know, ...). */
+ * option named in err (names that the registries do not know, ...).
+ * Each target links one definition: Linux's (fw_options_cli.c) first checks the
+ * simulation-link names of link.device, the MCU's (fw_options_mcu.c) has no
+ * device name to check; both are fw_options_convert after that. */
 int fw_options_to_core(const fw_options *o, jc_config *cfg, char *err, size_t err_cap);
 
-void fw_options_print_help(FILE *f);
-void fw_options_print_ini(const fw_options *o, FILE *f);
-
-/* The key table of o, in table order: keys[i].dst points into o. Fills at
- * most cap entries and returns FW_OPTIONS_N_KEYS. */
-size_t fw_options_keys(fw_options *o, port_cfg_key_t *keys, size_t cap);
+/* Every check and conversion of fw_options_to_core but the port's own check
+ * of link.device. */
+int fw_options_convert(const fw_options *o, jc_config *cfg, char *err, size_t err_cap);
 
 #ifdef __cplusplus
 }
+#endif
+
+#ifdef JACO_FW_OPTIONS_CLI
+#include "fw_options_cli.h"
 #endif
 #endif
