@@ -204,8 +204,8 @@ static void dump_recorder(const fw_run *r, const char *path)
     for (size_t i = 0; i < n; i++) {
       const jc_cycle_record *c = jc_recorder_at(rec, i);
       fprintf(f, "%" PRIu64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%u,%u,%u,%u,%u,%u,%u,%u,%u", c->cycle,
-              c->t_ns, c->period_ns, c->compute_ns, c->state, c->fault, c->replied_mask, c->stale_mask,
-              c->limit_flags, c->missing_total, c->late_total, c->corrupt_total, c->error_total);
+              c->t_ns, c->period_ns, c->compute_ns, (unsigned)c->state, (unsigned)c->fault, (unsigned)c->replied_mask, (unsigned)c->stale_mask,
+              (unsigned)c->limit_flags, (unsigned)c->missing_total, (unsigned)c->late_total, (unsigned)c->corrupt_total, (unsigned)c->error_total);
       const double *v[] = {c->q_rad, c->qd_rad_s, c->q_ref_rad, c->tau_meas_Nm, c->tau_ctrl_Nm, c->tau_cmd_Nm};
       for (int g = 0; g < 6; g++) {
         for (int j = 0; j < 6; j++) {
@@ -224,8 +224,8 @@ static void dump_recorder(const fw_run *r, const char *path)
   for (size_t i = first; i < n; i++) {
     const jc_cycle_record *c = jc_recorder_at(rec, i);
     port_status_print("  cycle %" PRIu64 " %s replied 0x%02x stale 0x%02x limits 0x%x miss %u corrupt %u err %u tau_cmd",
-            c->cycle, jc_state_name((jc_state)c->state), c->replied_mask, c->stale_mask, c->limit_flags,
-            c->missing_total, c->corrupt_total, c->error_total);
+            c->cycle, jc_state_name((jc_state)c->state), (unsigned)c->replied_mask, (unsigned)c->stale_mask, (unsigned)c->limit_flags,
+            (unsigned)c->missing_total, (unsigned)c->corrupt_total, (unsigned)c->error_total);
     for (int j = 0; j < 6; j++) {
       port_status_print(" %.3f", c->tau_cmd_Nm[j]);
     }
@@ -239,8 +239,8 @@ static void print_bus_summary(const fw_run *r, const port_bus_counters_t *bc, FI
   fprintf(f, "bus per joint          exchanges  missing  late  corrupt  errors  nonfinite\n");
   for (unsigned j = 0; j < 6; j++) {
     const jc_act_counters *c = jc_runtime_counters(r->rt, j);
-    fprintf(f, "  joint %u              %9u  %7u  %4u  %7u  %6u  %9u\n", j + 1, c->exchanges, c->missing,
-            c->late, c->corrupt, c->errors, c->nonfinite);
+    fprintf(f, "  joint %u              %9u  %7u  %4u  %7u  %6u  %9u\n", j + 1, (unsigned)c->exchanges, (unsigned)c->missing,
+            (unsigned)c->late, (unsigned)c->corrupt, (unsigned)c->errors, (unsigned)c->nonfinite);
   }
   /* Reply bookkeeping per joint 1..6 (docs/firmware-core.md, cycle tagging), on lines of
    * their own so the table above keeps its columns. */
@@ -249,12 +249,12 @@ static void print_bus_summary(const fw_run *r, const port_bus_counters_t *bc, FI
     fprintf(f, "bus %-19s", k_what[k]);
     for (unsigned j = 0; j < 6; j++) {
       const jc_act_counters *c = jc_runtime_counters(r->rt, j);
-      fprintf(f, " %u", k == 0 ? c->duplicates : k == 1 ? c->conflicts : c->stale);
+      fprintf(f, " %u", k == 0 ? (unsigned)c->duplicates : k == 1 ? (unsigned)c->conflicts : (unsigned)c->stale);
     }
     fputc('\n', f);
   }
   fprintf(f, "bus totals             corrupt bytes %u, unattributed %u, seam errors %u, writes %u\n",
-          jc_bm_corrupt_bytes(bm), bm->unattributed, bm->io_errors, bm->writes);
+          (unsigned)jc_bm_corrupt_bytes(bm), (unsigned)bm->unattributed, (unsigned)bm->io_errors, (unsigned)bm->writes);
   fprintf(f, "serial                 tx %" PRIu64 " B, rx %" PRIu64 " B, read timeouts %" PRIu64 ", io errors %" PRIu64 "\n",
           bc->bytes_tx, bc->bytes_rx, bc->read_timeouts,
           bc->io_errors);
