@@ -16,7 +16,7 @@ jaco_add_test(NAME core_stop SOURCES test_core_stop.cpp LIBS jaco_core_fake_arm 
 jaco_add_test(NAME core_monitor SOURCES test_core_monitor.cpp LIBS jaco_core_fake_arm LABELS core)
 jaco_add_test(NAME core_runtime_startup SOURCES test_core_runtime_startup.cpp LIBS jaco_core_fake_arm LABELS core)
 jaco_add_test(NAME core_trust SOURCES test_core_trust.cpp LIBS jaco_core_fake_arm LABELS core)
-jaco_add_test(NAME core_safety SOURCES test_core_safety.cpp LIBS jaco::core_safety jaco::model_double
+jaco_add_test(NAME core_safety SOURCES test_core_safety.cpp LIBS jaco::core_safety jaco::model
   LABELS core)
 jaco_add_test(NAME core_control SOURCES test_core_control.cpp LIBS jaco::core_control LABELS core)
 jaco_add_test(NAME core_actuator SOURCES test_core_actuator.cpp LIBS jaco::core_actuator LABELS core)
@@ -35,5 +35,5 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 foreach(t task experiments props)
   jaco_add_test(NAME control_${t} SOURCES test_control_${t}.cpp
-    LIBS jaco::core_control jaco::model_double Eigen3::Eigen LABELS core control TIMEOUT 300)
+    LIBS jaco::core_control jaco::model Eigen3::Eigen LABELS core control TIMEOUT 300)
 endforeach()

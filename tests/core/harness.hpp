@@ -70,9 +70,12 @@ struct Harness {
     check(kUnattributed, "unattributed", bm->unattributed);
     check(kSeamErrors, "io_errors", bm->io_errors);
     check(kCorruptBytes, "corrupt bytes", jc_bm_corrupt_bytes(bm));
-    check(kModel, "model n_saturations", rt->mdata.n_saturations);
-    check(kModel, "model n_not_spd", rt->mdata.n_not_spd);
-    check(kModel, "model n_singular_orientation", rt->mdata.n_singular_orientation);
+    jc_model_counts_t mc;
+    jc_model_counts(&rt->mdata, &mc);
+    check(kModel, "model n_saturations", mc.n_saturations);
+    check(kModel, "model n_not_spd", mc.n_not_spd);
+    check(kModel, "model n_singular_orientation", mc.n_singular_orientation);
+    check(kModel, "model n_mismatch", mc.n_mismatch);
   }
 
   // Copies the fake's joint conventions into the config and initialises.

@@ -44,7 +44,7 @@ struct PlantCfg {
 
 inline void home_q(double q[6]) {
   jc_model_data_t d;
-  jc_model_data_reset(&d);
+  jc_model_data_reset(&d, JC_MODEL_SCALAR_DOUBLE);
   jc_model_robot_deg_to_dh_rad(&d, kHomeRobotDeg, q);
 }
 
@@ -52,8 +52,8 @@ class Plant {
  public:
   explicit Plant(const PlantCfg& cfg) : cfg_(cfg) {
     jcm_payload_t p{cfg.payload_kg, {cfg.payload_com_m[0], cfg.payload_com_m[1], cfg.payload_com_m[2]}};
-    jc_model_init(&m_, cfg.payload_kg > 0 ? &p : nullptr);
-    jc_model_data_reset(&d_);
+    jc_model_init(&m_, JC_MODEL_SCALAR_DOUBLE, cfg.payload_kg > 0 ? &p : nullptr);
+    jc_model_data_reset(&d_, JC_MODEL_SCALAR_DOUBLE);
     for (int j = 0; j < 6; ++j) {
       const double rotor = j < 3 ? 5e-6 : 1e-6, n = j < 3 ? 160.0 : 110.0;
       arm_[j] = cfg.armature ? rotor * n * n : 0.0;
@@ -109,8 +109,8 @@ inline void flange_pose(const double q[6], double p[3], double R[9]) {
     jc_model_t m;
     jc_model_data_t d;
     Nominal() {
-      jc_model_init(&m, nullptr);
-      jc_model_data_reset(&d);
+      jc_model_init(&m, JC_MODEL_SCALAR_DOUBLE, nullptr);
+      jc_model_data_reset(&d, JC_MODEL_SCALAR_DOUBLE);
     }
   };
   static Nominal nom;  // kinematics only: constants, and a scratch the tests share
@@ -165,8 +165,8 @@ inline RunResult run(const RunCfg& rc) {
   RunResult res;
   jc_model_t model;
   jc_model_data_t data;
-  jc_model_init(&model, nullptr);  // the controller's model: nominal, no payload
-  jc_model_data_reset(&data);
+  jc_model_init(&model, JC_MODEL_SCALAR_DOUBLE, nullptr);  // the controller's model: nominal, no payload
+  jc_model_data_reset(&data, JC_MODEL_SCALAR_DOUBLE);
   jc_ctrl_model cm{&model, &data};
 
   jc_ctrl_gains g;

@@ -19,8 +19,8 @@ struct Ctx {
   jc_model_data_t d;
   jc_ctrl_model cm;
   Ctx() {
-    jc_model_init(&m, nullptr);
-    jc_model_data_reset(&d);
+    jc_model_init(&m, JC_MODEL_SCALAR_DOUBLE, nullptr);
+    jc_model_data_reset(&d, JC_MODEL_SCALAR_DOUBLE);
     cm = {&m, &d};
   }
   Mat6 J(const double q[6]) {

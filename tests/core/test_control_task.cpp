@@ -12,8 +12,8 @@ namespace {
 Eigen::Matrix<double, 6, 6> jac(const double q[6]) {
   jc_model_t m;
   jc_model_data_t d;
-  jc_model_init(&m, nullptr);
-  jc_model_data_reset(&d);
+  jc_model_init(&m, JC_MODEL_SCALAR_DOUBLE, nullptr);
+  jc_model_data_reset(&d, JC_MODEL_SCALAR_DOUBLE);
   double J[36];
   jc_model_jacobian(&m, &d, q, JCM_FRAME_BASE, J);
   return Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(J);
@@ -24,8 +24,8 @@ const jc_ctrl_model* nominal() {
   static jc_model_t m;
   static jc_model_data_t d;
   static const jc_ctrl_model cm = [] {
-    jc_model_init(&m, nullptr);
-    jc_model_data_reset(&d);
+    jc_model_init(&m, JC_MODEL_SCALAR_DOUBLE, nullptr);
+    jc_model_data_reset(&d, JC_MODEL_SCALAR_DOUBLE);
     return jc_ctrl_model{&m, &d};
   }();
   return &cm;
@@ -79,8 +79,8 @@ TEST(ControlTask, RegistryAndValidation) {
   // Non-finite state: error, and the torque is NaN (never a command).
   jc_model_t m;
   jc_model_data_t d;
-  jc_model_init(&m, nullptr);
-  jc_model_data_reset(&d);
+  jc_model_init(&m, JC_MODEL_SCALAR_DOUBLE, nullptr);
+  jc_model_data_reset(&d, JC_MODEL_SCALAR_DOUBLE);
   jc_ctrl_model cm{&m, &d};
   jc_controller c;
   ASSERT_EQ(jc_controller_init(&c, "jt_pid", &g), JC_CTRL_OK);
@@ -120,7 +120,7 @@ TEST(ControlTask, CubicIsEq51FromFkOfHome) {
   }
   {
     jc_model_data_t d;
-    jc_model_data_reset(&d);
+    jc_model_data_reset(&d, JC_MODEL_SCALAR_DOUBLE);
     double Ra[9], Rb[9];
     jc_model_euler_xyz_to_R(&d, e0, Ra);
     jc_model_euler_xyz_to_R(&d, tr.plan.euler0_rad, Rb);
@@ -143,7 +143,7 @@ TEST(ControlTask, CubicIsEq51FromFkOfHome) {
     }
     // R_d is eq 4.4 of the Euler angles (checked against the model's own).
     jc_model_data_t d;
-    jc_model_data_reset(&d);
+    jc_model_data_reset(&d, JC_MODEL_SCALAR_DOUBLE);
     double R[9];
     jc_model_euler_xyz_to_R(&d, r.euler_xyz_rad, R);
     for (int k = 0; k < 9; ++k) EXPECT_NEAR(r.R_base_ee[k], R[k], 1e-12);
@@ -259,8 +259,8 @@ TEST(ControlTask, UnreachableTargetFaultsAtTheFirstCycle) {
   EXPECT_TRUE(std::isnan(r.q_rad[0]));
   jc_model_t m;
   jc_model_data_t d;
-  jc_model_init(&m, nullptr);
-  jc_model_data_reset(&d);
+  jc_model_init(&m, JC_MODEL_SCALAR_DOUBLE, nullptr);
+  jc_model_data_reset(&d, JC_MODEL_SCALAR_DOUBLE);
   jc_ctrl_model cm{&m, &d};
   jc_ctrl_gains g;
   jc_ctrl_gains_default(&g);
@@ -288,8 +288,8 @@ TEST(ControlTask, PlanIsTheSameOnAnyModelOfTheArm) {
     jc_model_t m;
     jc_model_data_t d;
     jcm_payload_t pay{1.3, {0.01, -0.02, 0.07}};
-    ASSERT_EQ(jc_model_init(&m, &pay), JCM_OK);
-    jc_model_data_reset(&d);
+    ASSERT_EQ(jc_model_init(&m, JC_MODEL_SCALAR_DOUBLE, &pay), JCM_OK);
+    jc_model_data_reset(&d, JC_MODEL_SCALAR_DOUBLE);
     const double qx[6] = {0.3, 2.0, -1.0, 0.5, 2.5, -0.7}, qdx[6] = {1, -1, 0.5, 2, -2, 1};
     double M[36], tau[6];
     jc_model_mass_matrix(&m, &d, qx, M);

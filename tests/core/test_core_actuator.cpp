@@ -104,7 +104,7 @@ TEST(CoreJointMap, IdentityFollowsTable34) {
   jc_joint_map_cfg cfg;
   jc_joint_map_cfg_default(&cfg);
   jc_model_data_t d;
-  jc_model_data_reset(&d);
+  jc_model_data_reset(&d, JC_MODEL_SCALAR_DOUBLE);
   jc_joint_map jm;
   ASSERT_EQ(jc_joint_map_init(&jm, &cfg, &d), JC_ACT_OK);
   // Table 3.4: q1 = -r1, q2 = r2 - 90, q3 = r3 + 90, q4 = r4, q5 = r5 - 180, q6 = r6 + 90 (deg).
@@ -132,7 +132,7 @@ TEST(CoreJointMap, UnwrappedAnglesStayUnwrapped) {
   jc_joint_map_cfg cfg;
   jc_joint_map_cfg_default(&cfg);
   jc_model_data_t d;
-  jc_model_data_reset(&d);
+  jc_model_data_reset(&d, JC_MODEL_SCALAR_DOUBLE);
   jc_joint_map jm;
   ASSERT_EQ(jc_joint_map_init(&jm, &cfg, &d), JC_ACT_OK);
   // kinova-ros #422: 440.8 deg is a valid reading; 0.1 deg later is 0.1 deg later.
@@ -148,7 +148,7 @@ TEST(CoreJointMap, SignOffsetAndJoint2TorqueFlip) {
   cfg.zero_offset_deg[2] = 12.5;
   cfg.torque_meas_sign[1] = -1;  // abr_jaco2: joint 2's torque reading was flipped
   jc_model_data_t d;
-  jc_model_data_reset(&d);
+  jc_model_data_reset(&d, JC_MODEL_SCALAR_DOUBLE);
   jc_joint_map jm;
   ASSERT_EQ(jc_joint_map_init(&jm, &cfg, &d), JC_ACT_OK);
   // robot3 = -act + 12.5; q3 = robot3 + 90 deg.
@@ -166,7 +166,7 @@ TEST(CoreJointMap, SignOffsetAndJoint2TorqueFlip) {
 
 TEST(CoreJointMap, RejectsBadConfig) {
   jc_model_data_t d;
-  jc_model_data_reset(&d);
+  jc_model_data_reset(&d, JC_MODEL_SCALAR_DOUBLE);
   jc_joint_map jm;
   jc_joint_map_cfg cfg;
   jc_joint_map_cfg_default(&cfg);

@@ -135,8 +135,8 @@ TEST(CoreControl, CtJointPdIsComputedTorque) {
   // tau = M(q) (qdd_d + Kp e + Kd ed) + C qd + g, checked against the model's pieces.
   jc_model_t m;
   jc_model_data_t d;
-  ASSERT_EQ(jc_model_init(&m, nullptr), JCM_OK);
-  jc_model_data_reset(&d);
+  ASSERT_EQ(jc_model_init(&m, JC_MODEL_SCALAR_DOUBLE, nullptr), JCM_OK);
+  jc_model_data_reset(&d, JC_MODEL_SCALAR_DOUBLE);
   jc_controller c;
   jc_ctrl_gains g;
   jc_ctrl_gains_default(&g);
@@ -213,11 +213,11 @@ void closed_loop(double plant_payload_kg, double model_payload_kg, double* rms_d
   jc_model_t ctrl_model, plant;
   jc_model_data_t cd, pd;
   jcm_payload_t mpay{model_payload_kg, {0, 0, 0.05}};
-  jc_model_init(&ctrl_model, &mpay);
+  jc_model_init(&ctrl_model, JC_MODEL_SCALAR_DOUBLE, &mpay);
   jcm_payload_t pay{plant_payload_kg, {0, 0, 0.05}};
-  jc_model_init(&plant, &pay);
-  jc_model_data_reset(&cd);
-  jc_model_data_reset(&pd);
+  jc_model_init(&plant, JC_MODEL_SCALAR_DOUBLE, &pay);
+  jc_model_data_reset(&cd, JC_MODEL_SCALAR_DOUBLE);
+  jc_model_data_reset(&pd, JC_MODEL_SCALAR_DOUBLE);
   jc_controller c;
   jc_ctrl_gains g;
   jc_ctrl_gains_default(&g);
@@ -305,8 +305,8 @@ TEST(CoreControl, CtJointPdStepTimePrinted) {
   // A measurement, not a bound: the 2 ms budget is far away either way.
   jc_model_t m;
   jc_model_data_t d;
-  jc_model_init(&m, nullptr);
-  jc_model_data_reset(&d);
+  jc_model_init(&m, JC_MODEL_SCALAR_DOUBLE, nullptr);
+  jc_model_data_reset(&d, JC_MODEL_SCALAR_DOUBLE);
   jc_controller c;
   jc_ctrl_gains g;
   jc_ctrl_gains_default(&g);

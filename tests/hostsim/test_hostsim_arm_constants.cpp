@@ -1,7 +1,7 @@
 // hostsim's use of the arm's constants (jaco/arm.h) against the core's: the actuator
 // parameters (Table 3.4 sign and offset, Appendix F peak/nominal torques and no-load
 // speeds, the turn limit) and the robot <-> DH angle conversions of the simulator against
-// the reference model's jc_model_robot_deg_to_dh_rad / jc_model_dh_rad_to_robot_deg.
+// the reference model's jcm_d_dbl_robot_deg_to_dh_rad / jcm_d_dbl_dh_rad_to_robot_deg.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -87,8 +87,8 @@ TEST(HostsimArmConstants, ActuatorClampsAtThePeakTorqueAndLatchesAtTheTurnLimit)
 }
 
 TEST(HostsimArmConstants, RobotToDhConversionsAgreeWithTheCoreModel) {
-  jc_model_data_t d;
-  jc_model_data_reset(&d);
+  jcm_d_data_t d;
+  jcm_d_data_reset(&d);
   std::mt19937 rng(42);
   std::uniform_real_distribution<double> deg(-30.0, 390.0);
   for (int k = 0; k < 200; ++k) {
@@ -99,7 +99,7 @@ TEST(HostsimArmConstants, RobotToDhConversionsAgreeWithTheCoreModel) {
     o.model_path = JACO_HOSTSIM_SOURCE_MODEL;
     double robot[JC_NJ], q_core[JC_NJ], robot_core[JC_NJ];
     for (int j = 0; j < JC_NJ; ++j) robot[j] = o.initial_robot_deg[static_cast<size_t>(j)] = deg(rng);
-    jc_model_robot_deg_to_dh_rad(&d, robot, q_core);
+    jcm_d_dbl_robot_deg_to_dh_rad(&d, robot, q_core);
     hostsim::Sim sim;
     std::string err;
     ASSERT_TRUE(sim.init(o, &err)) << err;
@@ -111,7 +111,7 @@ TEST(HostsimArmConstants, RobotToDhConversionsAgreeWithTheCoreModel) {
     hostsim::Truth truth{};
     sim.set_truth_observer([&](const hostsim::Truth& t) { truth = t; });
     sim.close_cycle();
-    jc_model_dh_rad_to_robot_deg(&d, truth.q_dh_rad.data(), robot_core);
+    jcm_d_dbl_dh_rad_to_robot_deg(&d, truth.q_dh_rad.data(), robot_core);
     for (int j = 0; j < JC_NJ; ++j) {
       const size_t ju = static_cast<size_t>(j);
       EXPECT_LT(std::fabs(wrap_deg_diff(truth.robot_position_deg[ju], robot_core[j])), 1e-9) << "joint " << j + 1;

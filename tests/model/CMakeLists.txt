@@ -19,23 +19,11 @@ if(TARGET jaco_model_fixed AND TARGET jaco_model_double AND TARGET jaco_model_fl
     JCM_OBJDUMP="${CMAKE_OBJDUMP}" JCM_NM="${CMAKE_NM}" JCM_ARCH="x86"
     JCM_LIB="$<TARGET_FILE:jaco_model_fixed>" JCM_LIB_FLOAT="$<TARGET_FILE:jaco_model_float>")
 endif()
-# The generic jc_model_* names from C, once per scalar build.
-foreach(kind double float fixed)
-  if(TARGET jaco_model_${kind})
-    string(TOUPPER ${kind} _K)
-    if(kind STREQUAL "double")
-      set(_tol 5e-7)
-    elseif(kind STREQUAL "float")
-      set(_tol 1e-5)
-    else()
-      set(_tol 1e-4)
-    endif()
-    jaco_add_test(NAME model_generic_${kind} SOURCES test_model_generic.c
-      LIBS jaco::model_${kind} m LABELS model NO_GTEST TIMEOUT 30)
-    target_compile_definitions(test_model_generic_${kind} PRIVATE
-      JC_MODEL_SCALAR=JC_MODEL_SCALAR_${_K} TOL_NM=${_tol})
-  endif()
-endforeach()
+# The generic jc_model_* names from C, each scalar chosen at run time.
+if(TARGET jaco_model)
+  jaco_add_test(NAME model_generic SOURCES test_model_generic.c
+    LIBS jaco::model m LABELS model NO_GTEST TIMEOUT 30)
+endif()
 
 # The Eigen reference is the expensive part; optimise it even in the Debug/ASan tree so
 # 10,000 states per check stay within a few seconds.

@@ -1,6 +1,6 @@
 # Controllers and trajectories (freestanding; dynamics from the model's double layer).
-if(NOT TARGET jaco::model_double)
-  message(STATUS "core_control: jaco::model_double not available, skipped")
+if(NOT TARGET jaco::model)
+  message(STATUS "core_control: jaco::model not available, skipped")
   return()
 endif()
 add_library(jaco_core_control STATIC
@@ -19,7 +19,7 @@ add_library(jaco_core_control STATIC
 add_library(jaco::core_control ALIAS jaco_core_control)
 target_include_directories(jaco_core_control PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(jaco_core_control PUBLIC jaco::model_double PRIVATE jaco::core_math)
+target_link_libraries(jaco_core_control PUBLIC jaco::model PRIVATE jaco::core_math)
 jaco_strict_warnings(jaco_core_control)
 if(CMAKE_CROSSCOMPILING)
   target_compile_options(jaco_core_control PRIVATE -ffreestanding)

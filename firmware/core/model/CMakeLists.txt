@@ -1,4 +1,5 @@
-# Arm model: one source, three scalar builds (see include/jaco/model.h).
+# Arm model: one source, three scalar builds (see include/jaco/model.h), and the generic
+# names that choose one at run time (jaco::model, at the end).
 #   jaco::model_double  JCM_SCALAR=1  (Linux real-time PC)
 #   jaco::model_float   JCM_SCALAR=2  (MCUs with a single-precision FPU)
 #   jaco::model_fixed   JCM_SCALAR=3  (integer only; tests/model checks the disassembly)
@@ -37,3 +38,14 @@ foreach(kind double float fixed)
   set_target_properties(jaco_model_${kind} PROPERTIES POSITION_INDEPENDENT_CODE ON)
   jaco_strict_warnings(jaco_model_${kind})
 endforeach()
+
+# jaco::model: the generic jc_model_* names (src/model_generic.c), the build chosen at run
+# time. What the control laws and the runtime link; it brings all three builds along.
+add_library(jaco_model STATIC src/model_generic.c)
+add_library(jaco::model ALIAS jaco_model)
+target_include_directories(jaco_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(jaco_model PUBLIC jaco::model_double jaco::model_float jaco::model_fixed
+  PRIVATE jaco::core_math)
+target_compile_options(jaco_model PRIVATE -ffreestanding $<$<NOT:$<CONFIG:Debug>>:-O3>)
+set_target_properties(jaco_model PROPERTIES POSITION_INDEPENDENT_CODE ON)
+jaco_strict_warnings(jaco_model)

@@ -17,7 +17,7 @@ target_include_directories(jaco_core_runtime PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(jaco_core_runtime PUBLIC jaco::core_actuator jaco::core_control
-  jaco::core_safety jaco::model_double jaco::rs485_proto PRIVATE jaco::core_math)
+  jaco::core_safety jaco::model jaco::rs485_proto PRIVATE jaco::core_math)
 jaco_strict_warnings(jaco_core_runtime)
 if(CMAKE_CROSSCOMPILING)
   target_compile_options(jaco_core_runtime PRIVATE -ffreestanding)

@@ -43,10 +43,12 @@ void jc_task_orient_error(const jc_ctrl_model *m, const jc_ctrl_gains *g, const 
     jc_model_quat_error(m->data, R_c, R_d, e_rad);
     for (unsigned i = 0; i < 3; ++i) st->i_ori_rad_s[i] += e_rad[i] * dt;
   } else {
-    const uint32_t n_sing = m->data->n_singular_orientation;
+    jc_model_counts_t before, after;
+    jc_model_counts(m->data, &before);
     double theta = 0.0;
     jc_model_angle_axis_error(m->data, R_c, R_d, e_rad, &theta);
-    if (m->data->n_singular_orientation != n_sing) st->n_orient_singular++;
+    jc_model_counts(m->data, &after);
+    if (after.n_singular_orientation != before.n_singular_orientation) st->n_orient_singular++;
     double n = jcu_sqrt(e_rad[0] * e_rad[0] + e_rad[1] * e_rad[1] + e_rad[2] * e_rad[2]);
     if (g->orient_aa_soft && n > 0.0) {
       /* Continuous dead band: shift by the 0.03 rad threshold instead of stepping. */

@@ -17,8 +17,8 @@
  *            firmware runtime; the fixed build converts with integer bit operations on the
  *            IEEE-754 representation (doubles are passed by pointer only), so even this
  *            layer contains no float instruction.
- * Generic names (jc_model_t, jc_model_init(), jc_model_rnea(), ...) map onto the double
- * layer of the build chosen by JC_MODEL_SCALAR (default double); see the end of the file.
+ * Generic names (jc_model_t, jc_model_init(), jc_model_rnea(), ...): the double layer of
+ * the build chosen at run time by jc_model_init's scalar; see the end of the file.
  *
  * Conventions (thesis: M. P. Mendes, "Computed torque-control of the Kinova JACO2 Arm", 2017):
  *   - joint angles q are DH angles in rad (Table 3.3, eq 3.4); robot (actuator) angles are
@@ -90,43 +90,87 @@ typedef struct {
 #undef JCM__S
 #undef JCM__R
 
-/* ---- Generic names for the firmware runtime: the double layer of one build ---- */
-#define JC_MODEL_SCALAR_DOUBLE 1
-#define JC_MODEL_SCALAR_FLOAT  2
-#define JC_MODEL_SCALAR_FIXED  3
-#ifndef JC_MODEL_SCALAR
-#define JC_MODEL_SCALAR JC_MODEL_SCALAR_DOUBLE
-#endif
-#if JC_MODEL_SCALAR == JC_MODEL_SCALAR_DOUBLE
-#define JC_MODEL__P(name) jcm_d_##name
-#elif JC_MODEL_SCALAR == JC_MODEL_SCALAR_FLOAT
-#define JC_MODEL__P(name) jcm_f_##name
-#elif JC_MODEL_SCALAR == JC_MODEL_SCALAR_FIXED
-#define JC_MODEL__P(name) jcm_x_##name
-#else
-#error "JC_MODEL_SCALAR must be JC_MODEL_SCALAR_DOUBLE, _FLOAT or _FIXED"
-#endif
-typedef JC_MODEL__P(model_t) jc_model_t;
-typedef JC_MODEL__P(data_t) jc_model_data_t;
-#define jc_model_init                JC_MODEL__P(dbl_init)
-#define jc_model_set_payload         JC_MODEL__P(dbl_set_payload)
-#define jc_model_data_reset          JC_MODEL__P(data_reset)
-#define jc_model_robot_deg_to_dh_rad JC_MODEL__P(dbl_robot_deg_to_dh_rad)
-#define jc_model_dh_rad_to_robot_deg JC_MODEL__P(dbl_dh_rad_to_robot_deg)
-#define jc_model_fk                  JC_MODEL__P(dbl_fk)
-#define jc_model_jacobian            JC_MODEL__P(dbl_jacobian)
-#define jc_model_jdot_qd             JC_MODEL__P(dbl_jdot_qd)
-#define jc_model_rnea                JC_MODEL__P(dbl_rnea)
-#define jc_model_gravity             JC_MODEL__P(dbl_gravity)
-#define jc_model_coriolis            JC_MODEL__P(dbl_coriolis)
-#define jc_model_mass_matrix         JC_MODEL__P(dbl_mass_matrix)
-#define jc_model_forward_dynamics    JC_MODEL__P(dbl_forward_dynamics)
-#define jc_model_task_inertia        JC_MODEL__P(dbl_task_inertia)
-#define jc_model_dyn_pinv            JC_MODEL__P(dbl_dyn_pinv)
-#define jc_model_euler_xyz_to_R      JC_MODEL__P(dbl_euler_xyz_to_R)
-#define jc_model_R_to_euler_xyz      JC_MODEL__P(dbl_R_to_euler_xyz)
-#define jc_model_angle_axis_error    JC_MODEL__P(dbl_angle_axis_error)
-#define jc_model_quat_error          JC_MODEL__P(dbl_quat_error)
+/* ---- Generic names for the firmware runtime: one of the three builds, chosen at run time ----
+ * library jaco::model (src/model_generic.c) links the three builds and dispatches on the
+ * scalar the model was initialised with. Every argument is double (the double layer of
+ * the chosen build): the conversion to and from the build's scalar happens inside each
+ * call, so the control laws and the runtime never see a float or a Q11.20 value. Data-only
+ * calls (angles, orientation) dispatch on the data's scalar. A model and a data of
+ * different scalars, or one not initialised, give NaN outputs (the caller's finiteness
+ * check faults on them) and count in the data's n_mismatch (if the data is valid). */
+typedef enum {
+  JC_MODEL_SCALAR_DOUBLE = 1,  /* jcm_d_: IEEE double (the default) */
+  JC_MODEL_SCALAR_FLOAT = 2,   /* jcm_f_: float32 */
+  JC_MODEL_SCALAR_FIXED = 3    /* jcm_x_: Q11.20; saturation counts in n_saturations */
+} jc_model_scalar_t;
+
+typedef struct {
+  jc_model_scalar_t scalar;
+  union {
+    jcm_d_model_t d;
+    jcm_f_model_t f;
+    jcm_x_model_t x;
+  } u;
+} jc_model_t;
+
+typedef struct {
+  jc_model_scalar_t scalar;
+  uint32_t n_mismatch;         /* calls with a model of another scalar (outputs NaN) */
+  union {
+    jcm_d_data_t d;
+    jcm_f_data_t f;
+    jcm_x_data_t x;
+  } u;
+} jc_model_data_t;
+
+/* "double", "float", "fixed"; NULL for any other value. */
+const char *jc_model_scalar_name(jc_model_scalar_t s);
+/* The scalar named name (as above); false (and *out untouched) for any other name. */
+bool jc_model_scalar_parse(const char *name, jc_model_scalar_t *out);
+
+/* Model constants of the chosen build. JCM_ERR_BAD_ARG for an unknown scalar (m->scalar
+   then 0: every later call gives NaN); else as jcm_<s>_dbl_init. */
+jcm_status_t jc_model_init(jc_model_t *m, jc_model_scalar_t scalar, const jcm_payload_t *payload);
+jcm_status_t jc_model_set_payload(jc_model_t *m, const jcm_payload_t *payload);
+/* Workspace of the chosen build, counters cleared (an unknown scalar: every call NaN). */
+void jc_model_data_reset(jc_model_data_t *d, jc_model_scalar_t scalar);
+/* Results the fixed build clamped to its Q range since the reset (0 for double and
+   float): a count that moved over a computation means that result is invalid. */
+uint32_t jc_model_saturations(const jc_model_data_t *d);
+/* Every counter of the data, whatever its scalar (0 where a build has none). */
+typedef struct {
+  uint32_t n_saturations;
+  uint32_t n_not_spd;
+  uint32_t n_singular_orientation;
+  uint32_t n_mismatch;
+} jc_model_counts_t;
+void jc_model_counts(const jc_model_data_t *d, jc_model_counts_t *out);
+
+/* The services of the double layer (see the per-build declarations above). */
+void jc_model_robot_deg_to_dh_rad(jc_model_data_t *d, const double robot_deg[JC_NJ], double q_rad[JC_NJ]);
+void jc_model_dh_rad_to_robot_deg(jc_model_data_t *d, const double q_rad[JC_NJ], double robot_deg[JC_NJ]);
+void jc_model_fk(const jc_model_t *m, jc_model_data_t *d, const double q[JC_NJ], double T_base_flange[16]);
+void jc_model_jacobian(const jc_model_t *m, jc_model_data_t *d, const double q[JC_NJ], jcm_frame_t frame,
+                       double J[JC_NJ * JC_NJ]);
+void jc_model_jdot_qd(const jc_model_t *m, jc_model_data_t *d, const double q[JC_NJ], const double qd[JC_NJ],
+                      double jdqd[JC_NJ]);
+void jc_model_rnea(const jc_model_t *m, jc_model_data_t *d, const double q[JC_NJ], const double qd[JC_NJ],
+                   const double qdd[JC_NJ], double tau_Nm[JC_NJ]);
+void jc_model_gravity(const jc_model_t *m, jc_model_data_t *d, const double q[JC_NJ], double g_Nm[JC_NJ]);
+void jc_model_coriolis(const jc_model_t *m, jc_model_data_t *d, const double q[JC_NJ], const double qd[JC_NJ],
+                       double c_Nm[JC_NJ]);
+void jc_model_mass_matrix(const jc_model_t *m, jc_model_data_t *d, const double q[JC_NJ], double M[JC_NJ * JC_NJ]);
+jcm_status_t jc_model_forward_dynamics(const jc_model_t *m, jc_model_data_t *d, const double q[JC_NJ],
+                                       const double qd[JC_NJ], const double tau_Nm[JC_NJ], double qdd[JC_NJ]);
+jcm_status_t jc_model_task_inertia(const jc_model_t *m, jc_model_data_t *d, const double q[JC_NJ],
+                                   double Lambda[JC_NJ * JC_NJ]);
+jcm_status_t jc_model_dyn_pinv(const jc_model_t *m, jc_model_data_t *d, const double q[JC_NJ],
+                               double Jv_pinv[JC_NJ * 3]);
+void jc_model_euler_xyz_to_R(jc_model_data_t *d, const double abc_rad[3], double R[9]);
+void jc_model_R_to_euler_xyz(jc_model_data_t *d, const double R[9], double abc_rad[3]);
+void jc_model_angle_axis_error(jc_model_data_t *d, const double R_c[9], const double R_d[9], double r[3],
+                               double *theta_rad);
+void jc_model_quat_error(jc_model_data_t *d, const double R_c[9], const double R_d[9], double e[3]);
 
 #ifdef __cplusplus
 }
