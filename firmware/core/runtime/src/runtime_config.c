@@ -127,6 +127,7 @@ void jc_config_default(jc_config *cfg) {
   copy_name(cfg->trajectory, "hold");
   jc_ctrl_gains_default(&cfg->gains);
   jc_traj_params_default(&cfg->traj);
+  cfg->model_scalar = JC_MODEL_SCALAR_DOUBLE;
 }
 
 jc_rt_status jc_config_set_position_limits_robot_deg(jc_config *cfg, const double min_robot_deg[JC_NJ],
@@ -135,7 +136,7 @@ jc_rt_status jc_config_set_position_limits_robot_deg(jc_config *cfg, const doubl
   jc_model_data_t d;
   jc_joint_map jm;
   jc_joint_map_cfg id;
-  jc_model_data_reset(&d);
+  jc_model_data_reset(&d, JC_MODEL_SCALAR_DOUBLE);
   jc_joint_map_cfg_default(&id);
   if (jc_joint_map_init(&jm, &id, &d) != JC_ACT_OK) return JC_RT_ERR_CONFIG;
   for (unsigned j = 0; j < JC_NJ; ++j) {
@@ -172,6 +173,7 @@ static const char *check_config(const jc_config *c) {
     return "min_reply_latency_ns";
   if (c->startup_timeout_ns <= 0) return "startup_timeout_ns";
   if (c->gravity_cycles < 1u || c->gravity_cycles > 100000u) return "gravity_cycles";
+  if (jc_model_scalar_name(c->model_scalar) == NULL) return "model_scalar";
   switch (jc_limits_validate(&c->limits)) {
     case 0: break;
     case 1: return "limits.tau_max_Nm";
@@ -292,16 +294,19 @@ jc_rt_status jc_runtime_init(jc_runtime *rt, const jc_config *cfg, const jc_bus 
     return JC_RT_ERR_CONFIG;
   }
   rt->cfg = *cfg;
-  if (jc_model_init(&rt->model, &cfg->payload) != JCM_OK) {
+  if (jc_model_init(&rt->model, cfg->model_scalar, &cfg->payload) != JCM_OK) {
     set_error(rt, "payload");
     return JC_RT_ERR_CONFIG;
   }
   rt->payload_est_kg = cfg->payload.mass_kg;
-  jc_model_data_reset(&rt->mdata);
+  /* The joint map reads Table 3.4 off the model's conversion: in double whatever the
+   * scalar, so the actuator boundary (degrees <-> DH rad) is the same in every build. */
+  jc_model_data_reset(&rt->mdata, JC_MODEL_SCALAR_DOUBLE);
   if (jc_joint_map_init(&rt->jmap, &cfg->joint_map, &rt->mdata) != JC_ACT_OK) {
     set_error(rt, "joint_map");
     return JC_RT_ERR_CONFIG;
   }
+  jc_model_data_reset(&rt->mdata, cfg->model_scalar);
   if (jc_bm_init(&rt->bm, bus, clock, cfg->framing, &cfg->codec, cfg->min_reply_latency_ns) != JC_ACT_OK) {
     set_error(rt, "bus");
     return JC_RT_ERR_CONFIG;

@@ -122,8 +122,11 @@ uint8_t jc_rt_update_state(jc_runtime *rt, uint8_t mask, uint16_t motion_cmd) {
 void jc_rt_update_gravity(jc_runtime *rt) {
   if (!jcu_all_finite(rt->est.state.q_rad, JC_NJ)) return;
   double g[JC_NJ];
+  const uint32_t sat0 = jc_model_saturations(&rt->mdata);
   jc_model_gravity(&rt->model, &rt->mdata, rt->est.state.q_rad, g);
-  if (jcu_all_finite(g, JC_NJ)) memcpy(rt->est.g_last_Nm, g, sizeof(g));
+  /* A saturated fixed-point g(q) is as unusable as a NaN one: keep the last good one. */
+  if (jcu_all_finite(g, JC_NJ) && jc_model_saturations(&rt->mdata) == sat0)
+    memcpy(rt->est.g_last_Nm, g, sizeof(g));
 }
 
 uint8_t jc_rt_first_joint(uint8_t mask) {

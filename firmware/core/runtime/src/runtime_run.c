@@ -30,7 +30,12 @@ void jc_rt_run(jc_runtime *rt, jc_rt_cycle_io *io) {
   const double t_s = (double)(rt->seq.cycle - rt->seq.run_cycle0) * (double)rt->cfg.period_ns * 1e-9;
   jc_trajectory_eval(&rt->ctl.traj, t_s, &rt->ctl.ref);
   jc_ctrl_model cm = {&rt->model, &rt->mdata};
+  /* The fixed build clamps a result that leaves its Q range: finite, in range, and wrong, so
+   * no finiteness or limit check would see it. The count moving over the controller is a
+   * fault of its own (the stop's ramp then replaces this cycle's torque). */
+  const uint32_t sat0 = jc_model_saturations(&rt->mdata);
   jc_ctrl_status cs = jc_controller_step(&rt->ctl.ctrl, &cm, &rt->est.state, &rt->ctl.ref, tau_ctrl);
+  const bool saturated = jc_model_saturations(&rt->mdata) != sat0;
   /* Entry blend: the torque the arm entered torque mode with, minus g(q), fades out. */
   const double blend = (double)rt->cfg.entry_blend_ns;
   const double fade = blend > 0.0 ? 1.0 - t_s * 1e9 / blend : 0.0;
@@ -39,7 +44,11 @@ void jc_rt_run(jc_runtime *rt, jc_rt_cycle_io *io) {
   /* One missing reply: that joint keeps its last command (its state is stale). */
   for (unsigned j = 0; j < JC_NJ; ++j)
     if ((io->stale & (1u << j)) != 0u) tau_ctrl[j] = rt->ctl.tau_cmd_Nm[j];
-  if (cs != JC_CTRL_OK && cs != JC_CTRL_ERR_NONFINITE) jc_rt_fault(rt, JC_REASON_CONTROLLER, RT_NO_JOINT);
+  if (saturated) {
+    jc_rt_fault(rt, JC_REASON_MODEL_RANGE, RT_NO_JOINT);
+  } else if (cs != JC_CTRL_OK && cs != JC_CTRL_ERR_NONFINITE) {
+    jc_rt_fault(rt, JC_REASON_CONTROLLER, RT_NO_JOINT);
+  }
   /* Tracking: a task trajectory's q_ref is only the IK interpolation of its
    * path, and a task law may legitimately leave it (a wrist joint a full turn
    * away in the same pose), so those are checked on the flange pose; joint

@@ -146,13 +146,19 @@ void jc_rt_stop(jc_runtime *rt, jc_rt_cycle_io *io) {
       st.qd_rad_s[j] = 0.0;
     }
   double g[JC_NJ];
+  /* A saturated fixed-point result is treated as a non-finite one: the last good g(q),
+   * the torque the stop began with for the brake. */
+  uint32_t sat0 = jc_model_saturations(&rt->mdata);
   jc_model_gravity(&rt->model, &rt->mdata, st.q_rad, g);
-  if (!jcu_all_finite(g, JC_NJ)) memcpy(g, rt->est.g_last_Nm, sizeof(g));
+  if (!jcu_all_finite(g, JC_NJ) || jc_model_saturations(&rt->mdata) != sat0)
+    memcpy(g, rt->est.g_last_Nm, sizeof(g));
   double hold[JC_NJ];
   jc_ctrl_model cm = {&rt->model, &rt->mdata};
   jc_reference none;
   memset(&none, 0, sizeof(none)); /* the hold law ignores it */
-  const bool hold_ok = jc_controller_step(&rt->stop.ctrl, &cm, &st, &none, hold) == JC_CTRL_OK;
+  sat0 = jc_model_saturations(&rt->mdata);
+  const bool hold_ok = jc_controller_step(&rt->stop.ctrl, &cm, &st, &none, hold) == JC_CTRL_OK &&
+                       jc_model_saturations(&rt->mdata) == sat0;
   if (!hold_ok) memcpy(hold, rt->stop.tau_from_Nm, sizeof(hold));
   for (unsigned j = 0; j < JC_NJ; ++j)
     if ((held & (1u << j)) != 0u) hold[j] = g[j];

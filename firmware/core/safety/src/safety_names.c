@@ -49,6 +49,7 @@ const char *jc_reason_name(jc_reason r) {
     case JC_REASON_STOP_INCOMPLETE: return "STOP_INCOMPLETE";
     case JC_REASON_TASK_TRACKING_LIMIT: return "TASK_TRACKING_LIMIT";
     case JC_REASON_ENCODE: return "ENCODE";
+    case JC_REASON_MODEL_RANGE: return "MODEL_RANGE";
     case JC_REASON_CONFIG_NACK: return "CONFIG_NACK";
     case JC_REASON_CONFIG_TIMEOUT: return "CONFIG_TIMEOUT";
     case JC_REASON_ACK_MISMATCH: return "ACK_MISMATCH";

@@ -298,6 +298,11 @@ typedef struct jc_config {
                                         torque makes the stiffness M(q) Kp, tiny at the wrist:
                                         with Table 5.3 gains an unmodelled 0.5 kg costs tens of
                                         degrees at joint 5 (tests/core); configure it. */
+  jc_model_scalar_t model_scalar;    /* the build M, C qd, g and the Jacobians are evaluated in
+                                        (double, the default; float; fixed: a saturated result
+                                        is the fault MODEL_RANGE). Every call converts from and
+                                        to double at the model's boundary (jaco/model.h); the
+                                        joint map (Table 3.4) stays double whatever this is */
 } jc_config;
 
 void jc_config_default(jc_config *cfg);

@@ -80,6 +80,7 @@ typedef enum jc_reason {
   JC_REASON_STOP_INCOMPLETE = 49,    /* an actuator never confirmed position mode */
   JC_REASON_TASK_TRACKING_LIMIT = 50, /* flange pose error above the task tracking limit */
   JC_REASON_ENCODE = 51,             /* rs485_proto refused to encode a message the runtime built */
+  JC_REASON_MODEL_RANGE = 52,        /* the fixed-point model saturated in RUN: that torque is invalid */
   /* torque-mode entry outcomes (docs/protocol.md, "The latest public client"): */
   JC_REASON_CONFIG_NACK = 60,        /* an actuator answered a configuration message with 0x3E
                                         (jc_runtime_fault_command names the message) */
