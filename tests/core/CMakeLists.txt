@@ -16,6 +16,7 @@ jaco_add_test(NAME core_stop SOURCES test_core_stop.cpp LIBS jaco_core_fake_arm 
 jaco_add_test(NAME core_monitor SOURCES test_core_monitor.cpp LIBS jaco_core_fake_arm LABELS core)
 jaco_add_test(NAME core_runtime_startup SOURCES test_core_runtime_startup.cpp LIBS jaco_core_fake_arm LABELS core)
 jaco_add_test(NAME core_trust SOURCES test_core_trust.cpp LIBS jaco_core_fake_arm LABELS core)
+jaco_add_test(NAME core_scalar SOURCES test_core_scalar.cpp LIBS jaco_core_fake_arm LABELS core TIMEOUT 300)
 jaco_add_test(NAME core_safety SOURCES test_core_safety.cpp LIBS jaco::core_safety jaco::model
   LABELS core)
 jaco_add_test(NAME core_control SOURCES test_core_control.cpp LIBS jaco::core_control LABELS core)
@@ -27,7 +28,7 @@ jaco_add_test(NAME core_math SOURCES test_core_math.cpp LIBS jaco::core_math LAB
 find_program(JACO_NM nm)
 if(JACO_NM)
   add_test(NAME core_no_alloc_no_os
-    COMMAND sh -c "! ${JACO_NM} -u $<TARGET_FILE:jaco_core_math> $<TARGET_FILE:jaco_core_safety> $<TARGET_FILE:jaco_core_control> $<TARGET_FILE:jaco_core_actuator> $<TARGET_FILE:jaco_core_runtime> | grep -E ' (malloc|calloc|realloc|free|printf|fprintf|puts|clock_gettime|nanosleep|usleep|read|write|poll|pthread_[a-z_]*|abort|exit|sin|cos|sqrt)$'")
+    COMMAND sh -c "! ${JACO_NM} -u $<TARGET_FILE:jaco_core_math> $<TARGET_FILE:jaco_model> $<TARGET_FILE:jaco_core_safety> $<TARGET_FILE:jaco_core_control> $<TARGET_FILE:jaco_core_actuator> $<TARGET_FILE:jaco_core_runtime> | grep -E ' (malloc|calloc|realloc|free|printf|fprintf|puts|clock_gettime|nanosleep|usleep|read|write|poll|pthread_[a-z_]*|abort|exit|sin|cos|sqrt)$'")
   set_tests_properties(core_no_alloc_no_os PROPERTIES LABELS core)
 endif()
 

@@ -30,6 +30,11 @@ if(TARGET jaco-fw AND TARGET jaco-hostsim)
   target_compile_definitions(test_fw_hil_matrix PRIVATE JACO_HOSTSIM_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini")
   add_dependencies(test_fw_hil_matrix jaco-fw jaco-hostsim)
   set_tests_properties(fw_hil_matrix PROPERTIES RUN_SERIAL TRUE)
+  # The main job with the model in float and in fixed point ([model] scalar).
+  jaco_add_test(NAME fw_hil_scalar SOURCES test_fw_hil_scalar.cpp LIBS fw_hil_util LABELS fw hil TIMEOUT 300)
+  target_compile_definitions(test_fw_hil_scalar PRIVATE JACO_HOSTSIM_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini")
+  add_dependencies(test_fw_hil_scalar jaco-fw jaco-hostsim)
+  set_tests_properties(fw_hil_scalar PROPERTIES RUN_SERIAL TRUE)
 endif()
 
 if(TARGET fw_hil_util)

@@ -120,6 +120,42 @@ TEST(FwOptions, PlanKeysReachTheCore)
   EXPECT_NE(e.find("plan"), std::string::npos) << e;
 }
 
+// [model] scalar: the names in the order of jc_model_scalar_t (the index + 1), from the
+// command line and the file; any other name is a usage error naming the key.
+TEST(FwOptions, ModelScalarReachesTheCore)
+{
+  fw_options o;
+  jc_config c;
+  char err[256];
+  ASSERT_EQ(parse(&o, {}), 0);
+  ASSERT_EQ(fw_options_to_core(&o, &c, err, sizeof err), 0) << err;
+  EXPECT_EQ(c.model_scalar, JC_MODEL_SCALAR_DOUBLE);
+  const jc_model_scalar_t all[] = {JC_MODEL_SCALAR_DOUBLE, JC_MODEL_SCALAR_FLOAT, JC_MODEL_SCALAR_FIXED};
+  for (jc_model_scalar_t s : all) {
+    ASSERT_EQ(parse(&o, {"--model-scalar", jc_model_scalar_name(s)}), 0);
+    ASSERT_EQ(fw_options_to_core(&o, &c, err, sizeof err), 0) << err;
+    EXPECT_EQ(c.model_scalar, s) << jc_model_scalar_name(s);
+  }
+  char path[] = "/tmp/fw_options_scalar_XXXXXX";
+  int fd = mkstemp(path);
+  ASSERT_GE(fd, 0);
+  const char ini[] = "[model]\nscalar = fixed\n";
+  ASSERT_EQ(write(fd, ini, sizeof ini - 1), (ssize_t)(sizeof ini - 1));
+  close(fd);
+  ASSERT_EQ(parse(&o, {"--config", path}), 0);
+  ASSERT_EQ(fw_options_to_core(&o, &c, err, sizeof err), 0) << err;
+  EXPECT_EQ(c.model_scalar, JC_MODEL_SCALAR_FIXED);
+  ASSERT_EQ(parse(&o, {"--config", path, "--model-scalar", "float"}), 0);
+  ASSERT_EQ(fw_options_to_core(&o, &c, err, sizeof err), 0) << err;
+  EXPECT_EQ(c.model_scalar, JC_MODEL_SCALAR_FLOAT);
+  unlink(path);
+  std::string e;
+  for (const char *bad : {"single", "Double", "", "int32", "1"}) {
+    EXPECT_EQ(parse(&o, {"--model-scalar", bad}, &e), FW_EXIT_USAGE) << bad;
+    EXPECT_NE(e.find("[model] scalar"), std::string::npos) << e;
+  }
+}
+
 // What is counted in cycles keeps its time at 1 kHz: the key is in 2 ms cycles.
 TEST(FwOptions, CycleCountsAndRatesScaleWithThePeriod)
 {
