@@ -19,6 +19,9 @@ bin=$build/bin
 # --no-armature" runs the arm exactly as modelled instead.
 arm_args=${JACO_HOSTSIM_ARM:-}
 fw_config=${JACO_FW_CONFIG:-$here/config/jaco-fw-hostsim.ini}
+# Extra jaco-fw options, appended last (they override the file): e.g.
+# JACO_FW_ARGS="--model-scalar fixed" (scripts/scalar-table.sh). Empty by default.
+fw_args=${JACO_FW_ARGS:-}
 
 for exe in "$bin/jaco-hostsim" "$bin/jaco-fw"; do
   [ -x "$exe" ] || { echo "main-job: $exe not built (scripts/build.sh)" >&2; exit 1; }
@@ -50,9 +53,10 @@ done
 
 # A simulation: no real-time scheduling needed (lockstep is paced by the bus).
 set +e
+# shellcheck disable=SC2086
 "$bin/jaco-fw" --config "$fw_config" --device "$out/tty" --clock lockstep --controller ct_joint_pd \
   --trajectory sinusoid --duration 16 --lcm-url "file://$out/telemetry.lcmlog?mode=w" \
-  --rt-priority 0 --allow-non-rt --fault-dump "$out/flight-recorder.csv" \
+  --rt-priority 0 --allow-non-rt --fault-dump "$out/flight-recorder.csv" $fw_args \
   2>"$out/jaco-fw.log" | tee "$out/summary.txt"
 rc=${PIPESTATUS[0]}
 set -e

@@ -77,3 +77,8 @@ add_test(NAME fw_bringup_doc
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_bringup_doc.py
     ${CMAKE_SOURCE_DIR}/firmware/core/safety/src/safety_names.c ${CMAKE_SOURCE_DIR}/docs/bringup.md)
 set_tests_properties(fw_bringup_doc PROPERTIES TIMEOUT 30 LABELS "fw;docs")
+
+# scripts/scalar-table.sh: its bad-input paths exit 2 and run nothing.
+add_test(NAME scalar_table_cli
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_scalar_table_cli.sh ${CMAKE_SOURCE_DIR}/scripts/scalar-table.sh)
+set_tests_properties(scalar_table_cli PROPERTIES LABELS fw TIMEOUT 60)
