@@ -147,7 +147,7 @@ TEST(CoreScalar, FixedPointSaturationInRunIsTheFaultModelRange) {
 }
 
 TEST(CoreScalar, InitRejectsAnUnknownScalarAndSendsNothing) {
-  for (int bad : {0, 4, -1}) {
+  for (int bad : {3, 4, -1, 255}) {
     Harness h;
     h.cfg.model_scalar = static_cast<jc_model_scalar_t>(bad);
     EXPECT_EQ(h.init(), JC_RT_ERR_CONFIG);

@@ -120,7 +120,7 @@ TEST(FwOptions, PlanKeysReachTheCore)
   EXPECT_NE(e.find("plan"), std::string::npos) << e;
 }
 
-// [model] scalar: the names in the order of jc_model_scalar_t (the index + 1), from the
+// [model] scalar: the names in the order of jc_model_scalar_t, from the
 // command line and the file; any other name is a usage error naming the key.
 TEST(FwOptions, ModelScalarReachesTheCore)
 {

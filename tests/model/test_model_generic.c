@@ -69,7 +69,8 @@ static int check_refusals(void) {
   jc_model_scalar_t s = JC_MODEL_SCALAR_DOUBLE;
   if (!jc_model_scalar_parse("fixed", &s) || s != JC_MODEL_SCALAR_FIXED) ++bad;
   if (jc_model_scalar_parse("fixe", &s) || jc_model_scalar_parse("", &s) || s != JC_MODEL_SCALAR_FIXED) ++bad;
-  if (jc_model_scalar_name((jc_model_scalar_t)0) != NULL) ++bad;
+  if (jc_model_scalar_name((jc_model_scalar_t)3) != NULL) ++bad;
+  if (jc_model_scalar_name((jc_model_scalar_t)0) == NULL) ++bad; /* 0 is double */
   printf("refusals: %d mismatches\n", bad);
   return bad;
 }

@@ -16,7 +16,7 @@ static const char *const k_clock[] = {"realtime", "lockstep", NULL};
 static const char *const k_vel[] = {"actuator", "finite_diff", NULL};
 /* Index order of [plan] command (PLAN_CMD below). */
 static const char *const k_plan_cmd[] = {"0x200", "0x14", NULL};
-/* Index order of [model] scalar: jc_model_scalar_t minus one (MODEL_SCALAR below). */
+/* In the order of jc_model_scalar_t. */
 static const char *const k_model_scalar[] = {"double", "float", "fixed", NULL};
 
 /* Counts written in 2 ms cycles (the actuators' documented 500 Hz) into cycles
@@ -120,7 +120,6 @@ size_t fw_options_keys(fw_options *o, port_cfg_key_t *keys, size_t cap)
 #define FW_DEFAULT_PER_CYCLE(type, dst, core, def) (dst) = (core) / period_s;
 #define FW_DEFAULT_FLAG_WORD(type, dst, core, def) (dst) = (core) == RS_REPLY_FLAG_NONE ? -1 : (int)(core);
 #define FW_DEFAULT_PLAN_CMD(type, dst, core, def) (dst) = (core) == RS_CMD_GET_POSITION_COMMAND_ALL_VALUES ? 1 : 0;
-#define FW_DEFAULT_MODEL_SCALAR(type, dst, core, def) (dst) = (int)(core) - 1;
 #define FW_DEFAULT_CYCLES_2MS(type, dst, core, def) (dst) = (int)((double)(core) * period_s / FW_REF_PERIOD_S + 0.5);
 
 /* A float32 core value shown as the decimal it was written as (0.02, not 0.0199999996). */
@@ -329,7 +328,6 @@ static int design_gains(const fw_options *o, jc_config *c, char *err, size_t err
 #define FW_TO_CORE_FLAG_WORD(type, core, v) (core) = (v) < 0 ? (uint8_t)RS_REPLY_FLAG_NONE : (uint8_t)(v);
 #define FW_TO_CORE_PLAN_CMD(type, core, v) \
   (core) = (v) == 1 ? (uint16_t)RS_CMD_GET_POSITION_COMMAND_ALL_VALUES : (uint16_t)RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND;
-#define FW_TO_CORE_MODEL_SCALAR(type, core, v) (core) = (jc_model_scalar_t)((v) + 1);
 #define FW_TO_CORE_CYCLES_2MS(type, core, v) (core) = cycles_at_period((double)(v), period_s);
 
 int fw_options_to_core(const fw_options *o, jc_config *c, char *err, size_t err_cap)

@@ -26,7 +26,6 @@
  *            PER_CYCLE  per s -> per control period (run.period_ms)
  *            FLAG_WORD  -1 -> RS_REPLY_FLAG_NONE
  *            PLAN_CMD   name index -> command ID (0x200, 0x14)
- *            MODEL_SCALAR name index -> jc_model_scalar_t (index + 1: double float fixed)
  *            CYCLES_2MS a count of 2 ms cycles -> cycles of run.period_ms (rounded up),
  *                       so a count keeps its time at any rate
  *            F32        double -> float32 (a wire word); shown as its shortest decimal
@@ -120,7 +119,7 @@ FW_KEY(BOOL, "control", "coriolis", NULL, coriolis, SAME, gains.coriolis, -, -, 
        "task laws add C(q,qd) qd")
 
 /* The model's build (jaco/model.h); the joint map and everything outside the model stay double. */
-FW_KEY(NAMES, "model", "scalar", NULL, model_scalar, MODEL_SCALAR, model_scalar, -, k_model_scalar, -,
+FW_KEY(NAMES, "model", "scalar", NULL, model_scalar, SAME, model_scalar, -, k_model_scalar, -,
        "scalar M, C qd, g and the Jacobians are evaluated in: double, float (float32) or fixed (Q11.20, a saturation faults MODEL_RANGE)")
 
 /* Task gains per axis: position along base axes, orientation about flange axes (Table 5.2). */

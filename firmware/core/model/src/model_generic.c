@@ -7,6 +7,9 @@
 #include "jaco/core_math.h"
 #include "jaco/model.h"
 
+/* What an unknown scalar is stored as: no case of any switch below. */
+#define JC_MODEL__SCALAR_NONE ((jc_model_scalar_t)255)
+
 static void nan_fill(double *x, unsigned n) {
   const double nan = jcu_nan();
   for (unsigned i = 0; i < n; ++i) x[i] = nan;
@@ -58,7 +61,7 @@ jcm_status_t jc_model_init(jc_model_t *m, jc_model_scalar_t scalar, const jcm_pa
     case JC_MODEL_SCALAR_FLOAT: return jcm_f_dbl_init(&m->u.f, payload);
     case JC_MODEL_SCALAR_FIXED: return jcm_x_dbl_init(&m->u.x, payload);
   }
-  m->scalar = (jc_model_scalar_t)0;
+  m->scalar = JC_MODEL__SCALAR_NONE;
   return JCM_ERR_BAD_ARG;
 }
 
@@ -80,7 +83,7 @@ void jc_model_data_reset(jc_model_data_t *d, jc_model_scalar_t scalar) {
     case JC_MODEL_SCALAR_FLOAT: jcm_f_data_reset(&d->u.f); return;
     case JC_MODEL_SCALAR_FIXED: jcm_x_data_reset(&d->u.x); return;
   }
-  d->scalar = (jc_model_scalar_t)0;
+  d->scalar = JC_MODEL__SCALAR_NONE;
 }
 
 uint32_t jc_model_saturations(const jc_model_data_t *d) {

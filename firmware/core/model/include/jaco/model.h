@@ -96,12 +96,14 @@ typedef struct {
  * the chosen build): the conversion to and from the build's scalar happens inside each
  * call, so the control laws and the runtime never see a float or a Q11.20 value. Data-only
  * calls (angles, orientation) dispatch on the data's scalar. A model and a data of
- * different scalars, or one not initialised, give NaN outputs (the caller's finiteness
- * check faults on them) and count in the data's n_mismatch (if the data is valid). */
+ * different scalars, or one initialised with an unknown scalar, give NaN outputs (the
+ * caller's finiteness check faults on them), counted in the data's n_mismatch. Double is
+ * 0, so zeroed structs are the double build (as before the switch existed); the order is
+ * that of jaco-fw's [model] scalar names. */
 typedef enum {
-  JC_MODEL_SCALAR_DOUBLE = 1,  /* jcm_d_: IEEE double (the default) */
-  JC_MODEL_SCALAR_FLOAT = 2,   /* jcm_f_: float32 */
-  JC_MODEL_SCALAR_FIXED = 3    /* jcm_x_: Q11.20; saturation counts in n_saturations */
+  JC_MODEL_SCALAR_DOUBLE = 0,  /* jcm_d_: IEEE double (the default) */
+  JC_MODEL_SCALAR_FLOAT = 1,   /* jcm_f_: float32 */
+  JC_MODEL_SCALAR_FIXED = 2    /* jcm_x_: Q11.20; saturation counts in n_saturations */
 } jc_model_scalar_t;
 
 typedef struct {
@@ -129,7 +131,7 @@ const char *jc_model_scalar_name(jc_model_scalar_t s);
 bool jc_model_scalar_parse(const char *name, jc_model_scalar_t *out);
 
 /* Model constants of the chosen build. JCM_ERR_BAD_ARG for an unknown scalar (m->scalar
-   then 0: every later call gives NaN); else as jcm_<s>_dbl_init. */
+   then stays unknown: every later call gives NaN); else as jcm_<s>_dbl_init. */
 jcm_status_t jc_model_init(jc_model_t *m, jc_model_scalar_t scalar, const jcm_payload_t *payload);
 jcm_status_t jc_model_set_payload(jc_model_t *m, const jcm_payload_t *payload);
 /* Workspace of the chosen build, counters cleared (an unknown scalar: every call NaN). */
