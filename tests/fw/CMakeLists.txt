@@ -35,6 +35,11 @@ if(TARGET jaco-fw AND TARGET jaco-hostsim)
   target_compile_definitions(test_fw_hil_matrix PRIVATE JACO_HOSTSIM_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini")
   add_dependencies(test_fw_hil_matrix jaco-fw jaco-hostsim)
   set_tests_properties(fw_hil_matrix PROPERTIES RUN_SERIAL TRUE)
+  # The main job with the model in float and in fixed point ([model] scalar).
+  jaco_add_test(NAME fw_hil_scalar SOURCES test_fw_hil_scalar.cpp LIBS fw_hil_util LABELS fw hil TIMEOUT 300)
+  target_compile_definitions(test_fw_hil_scalar PRIVATE JACO_HOSTSIM_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini")
+  add_dependencies(test_fw_hil_scalar jaco-fw jaco-hostsim)
+  set_tests_properties(fw_hil_scalar PROPERTIES RUN_SERIAL TRUE)
 endif()
 
 if(TARGET fw_hil_util)
@@ -98,3 +103,8 @@ add_test(NAME fw_bringup_doc
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_bringup_doc.py
     ${CMAKE_SOURCE_DIR}/firmware/core/safety/src/safety_names.c ${CMAKE_SOURCE_DIR}/docs/bringup.md)
 set_tests_properties(fw_bringup_doc PROPERTIES TIMEOUT 30 LABELS "fw;docs")
+
+# scripts/scalar-table.sh: its bad-input paths exit 2 and run nothing.
+add_test(NAME scalar_table_cli
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_scalar_table_cli.sh ${CMAKE_SOURCE_DIR}/scripts/scalar-table.sh)
+set_tests_properties(scalar_table_cli PROPERTIES LABELS fw TIMEOUT 60)

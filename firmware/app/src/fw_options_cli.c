@@ -13,6 +13,8 @@ static const char *const k_clock[] = {"realtime", "lockstep", NULL};
 static const char *const k_vel[] = {"actuator", "finite_diff", NULL};
 /* Index order of [plan] command (PLAN_CMD below). */
 static const char *const k_plan_cmd[] = {"0x200", "0x14", NULL};
+/* In the order of jc_model_scalar_t. */
+static const char *const k_model_scalar[] = {"double", "float", "fixed", NULL};
 
 /* In the order of the core's enums (jc_startup_profile, jc_test_torque, jc_test_word1). */
 static const char *const k_profile[] = {"abr2019", "validate", NULL};

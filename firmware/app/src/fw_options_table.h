@@ -120,6 +120,10 @@ FW_KEY(BOOL, "control", "speed_limiter", NULL, speed_limiter, DERIVED, -, -, -, 
 FW_KEY(BOOL, "control", "coriolis", NULL, coriolis, SAME, gains.coriolis, -, -, -,
        "task laws add C(q,qd) qd")
 
+/* The model's build (jaco/model.h); the joint map and everything outside the model stay double. */
+FW_KEY(NAMES, "model", "scalar", NULL, model_scalar, SAME, model_scalar, -, k_model_scalar, -,
+       "scalar M, C qd, g and the Jacobians are evaluated in: double, float (float32) or fixed (Q11.20, a saturation faults MODEL_RANGE)")
+
 /* Task gains per axis: position along base axes, orientation about flange axes (Table 5.2). */
 FW_AXES_BEGIN
 FW_AXIS(DBL, "task", "kp_pos_", "_N_m", task_kp_pos_N_m, SAME, gains.jt_kp_pos_N_m, 0, 1e5, -,
