@@ -46,6 +46,7 @@ target_compile_definitions(jaco_fw_run_mcu PUBLIC FW_HIST_FINE_BINS=${JACO_MCU_H
 # The flight recorder's copy at the fault (one more recorder in RAM).
 option(JACO_MCU_FAULT_SNAPSHOT "keep the flight recorder as it was when a fault latched" ON)
 set(JACO_MCU_TELEM_BAUD 3000000 CACHE STRING "telemetry UART rate, bit/s")
+set(JACO_MCU_TELEM_RING_LEN 64 CACHE STRING "telemetry records waiting for the line (a power of two)")
 if(JACO_MCU_FAULT_SNAPSHOT)
   set(MCU_FAULT_SNAPSHOT 1)
 else()
@@ -73,25 +74,50 @@ function(jaco_mcu_image name)
     COMMENT "${_t}: .bin, .hex and size report" VERBATIM)
 endfunction()
 
+# Which images this tree builds: the Cortex-M7 tree all of them (tests/mcu,
+# bench/mcu); the netduinoplus2 tree (M4F, single-precision FPU) the main job
+# with the model in double (soft-float) and in float, and their cost images;
+# other trees none.
+if(JACO_ARM_CPU STREQUAL "m7")
+  set(_default_images all)
+elseif(JACO_CORTEX_M_BOARD STREQUAL "netduinoplus2")
+  set(_default_images "mainjob;mainjob_float;cost_ct_joint_pd;cost_ct_joint_pd_float")
+else()
+  set(_default_images "")
+endif()
+set(JACO_MCU_IMAGES "${_default_images}" CACHE STRING "MCU images to build: all, or a list of names")
+function(jaco_mcu_image_if name)
+  if(JACO_MCU_IMAGES STREQUAL "all" OR name IN_LIST JACO_MCU_IMAGES)
+    jaco_mcu_image(${name} ${ARGN})
+  endif()
+endfunction()
+
 # The main job's scenario (scripts/main-job.sh): ct_joint_pd on the eq 5.3
-# sinusoid for 16 s, lockstep, hostsim's friction as feed-forward.
+# sinusoid for 16 s, lockstep, hostsim's friction as feed-forward; also with
+# the model evaluated in float and in fixed point ([model] scalar).
 set(_hostsim_ini ${PROJECT_SOURCE_DIR}/config/jaco-fw-hostsim.ini)
-jaco_mcu_image(mainjob ARGS --config ${_hostsim_ini} --controller ct_joint_pd --trajectory sinusoid
-  --duration 16 --clock lockstep DEPENDS ${_hostsim_ini})
+set(_mainjob --config ${_hostsim_ini} --controller ct_joint_pd --trajectory sinusoid --duration 16 --clock lockstep)
+jaco_mcu_image_if(mainjob ARGS ${_mainjob} DEPENDS ${_hostsim_ini})
+jaco_mcu_image_if(mainjob_float ARGS ${_mainjob} --model-scalar float DEPENDS ${_hostsim_ini})
+jaco_mcu_image_if(mainjob_fixed ARGS ${_mainjob} --model-scalar fixed DEPENDS ${_hostsim_ini})
 
 # The fault cases of tests/mcu (the Linux HIL suite's options, on hostsim's
 # modelled arm): the silent actuator's short miss streak and watchdog; a
 # 4 s sinusoid with the defaults (NaN), the same with framed bus bytes
 # (corruption); an endless sinusoid the bridge's stop request ends.
-jaco_mcu_image(faults ARGS --trajectory sinusoid --duration 4 --clock lockstep
+jaco_mcu_image_if(faults ARGS --trajectory sinusoid --duration 4 --clock lockstep
   --limits-max-consecutive-misses 4 --link-reply-timeout-ms 20 --startup-torque-inactivity-ms 150)
-jaco_mcu_image(sinus4 ARGS --trajectory sinusoid --duration 4 --clock lockstep)
-jaco_mcu_image(sinus4_framed ARGS --trajectory sinusoid --duration 4 --clock lockstep --framing framed)
-jaco_mcu_image(endless ARGS --trajectory sinusoid --duration 0 --clock lockstep)
+jaco_mcu_image_if(sinus4 ARGS --trajectory sinusoid --duration 4 --clock lockstep)
+jaco_mcu_image_if(sinus4_framed ARGS --trajectory sinusoid --duration 4 --clock lockstep --framing framed)
+jaco_mcu_image_if(endless ARGS --trajectory sinusoid --duration 0 --clock lockstep)
 
 # bench/mcu/mcu-cost.sh: one image per controller, on hostsim's modelled arm
-# (no friction: the model is the arm), 4 s, lockstep.
-jaco_mcu_image(cost_ct_joint_pd ARGS --controller ct_joint_pd --trajectory sinusoid --duration 4 --clock lockstep)
+# (no friction: the model is the arm), 4 s, lockstep; ct_joint_pd also with
+# the model in float and fixed.
+set(_cost --trajectory sinusoid --duration 4 --clock lockstep)
+jaco_mcu_image_if(cost_ct_joint_pd ARGS --controller ct_joint_pd ${_cost})
+jaco_mcu_image_if(cost_ct_joint_pd_float ARGS --controller ct_joint_pd ${_cost} --model-scalar float)
+jaco_mcu_image_if(cost_ct_joint_pd_fixed ARGS --controller ct_joint_pd ${_cost} --model-scalar fixed)
 foreach(c jt_pid nullspace_pinv nullspace_dyn posture_ref)
-  jaco_mcu_image(cost_${c} ARGS --controller ${c} --trajectory task_quintic --duration 4 --clock lockstep)
+  jaco_mcu_image_if(cost_${c} ARGS --controller ${c} --trajectory task_quintic --duration 4 --clock lockstep)
 endforeach()

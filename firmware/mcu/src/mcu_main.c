@@ -31,11 +31,8 @@
 #include "jaco/runtime.h"
 #include "mcu_build.h"
 
-/* Records waiting for the line: at 600 framed bytes a cycle, 64 records are
- * 128 ms of telemetry (32 KiB of RAM). */
-#ifndef MCU_TELEM_RING_LEN
-#define MCU_TELEM_RING_LEN 64u
-#endif
+/* Records waiting for the line (JACO_MCU_TELEM_RING_LEN): at about 900
+ * framed bytes a cycle, 64 records are 128 ms of telemetry (33 KiB of RAM). */
 
 /* Everything is static: sized at build time, no allocation. */
 static jc_runtime g_rt;
@@ -152,9 +149,9 @@ int main(void)
   char line[160];
   port_bus_describe(g_bus.bus, line, sizeof line);
   port_status_print("jaco-fw-mcu: bus %s\n", line);
-  port_status_print("jaco-fw: %s clock, %.0f Hz, controller %s, trajectory %s, duration %g s\n",
+  port_status_print("jaco-fw: %s clock, %.0f Hz, controller %s, trajectory %s, model %s, duration %g s\n",
                     realtime ? "realtime" : "lockstep", 1e9 / (double)cfg.period_ns, cfg.controller,
-                    cfg.trajectory, o.duration_s);
+                    cfg.trajectory, jc_model_scalar_name(cfg.model_scalar), o.duration_s);
   fw_run_print_plan(&cfg, o.baud);
 
   static fw_run run;
