@@ -1,7 +1,7 @@
 /* The ARM MPS2 FPGA boards as QEMU models them (mps2-an386 Cortex-M4,
  * mps2-an500 Cortex-M7): the one place the Cortex-M port names a board.
  * Both clock the core and the APB peripherals from the 25 MHz SYSCLK and
- * share the CMSDK peripheral map below. */
+ * share the CMSDK peripheral map below (QEMU's hw/arm/mps2.c). */
 #ifndef JACO_PORT_MPS2_BOARD_H
 #define JACO_PORT_MPS2_BOARD_H
 
@@ -12,7 +12,26 @@
 #define PORT_BOARD_TIMER0_BASE 0x40000000u
 #define PORT_BOARD_TIMER0_IRQ 8u
 
+/* CMSDK APB UARTs 0 and 1 (the first two -serial options of QEMU): UART0
+ * carries the bus, UART1 the telemetry. Each has its own receive and transmit
+ * interrupt (RX = 2 * index, TX = RX + 1); their overrun interrupts share
+ * IRQ 12, which the port leaves off (it reads the overrun bits instead). */
+#define PORT_BOARD_UART0_BASE 0x40004000u
+#define PORT_BOARD_UART1_BASE 0x40005000u
+#define PORT_BOARD_UART_COUNT 2u
+#define PORT_BOARD_UART_RX_IRQ(i) (2u * (i))
+#define PORT_BOARD_UART_TX_IRQ(i) (2u * (i) + 1u)
+#define PORT_BOARD_BUS_UART 0u
+#define PORT_BOARD_TELEM_UART 1u
+
 /* External interrupts in the vector table (startup.c). */
 #define PORT_BOARD_N_IRQ 32u
+
+/* The UART interrupt handlers (port_board.c), placed in the vector table by
+ * startup.c: each calls port_uart_irq with its UART's index. */
+void UART0_RX_IRQHandler(void);
+void UART0_TX_IRQHandler(void);
+void UART1_RX_IRQHandler(void);
+void UART1_TX_IRQHandler(void);
 
 #endif
