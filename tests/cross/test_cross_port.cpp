@@ -1,6 +1,6 @@
 // The Cortex-M port under qemu-system-arm: the self-test ELF checks its clock
-// (never back, absolute waits) and that the services it lacks say
-// NOT_SUPPORTED, and reports how long its 1 s wait took by QEMU's own clock
+// (never back, absolute waits) and the refusals of its other services, and
+// reports how long its 1 s wait took by QEMU's own clock
 // (semihosting); here that must agree with the port's clock, and the whole run
 // must take about as long on the host's clock (QEMU's virtual clock follows
 // the host's without -icount): a timer rate other than the board's fails.

@@ -1,7 +1,8 @@
 /* Port self-test on a Cortex-M under QEMU: the contract's clock never goes
  * back, advances at the rate of QEMU's own clock (semihosting SYS_ELAPSED,
  * asked only here: a debugger trap, no clock for a firmware), waits for
- * absolute deadlines; the services this port lacks say NOT_SUPPORTED. Prints
+ * absolute deadlines; the other services refuse what they must (names, a stop
+ * input without its link). jaco-port-uart-selftest.elf exercises them. Prints
  * through port_status_print (semihosting); exit code 0 when every check held.
  * tests/cross also times the run against the host's clock. */
 #include <stdint.h>
@@ -87,25 +88,27 @@ int main(void)
   const int64_t s = c.now_ns(c.ctx);
   check(s >= w1, "the core's clock seam reads the same time base");
 
-  /* Services without a driver yet. */
+  /* The other services' refusals (no UART is connected in this run). */
   port_bus *bus = (port_bus *)&g_failures;
-  char why[64];
-  check(port_bus_open(&bus, "uart0", 3000000u, why, sizeof why) == PORT_ERR_NOT_SUPPORTED, "bus open");
+  char why[96];
+  check(port_bus_open(&bus, "ttyS0", 1000000u, why, sizeof why) == PORT_ERR_OPEN && why[0] != '\0',
+        "bus open refuses a name it does not know");
   check(bus == NULL, "no bus handle");
+  check(port_bus_open(&bus, "uart7", 1000000u, why, sizeof why) == PORT_ERR_OPEN, "bus open refuses a UART the board lacks");
+  check(port_bus_open(&bus, "bus", 3000000u, why, sizeof why) == PORT_ERR_BAUD, "bus open refuses a rate the divider cannot reach");
   port_bus_link link = {NULL, 1000000, 0, 0, PORT_OK};
   jc_bus seam = port_bus_seam(&link);
   const uint8_t b[2] = {1, 2};
   check(seam.write(seam.ctx, b, sizeof b) < 0 && link.write_errors == 1u, "bus seam fails without a bus");
   port_telem *t = (port_telem *)&g_failures;
   uint8_t ring[64], scratch[8];
-  port_telem_config_t tc = {ring, 8, 8, sink, NULL, scratch, 2000000};
-  check(port_telem_start(&t, &tc) == PORT_ERR_NOT_SUPPORTED && t == NULL, "telem start");
-  check(port_stop_install() == PORT_ERR_NOT_SUPPORTED, "stop install");
+  port_telem_config_t tc = {ring, 8, 6, sink, NULL, scratch, 2000000};
+  check(port_telem_start(&t, &tc) == PORT_ERR_ARG && t == NULL, "telem start refuses a ring of 6");
+  check(port_stop_install() == PORT_ERR_CLOSED, "stop install needs the telemetry link");
   check(port_stop_requested() == 0 && port_stop_count() == 0, "no stop request");
 
   port_status_print("port clock waited_ns %lld qemu_ns %lld backwards %lu steps %lu\n", (long long)(w1 - w0),
                     (long long)(h1 - h0), (unsigned long)backwards, (unsigned long)steps);
-  port_status_print("port %s (%d failures): %s\n", g_failures == 0 ? "ok" : "FAILED", g_failures,
-                    port_status_str(PORT_ERR_NOT_SUPPORTED));
+  port_status_print("port %s (%d failures)\n", g_failures == 0 ? "ok" : "FAILED", g_failures);
   return g_failures == 0 ? 0 : 1;
 }
