@@ -1,7 +1,8 @@
 # Cross-target proof of the firmware core, registered in the host tree when scripts/test.sh
 # passes the Cortex-M trees: the model self-test under qemu must print exactly what the host
-# prints, the Cortex-M fixed library must be integer only, and the Cortex-M port's clock
-# must run at the host's rate.
+# prints, the Cortex-M fixed library must be integer only, the Cortex-M port's clock
+# must run at the host's rate, and its UART services must carry bytes, telemetry frames
+# and stop requests to and from the host over Unix sockets.
 set(JACO_ARM_M4_BUILD_DIR "" CACHE PATH "Cortex-M4 cross build tree")
 set(JACO_ARM_M7_BUILD_DIR "" CACHE PATH "Cortex-M7 cross build tree")
 
@@ -46,6 +47,14 @@ foreach(cpu m4 m7)
   jaco_add_test(NAME cross_port_${cpu} SOURCES test_cross_port.cpp LABELS cross port TIMEOUT 90)
   target_compile_definitions(test_cross_port_${cpu} PRIVATE JCP_QEMU="${JACO_QEMU_ARM}"
     JCP_MACHINE="${_machine}" JCP_ELF="${_dir}/bin/jaco-port-selftest.elf")
+
+  # The UART driver, bus, telemetry link and stop input, from the host end of both UARTs.
+  if(TARGET jaco_telem_frame)
+    jaco_add_test(NAME cross_port_uart_${cpu} SOURCES test_cross_uart.cpp LIBS jaco::telem_frame
+      LABELS cross port TIMEOUT 240)
+    target_compile_definitions(test_cross_port_uart_${cpu} PRIVATE JCU_QEMU="${JACO_QEMU_ARM}"
+      JCU_MACHINE="${_machine}" JCU_NM="${JACO_ARM_NM}" JCU_ELF="${_dir}/bin/jaco-port-uart-selftest.elf")
+  endif()
 
   jaco_add_test(NAME cross_model_fixed_integer_only_${cpu}
     SOURCES ${PROJECT_SOURCE_DIR}/tests/model/test_model_disasm.cpp LABELS cross model TIMEOUT 60)
