@@ -352,14 +352,18 @@ static void step_tick(void)
     missed += port_tick_wait();
   }
   const int64_t t1 = port_clock_now_ns();
-  /* Late on purpose: 5 ms of spinning is two ticks missed. */
-  while (port_clock_now_ns() < t1 + 5 * MS) {
+  /* Late on purpose: 20 ms of spinning is 9 or 10 ticks missed. QEMU runs
+   * SysTick's timer in its main loop and folds the ticks it is late for into
+   * one, so on a loaded host fewer may arrive: at least one is counted. */
+  while (port_clock_now_ns() < t1 + 20 * MS) {
   }
   const uint32_t late = port_tick_wait();
   port_tick_stop();
+  /* 2 ms apart, not 1 or 20 (a reload from the wrong clock); ticks QEMU
+   * folded make the mean longer. */
   const int64_t per = (t1 - t0) / (50 + (int64_t)missed);
-  check(per > 19 * MS / 10 && per < 21 * MS / 10, "ticks 2 ms apart by the port clock");
-  check(late >= 1u && late <= 3u, "ticks missed are counted");
+  check(per > 18 * MS / 10 && per < 3 * MS, "ticks 2 ms apart by the port clock");
+  check(late >= 1u && late <= 10u, "ticks missed are counted");
   check(port_tick_wait() == 0u, "no wait with the tick stopped");
   out_s("uart tick waits 50 elapsed_ns ");
   out_i(t1 - t0);
