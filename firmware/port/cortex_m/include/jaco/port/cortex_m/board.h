@@ -54,7 +54,9 @@ uint8_t port_board_uart_get(unsigned idx);
 
 /* Clears what the board latches for UART idx in its interrupt (CMSDK: the
  * INTSTATUS bits); returns true if the hardware saw a receive overrun since
- * the last call. Called at the end of every UART interrupt. */
+ * the last call. Called after every pass of the UART interrupt over the
+ * receiver and transmitter; the driver then looks once more at both, for what
+ * the clearing may have hidden. */
 bool port_board_uart_irq_ack(unsigned idx);
 
 /* Which UART carries the RS-485 bus and which the telemetry (framed LCM out,

@@ -6,7 +6,9 @@
  * Rings are single-producer single-consumer between thread mode and the
  * UART's interrupt: receive filled by the interrupt, read in thread mode;
  * transmit the other way. A byte that finds the receive ring full is dropped
- * and counted (rx_overflow), as is one the hardware lost (hw_overrun). */
+ * and counted (rx_overflow), as is one the hardware lost (hw_overrun). Rings
+ * come from a pool of two (the bus and the telemetry): a third open UART is
+ * PORT_ERR_BUSY. */
 #ifndef JACO_PORT_CORTEX_M_UART_H
 #define JACO_PORT_CORTEX_M_UART_H
 
@@ -33,19 +35,26 @@ typedef struct {
   uint64_t hw_overrun;    /* the hardware lost a byte before the interrupt read it */
 } port_uart_counters_t;
 
-/* Sets up UART idx (port_board_uart_setup) and empties its rings. */
+/* Sets up UART idx (port_board_uart_setup), with empty rings and counters
+ * at 0. PORT_ERR_ARG for an index the board lacks or a rate of 0,
+ * PORT_ERR_BUSY when it is open already or no ring is free, else what the
+ * board's set-up returns (PORT_ERR_BAUD). Start-up. */
 port_status_t port_uart_open(unsigned idx, uint32_t baud_bps);
-/* Turns its interrupts off; the rings keep their counters. */
+/* Stops its transmit interrupt and returns its rings to the pool; bytes that
+ * still arrive are read by the interrupt and discarded. Its counters stay
+ * readable until it is opened again. */
 void port_uart_close(unsigned idx);
 
-/* Queues up to n bytes to send, without waiting; returns how many it took. */
+/* Queues up to n bytes to send, without waiting; returns how many it took
+ * (0 on a closed UART). Thread mode, one caller per UART. */
 size_t port_uart_write(unsigned idx, const uint8_t *buf, size_t n);
 /* Bytes the transmit ring can take now. */
 size_t port_uart_tx_room(unsigned idx);
 /* True when every queued byte has left the ring. */
 int port_uart_tx_idle(unsigned idx);
 
-/* Takes up to cap received bytes, without waiting; returns how many. */
+/* Takes up to cap received bytes, without waiting; returns how many (0 on a
+ * closed UART). Thread mode, one caller per UART. */
 size_t port_uart_read(unsigned idx, uint8_t *buf, size_t cap);
 /* Bytes received and not read yet. */
 size_t port_uart_rx_avail(unsigned idx);
