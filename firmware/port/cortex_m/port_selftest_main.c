@@ -95,7 +95,8 @@ int main(void)
         "bus open refuses a name it does not know");
   check(bus == NULL, "no bus handle");
   check(port_bus_open(&bus, "uart7", 1000000u, why, sizeof why) == PORT_ERR_OPEN, "bus open refuses a UART the board lacks");
-  check(port_bus_open(&bus, "bus", 3000000u, why, sizeof why) == PORT_ERR_BAUD, "bus open refuses a rate the divider cannot reach");
+  /* 1 bit/s: beyond every board's divider. */
+  check(port_bus_open(&bus, "bus", 1u, why, sizeof why) == PORT_ERR_BAUD, "bus open refuses a rate the divider cannot reach");
   port_bus_link link = {NULL, 1000000, 0, 0, PORT_OK};
   jc_bus seam = port_bus_seam(&link);
   const uint8_t b[2] = {1, 2};
