@@ -15,7 +15,6 @@
 #include "port_irq.h"
 
 #define PORT_UART_RINGS 2u
-#define NO_RING 0xFFu
 
 _Static_assert((PORT_UART_RX_RING & (PORT_UART_RX_RING - 1u)) == 0u, "receive ring: a power of two");
 _Static_assert((PORT_UART_TX_RING & (PORT_UART_TX_RING - 1u)) == 0u, "transmit ring: a power of two");
@@ -31,8 +30,9 @@ typedef struct {
 
 static uart_rings g_rings[PORT_UART_RINGS];
 static bool g_ring_used[PORT_UART_RINGS];
-/* The ring of each UART, NO_RING while closed: read by its interrupt. */
-static volatile uint8_t g_ring_of[PORT_UART_MAX] = {NO_RING, NO_RING, NO_RING, NO_RING};
+/* The ring of each UART plus one, 0 while closed (so .bss starts closed):
+ * read by its interrupt. */
+static volatile uint8_t g_ring_of[PORT_UART_MAX];
 /* Written by the interrupt (and by thread mode with interrupts masked). */
 static port_uart_counters_t g_counters[PORT_UART_MAX];
 
@@ -47,7 +47,7 @@ static uart_rings *rings_of(unsigned idx)
     return NULL;
   }
   const uint8_t r = g_ring_of[idx];
-  return r == NO_RING ? NULL : &g_rings[r];
+  return r == 0u ? NULL : &g_rings[r - 1u];
 }
 
 port_status_t port_uart_open(unsigned idx, uint32_t baud_bps)
@@ -55,7 +55,7 @@ port_status_t port_uart_open(unsigned idx, uint32_t baud_bps)
   if (!valid(idx) || baud_bps == 0u) {
     return PORT_ERR_ARG;
   }
-  if (g_ring_of[idx] != NO_RING) {
+  if (g_ring_of[idx] != 0u) {
     return PORT_ERR_BUSY;
   }
   unsigned r = 0;
@@ -71,7 +71,7 @@ port_status_t port_uart_open(unsigned idx, uint32_t baud_bps)
   u->tx_head = u->tx_tail = 0u;
   memset(&g_counters[idx], 0, sizeof g_counters[idx]);
   g_ring_used[r] = true;
-  g_ring_of[idx] = (uint8_t)r;
+  g_ring_of[idx] = (uint8_t)(r + 1u);
   port_irq_restore(m);
   /* The ring is in place before the receive interrupt can fire. */
   const port_status_t st = port_board_uart_setup(idx, baud_bps);
@@ -83,13 +83,13 @@ port_status_t port_uart_open(unsigned idx, uint32_t baud_bps)
 
 void port_uart_close(unsigned idx)
 {
-  if (!valid(idx) || g_ring_of[idx] == NO_RING) {
+  if (!valid(idx) || g_ring_of[idx] == 0u) {
     return;
   }
   const uint32_t m = port_irq_save();
   port_board_uart_tx_irq(idx, false);
-  g_ring_used[g_ring_of[idx]] = false;
-  g_ring_of[idx] = NO_RING;
+  g_ring_used[g_ring_of[idx] - 1u] = false;
+  g_ring_of[idx] = 0u;
   port_irq_restore(m);
 }
 
