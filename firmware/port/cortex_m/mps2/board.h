@@ -11,6 +11,9 @@
 /* CMSDK APB TIMER0: 32-bit down counter at PCLK, with its interrupt. */
 #define PORT_BOARD_TIMER0_BASE 0x40000000u
 #define PORT_BOARD_TIMER0_IRQ 8u
+/* TIMER1: no interrupt; it wakes QEMU's main loop per received byte
+ * (port_board.c). */
+#define PORT_BOARD_TIMER1_BASE 0x40001000u
 
 /* CMSDK APB UARTs 0 and 1 (the first two -serial options of QEMU): UART0
  * carries the bus, UART1 the telemetry. Each has its own receive and transmit

@@ -29,6 +29,11 @@
 /* NVIC set-enable (ARMv7-M ARM, B3.4). */
 #define NVIC_ISER0 (*(volatile uint32_t *)0xE000E100u)
 
+/* CMSDK APB TIMER1, used only to wake QEMU's main loop (below). */
+#define TIMER1_CTRL (*(volatile uint32_t *)(PORT_BOARD_TIMER1_BASE + 0x00u))
+#define TIMER1_VALUE (*(volatile uint32_t *)(PORT_BOARD_TIMER1_BASE + 0x04u))
+#define TIMER1_RELOAD (*(volatile uint32_t *)(PORT_BOARD_TIMER1_BASE + 0x08u))
+
 _Static_assert(PORT_BOARD_UART_COUNT <= PORT_UART_MAX, "the generic driver's table");
 _Static_assert(PORT_BOARD_UART_TX_IRQ(PORT_BOARD_UART_COUNT - 1u) < 32u, "the UART interrupts are in ISER0");
 
@@ -51,8 +56,24 @@ const char *port_board_name(void)
 
 uint32_t port_board_core_hz(void) { return PORT_BOARD_PCLK_HZ; }
 
-/* The FPGA image has no clock or pin set-up: every peripheral runs at reset. */
-port_status_t port_board_init(void) { return PORT_OK; }
+/* QEMU 7.2's CMSDK UART takes the next received byte from its character
+ * backend only when QEMU's main loop runs again, and reading DATA does not
+ * make it run: with nothing else due, a byte waits on the socket for ever.
+ * (nor does enabling the receiver). Setting TIMER1 one count from expiry
+ * re-arms a QEMU timer, which wakes the main loop, which then watches the
+ * backend again and hands over the next byte. On the FPGA board TIMER1
+ * just counts (its interrupt stays off). */
+static void rx_wake(void) { TIMER1_VALUE = 1u; }
+
+/* The FPGA image has no clock or pin set-up: every peripheral runs at reset.
+ * TIMER1 free-runs for rx_wake. */
+port_status_t port_board_init(void)
+{
+  TIMER1_RELOAD = 0xFFFFFFFFu;
+  TIMER1_VALUE = 0xFFFFFFFFu;
+  TIMER1_CTRL = 1u;
+  return PORT_OK;
+}
 
 unsigned port_board_uart_count(void) { return PORT_BOARD_UART_COUNT; }
 
@@ -84,6 +105,7 @@ port_status_t port_board_uart_setup(unsigned idx, uint32_t baud_bps)
   }
   *reg(idx, UART_CTRL) = CTRL_TXEN | CTRL_RXEN | CTRL_RXIRQ;
   NVIC_ISER0 = (1u << PORT_BOARD_UART_RX_IRQ(idx)) | (1u << PORT_BOARD_UART_TX_IRQ(idx));
+  rx_wake(); /* the receiver is on: QEMU starts listening at its next pass */
   return PORT_OK;
 }
 
@@ -101,7 +123,12 @@ void port_board_uart_put(unsigned idx, uint8_t byte) { *reg(idx, UART_DATA) = by
 
 bool port_board_uart_rx_ready(unsigned idx) { return (*reg(idx, UART_STATE) & STATE_RXFULL) != 0u; }
 
-uint8_t port_board_uart_get(unsigned idx) { return (uint8_t)(*reg(idx, UART_DATA) & 0xFFu); }
+uint8_t port_board_uart_get(unsigned idx)
+{
+  const uint8_t b = (uint8_t)(*reg(idx, UART_DATA) & 0xFFu);
+  rx_wake();
+  return b;
+}
 
 bool port_board_uart_irq_ack(unsigned idx)
 {
