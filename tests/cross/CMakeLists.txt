@@ -1,7 +1,8 @@
 # Cross-target proof of the firmware core, registered in the host tree when scripts/test.sh
 # passes the Cortex-M trees: the model self-test under qemu must print exactly what the host
 # prints, the Cortex-M fixed library must be integer only, and the Cortex-M port's clock
-# must run at the host's rate. The netduinoplus2 tree (STM32F405) adds its board's UARTs
+# must run at the host's rate, its UART services must carry bytes, telemetry frames and
+# stop requests to and from the host over Unix sockets (mps2). The netduinoplus2 tree (STM32F405) adds its board's UARTs
 # over host sockets, its clock across counter wraps, and the whole core fitted to the chip.
 set(JACO_ARM_M4_BUILD_DIR "" CACHE PATH "Cortex-M4 cross build tree (mps2-an386)")
 set(JACO_ARM_M7_BUILD_DIR "" CACHE PATH "Cortex-M7 cross build tree (mps2-an500)")
@@ -63,10 +64,18 @@ foreach(cpu m4 m7 n2)
     JCM_ELF="${_dir}/bin/jaco-model-selftest.elf" JCM_HOST="$<TARGET_FILE:jaco_model_golden_host>"
     JCM_LIBS="${_dir}/lib/libjaco_model_fixed.a ${_dir}/lib/libjaco_model_float.a ${_dir}/lib/libjaco_model_double.a")
 
-  # The Cortex-M port's clock and its NOT_SUPPORTED services, timed against the host.
+  # The Cortex-M port's clock and its services' refusals, timed against the host.
   jaco_add_test(NAME cross_port_${cpu} SOURCES test_cross_port.cpp LABELS cross port TIMEOUT 90)
   target_compile_definitions(test_cross_port_${cpu} PRIVATE JCP_QEMU="${JACO_QEMU_ARM}"
     JCP_MACHINE="${_machine}" JCP_ELF="${_dir}/bin/jaco-port-selftest.elf")
+
+  # The UART driver, bus, telemetry link and stop input, from the host end of both UARTs.
+  if(TARGET jaco_telem_frame AND NOT cpu STREQUAL "n2")
+    jaco_add_test(NAME cross_port_uart_${cpu} SOURCES test_cross_uart.cpp LIBS jaco::telem_frame
+      LABELS cross port TIMEOUT 240)
+    target_compile_definitions(test_cross_port_uart_${cpu} PRIVATE JCU_QEMU="${JACO_QEMU_ARM}"
+      JCU_MACHINE="${_machine}" JCU_NM="${JACO_ARM_NM}" JCU_ELF="${_dir}/bin/jaco-port-uart-selftest.elf")
+  endif()
 
   if(_have_config_selftest)
     jaco_add_test(NAME cross_config_${cpu} SOURCES test_cross_config.cpp LABELS cross fw TIMEOUT 90)

@@ -2,7 +2,9 @@
 # of the contract (include/jaco/port/cortex_m/port_cortex_m.h lists it) over one
 # board folder, and the ELFs tests/cross runs under qemu:
 #   bin/jaco-model-selftest.elf    the model's golden set, bit-compared with the host
-#   bin/jaco-port-selftest.elf     the port's clock and its NOT_SUPPORTED services
+#   bin/jaco-port-selftest.elf     the port's clock and its services' refusals
+#   bin/jaco-port-uart-selftest.elf  the UART driver, bus, telemetry link, stop input, tick and
+#                                  stack mark, driven by a host test over two Unix sockets (mps2)
 #   bin/jaco-runtime-fit.elf       the whole core linked for the real chip's map (netduinoplus2)
 #   bin/jaco-board-selftest.elf    the board's UARTs and its clock across wraps (netduinoplus2)
 # JACO_CORTEX_M_BOARD picks the board folder (board constants, start-up code,
@@ -70,10 +72,15 @@ if(TARGET jaco_port_contract)
   add_library(jaco_port_cortex_m STATIC
     ${JACO_PORT_CONTRACT_SOURCES}
     ${_board_sources}
+    src/port_bus.c
     src/port_status.c
-    src/port_unsupported.c)
+    src/port_stop.c
+    src/port_telem.c
+    src/port_text.c
+    src/port_tick.c
+    src/port_uart.c)
   target_include_directories(jaco_port_cortex_m PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(jaco_port_cortex_m PUBLIC jaco::port_contract)
+  target_link_libraries(jaco_port_cortex_m PUBLIC jaco::port_contract jaco::telem_frame)
   jaco_strict_warnings(jaco_port_cortex_m)
   add_library(jaco::port_cortex_m ALIAS jaco_port_cortex_m)
 
@@ -96,5 +103,12 @@ if(TARGET jaco_port_contract)
     add_executable(jaco-board-selftest board_selftest_main.c)
     target_link_libraries(jaco-board-selftest PRIVATE jaco::port_cortex_m)
     jaco_cortex_m_elf(jaco-board-selftest)
+  endif()
+
+  # No stdio (its buffers are allocated): the test checks the image has no allocator.
+  if(JACO_CORTEX_M_BOARD STREQUAL "mps2")
+    add_executable(jaco-port-uart-selftest port_uart_selftest_main.c)
+    target_link_libraries(jaco-port-uart-selftest PRIVATE jaco::port_cortex_m)
+    jaco_cortex_m_elf(jaco-port-uart-selftest)
   endif()
 endif()
