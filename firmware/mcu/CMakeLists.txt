@@ -45,7 +45,16 @@ target_compile_definitions(jaco_fw_run_mcu PUBLIC FW_HIST_FINE_BINS=${JACO_MCU_H
 
 # The flight recorder's copy at the fault (one more recorder in RAM).
 option(JACO_MCU_FAULT_SNAPSHOT "keep the flight recorder as it was when a fault latched" ON)
-set(JACO_MCU_TELEM_BAUD 3000000 CACHE STRING "telemetry UART rate, bit/s")
+# UART rates: the MPS2's CMSDK UART divides its 25 MHz clock by at least 16,
+# so 1.5625 Mbit/s is its fastest; the STM32F405's USARTs reach 3 Mbit/s.
+# The bus rate goes into every image's configuration ([link] baud).
+if(JACO_CORTEX_M_BOARD STREQUAL "mps2")
+  set(_fastest 1562500)
+else()
+  set(_fastest 3000000)
+endif()
+set(JACO_MCU_BUS_BAUD ${_fastest} CACHE STRING "RS-485 bus UART rate of the images, bit/s")
+set(JACO_MCU_TELEM_BAUD ${_fastest} CACHE STRING "telemetry UART rate, bit/s")
 set(JACO_MCU_TELEM_RING_LEN 64 CACHE STRING "telemetry records waiting for the line (a power of two)")
 if(JACO_MCU_FAULT_SNAPSHOT)
   set(MCU_FAULT_SNAPSHOT 1)
@@ -61,7 +70,7 @@ set(_size_report ${PROJECT_SOURCE_DIR}/cmake/mcu_size_report.py)
 function(jaco_mcu_image name)
   cmake_parse_arguments(I "" "" "ARGS;DEPENDS" ${ARGN})
   set(_t jaco-fw-mcu-${name})
-  jaco_mcu_config(${name} OUT_VAR _cfg_src ARGS ${I_ARGS} DEPENDS ${I_DEPENDS})
+  jaco_mcu_config(${name} OUT_VAR _cfg_src ARGS --baud ${JACO_MCU_BUS_BAUD} ${I_ARGS} DEPENDS ${I_DEPENDS})
   add_executable(${_t} ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/src/mcu_main.c ${_cfg_src})
   target_include_directories(${_t} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/include)
   target_link_libraries(${_t} PRIVATE jaco_fw_run_mcu jaco_fw_config_${name})

@@ -215,12 +215,13 @@ static void dump_recorder(const fw_run *r, const char *path)
       fputc('\n', f);
     }
     fclose(f);
-    port_status_print("jaco-fw: flight recorder (%zu cycles up to the fault) written to %s\n", n, path);
+    port_status_print("jaco-fw: flight recorder (%lu cycles up to the fault) written to %s\n", (unsigned long)n, path);
     return;
   }
   /* No file: the last few cycles on stderr. */
   size_t first = n > 8 ? n - 8 : 0;
-  port_status_print("jaco-fw: flight recorder, last %zu of %zu cycles (--fault-dump FILE for all):\n", n - first, n);
+  port_status_print("jaco-fw: flight recorder, last %lu of %lu cycles (--fault-dump FILE for all):\n",
+                    (unsigned long)(n - first), (unsigned long)n);
   for (size_t i = first; i < n; i++) {
     const jc_cycle_record *c = jc_recorder_at(rec, i);
     port_status_print("  cycle %" PRIu64 " %s replied 0x%02x stale 0x%02x limits 0x%x miss %u corrupt %u err %u tau_cmd",
