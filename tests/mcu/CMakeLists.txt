@@ -7,12 +7,18 @@ if(NOT JACO_ARM_M7_BUILD_DIR OR NOT TARGET fw_hil_util OR NOT TARGET jaco-uart-b
   return()
 endif()
 find_program(JACO_QEMU_ARM qemu-system-arm REQUIRED)
+# The bus rate the images were configured with: the PC run is given the same.
+load_cache(${JACO_ARM_M7_BUILD_DIR} READ_WITH_PREFIX _m7_ JACO_MCU_BUS_BAUD)
+if(NOT _m7_JACO_MCU_BUS_BAUD)
+  message(FATAL_ERROR "JACO_ARM_M7_BUILD_DIR=${JACO_ARM_M7_BUILD_DIR}: no MCU images configured there")
+endif()
 jaco_add_test(NAME mcu_hil SOURCES test_mcu_hil.cpp LIBS fw_hil_util LABELS mcu hil cross TIMEOUT 900)
 target_compile_definitions(test_mcu_hil PRIVATE
   JMH_QEMU="${JACO_QEMU_ARM}" JMH_MACHINE="mps2-an500"
   JMH_ELF_DIR="${JACO_ARM_M7_BUILD_DIR}/bin"
-  JMH_BRIDGE="$<TARGET_FILE:jaco-uart-bridge>"
+  JMH_BRIDGE="$<TARGET_FILE:jaco-uart-bridge>" JMH_BUS_BAUD="${_m7_JACO_MCU_BUS_BAUD}"
   JACO_HOSTSIM_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini")
+target_include_directories(test_mcu_hil PRIVATE ${CMAKE_SOURCE_DIR}/tests/fw)
 add_dependencies(test_mcu_hil jaco-fw jaco-hostsim jaco-uart-bridge)
 # Lockstep replies are awaited against deadlines (as fw_hil): run alone.
 set_tests_properties(mcu_hil PROPERTIES RUN_SERIAL TRUE)

@@ -119,7 +119,8 @@ TEST(McuHil, MainJobEndsSafeAndCommandsWhatThePcBuildCommands)
     Hostsim hs(dpc, {}, "lockstep", true);
     ASSERT_TRUE(hs.up());
     FwRun r = run_fw(dpc, hs.socket_link(), {"--config", JACO_HOSTSIM_INI, "--controller", "ct_joint_pd",
-                                             "--trajectory", "sinusoid", "--duration", "16"});
+                                             "--trajectory", "sinusoid", "--duration", "16",
+                                             "--baud", JMH_BUS_BAUD});
     EXPECT_EQ(hs.finish(), 0);
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     pc_record = hs.record();
