@@ -10,15 +10,18 @@
 # Outputs go to out/mcu-job/ (JACO_OUT_DIR overrides): console.txt,
 # telemetry.lcmlog, hostsim-commands.jsonl, tracking.png, bridge.txt. Trees:
 # build/ and build-arm-m7/ (JACO_BUILD_DIR, JACO_ARM_BUILD_DIR override);
-# JACO_LCM_URL publishes live instead (e.g. udpm:// for lcm-spy).
+# JACO_LCM_URL publishes live instead (e.g. udpm:// for lcm-spy). The
+# Cortex-M4F board: JACO_ARM_BUILD_DIR=build-arm-n2 JACO_MCU_MACHINE=netduinoplus2
+# JACO_MCU_IMAGE=mainjob_float (the model in float on its single-precision FPU).
 # Exit code: the image's (0 = stopped in SAFE), 2 when a tree is missing.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
-case "${1:-}" in -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0;; esac
+case "${1:-}" in -h|--help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0;; esac
 build=${JACO_BUILD_DIR:-$here/build}
 arm=${JACO_ARM_BUILD_DIR:-$here/build-arm-m7}
 out=${JACO_OUT_DIR:-$here/out/mcu-job}
-elf=$arm/bin/jaco-fw-mcu-mainjob.elf
+machine=${JACO_MCU_MACHINE:-mps2-an500}
+elf=$arm/bin/jaco-fw-mcu-${JACO_MCU_IMAGE:-mainjob}.elf
 for f in "$build/bin/jaco-hostsim" "$build/bin/jaco-uart-bridge" "$elf"; do
   [ -e "$f" ] || { echo "mcu-job: $f not built (scripts/test.sh builds both trees)" >&2; exit 2; }
 done
@@ -38,7 +41,7 @@ pids+=($!)
 for _ in $(seq 200); do [ -S "$out/bus.sock" ] && break; sleep 0.05; done
 [ -S "$out/bus.sock" ] || { cat "$out/hostsim.txt" >&2; exit 1; }
 
-qemu-system-arm -M mps2-an500 -nographic -monitor none -semihosting-config enable=on,target=native \
+qemu-system-arm -M "$machine" -nographic -monitor none -semihosting-config enable=on,target=native \
   -kernel "$elf" -chardev "socket,id=bus,path=$out/bus.sock" -serial chardev:bus \
   -chardev "socket,id=tel,path=$out/tel.sock,server=on,wait=on" -serial chardev:tel \
   >"$out/console.txt" 2>"$out/qemu.txt" &
@@ -58,7 +61,7 @@ if [ -z "${JACO_LCM_URL:-}" ]; then
   py="$here/.venv/bin/python"
   [ -x "$py" ] || py=python3
   "$py" "$build/bin/jaco-plot" "$out/telemetry.lcmlog" -o "$out/tracking.png" \
-    --title "jaco-fw-mcu (Cortex-M7, qemu) on jaco-hostsim: eq 5.3 sinusoid, Table 5.3 gains" || rc=${rc:-1}
+    --title "jaco-fw-mcu ($machine, qemu) on jaco-hostsim: eq 5.3 sinusoid, Table 5.3 gains" || rc=${rc:-1}
 fi
 echo
 echo "mcu-job: image exit code $rc; files in $out/ (console.txt, telemetry.lcmlog, tracking.png, hostsim-commands.jsonl, bridge.txt)"

@@ -29,6 +29,21 @@ endforeach()
 add_library(jaco_lcmtypes_mcu STATIC ${_lcm_c})
 target_include_directories(jaco_lcmtypes_mcu SYSTEM PUBLIC ${_gen} ${_lcm_inc})
 
+# RAM per board: the M7 boards (an STM32F7 has 512 KiB, an H7 1 MiB) keep
+# jaco-fw's layout; the STM32F405 (128 KiB SRAM + 64 KiB CCM) keeps no copy
+# of the recorder, coarser histograms and fewer telemetry records.
+if(JACO_CORTEX_M_BOARD STREQUAL "netduinoplus2")
+  set(_snap OFF)
+  set(_fine 1000)
+  set(_coarse 20)
+  set(_ring 16)
+else()
+  set(_snap ON)
+  set(_fine 5000)
+  set(_coarse 100)
+  set(_ring 64)
+endif()
+
 # The run shared with jaco-fw (firmware/app/src), compiled for the MCU.
 set(_app ${PROJECT_SOURCE_DIR}/firmware/app/src)
 add_library(jaco_fw_run_mcu STATIC ${_app}/fw_run.c ${_app}/fw_stats.c ${_app}/fw_telem_encode.c)
@@ -38,13 +53,13 @@ target_link_libraries(jaco_fw_run_mcu PUBLIC jaco::fw_options_core jaco::core_ru
 jaco_warnings(jaco_fw_run_mcu)
 # The summary's histograms: 1 us bins up to FINE us, then 1 ms bins (4 per
 # histogram, 4 bytes a bin: 80 KiB at the defaults against jaco-fw's 328 KiB).
-set(JACO_MCU_HIST_FINE_BINS 5000 CACHE STRING "summary histograms: 1 us bins")
-set(JACO_MCU_HIST_COARSE_BINS 100 CACHE STRING "summary histograms: 1 ms bins after the fine ones")
+set(JACO_MCU_HIST_FINE_BINS ${_fine} CACHE STRING "summary histograms: 1 us bins")
+set(JACO_MCU_HIST_COARSE_BINS ${_coarse} CACHE STRING "summary histograms: 1 ms bins after the fine ones")
 target_compile_definitions(jaco_fw_run_mcu PUBLIC FW_HIST_FINE_BINS=${JACO_MCU_HIST_FINE_BINS}u
   FW_HIST_COARSE_BINS=${JACO_MCU_HIST_COARSE_BINS}u)
 
 # The flight recorder's copy at the fault (one more recorder in RAM).
-option(JACO_MCU_FAULT_SNAPSHOT "keep the flight recorder as it was when a fault latched" ON)
+option(JACO_MCU_FAULT_SNAPSHOT "keep the flight recorder as it was when a fault latched" ${_snap})
 # UART rates: the MPS2's CMSDK UART divides its 25 MHz clock by at least 16,
 # so 1.5625 Mbit/s is its fastest; the STM32F405's USARTs reach 3 Mbit/s.
 # The bus rate goes into every image's configuration ([link] baud).
@@ -55,7 +70,7 @@ else()
 endif()
 set(JACO_MCU_BUS_BAUD ${_fastest} CACHE STRING "RS-485 bus UART rate of the images, bit/s")
 set(JACO_MCU_TELEM_BAUD ${_fastest} CACHE STRING "telemetry UART rate, bit/s")
-set(JACO_MCU_TELEM_RING_LEN 64 CACHE STRING "telemetry records waiting for the line (a power of two)")
+set(JACO_MCU_TELEM_RING_LEN ${_ring} CACHE STRING "telemetry records waiting for the line (a power of two)")
 if(JACO_MCU_FAULT_SNAPSHOT)
   set(MCU_FAULT_SNAPSHOT 1)
 else()

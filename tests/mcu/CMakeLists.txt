@@ -14,11 +14,18 @@ if(NOT _m7_JACO_MCU_BUS_BAUD)
 endif()
 jaco_add_test(NAME mcu_hil SOURCES test_mcu_hil.cpp LIBS fw_hil_util LABELS mcu hil cross TIMEOUT 900)
 target_compile_definitions(test_mcu_hil PRIVATE
-  JMH_QEMU="${JACO_QEMU_ARM}" JMH_MACHINE="mps2-an500"
+  JMH_QEMU="${JACO_QEMU_ARM}"
   JMH_ELF_DIR="${JACO_ARM_M7_BUILD_DIR}/bin"
   JMH_BRIDGE="$<TARGET_FILE:jaco-uart-bridge>" JMH_BUS_BAUD="${_m7_JACO_MCU_BUS_BAUD}"
   JACO_HOSTSIM_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini")
 target_include_directories(test_mcu_hil PRIVATE ${CMAKE_SOURCE_DIR}/tests/fw)
 add_dependencies(test_mcu_hil jaco-fw jaco-hostsim jaco-uart-bridge)
+# The Cortex-M4F tree (netduinoplus2), when scripts/test.sh passes it.
+set(JACO_ARM_N2_BUILD_DIR "" CACHE PATH "Cortex-M4F netduinoplus2 cross build tree")
+if(JACO_ARM_N2_BUILD_DIR)
+  load_cache(${JACO_ARM_N2_BUILD_DIR} READ_WITH_PREFIX _n2_ JACO_MCU_BUS_BAUD)
+  target_compile_definitions(test_mcu_hil PRIVATE JMH_N2_ELF_DIR="${JACO_ARM_N2_BUILD_DIR}/bin"
+    JMH_N2_BUS_BAUD="${_n2_JACO_MCU_BUS_BAUD}")
+endif()
 # Lockstep replies are awaited against deadlines (as fw_hil): run alone.
 set_tests_properties(mcu_hil PROPERTIES RUN_SERIAL TRUE)

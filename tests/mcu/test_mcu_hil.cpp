@@ -36,7 +36,21 @@ std::vector<std::string> cat(std::vector<std::string> a, const std::vector<std::
   return a;
 }
 
-std::string elf(const std::string &name) { return std::string(JMH_ELF_DIR) + "/jaco-fw-mcu-" + name + ".elf"; }
+// The board an image runs on: qemu's machine and the tree holding its images.
+struct Board {
+  const char *machine;
+  const char *elf_dir;
+  const char *bus_baud;
+};
+const Board kM7 = {"mps2-an500", JMH_ELF_DIR, JMH_BUS_BAUD};
+#ifdef JMH_N2_ELF_DIR
+const Board kM4 = {"netduinoplus2", JMH_N2_ELF_DIR, JMH_N2_BUS_BAUD};
+#endif
+
+std::string elf(const Board &b, const std::string &name)
+{
+  return std::string(b.elf_dir) + "/jaco-fw-mcu-" + name + ".elf";
+}
 
 struct McuRun {
   int rc = -1;          // qemu's exit code: the image's (semihosting exit)
@@ -54,13 +68,13 @@ std::string context(const McuRun &r)
 // Runs the image against the simulator listening at sim_sock. If stop_after_s
 // >= 0, the bridge gets SIGINT that long after the image reports RUNNING.
 McuRun run_mcu(const TempDir &d, const std::string &image, const std::string &sim_sock, double stop_after_s = -1,
-               double timeout_s = 600)
+               const Board &board = kM7, double timeout_s = 600)
 {
   McuRun r;
   r.log = d.file("mcu.lcmlog");
   const std::string tel = d.file("tel.sock");
-  pid_t q = spawn({JMH_QEMU, "-M", JMH_MACHINE, "-nographic", "-monitor", "none", "-semihosting-config",
-                   "enable=on,target=native", "-kernel", elf(image), "-chardev",
+  pid_t q = spawn({JMH_QEMU, "-M", board.machine, "-nographic", "-monitor", "none", "-semihosting-config",
+                   "enable=on,target=native", "-kernel", elf(board, image), "-chardev",
                    "socket,id=bus,path=" + sim_sock, "-serial", "chardev:bus", "-chardev",
                    "socket,id=tel,path=" + tel + ",server=on,wait=on", "-serial", "chardev:tel"},
                   d.file("qemu.out"), d.file("qemu.err"));
@@ -108,23 +122,26 @@ std::pair<size_t, std::string> first_difference(const std::string &a, const std:
 
 }  // namespace
 
+// The main job's scenario on the PC (jaco-fw): the record it leaves in dpc.
+std::string pc_main_job(const TempDir &dpc, const Board &board, const std::vector<std::string> &extra)
+{
+  Hostsim hs(dpc, {}, "lockstep", true);
+  EXPECT_TRUE(hs.up());
+  FwRun r = run_fw(dpc, hs.socket_link(), cat({"--config", JACO_HOSTSIM_INI, "--controller", "ct_joint_pd",
+                                               "--trajectory", "sinusoid", "--duration", "16",
+                                               "--baud", board.bus_baud}, extra));
+  EXPECT_EQ(hs.finish(), 0);
+  EXPECT_EQ(r.rc, 0) << r.out << r.err;
+  return hs.record();
+}
+
 // The main job's scenario (scripts/main-job.sh): hostsim's full arm, its friction as
 // feed-forward, ct_joint_pd on the eq 5.3 sinusoid for 16 s, in lockstep.
 TEST(McuHil, MainJobEndsSafeAndCommandsWhatThePcBuildCommands)
 {
   TempDir d;
   TempDir dpc;
-  std::string pc_record;
-  {
-    Hostsim hs(dpc, {}, "lockstep", true);
-    ASSERT_TRUE(hs.up());
-    FwRun r = run_fw(dpc, hs.socket_link(), {"--config", JACO_HOSTSIM_INI, "--controller", "ct_joint_pd",
-                                             "--trajectory", "sinusoid", "--duration", "16",
-                                             "--baud", JMH_BUS_BAUD});
-    EXPECT_EQ(hs.finish(), 0);
-    ASSERT_EQ(r.rc, 0) << r.out << r.err;
-    pc_record = hs.record();
-  }
+  const std::string pc_record = pc_main_job(dpc, kM7, {});
   Hostsim hs(d, {}, "lockstep", true);
   ASSERT_TRUE(hs.up());
   McuRun r = run_mcu(d, "mainjob", d.file("sim.sock"));
@@ -235,3 +252,39 @@ TEST(McuHil, StopRequestFromTheBridgeEndsSafeInPositionMode)
   for (int j = 0; j < 6; j++) EXPECT_GE(rc.mode_switch_to_position[j], 1u) << "joint " << j + 1;
   expect_all_position_mode(hs);
 }
+
+#ifdef JMH_N2_ELF_DIR
+// The Cortex-M4F (netduinoplus2, STM32F405: single-precision FPU only) with the
+// model in float on its FPU and the rest of the core in double (soft-float):
+// it ends SAFE within the main job's bounds, and its commands are the PC's in
+// the same configuration, byte for byte (float and double are IEEE on both, with
+// contraction off and the model's own sin/cos).
+TEST(McuHil, CortexM4MainJobWithTheModelInFloatCommandsWhatThePcFloatBuildCommands)
+{
+  TempDir d;
+  TempDir dpc;
+  const std::string pc_record = pc_main_job(dpc, kM4, {"--model-scalar", "float"});
+  Hostsim hs(d, {}, "lockstep", true);
+  ASSERT_TRUE(hs.up());
+  McuRun r = run_mcu(d, "mainjob_float", d.file("sim.sock"), -1, kM4);
+  SCOPED_TRACE(context(r));
+  EXPECT_EQ(hs.finish(), 0);
+  ASSERT_EQ(r.rc, 0);
+  EXPECT_NE(r.out.find("model float"), std::string::npos);
+  Summary s = parse_summary(r.out);
+  ASSERT_TRUE(s.ok);
+  EXPECT_EQ(s.final_state, "SAFE");
+  for (int j = 0; j < 6; j++) {
+    EXPECT_LT(s.rms_deg[j], 1.0) << "joint " << j + 1;
+    EXPECT_LT(s.max_deg[j], 2.0) << "joint " << j + 1;
+  }
+  expect_all_position_mode(hs);
+  RecordCheck rc = check_record(hs.record(), default_tau_max(), default_tau_rate());
+  EXPECT_EQ(rc.violations, 0u) << rc.first_violation;
+  auto diff = first_difference(hs.record(), pc_record);
+  EXPECT_EQ(diff.first, 0u) << "records differ from line " << diff.first << ":\n" << diff.second;
+  EXPECT_EQ(r.bridge_rc, 0);
+  FwLog log = read_fw_log(r.log);
+  EXPECT_GE(log.joint_msgs, 8000);
+}
+#endif

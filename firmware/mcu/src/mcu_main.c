@@ -9,6 +9,8 @@
  * INI compiled into the image (fw_config_builtin.h, made at build time by
  * jaco-fw-config-gen with jaco-fw's own parser and validation).
  *
+ * Clocks as on Linux: lockstep runs cycles back to back, paced by the bus;
+ * realtime starts each cycle on a SysTick tick at the period (port_tick).
  * Without threads, telemetry is published cooperatively: after each step
  * (lockstep) or in the rest of each 2 ms slot (realtime) the records waiting
  * are encoded and framed into the UART's transmit ring, which its interrupt
@@ -34,11 +36,15 @@
 /* Records waiting for the line (JACO_MCU_TELEM_RING_LEN): at about 900
  * framed bytes a cycle, 64 records are 128 ms of telemetry (33 KiB of RAM). */
 
-/* Everything is static: sized at build time, no allocation. */
+/* Everything is static: sized at build time, no allocation. The statistics
+ * and the telemetry records go to a board's core-coupled RAM where it has
+ * one (sections .bss.ccm.*: the STM32F405's 64 KiB CCM, which no DMA
+ * reaches and none needs here); other boards place them in .bss. */
+#define MCU_CCM(name) __attribute__((section(".bss.ccm." name)))
 static jc_runtime g_rt;
-static fw_stats g_stats;
+static fw_stats g_stats MCU_CCM("stats");
 static port_bus_link g_bus;
-static fw_telem_rec g_ring_buf[MCU_TELEM_RING_LEN];
+static fw_telem_rec g_ring_buf[MCU_TELEM_RING_LEN] MCU_CCM("telem");
 static fw_telem_rec g_scratch;
 static port_telem *g_telem;
 #if MCU_FAULT_SNAPSHOT
@@ -81,13 +87,28 @@ static void after_step(void *ctx)
 }
 
 /* Realtime: publish while the slot leaves time for it (a record's encoding
- * and framing take far less than this margin), then wait for the slot. */
+ * and framing take far less than this margin), then wait for the SysTick
+ * tick that starts the slot. The tick runs at the period from the start of
+ * the cycles (cycle_phase), so it falls on fw_run's slots; a slot already
+ * more than half a period old starts at once. */
 #define MCU_IDLE_MARGIN_NS 200000
+static int64_t g_period_ns;
 static void wait_slot(void *ctx, int64_t slot_ns)
 {
   (void)ctx;
   (void)port_telem_service(g_telem, slot_ns - MCU_IDLE_MARGIN_NS);
-  (void)port_clock_sleep_until_ns(slot_ns);
+  while (port_clock_now_ns() < slot_ns - g_period_ns / 2) {
+    (void)port_tick_wait();
+  }
+}
+
+static void cycle_phase(void *ctx, bool entering)
+{
+  (void)ctx;
+  port_tick_stop();
+  if (entering) {
+    (void)port_tick_start(g_period_ns);
+  }
 }
 
 int main(void)
@@ -167,7 +188,14 @@ int main(void)
   run.fault_snapshot = NULL;
 #endif
   fw_run_begin(&run);
-  const fw_run_platform plat = {NULL, realtime ? wait_slot : NULL, realtime ? NULL : after_step, NULL};
+  g_period_ns = cfg.period_ns;
+  if (realtime && port_tick_start(cfg.period_ns) != PORT_OK) {
+    port_status_print("jaco-fw-mcu: the %.1f ms period does not fit SysTick's 24-bit reload at %lu Hz\n",
+                      (double)cfg.period_ns / 1e6, (unsigned long)port_board_core_hz());
+    return FW_EXIT_USAGE;
+  }
+  const fw_run_platform plat = {NULL, realtime ? wait_slot : NULL, realtime ? NULL : after_step,
+                                realtime ? cycle_phase : NULL};
   fw_run_startup(&run, &plat);
   fw_run_cycles(&run, &plat);
   const port_bus_counters_t bus_counters = port_bus_counters(g_bus.bus);
