@@ -12,7 +12,7 @@
 #
 # usage: bench/mcu/mcu-cost.sh [ARM_TREE [HOST_TREE]]   (defaults build-arm-m7, build)
 # Environment: JACO_MCU_IPC (1.0), JACO_MCU_MACHINE (mps2-an500), JACO_MCU_COST_IMAGES
-# (space-separated image names; default every cost_* image of the tree).
+# (space-separated image names; default every mainjob* and cost_* image of the tree).
 # Exit codes: 0 table printed, 1 a run failed, 2 a tree or tool is missing.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/../.." && pwd)
@@ -24,17 +24,20 @@ case "${1:-}" in -h|--help) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0;;
 for f in "$host/bin/jaco-hostsim" "$(command -v qemu-system-arm || true)"; do
   [ -n "$f" ] && [ -x "$f" ] || { echo "mcu-cost: missing $f (build the host tree; apt qemu-system-arm)" >&2; exit 2; }
 done
-images=${JACO_MCU_COST_IMAGES:-$(cd "$arm/bin" 2>/dev/null && ls jaco-fw-mcu-cost_*.elf 2>/dev/null | sed 's/^jaco-fw-mcu-//; s/\.elf$//' | tr '\n' ' ')}
+images=${JACO_MCU_COST_IMAGES:-$( (cd "$arm/bin" 2>/dev/null && ls jaco-fw-mcu-mainjob*.elf jaco-fw-mcu-cost_*.elf 2>/dev/null || true) | sed 's/^jaco-fw-mcu-//; s/\.elf$//' | tr '\n' ' ')}
 [ -n "$images" ] || { echo "mcu-cost: no jaco-fw-mcu-cost_*.elf in $arm/bin (build the Cortex-M7 tree)" >&2; exit 2; }
 tmp=$(mktemp -d /tmp/jaco-mcu-cost-XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 
-printf '%-22s %10s %10s %10s  %9s %9s  %7s %7s  %8s\n' image "instr p50" "p99" max "216MHz us" "480MHz us" "%2ms216" "%2ms480" "stack B"
+printf '%-24s %9s %9s %9s  %9s %9s  %7s %7s  %7s  %s\n' image "instr p50" "p99" max "216MHz us" "480MHz us" "%2ms216" "%2ms480" "stack B" "end, RMS joints 1-6 (deg)"
 rc=0
 for img in $images; do
   elf=$arm/bin/jaco-fw-mcu-$img.elf
   sock=$tmp/$img.sock
-  "$host/bin/jaco-hostsim" --link "sim:$sock" --mode lockstep --no-friction --no-armature >"$tmp/$img.hs" 2>&1 &
+  # The main job's images run on hostsim's full arm (their configuration has its
+  # friction as feed-forward), the others on the arm exactly as modelled.
+  case "$img" in mainjob*) arm_args=() ;; *) arm_args=(--no-friction --no-armature) ;; esac
+  "$host/bin/jaco-hostsim" --link "sim:$sock" --mode lockstep "${arm_args[@]}" >"$tmp/$img.hs" 2>&1 &
   hs=$!
   for _ in $(seq 200); do [ -S "$sock" ] && break; sleep 0.05; done
   set +e
@@ -51,9 +54,11 @@ for img in $images; do
   fi
   # compute  p50 X  p99 Y  p99.9 Z  max W  mean M us: us of virtual time = 1000 instructions.
   read -r p50 p99 max < <(echo "$line" | awk '{for(i=1;i<=NF;i++){if($i=="p50")a=$(i+1);if($i=="p99")b=$(i+1);if($i=="max")c=$(i+1)} print a*1000, b*1000, c*1000}')
-  awk -v n="$img" -v a="$p50" -v b="$p99" -v c="$max" -v ipc="$ipc" -v s="$stack" 'BEGIN {
+  rms=$(awk '/^tracking error/ {t=1; next} t && /^  [1-6] / {printf "%s ", $2} /^cycle period/ {t=0}' "$tmp/$img.out")
+  end=$(awk '/^final state/ {print $3}' "$tmp/$img.out")
+  awk -v n="$img" -v a="$p50" -v b="$p99" -v c="$max" -v ipc="$ipc" -v s="$stack" -v r="$end $rms" 'BEGIN {
     t216 = b / ipc / 216; t480 = b / ipc / 480;
-    printf "%-22s %10d %10d %10d  %9.1f %9.1f  %6.1f%% %6.1f%%  %8s\n", n, a, b, c, t216, t480, t216 / 20, t480 / 20, s }'
+    printf "%-24s %9d %9d %9d  %9.1f %9.1f  %6.1f%% %6.1f%%  %7s  %s\n", n, a, b, c, t216, t480, t216 / 20, t480 / 20, s, r }'
 done
 echo "(instructions per cycle's compute under qemu -icount shift=0; times = p99 / IPC $ipc / f; $machine)"
 arm-none-eabi-size "$arm"/bin/jaco-fw-mcu-*.elf 2>/dev/null | awk 'NR==1 || /cost_|mainjob/'

@@ -135,13 +135,14 @@ jaco_mcu_image_if(sinus4 ARGS --trajectory sinusoid --duration 4 --clock lockste
 jaco_mcu_image_if(sinus4_framed ARGS --trajectory sinusoid --duration 4 --clock lockstep --framing framed)
 jaco_mcu_image_if(endless ARGS --trajectory sinusoid --duration 0 --clock lockstep)
 
-# bench/mcu/mcu-cost.sh: one image per controller, on hostsim's modelled arm
-# (no friction: the model is the arm), 4 s, lockstep; ct_joint_pd also with
-# the model in float and fixed.
-set(_cost --trajectory sinusoid --duration 4 --clock lockstep)
-jaco_mcu_image_if(cost_ct_joint_pd ARGS --controller ct_joint_pd ${_cost})
-jaco_mcu_image_if(cost_ct_joint_pd_float ARGS --controller ct_joint_pd ${_cost} --model-scalar float)
-jaco_mcu_image_if(cost_ct_joint_pd_fixed ARGS --controller ct_joint_pd ${_cost} --model-scalar fixed)
+# bench/mcu/mcu-cost.sh: one image per controller on hostsim's modelled arm
+# (no friction: the model is the arm), lockstep; ct_joint_pd on the eq 5.3
+# sinusoid for 16 s with the model in each scalar (docs/firmware.md's
+# "modelled" rows), the task controllers on task_quintic for 4 s.
+set(_cost --controller ct_joint_pd --trajectory sinusoid --duration 16 --clock lockstep)
+jaco_mcu_image_if(cost_ct_joint_pd ARGS ${_cost})
+jaco_mcu_image_if(cost_ct_joint_pd_float ARGS ${_cost} --model-scalar float)
+jaco_mcu_image_if(cost_ct_joint_pd_fixed ARGS ${_cost} --model-scalar fixed)
 foreach(c jt_pid nullspace_pinv nullspace_dyn posture_ref)
   jaco_mcu_image_if(cost_${c} ARGS --controller ${c} --trajectory task_quintic --duration 4 --clock lockstep)
 endforeach()

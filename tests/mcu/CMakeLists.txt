@@ -3,6 +3,16 @@
 # telemetry UART on a socket that jaco-uart-bridge republishes on LCM.
 # Registered in the host tree when scripts/test.sh passes the M7 tree.
 set(JACO_ARM_M7_BUILD_DIR "" CACHE PATH "Cortex-M7 cross build tree")
+
+# The MCU scripts' and the size report's bad-input paths (and the report on a
+# real map when the M7 tree is there).
+set(_map "")
+if(JACO_ARM_M7_BUILD_DIR)
+  set(_map ${JACO_ARM_M7_BUILD_DIR}/bin/jaco-fw-mcu-mainjob.elf.map)
+endif()
+add_test(NAME mcu_scripts_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_mcu_scripts_cli.sh ${CMAKE_SOURCE_DIR} ${_map})
+set_tests_properties(mcu_scripts_cli PROPERTIES LABELS "mcu;tools" TIMEOUT 60)
+
 if(NOT JACO_ARM_M7_BUILD_DIR OR NOT TARGET fw_hil_util OR NOT TARGET jaco-uart-bridge)
   return()
 endif()
