@@ -96,14 +96,7 @@ int main(int argc, char **argv)
     port_status_print("jaco-fw: cannot start the clock: %s\n", port_status_str(ps));
     return FW_EXIT_SETUP;
   }
-  g_bus.bus = NULL;
-  g_bus.write_timeout_ns = cfg.reply_timeout_ns;
-  jc_bus bus = port_bus_seam(&g_bus);
-  jc_clock clk = port_clock_seam();
-  jc_rt_status rs = jc_runtime_init(&g_rt, &cfg, &bus, &clk);
-  if (rs != JC_RT_OK) {
-    port_status_print("jaco-fw: configuration rejected by the runtime: %s (%s)\n", g_rt.config_error,
-            jc_rt_status_name(rs));
+  if (fw_run_init_runtime(&g_rt, &cfg, &g_bus, "jaco-fw") != FW_EXIT_OK) {
     return FW_EXIT_USAGE;
   }
   const bool realtime = (o.clock == FW_CLOCK_REALTIME);
@@ -184,14 +177,7 @@ int main(int argc, char **argv)
   }
 
   static fw_run run;
-  run.rt = &g_rt;
-  run.cfg = &cfg;
-  run.stats = &g_stats;
-  run.telem = g_telem;
-  run.realtime = realtime;
-  run.duration_s = o.duration_s;
-  run.fault_snapshot = &g_fault_snapshot;
-  fw_run_begin(&run);
+  fw_run_begin(&run, &g_rt, &cfg, &g_stats, g_telem, realtime, o.duration_s, &g_fault_snapshot);
   const fw_run_platform plat = {NULL, NULL, NULL, cycle_phase};
   fw_run_startup(&run, &plat);
   fw_run_cycles(&run, &plat);

@@ -48,8 +48,31 @@ static void after_step(const fw_run_platform *p)
   }
 }
 
-void fw_run_begin(fw_run *r)
+int fw_run_init_runtime(jc_runtime *rt, const jc_config *cfg, port_bus_link *link, const char *prog)
 {
+  link->bus = NULL;
+  link->write_timeout_ns = cfg->reply_timeout_ns;
+  jc_bus bus = port_bus_seam(link);
+  jc_clock clk = port_clock_seam();
+  jc_rt_status rs = jc_runtime_init(rt, cfg, &bus, &clk);
+  if (rs != JC_RT_OK) {
+    port_status_print("%s: configuration rejected by the runtime: %s (%s)\n", prog, rt->config_error,
+                      jc_rt_status_name(rs));
+    return FW_EXIT_USAGE;
+  }
+  return FW_EXIT_OK;
+}
+
+void fw_run_begin(fw_run *r, jc_runtime *rt, const jc_config *cfg, fw_stats *stats, port_telem *telem,
+                  bool realtime, double duration_s, jc_recorder *fault_snapshot)
+{
+  r->rt = rt;
+  r->cfg = cfg;
+  r->stats = stats;
+  r->telem = telem;
+  r->realtime = realtime;
+  r->duration_s = duration_s;
+  r->fault_snapshot = fault_snapshot;
   r->startup_steps = 0;
   r->reached_torque = false;
   r->stop_requested = false;

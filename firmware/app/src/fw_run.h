@@ -38,8 +38,7 @@ typedef struct fw_run_platform {
   void (*cycle_phase)(void *ctx, bool entering);
 } fw_run_platform;
 
-/* One run: set the inputs, call fw_run_startup then fw_run_cycles, then
- * fw_run_report. */
+/* One run: fw_run_begin, fw_run_startup, fw_run_cycles, then fw_run_report. */
 typedef struct fw_run {
   /* inputs */
   jc_runtime *rt;
@@ -61,8 +60,15 @@ typedef struct fw_run {
   uint32_t events_sent;
 } fw_run;
 
-/* Resets the results of r (inputs untouched) and the statistics. */
-void fw_run_begin(fw_run *r);
+/* Over the port's bus link (not open yet: the seam fails every call until it
+ * is) and clock: jc_runtime_init of cfg, its refusal printed after prog.
+ * Returns FW_EXIT_OK or FW_EXIT_USAGE. */
+int fw_run_init_runtime(jc_runtime *rt, const jc_config *cfg, port_bus_link *link, const char *prog);
+
+/* Sets the inputs of r (the fields above "results"), resets its results and
+ * the statistics. */
+void fw_run_begin(fw_run *r, jc_runtime *rt, const jc_config *cfg, fw_stats *stats, port_telem *telem,
+                  bool realtime, double duration_s, jc_recorder *fault_snapshot);
 
 /* Start-up: one exchange per period until torque mode, a fault or a stop. */
 void fw_run_startup(fw_run *r, const fw_run_platform *p);

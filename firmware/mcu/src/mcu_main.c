@@ -49,6 +49,9 @@ static fw_telem_rec g_scratch;
 static port_telem *g_telem;
 #if MCU_FAULT_SNAPSHOT
 static jc_recorder g_fault_snapshot;
+#define MCU_SNAPSHOT (&g_fault_snapshot)
+#else
+#define MCU_SNAPSHOT NULL
 #endif
 
 typedef struct mcu_sink {
@@ -135,14 +138,7 @@ int main(void)
     port_status_print("jaco-fw-mcu: the read-only monitor (monitor.enabled) runs on Linux only\n");
     return FW_EXIT_USAGE;
   }
-  g_bus.bus = NULL;
-  g_bus.write_timeout_ns = cfg.reply_timeout_ns;
-  jc_bus bus = port_bus_seam(&g_bus);
-  jc_clock clk = port_clock_seam();
-  jc_rt_status rs = jc_runtime_init(&g_rt, &cfg, &bus, &clk);
-  if (rs != JC_RT_OK) {
-    port_status_print("jaco-fw-mcu: configuration rejected by the runtime: %s (%s)\n", g_rt.config_error,
-                      jc_rt_status_name(rs));
+  if (fw_run_init_runtime(&g_rt, &cfg, &g_bus, "jaco-fw-mcu") != FW_EXIT_OK) {
     return FW_EXIT_USAGE;
   }
   const bool realtime = o.clock == FW_CLOCK_REALTIME;
@@ -176,18 +172,7 @@ int main(void)
   fw_run_print_plan(&cfg, o.baud);
 
   static fw_run run;
-  run.rt = &g_rt;
-  run.cfg = &cfg;
-  run.stats = &g_stats;
-  run.telem = g_telem;
-  run.realtime = realtime;
-  run.duration_s = o.duration_s;
-#if MCU_FAULT_SNAPSHOT
-  run.fault_snapshot = &g_fault_snapshot;
-#else
-  run.fault_snapshot = NULL;
-#endif
-  fw_run_begin(&run);
+  fw_run_begin(&run, &g_rt, &cfg, &g_stats, g_telem, realtime, o.duration_s, MCU_SNAPSHOT);
   g_period_ns = cfg.period_ns;
   if (realtime && port_tick_start(cfg.period_ns) != PORT_OK) {
     port_status_print("jaco-fw-mcu: the %.1f ms period does not fit SysTick's 24-bit reload at %lu Hz\n",
