@@ -4,7 +4,7 @@
 # under qemu with -icount shift=0, where one guest instruction is one ns of
 # virtual time, so the runtime's own compute time (replies in -> commands out,
 # the summary's "compute" line, read from the port clock) is an instruction
-# count. From it, the cycle's compute time on a 216 MHz and a 480 MHz
+# count. From the worst cycle, the compute time on a 216 MHz and a 480 MHz
 # Cortex-M7 at an assumed IPC (instructions per clock, default 1.0: the M7
 # dual-issues, but double-precision divides and square roots take 14+ cycles
 # and flash wait states are not modelled) and the share of the 2 ms period.
@@ -29,7 +29,7 @@ images=${JACO_MCU_COST_IMAGES:-$( (cd "$arm/bin" 2>/dev/null && ls jaco-fw-mcu-m
 tmp=$(mktemp -d /tmp/jaco-mcu-cost-XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 
-printf '%-24s %9s %9s %9s  %9s %9s  %7s %7s  %7s  %s\n' image "instr p50" "p99" max "216MHz us" "480MHz us" "%2ms216" "%2ms480" "stack B" "end, RMS joints 1-6 (deg)"
+printf '%-24s %10s %9s %9s  %9s %9s  %7s %7s  %7s  %s\n' image "instr mean" "p99" max "216MHz us" "480MHz us" "%2ms216" "%2ms480" "stack B" "end, RMS joints 1-6 (deg)"
 rc=0
 for img in $images; do
   elf=$arm/bin/jaco-fw-mcu-$img.elf
@@ -48,18 +48,20 @@ for img in $images; do
   set -e
   wait "$hs" 2>/dev/null || true
   line=$(grep -m1 '^compute ' "$tmp/$img.out" || true)
-  stack=$(awk '/stack high water/ {print $4}' "$tmp/$img.out")
+  stack=$(awk '/stack high water/ {print $5}' "$tmp/$img.out")
   if [ "$q" -ne 0 ] || [ -z "$line" ]; then
     echo "mcu-cost: $img: qemu exit $q" >&2; tail -5 "$tmp/$img.out" >&2; rc=1; continue
   fi
-  # compute  p50 X  p99 Y  p99.9 Z  max W  mean M us: us of virtual time = 1000 instructions.
-  read -r p50 p99 max < <(echo "$line" | awk '{for(i=1;i<=NF;i++){if($i=="p50")a=$(i+1);if($i=="p99")b=$(i+1);if($i=="max")c=$(i+1)} print a*1000, b*1000, c*1000}')
+  # compute  p50 X  p99 Y  p99.9 Z  max W  mean M us: us of virtual time = 1000
+  # instructions; the quantiles have the histogram's 1 us grain, mean and max are exact
+  # to the summary's 0.1 us.
+  read -r mean p99 max < <(echo "$line" | awk '{for(i=1;i<=NF;i++){if($i=="mean")a=$(i+1);if($i=="p99")b=$(i+1);if($i=="max")c=$(i+1)} print a*1000, b*1000, c*1000}')
   rms=$(awk '/^tracking error/ {t=1; next} t && /^  [1-6] / {printf "%s ", $2} /^cycle period/ {t=0}' "$tmp/$img.out")
   end=$(awk '/^final state/ {print $3}' "$tmp/$img.out")
-  awk -v n="$img" -v a="$p50" -v b="$p99" -v c="$max" -v ipc="$ipc" -v s="$stack" -v r="$end $rms" 'BEGIN {
-    t216 = b / ipc / 216; t480 = b / ipc / 480;
-    printf "%-24s %9d %9d %9d  %9.1f %9.1f  %6.1f%% %6.1f%%  %7s  %s\n", n, a, b, c, t216, t480, t216 / 20, t480 / 20, s, r }'
+  awk -v n="$img" -v a="$mean" -v b="$p99" -v c="$max" -v ipc="$ipc" -v s="$stack" -v r="$end $rms" 'BEGIN {
+    t216 = c / ipc / 216; t480 = c / ipc / 480;
+    printf "%-24s %10d %9d %9d  %9.1f %9.1f  %6.1f%% %6.1f%%  %7s  %s\n", n, a, b, c, t216, t480, t216 / 20, t480 / 20, s, r }'
 done
-echo "(instructions per cycle's compute under qemu -icount shift=0; times = p99 / IPC $ipc / f; $machine)"
+echo "(instructions of a cycle's compute under qemu -icount shift=0; times = the worst cycle (max) / IPC $ipc / f; $machine)"
 arm-none-eabi-size "$arm"/bin/jaco-fw-mcu-*.elf 2>/dev/null | awk 'NR==1 || /cost_|mainjob/'
 exit $rc

@@ -173,63 +173,55 @@ TEST(McuHil, MainJobEndsSafeAndCommandsWhatThePcBuildCommands)
   EXPECT_NE(log.events.size(), 0u);
 }
 
-TEST(McuHil, SilentActuatorIsCommLossAndEveryOtherJointReturnsToPosition)
+// A fault case on hostsim's modelled arm: the image ends in the named fault
+// (exit 1), nothing beyond the limits reached the bus, and every actuator is
+// back in position mode. The run and the record are returned for more checks.
+struct FaultRun {
+  McuRun r;
+  RecordCheck rc;
+};
+FaultRun expect_fault(const std::vector<std::string> &hostsim_args, const std::string &image, const std::string &fault)
 {
   TempDir d;
-  Hostsim hs(d, cat(kIdealArm, {"--fault", "silent:joint=3,t=1"}), "lockstep", true);
-  ASSERT_TRUE(hs.up());
-  McuRun r = run_mcu(d, "faults", d.file("sim.sock"));
-  SCOPED_TRACE(context(r));
+  Hostsim hs(d, cat(kIdealArm, hostsim_args), "lockstep", true);
+  FaultRun f;
+  EXPECT_TRUE(hs.up());
+  if (!hs.up()) return f;
+  f.r = run_mcu(d, image, d.file("sim.sock"));
+  SCOPED_TRACE(context(f.r));
   EXPECT_EQ(hs.finish(), 0);
-  EXPECT_EQ(r.rc, 1);
-  Summary s = parse_summary(r.out);
+  EXPECT_EQ(f.r.rc, 1);
+  Summary s = parse_summary(f.r.out);
   EXPECT_EQ(s.final_state, "FAULT");
-  EXPECT_EQ(s.fault, "COMM_LOSS");
-  EXPECT_NE(r.out.find("COMM_LOSS, joint 3"), std::string::npos);
-  RecordCheck rc = check_record(hs.record(), default_tau_max(), default_tau_rate());
-  EXPECT_EQ(rc.violations, 0u) << rc.first_violation;
-  for (int j : {0, 1, 3, 4, 5}) EXPECT_GE(rc.mode_switch_to_position[j], 1u) << "joint " << j + 1;
+  EXPECT_EQ(s.fault, fault);
+  f.rc = check_record(hs.record(), default_tau_max(), default_tau_rate());
+  EXPECT_EQ(f.rc.violations, 0u) << f.rc.first_violation;
   expect_all_position_mode(hs);
-  FwLog log = read_fw_log(r.log);
+  // The fault transition reached the PC through the bridge.
+  FwLog log = read_fw_log(f.r.log);
   bool faulted = false;
   for (const auto &ev : log.events) faulted = faulted || ev.to == kFault;
-  EXPECT_TRUE(faulted) << "the fault transition did not reach the bridge";
+  EXPECT_TRUE(faulted) << "no transition to FAULT in the bridge's log";
+  return f;
+}
+
+TEST(McuHil, SilentActuatorIsCommLossAndEveryOtherJointReturnsToPosition)
+{
+  FaultRun f = expect_fault({"--fault", "silent:joint=3,t=1"}, "faults", "COMM_LOSS");
+  EXPECT_NE(f.r.out.find("COMM_LOSS, joint 3"), std::string::npos) << f.r.out;
+  for (int j : {0, 1, 3, 4, 5}) EXPECT_GE(f.rc.mode_switch_to_position[j], 1u) << "joint " << j + 1;
 }
 
 TEST(McuHil, NanMeasurementIsNonfinite)
 {
-  TempDir d;
-  Hostsim hs(d, cat(kIdealArm, {"--fault", "nan:joint=4,t=1"}), "lockstep", true);
-  ASSERT_TRUE(hs.up());
-  McuRun r = run_mcu(d, "sinus4", d.file("sim.sock"));
-  SCOPED_TRACE(context(r));
-  EXPECT_EQ(hs.finish(), 0);
-  EXPECT_EQ(r.rc, 1);
-  Summary s = parse_summary(r.out);
-  EXPECT_EQ(s.final_state, "FAULT");
-  EXPECT_EQ(s.fault, "NONFINITE");
+  FaultRun f = expect_fault({"--fault", "nan:joint=4,t=1"}, "sinus4", "NONFINITE");
   // The flight recorder's last cycles on the console.
-  EXPECT_NE(r.out.find("flight recorder, last"), std::string::npos);
-  RecordCheck rc = check_record(hs.record(), default_tau_max(), default_tau_rate());
-  EXPECT_EQ(rc.violations, 0u) << rc.first_violation;
-  expect_all_position_mode(hs);
+  EXPECT_NE(f.r.out.find("flight recorder, last"), std::string::npos) << f.r.out;
 }
 
 TEST(McuHil, HeavyCorruptionIsCommLoss)
 {
-  TempDir d;
-  Hostsim hs(d, cat(kIdealArm, {"--framing", "framed", "--fault", "corrupt:rate=0.02,t=1"}), "lockstep", true);
-  ASSERT_TRUE(hs.up());
-  McuRun r = run_mcu(d, "sinus4_framed", d.file("sim.sock"));
-  SCOPED_TRACE(context(r));
-  EXPECT_EQ(hs.finish(), 0);
-  EXPECT_EQ(r.rc, 1);
-  Summary s = parse_summary(r.out);
-  EXPECT_EQ(s.final_state, "FAULT");
-  EXPECT_EQ(s.fault, "COMM_LOSS");
-  RecordCheck rc = check_record(hs.record(), default_tau_max(), default_tau_rate());
-  EXPECT_EQ(rc.violations, 0u) << rc.first_violation;
-  expect_all_position_mode(hs);
+  expect_fault({"--framing", "framed", "--fault", "corrupt:rate=0.02,t=1"}, "sinus4_framed", "COMM_LOSS");
 }
 
 // The operator's stop: SIGINT to the bridge sends the stop frame; the image runs
