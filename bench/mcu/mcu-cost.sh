@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The MCU's cost per control cycle, measured in instructions: each controller's
-# image (firmware/mcu: jaco-fw-mcu-cost_*.elf) runs closed on hostsim (lockstep)
+# image (firmware/mcu: jaco-fw-mcu-cost_*.elf, mainjob*.elf) runs closed on hostsim (lockstep)
 # under qemu with -icount shift=0, where one guest instruction is one ns of
 # virtual time, so the runtime's own compute time (replies in -> commands out,
 # the summary's "compute" line, read from the port clock) is an instruction
@@ -34,9 +34,11 @@ rc=0
 for img in $images; do
   elf=$arm/bin/jaco-fw-mcu-$img.elf
   sock=$tmp/$img.sock
-  # The main job's images run on hostsim's full arm (their configuration has its
-  # friction as feed-forward), the others on the arm exactly as modelled.
-  case "$img" in mainjob*) arm_args=() ;; *) arm_args=(--no-friction --no-armature) ;; esac
+  # ct_joint_pd's cost images run on the arm exactly as modelled (eq 5.3 as in
+  # docs/firmware.md's "modelled" rows); the main job (friction feed-forward in its
+  # configuration) and the task controllers (as the thesis experiments) on hostsim's
+  # full arm.
+  case "$img" in cost_ct_joint_pd*) arm_args=(--no-friction --no-armature) ;; *) arm_args=() ;; esac
   "$host/bin/jaco-hostsim" --link "sim:$sock" --mode lockstep "${arm_args[@]}" >"$tmp/$img.hs" 2>&1 &
   hs=$!
   for _ in $(seq 200); do [ -S "$sock" ] && break; sleep 0.05; done

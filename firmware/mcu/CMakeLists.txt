@@ -135,10 +135,10 @@ jaco_mcu_image_if(sinus4 ARGS --trajectory sinusoid --duration 4 --clock lockste
 jaco_mcu_image_if(sinus4_framed ARGS --trajectory sinusoid --duration 4 --clock lockstep --framing framed)
 jaco_mcu_image_if(endless ARGS --trajectory sinusoid --duration 0 --clock lockstep)
 
-# bench/mcu/mcu-cost.sh: one image per controller on hostsim's modelled arm
-# (no friction: the model is the arm), lockstep; ct_joint_pd on the eq 5.3
-# sinusoid for 16 s with the model in each scalar (docs/firmware.md's
-# "modelled" rows), the task controllers on task_quintic for 4 s.
+# bench/mcu/mcu-cost.sh: one image per controller, lockstep; ct_joint_pd on
+# the eq 5.3 sinusoid for 16 s on hostsim's arm exactly as modelled, with the
+# model in each scalar (docs/firmware.md's "modelled" rows); the task
+# controllers on task_quintic for 4 s on hostsim's full arm.
 set(_cost --controller ct_joint_pd --trajectory sinusoid --duration 16 --clock lockstep)
 jaco_mcu_image_if(cost_ct_joint_pd ARGS ${_cost})
 jaco_mcu_image_if(cost_ct_joint_pd_float ARGS ${_cost} --model-scalar float)
