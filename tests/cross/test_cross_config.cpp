@@ -4,31 +4,16 @@
 // must have the bits the host's conversion gives, and the runtime must accept it.
 #include <gtest/gtest.h>
 
+#include "run_lines.hpp"
+
 #include <cstdio>
 #include <string>
 #include <vector>
 
 namespace {
 
-struct Output {
-  std::vector<std::string> lines;
-  int rc = -1;
-};
-
-Output run(const std::string &cmd)
-{
-  Output r;
-  FILE *p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[1024];
-  while (fgets(buf, sizeof buf, p) != nullptr) {
-    std::string l(buf);
-    if (!l.empty() && l.back() == '\n') l.pop_back();
-    r.lines.push_back(l);
-  }
-  r.rc = pclose(p);
-  return r;
-}
+using cross::Output;
+using cross::run;
 
 TEST(CrossConfig, McuConvertsTheBuiltinConfigurationAsTheHostDoes)
 {

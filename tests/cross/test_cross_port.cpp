@@ -6,6 +6,8 @@
 // the host's without -icount): a timer rate other than the board's fails.
 #include <gtest/gtest.h>
 
+#include "run_lines.hpp"
+
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -13,25 +15,8 @@
 
 namespace {
 
-struct Output {
-  std::vector<std::string> lines;
-  int rc = -1;
-};
-
-Output run(const std::string &cmd)
-{
-  Output r;
-  FILE *p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[1024];
-  while (fgets(buf, sizeof buf, p) != nullptr) {
-    std::string l(buf);
-    if (!l.empty() && l.back() == '\n') l.pop_back();
-    r.lines.push_back(l);
-  }
-  r.rc = pclose(p);
-  return r;
-}
+using cross::Output;
+using cross::run;
 
 TEST(CrossPort, ClockAdvancesAtTheProcessorRate)
 {
