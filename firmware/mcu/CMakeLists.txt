@@ -90,6 +90,8 @@ function(jaco_mcu_image name)
   target_include_directories(${_t} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/include)
   target_link_libraries(${_t} PRIVATE jaco_fw_run_mcu jaco_fw_config_${name})
   jaco_cortex_m_elf(${_t})
+  # Every heap call is counted (mcu_main.c): none may come once the cycles run.
+  target_link_options(${_t} PRIVATE -Wl,--wrap=_malloc_r -Wl,--wrap=_realloc_r)
   add_custom_command(TARGET ${_t} POST_BUILD
     COMMAND ${CMAKE_OBJCOPY} -O binary $<TARGET_FILE:${_t}> $<TARGET_FILE_DIR:${_t}>/${_t}.bin
     COMMAND ${CMAKE_OBJCOPY} -O ihex $<TARGET_FILE:${_t}> $<TARGET_FILE_DIR:${_t}>/${_t}.hex
@@ -130,7 +132,7 @@ jaco_mcu_image_if(mainjob_fixed ARGS ${_mainjob} --model-scalar fixed DEPENDS ${
 # 4 s sinusoid with the defaults (NaN), the same with framed bus bytes
 # (corruption); an endless sinusoid the bridge's stop request ends.
 jaco_mcu_image_if(faults ARGS --trajectory sinusoid --duration 4 --clock lockstep
-  --limits-max-consecutive-misses 4 --link-reply-timeout-ms 20 --startup-torque-inactivity-ms 150)
+  --limits-max-consecutive-misses 4 --link-reply-timeout-ms 50 --startup-torque-inactivity-ms 150)
 jaco_mcu_image_if(sinus4 ARGS --trajectory sinusoid --duration 4 --clock lockstep)
 jaco_mcu_image_if(sinus4_framed ARGS --trajectory sinusoid --duration 4 --clock lockstep --framing framed)
 jaco_mcu_image_if(endless ARGS --trajectory sinusoid --duration 0 --clock lockstep)

@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -99,6 +100,18 @@ McuRun run_mcu(const TempDir &d, const std::string &image, const std::string &si
   return r;
 }
 
+// The image counts every heap call (newlib's, through the linker's --wrap): some
+// at start-up (stdio's buffers; a count of 0 there would mean the count is not
+// wired), none once the cycles run.
+void expect_no_heap_in_the_cycles(const McuRun &r)
+{
+  static const std::regex re(R"(mcu heap calls\s+(\d+) before the cycles, (\d+) during them)");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, re)) << "no heap line on the console";
+  EXPECT_GT(std::stol(m[1]), 0) << "no heap call at all: the count is not wired";
+  EXPECT_EQ(std::stol(m[2]), 0) << "the cycles allocated";
+}
+
 void expect_all_position_mode(const Hostsim &hs)
 {
   Truth t = last_truth(hs.truth());
@@ -157,6 +170,7 @@ TEST(McuHil, MainJobEndsSafeAndCommandsWhatThePcBuildCommands)
     EXPECT_LT(s.max_deg[j], 2.0) << "joint " << j + 1;
   }
   expect_all_position_mode(hs);
+  expect_no_heap_in_the_cycles(r);
   RecordCheck rc = check_record(hs.record(), default_tau_max(), default_tau_rate());
   EXPECT_EQ(rc.violations, 0u) << rc.first_violation;
   EXPECT_GE(rc.torque_cmds, 6u * 8000u);
@@ -194,6 +208,7 @@ FaultRun expect_fault(const std::vector<std::string> &hostsim_args, const std::s
   Summary s = parse_summary(f.r.out);
   EXPECT_EQ(s.final_state, "FAULT");
   EXPECT_EQ(s.fault, fault);
+  expect_no_heap_in_the_cycles(f.r);
   f.rc = check_record(hs.record(), default_tau_max(), default_tau_rate());
   EXPECT_EQ(f.rc.violations, 0u) << f.rc.first_violation;
   expect_all_position_mode(hs);
@@ -263,6 +278,7 @@ TEST(McuHil, CortexM4MainJobWithTheModelInFloatCommandsWhatThePcFloatBuildComman
   EXPECT_EQ(hs.finish(), 0);
   ASSERT_EQ(r.rc, 0);
   EXPECT_NE(r.out.find("model float"), std::string::npos);
+  expect_no_heap_in_the_cycles(r);
   Summary s = parse_summary(r.out);
   ASSERT_TRUE(s.ok);
   EXPECT_EQ(s.final_state, "SAFE");

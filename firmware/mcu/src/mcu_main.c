@@ -54,6 +54,28 @@ static jc_recorder g_fault_snapshot;
 #define MCU_SNAPSHOT NULL
 #endif
 
+/* Heap calls, counted: the images are linked with --wrap=_malloc_r and
+ * --wrap=_realloc_r (firmware/mcu/CMakeLists.txt), so every allocation of
+ * newlib (stdio takes its buffers at the first lines of the start-up, its
+ * number formatting its work space) passes here. Nothing may allocate once the
+ * cycles run: the summary says how many did, and tests/mcu checks it is 0. */
+struct _reent;
+void *__real__malloc_r(struct _reent *r, size_t n);
+void *__real__realloc_r(struct _reent *r, void *p, size_t n);
+void *__wrap__malloc_r(struct _reent *r, size_t n);
+void *__wrap__realloc_r(struct _reent *r, void *p, size_t n);
+static volatile uint32_t g_heap_calls;
+void *__wrap__malloc_r(struct _reent *r, size_t n)
+{
+  g_heap_calls = g_heap_calls + 1u;
+  return __real__malloc_r(r, n);
+}
+void *__wrap__realloc_r(struct _reent *r, void *p, size_t n)
+{
+  g_heap_calls = g_heap_calls + 1u;
+  return __real__realloc_r(r, p, n);
+}
+
 typedef struct mcu_sink {
   uint8_t buf[FW_TELEM_MSG_MAX];
   uint64_t publish_errors;
@@ -182,7 +204,9 @@ int main(void)
   const fw_run_platform plat = {NULL, realtime ? wait_slot : NULL, realtime ? NULL : after_step,
                                 realtime ? cycle_phase : NULL};
   fw_run_startup(&run, &plat);
+  const uint32_t heap_before = g_heap_calls;
   fw_run_cycles(&run, &plat);
+  const uint32_t heap_during = g_heap_calls - heap_before;
   const port_bus_counters_t bus_counters = port_bus_counters(g_bus.bus);
   port_bus_close(g_bus.bus);
   port_telem_stop(g_telem);
@@ -191,6 +215,8 @@ int main(void)
   printf("mcu telemetry link     frames %llu, dropped %llu\n", (unsigned long long)port_telem_link_sent(),
          (unsigned long long)port_telem_link_dropped());
   printf("mcu stack high water   %u bytes\n", (unsigned)port_stack_high_water());
+  printf("mcu heap calls         %lu before the cycles, %lu during them\n", (unsigned long)heap_before,
+         (unsigned long)heap_during);
   (void)fflush(stdout);
   return rc;
 }
