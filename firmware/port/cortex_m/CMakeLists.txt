@@ -84,7 +84,7 @@ if(TARGET jaco_port_contract)
   jaco_strict_warnings(jaco_port_cortex_m)
   add_library(jaco::port_cortex_m ALIAS jaco_port_cortex_m)
 
-  add_executable(jaco-port-selftest port_selftest_main.c)
+  add_executable(jaco-port-selftest port_selftest_main.c selftest_semihost.c)
   target_link_libraries(jaco-port-selftest PRIVATE jaco::port_cortex_m)
   jaco_cortex_m_elf(jaco-port-selftest)
 
@@ -100,14 +100,14 @@ if(TARGET jaco_port_contract)
   # The board's UART functions (polled and through their interrupt) and its
   # clock across wraps.
   if(EXISTS ${_board}/port_board.c)
-    add_executable(jaco-board-selftest board_selftest_main.c)
+    add_executable(jaco-board-selftest board_selftest_main.c selftest_semihost.c)
     target_link_libraries(jaco-board-selftest PRIVATE jaco::port_cortex_m)
     jaco_cortex_m_elf(jaco-board-selftest)
   endif()
 
   # No stdio (its buffers are allocated): the test checks the image has no allocator.
   if(JACO_CORTEX_M_BOARD STREQUAL "mps2")
-    add_executable(jaco-port-uart-selftest port_uart_selftest_main.c)
+    add_executable(jaco-port-uart-selftest port_uart_selftest_main.c selftest_semihost.c)
     target_link_libraries(jaco-port-uart-selftest PRIVATE jaco::port_cortex_m)
     jaco_cortex_m_elf(jaco-port-uart-selftest)
   endif()

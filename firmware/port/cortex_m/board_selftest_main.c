@@ -18,6 +18,7 @@
 
 #include "jaco/port/clock.h"
 #include "jaco/port/cortex_m/board.h"
+#include "selftest_semihost.h"
 
 #define BLOCK 64u
 /* Two wraps of the counter at 1 GHz (2^32 ns each) and a half. */
@@ -25,27 +26,6 @@
 #define WAIT_NS 5000000000LL /* per block: the host answers at once */
 
 static int g_failures;
-
-/* Semihosting SYS_ELAPSED (0x30) over SYS_TICKFREQ (0x31): QEMU's clock, ns;
- * -1 where the host has neither. */
-static int semihost(int op, void *arg)
-{
-  register int r0 __asm__("r0") = op;
-  register void *r1 __asm__("r1") = arg;
-  __asm__ volatile("bkpt 0xAB" : "+r"(r0) : "r"(r1) : "memory");
-  return r0;
-}
-
-static int64_t host_elapsed_ns(void)
-{
-  uint32_t t[2] = {0u, 0u};
-  const int hz = semihost(0x31, NULL);
-  if (hz <= 0 || semihost(0x30, t) != 0) {
-    return -1;
-  }
-  const uint64_t ticks = ((uint64_t)t[1] << 32) | t[0];
-  return (int64_t)(ticks / (uint64_t)hz * 1000000000u + ticks % (uint64_t)hz * 1000000000u / (uint64_t)hz);
-}
 
 static void check(bool ok, const char *what, unsigned idx)
 {
@@ -167,10 +147,10 @@ int main(void)
 
   /* The clock's wraps: the wait is timed by QEMU's clock alone. */
   const int64_t p0 = port_clock_now_ns();
-  const int64_t h0 = host_elapsed_ns();
+  const int64_t h0 = selftest_host_elapsed_ns();
   int64_t h1 = h0;
   while (h0 >= 0 && h1 - h0 < WRAP_WAIT_NS) {
-    h1 = host_elapsed_ns();
+    h1 = selftest_host_elapsed_ns();
   }
   const int64_t p1 = port_clock_now_ns();
   const int64_t dp = p1 - p0, dh = h1 - h0;

@@ -12,32 +12,12 @@
 #include "jaco/port/status.h"
 #include "jaco/port/stop.h"
 #include "jaco/port/telem.h"
+#include "selftest_semihost.h"
 
 /* The wait the host times: long enough to dwarf QEMU's start-up. */
 #define SELFTEST_WAIT_NS 1000000000LL
 
 static int g_failures;
-
-/* Semihosting SYS_ELAPSED (0x30): target ticks since start, 64-bit, into
- * *out; SYS_TICKFREQ (0x31): their rate, Hz. -1 where the host has neither. */
-static int semihost(int op, void *arg)
-{
-  register int r0 __asm__("r0") = op;
-  register void *r1 __asm__("r1") = arg;
-  __asm__ volatile("bkpt 0xAB" : "+r"(r0) : "r"(r1) : "memory");
-  return r0;
-}
-
-static int64_t host_elapsed_ns(void)
-{
-  uint32_t t[2] = {0u, 0u};
-  const int hz = semihost(0x31, NULL);
-  if (hz <= 0 || semihost(0x30, t) != 0) {
-    return -1;
-  }
-  const uint64_t ticks = ((uint64_t)t[1] << 32) | t[0];
-  return (int64_t)(ticks / (uint64_t)hz * 1000000000u + ticks % (uint64_t)hz * 1000000000u / (uint64_t)hz);
-}
 
 static void check(int ok, const char *what)
 {
@@ -76,11 +56,11 @@ int main(void)
   check(steps > 1000u, "clock advances in small steps");
 
   /* An absolute wait, against QEMU's clock, then one in the past. */
-  const int64_t h0 = host_elapsed_ns();
+  const int64_t h0 = selftest_host_elapsed_ns();
   const int64_t w0 = port_clock_now_ns();
   check(port_clock_sleep_until_ns(w0 + SELFTEST_WAIT_NS) == PORT_OK, "sleep until");
   const int64_t w1 = port_clock_now_ns();
-  const int64_t h1 = host_elapsed_ns();
+  const int64_t h1 = selftest_host_elapsed_ns();
   check(h0 >= 0 && h1 >= 0, "semihosting SYS_ELAPSED answers");
   check(w1 >= w0 + SELFTEST_WAIT_NS, "sleep reaches its deadline");
   check(port_clock_sleep_until_ns(w0) == PORT_OK, "sleep into the past");

@@ -27,6 +27,7 @@
 #include "jaco/port/stop.h"
 #include "jaco/port/telem.h"
 #include "jaco/port/telem_frame.h"
+#include "selftest_semihost.h"
 
 #define BAUD 1000000u
 #define ECHO_BYTES 65536u
@@ -43,9 +44,7 @@ static int g_failures;
 
 static void sh_write0(const char *s)
 {
-  register int r0 __asm__("r0") = 0x04;
-  register const char *r1 __asm__("r1") = s;
-  __asm__ volatile("bkpt 0xAB" : "+r"(r0) : "r"(r1) : "memory");
+  (void)selftest_semihost(0x04, (void *)(uintptr_t)s); /* SYS_WRITE0 */
 }
 
 static char g_line[160];
