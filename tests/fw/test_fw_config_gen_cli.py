@@ -25,8 +25,8 @@ def run(cmd, cwd=None):
     return p.returncode, p.stdout, p.stderr
 
 
-def gen(*args, cwd=None):
-    return run([A.gen] + list(args), cwd=cwd)
+def gen(*args, cwd=None, prefix=()):
+    return run(list(prefix) + [A.gen] + list(args), cwd=cwd)
 
 
 def read(path):
@@ -80,13 +80,21 @@ class Usage(unittest.TestCase):
                 self.assertIn("cannot write the output (option --output)", err)
                 self.assertIn(why, err, out)
                 self.assertEqual(sorted(os.listdir(d)), before)
-            if os.geteuid() != 0:  # root writes anywhere: this case says nothing there
-                ro = os.path.join(d, "ro")
-                os.mkdir(ro)
+            # A directory the generator may not write to. Root writes anywhere: as
+            # root the generator runs as nobody, for whom ro (root's, 0755) is read-only.
+            ro = os.path.join(d, "ro")
+            os.mkdir(ro)
+            if os.geteuid() == 0:
+                prefix = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"]
+                os.chmod(d, 0o755)
+                os.chmod(ro, 0o755)
+            else:
+                prefix = []
                 os.chmod(ro, stat.S_IRUSR | stat.S_IXUSR)
-                rc, _, err = gen("--output", os.path.join(ro, "c.c"))
-                self.assertEqual(rc, 3)
-                self.assertEqual(os.listdir(ro), [])
+            rc, _, err = gen("--output", os.path.join(ro, "c.c"), prefix=prefix)
+            self.assertEqual(rc, 3, err)
+            self.assertIn("cannot write the output (option --output)", err)
+            self.assertEqual(os.listdir(ro), [])
 
     def test_good_configuration_is_written_whole_and_replaced(self):
         with tempfile.TemporaryDirectory() as d:
