@@ -134,10 +134,25 @@ typedef enum jc_reason {
   JC_REASON_TORQUE_MISMATCH = 83     /* torque mode: torque word outside the band between the
                                         command and its slowest follower, trust.torque_cycles
                                         samples in a row */,
-  JC_REASON_POSITION_FROZEN = 84     /* RUN, joint trajectory: the position word did not change
+  JC_REASON_POSITION_FROZEN = 84,    /* RUN, joint trajectory: the position word did not change
                                         by a single count while the joint's reference moved
                                         trust.frozen_ref_move_deg: an encoder that reads "at
                                         rest" while the joint moves, or a blocked joint */
+  /* The operator bus (jaco/operator.h, docs/can-profile.md): why the operator withdrew the
+   * permit. Each starts the controlled stop (a transition reason, not a latched fault). */
+  JC_REASON_OP_ENABLE_RELEASED = 100, /* the enabling device was released */
+  JC_REASON_OP_PANIC = 101,          /* the enabling device was pressed through (panic) */
+  JC_REASON_OP_ESTOP = 102,          /* the pendant's e-stop reads pressed (latches) */
+  JC_REASON_OP_HEARTBEAT_TIMEOUT = 103, /* no pendant heartbeat within operator.heartbeat_timeout */
+  JC_REASON_OP_SAFETY_TIMEOUT = 104, /* no pendant safety frame within operator.safety_timeout */
+  JC_REASON_OP_COUNTER = 105,        /* a pendant frame's counter repeated or skipped */
+  JC_REASON_OP_CRC = 106,            /* a pendant frame's CRC-8 did not match */
+  JC_REASON_OP_BUS_OFF = 107,        /* the controller's CAN controller went bus-off */
+  JC_REASON_OP_FRAME = 108,          /* a pendant frame of the wrong length or an invalid value */
+  JC_REASON_OP_PENDANT_STATE = 109,  /* the pendant's heartbeat is not OPERATIONAL (it rebooted) */
+  JC_REASON_OP_REARMED = 110,        /* released, then enabled: SAFE -> INIT, a new start-up */
+  JC_REASON_OP_NOT_ENABLED = 111     /* operator.require_enable: the start-up was not enabled
+                                        within operator.enable_timeout */
 } jc_reason;
 
 const char *jc_state_name(jc_state s);   /* "RUNNING"...; "?" for unknown values */
