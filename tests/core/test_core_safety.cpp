@@ -329,12 +329,15 @@ TEST(CoreSafety, SupervisorLegalPathAndLog) {
   EXPECT_STREQ(jc_state_name(static_cast<jc_state>(99)), "?");
 }
 
-TEST(CoreSafety, SafeIsTerminal) {
+TEST(CoreSafety, SafeLeadsOnlyBackToInit) {
   jc_supervisor sv;
   jc_supervisor_init(&sv);
   EXPECT_TRUE(jc_supervisor_goto(&sv, JC_STATE_SAFE, JC_REASON_STOP_REQUEST, 0xFF, 1));
-  EXPECT_FALSE(jc_supervisor_goto(&sv, JC_STATE_DISCOVERY, JC_REASON_START, 0xFF, 2));
-  EXPECT_FALSE(jc_supervisor_goto(&sv, JC_STATE_FAULT, JC_REASON_COMM_LOSS, 0xFF, 2));
+  for (int to = JC_STATE_DISCOVERY; to <= JC_STATE_FAULT; ++to) {
+    EXPECT_FALSE(jc_supervisor_goto(&sv, static_cast<jc_state>(to), JC_REASON_START, 0xFF, 2)) << to;
+  }
+  EXPECT_TRUE(jc_supervisor_goto(&sv, JC_STATE_INIT, JC_REASON_OP_REARMED, 0xFF, 3));
+  EXPECT_EQ(sv.state, JC_STATE_INIT);
 }
 
 TEST(CoreSafety, TransitionRingKeepsTheLatest) {

@@ -17,6 +17,7 @@
 #include <sys/prctl.h>
 
 #include "fw_monitor.h"
+#include "fw_operator.h"
 #include "fw_options.h"
 #include "fw_run.h"
 #include "fw_stats.h"
@@ -24,6 +25,7 @@
 #include "jaco/port/bus.h"
 #include "jaco/port/posix/simlink.h"
 #include "jaco/port/clock.h"
+#include "jaco/port/opbus.h"
 #include "jaco/port/posix/rt.h"
 #include "jaco/port/status.h"
 #include "jaco/port/stop.h"
@@ -46,6 +48,51 @@ static port_telem *g_telem;
 /* The flight recorder as it was when the fault latched: the stop sequence that
  * follows keeps recording and would push the cycles before the fault out. */
 static jc_recorder g_fault_snapshot;
+/* The operator bus ([operator] can_interface), when configured. */
+static fw_operator g_op;
+static port_opbus *g_opbus;
+
+static jc_reason op_step(void *ctx, jc_runtime *rt, int64_t now_ns)
+{
+  return fw_operator_step((fw_operator *)ctx, rt, now_ns);
+}
+
+static bool op_wait(void *ctx, jc_runtime *rt, bool first, bool *timed_out)
+{
+  return fw_operator_wait((fw_operator *)ctx, rt, first, timed_out);
+}
+
+static void op_summary(void *ctx, FILE *out)
+{
+  fw_operator_print_summary((const fw_operator *)ctx, out);
+}
+
+/* The operator's settings in the core's terms; NULL if valid, else the key at fault. */
+static const char *operator_cfg(const fw_options *o, jc_op_cfg *oc)
+{
+  jc_op_cfg_default(oc);
+  oc->controller_node = (uint8_t)o->op_controller_node;
+  oc->pendant_node = (uint8_t)o->op_pendant_node;
+  oc->heartbeat_timeout_ns = llround(o->op_heartbeat_timeout_ms * 1e6);
+  oc->safety_timeout_ns = llround(o->op_safety_timeout_ms * 1e6);
+  oc->input_max_age_ns = llround(o->op_input_max_age_ms * 1e6);
+  oc->max_counter_step = (uint8_t)o->op_max_counter_step;
+  const char *bad = jc_op_cfg_check(oc);
+  if (bad && strcmp(bad, "pendant_node") == 0 && oc->pendant_node == oc->controller_node) {
+    return "pendant_node (equal to controller_node)";
+  }
+  return bad;
+}
+
+static void close_operator(void)
+{
+  if (g_op.bus) {
+    fw_operator_close(&g_op);
+  } else {
+    port_opbus_close(g_opbus);
+  }
+  g_opbus = NULL;
+}
 
 /* The cycle thread carries its own name from the end of start-up to the end
  * of the stop. */
@@ -57,6 +104,7 @@ static void cycle_phase(void *ctx, bool entering)
 
 static void shutdown_telemetry(lcm_t *lcm)
 {
+  close_operator();
   port_telem_stop(g_telem);
   if (lcm) {
     lcm_destroy(lcm);
@@ -100,6 +148,15 @@ int main(int argc, char **argv)
     return FW_EXIT_USAGE;
   }
   const bool realtime = (o.clock == FW_CLOCK_REALTIME);
+  const bool have_operator = strcmp(o.op_can_interface, "none") != 0;
+  jc_op_cfg op_cfg;
+  if (have_operator) {
+    const char *bad = operator_cfg(&o, &op_cfg);
+    if (bad) {
+      port_status_print("jaco-fw: [operator] %s out of range\n", bad);
+      return FW_EXIT_USAGE;
+    }
+  }
 
   /* Telemetry: LCM and the publisher thread (SCHED_OTHER) before real time. */
   lcm_t *lcm = NULL;
@@ -125,6 +182,28 @@ int main(int argc, char **argv)
     port_status_print("jaco-fw: cannot install the SIGINT/SIGTERM handlers\n");
     shutdown_telemetry(lcm);
     return FW_EXIT_SETUP;
+  }
+  /* The operator bus and its thread, before real time (the thread stays SCHED_OTHER)
+   * and before anything is sent on the arm's bus: its log path is checked here too. */
+  if (have_operator) {
+    const uint32_t p = op_cfg.pendant_node;
+    const uint32_t ids[4] = {JC_OP_ID_HEARTBEAT + p, JC_OP_ID_PDO1 + p, JC_OP_ID_PDO2 + p, JC_OP_ID_PDO3 + p};
+    const port_opbus_config bc = {o.op_can_interface, ids, 4u, o.op_log[0] ? o.op_log : NULL};
+    char why[256];
+    if (port_opbus_open(&g_opbus, &bc, why, sizeof why) != PORT_OK) {
+      port_status_print("jaco-fw: cannot open the operator bus on %s (option --operator-can-interface): %s\n",
+                        o.op_can_interface, why);
+      shutdown_telemetry(lcm);
+      return FW_EXIT_SETUP;
+    }
+    fw_operator_init(&g_op, &op_cfg, o.op_require_enable, o.op_rearm, o.op_status_rate_hz, o.op_enable_timeout_s,
+                     cfg.period_ns, g_opbus, o.op_can_interface);
+    port_status_print("jaco-fw: operator bus %s: pendant node %d, controller node %d, heartbeat timeout %g ms, "
+                      "safety timeout %g ms, %s%s\n",
+                      o.op_can_interface, o.op_pendant_node, o.op_controller_node, o.op_heartbeat_timeout_ms,
+                      o.op_safety_timeout_ms,
+                      o.op_require_enable ? "torque mode only while enabled" : "the e-stop alone is obeyed",
+                      o.op_rearm ? ", re-arm by release then enable" : "");
   }
 
   /* Real time for this (the cycle) thread. */
@@ -178,9 +257,16 @@ int main(int argc, char **argv)
 
   static fw_run run;
   fw_run_begin(&run, &g_rt, &cfg, &g_stats, g_telem, realtime, o.duration_s, &g_fault_snapshot);
-  const fw_run_platform plat = {NULL, NULL, NULL, cycle_phase};
-  fw_run_startup(&run, &plat);
-  fw_run_cycles(&run, &plat);
+  const fw_run_platform plat = {have_operator ? &g_op : NULL, NULL, NULL, cycle_phase,
+                                have_operator ? op_step : NULL, have_operator ? op_wait : NULL};
+  if (have_operator) {
+    run.summary_extra = op_summary;
+    run.summary_ctx = &g_op;
+    if (o.op_require_enable) {
+      port_status_print("jaco-fw: waiting for the operator: release, then enable\n");
+    }
+  }
+  fw_run_all(&run, &plat);
   const port_bus_counters_t bus_counters = port_bus_counters(g_bus.bus);
   port_bus_close(g_bus.bus);
   shutdown_telemetry(lcm);

@@ -355,6 +355,31 @@ FW_KEY(DBL, "trust", "frozen_ref_move_deg", NULL, trust_frozen_ref_move_deg, SAM
 FW_KEY(TEXT, "lcm", "url", "lcm-url", lcm_url, APP, -, 1, 512, "udpm://239.255.76.67:7667?ttl=0",
        "LCM provider for telemetry (udpm://..., file:///log?mode=w, memq://, none)")
 
+FW_KEY(TEXT, "operator", "can_interface", NULL, op_can_interface, APP, -, 1, 32, "none",
+       "SocketCAN interface of the operator bus (can0, vcan0; none: no operator bus), docs/can-profile.md")
+FW_KEY(INT, "operator", "controller_node", NULL, op_controller_node, APP, -, 1, 127, 1,
+       "CANopen node id of the controller (its frames: 0x080/0x180/0x280/0x380/0x480/0x700 + id)")
+FW_KEY(INT, "operator", "pendant_node", NULL, op_pendant_node, APP, -, 1, 127, 16,
+       "CANopen node id of the pendant (heartbeat 0x700 + id, safety 0x180 + id, axes 0x280/0x380 + id)")
+FW_KEY(DBL, "operator", "heartbeat_timeout_ms", NULL, op_heartbeat_timeout_ms, APP, -, 1, 10000, 25.0,
+       "pendant heartbeat older than this stops the arm, ms (2.5x its 10 ms period)")
+FW_KEY(DBL, "operator", "safety_timeout_ms", NULL, op_safety_timeout_ms, APP, -, 1, 10000, 25.0,
+       "pendant safety frame (enable, e-stop) older than this stops the arm, ms")
+FW_KEY(DBL, "operator", "input_max_age_ms", NULL, op_input_max_age_ms, APP, -, 1, 10000, 50.0,
+       "6-axis input older than this reads as zero, ms")
+FW_KEY(INT, "operator", "max_counter_step", NULL, op_max_counter_step, APP, -, 1, 127, 1,
+       "accepted counter increments between two pendant frames (1: none may be lost)")
+FW_KEY(BOOL, "operator", "require_enable", NULL, op_require_enable, APP, -, -, -, true,
+       "torque mode only while the enabling device is held (false: only the e-stop is obeyed)")
+FW_KEY(DBL, "operator", "status_rate_hz", NULL, op_status_rate_hz, APP, -, 1, 1000, 100.0,
+       "controller status, heartbeat and joint frames per second (and a status frame on every change)")
+FW_KEY(DBL, "operator", "enable_timeout_s", NULL, op_enable_timeout_s, APP, -, 0, 86400, 0.0,
+       "require_enable: wait at most this long for enable before a start-up, s (0: until a stop signal)")
+FW_KEY(BOOL, "operator", "rearm", NULL, op_rearm, APP, -, -, -, true,
+       "after an operator stop wait for release-then-enable and start again (false: end the run)")
+FW_KEY(TEXT, "operator", "log", NULL, op_log, APP, -, 0, 256, "",
+       "candump -l log of every operator-bus frame in and out (empty: none)")
+
 FW_KEY(INT, "rt", "priority", NULL, rt_priority, APP, -, 0, 99, 80,
        "SCHED_FIFO priority of the cycle (0: do not ask)")
 FW_KEY(INT, "rt", "cpu", NULL, rt_cpu, APP, -, -1, 1023, -1,

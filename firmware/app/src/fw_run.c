@@ -48,6 +48,21 @@ static void after_step(const fw_run_platform *p)
   }
 }
 
+/* Before a start-up step or cycle: the operator's stop, requested in this very step. */
+static void operator_step(fw_run *r, const fw_run_platform *p)
+{
+  if (!p || !p->op_step) {
+    return;
+  }
+  jc_reason why = p->op_step(p->ctx, r->rt, port_clock_now_ns());
+  if (why != JC_REASON_NONE && !r->stop_requested) {
+    jc_runtime_request_stop_for(r->rt, why);
+    r->stop_requested = true;
+    r->stop_cause = "operator";
+    r->op_stop_reason = why;
+  }
+}
+
 int fw_run_init_runtime(jc_runtime *rt, const jc_config *cfg, port_bus_link *link, const char *prog)
 {
   link->bus = NULL;
@@ -73,11 +88,17 @@ void fw_run_begin(fw_run *r, jc_runtime *rt, const jc_config *cfg, fw_stats *sta
   r->realtime = realtime;
   r->duration_s = duration_s;
   r->fault_snapshot = fault_snapshot;
+  r->summary_extra = NULL;
+  r->summary_ctx = NULL;
   r->startup_steps = 0;
   r->reached_torque = false;
   r->stop_requested = false;
   r->stop_incomplete = false;
   r->stop_cause = "-";
+  r->op_stop_reason = JC_REASON_NONE;
+  r->running_cycles = 0;
+  r->starts = 0;
+  r->not_enabled = false;
   r->stop_bound_cycles = 0;
   r->have_snapshot = false;
   r->deadline_misses = 0;
@@ -92,7 +113,12 @@ void fw_run_startup(fw_run *r, const fw_run_platform *p)
   /* One exchange per period (each blocks at most startup_timeout). */
   jc_step st;
   uint64_t steps = 0;
-  while ((st = jc_runtime_step_startup(r->rt)) == JC_STEP_BUSY) {
+  r->starts++;
+  for (;;) {
+    operator_step(r, p);
+    if ((st = jc_runtime_step_startup(r->rt)) != JC_STEP_BUSY) {
+      break;
+    }
     push_events(r);
     after_step(p);
     if (port_stop_requested() && !r->stop_requested) {
@@ -138,7 +164,7 @@ void fw_run_cycles(fw_run *r, const fw_run_platform *p)
   /* Stop sequence bound: brake, ramp, the switch attempts and a margin. */
   r->stop_bound_cycles =
       (uint64_t)((cfg->stop_ramp_ns + cfg->stop_brake_ns) / period) + 50u * (uint64_t)cfg->stop_switch_attempts + 5000u;
-  uint64_t running = 0, stop_cycles = 0;
+  uint64_t stop_cycles = 0;
   jc_cycle_record rec;
   memset(&rec, 0, sizeof rec);
   uint64_t last_cycle = UINT64_MAX;
@@ -153,6 +179,7 @@ void fw_run_cycles(fw_run *r, const fw_run_platform *p)
       wait_slot(p, slot);
       fw_hist_add(&r->stats->wake_late, port_clock_now_ns() - slot);
     }
+    operator_step(r, p);
     jc_step st = jc_runtime_cycle(r->rt, &rec);
     if (r->realtime) {
       int64_t end = port_clock_now_ns();
@@ -174,9 +201,9 @@ void fw_run_cycles(fw_run *r, const fw_run_platform *p)
       break;
     }
     if (rec.state == JC_STATE_RUNNING) {
-      running++;
+      r->running_cycles++;
     }
-    if (!r->stop_requested && (port_stop_requested() || (dur_cycles && running >= dur_cycles))) {
+    if (!r->stop_requested && (port_stop_requested() || (dur_cycles && r->running_cycles >= dur_cycles))) {
       jc_runtime_request_stop(r->rt);
       r->stop_requested = true;
       r->stop_cause = port_stop_requested() ? "signal" : "duration";
@@ -200,6 +227,52 @@ void fw_run_cycles(fw_run *r, const fw_run_platform *p)
   }
   if (p && p->cycle_phase) {
     p->cycle_phase(p->ctx, false);
+  }
+}
+
+void fw_run_all(fw_run *r, const fw_run_platform *p)
+{
+  if (!p || !p->op_wait) {
+    fw_run_startup(r, p);
+    fw_run_cycles(r, p);
+    return;
+  }
+  for (bool first = true;; first = false) {
+    bool timed_out = false;
+    if (!p->op_wait(p->ctx, r->rt, first, &timed_out)) {
+      if (timed_out) {
+        port_status_print("jaco-fw: not enabled within the operator's enable timeout: ending the run\n");
+        jc_runtime_request_stop_for(r->rt, JC_REASON_OP_NOT_ENABLED);
+        r->not_enabled = true;
+        r->stop_cause = "operator";
+        r->op_stop_reason = JC_REASON_OP_NOT_ENABLED;
+      } else if (port_stop_requested()) {
+        jc_runtime_request_stop(r->rt);
+        r->stop_cause = "signal";
+      }
+      /* Before the first start-up the request releases at once (nothing was sent). */
+      push_events(r);
+      after_step(p);
+      r->stop_requested = true;
+      return;
+    }
+    if (!first) {
+      if (jc_runtime_rearm(r->rt) != JC_RT_OK) {
+        return;
+      }
+      port_status_print("jaco-fw: re-armed by the operator: start-up %u\n", (unsigned)r->starts + 1u);
+      r->stop_requested = false;
+      r->stop_cause = "-";
+    }
+    fw_run_startup(r, p);
+    fw_run_cycles(r, p);
+    const bool operator_stop = r->stop_requested && strcmp(r->stop_cause, "operator") == 0;
+    if (!operator_stop || r->stop_incomplete || jc_runtime_state(r->rt) != JC_STATE_SAFE ||
+        jc_runtime_fault(r->rt) != JC_REASON_NONE || port_stop_requested()) {
+      return;
+    }
+    port_status_print("jaco-fw: operator stop (%s) done, SAFE: waiting for release, then enable\n",
+                      jc_reason_name(r->op_stop_reason));
   }
 }
 
@@ -360,7 +433,7 @@ int fw_run_report(fw_run *r, const port_bus_counters_t *bus_counters, uint64_t t
     dump_recorder(r, fault_dump);
     exit_code = FW_EXIT_FAULT;
   }
-  if (r->stop_incomplete || final != JC_STATE_SAFE) {
+  if (r->stop_incomplete || final != JC_STATE_SAFE || r->not_enabled) {
     exit_code = FW_EXIT_FAULT;
   }
 
@@ -370,6 +443,13 @@ int fw_run_report(fw_run *r, const port_bus_counters_t *bus_counters, uint64_t t
   fprintf(out, "telemetry              published %" PRIu64 ", dropped %" PRIu64 ", publish errors %" PRIu64 "\n",
           r->telem ? port_telem_published(r->telem) : 0u, r->telem ? port_telem_dropped(r->telem) : 0u,
           telem_publish_errors);
+  if (r->summary_extra) {
+    r->summary_extra(r->summary_ctx, out);
+  }
+  if (r->starts > 1u || r->op_stop_reason != JC_REASON_NONE) {
+    fprintf(out, "start-ups              %u, last operator stop %s\n", (unsigned)r->starts,
+            jc_reason_name(r->op_stop_reason));
+  }
   fprintf(out, "final state            %s\n", jc_state_name(final));
   fprintf(out, "fault                  %s\n", jc_reason_name(fault));
   if (!r->stop_requested && jc_runtime_fault(r->rt) != JC_REASON_NONE) {

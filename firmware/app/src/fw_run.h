@@ -36,6 +36,12 @@ typedef struct fw_run_platform {
   void (*after_step)(void *ctx);
   /* Entering (true) and leaving (false) the cycles (Linux: the thread name). */
   void (*cycle_phase)(void *ctx, bool entering);
+  /* The operator bus (fw_operator.h; both NULL: none). Before every start-up step and
+   * cycle: the stop the operator asks for (JC_REASON_NONE: none). */
+  jc_reason (*op_step)(void *ctx, jc_runtime *rt, int64_t now_ns);
+  /* Before a start-up (first: the run's first): waits for the operator's permit; false
+   * ends the run (*timed_out: the enable timeout passed). */
+  bool (*op_wait)(void *ctx, jc_runtime *rt, bool first, bool *timed_out);
 } fw_run_platform;
 
 /* One run: fw_run_begin, fw_run_startup, fw_run_cycles, then fw_run_report. */
@@ -48,12 +54,20 @@ typedef struct fw_run {
   bool realtime;                /* realtime clock, else lockstep (paced by the bus) */
   double duration_s;            /* RUNNING time before the stop; 0 = until a stop request or fault */
   jc_recorder *fault_snapshot;  /* storage for the recorder as it was when a fault latched; NULL: none */
+  /* More summary lines, before the final state (Linux: the operator bus); NULL: none.
+   * Set after fw_run_begin. */
+  void (*summary_extra)(void *ctx, FILE *out);
+  void *summary_ctx;
   /* results */
   uint64_t startup_steps;
   bool reached_torque;
   bool stop_requested;
   bool stop_incomplete;
-  const char *stop_cause;       /* "signal", "duration", "fault", "-" */
+  const char *stop_cause;       /* "signal", "duration", "fault", "operator", "-" */
+  jc_reason op_stop_reason;     /* the operator's last stop (NONE: none) */
+  uint64_t running_cycles;      /* RUNNING cycles over every start-up of the run */
+  uint32_t starts;              /* start-ups begun (1 + re-arms) */
+  bool not_enabled;             /* the operator did not enable within the enable timeout */
   uint64_t stop_bound_cycles;
   bool have_snapshot;
   int64_t deadline_misses;
@@ -76,6 +90,12 @@ void fw_run_startup(fw_run *r, const fw_run_platform *p);
 /* Cycles until the runtime is done (after the duration, a stop request or
  * a fault and its controlled stop), or the stop bound passed. */
 void fw_run_cycles(fw_run *r, const fw_run_platform *p);
+
+/* The whole run with an operator bus: [wait for the permit], start-up, cycles; after an
+ * operator stop that ended in SAFE, the wait again (re-arm: jc_runtime_rearm) and a new
+ * start-up, until the duration, a stop signal, a fault or a wait that ends the run.
+ * Without op_wait: fw_run_startup then fw_run_cycles. */
+void fw_run_all(fw_run *r, const fw_run_platform *p);
 
 /* The bus plan of the configured cycle and its budget at baud, as status
  * lines (start-up log). */

@@ -47,6 +47,9 @@ static int encode_cycle(const fw_telem_rec *r, uint8_t *buf, size_t cap, fw_tele
   st.duplicate_total = (int32_t)c->duplicate_total;
   st.conflict_total = (int32_t)c->conflict_total;
   st.stale_total = (int32_t)c->stale_total;
+  st.op_state = (int8_t)c->op_state;
+  st.op_flags = (int8_t)c->op_flags;
+  st.op_reason = (int16_t)c->op_reason;
   st.replied_mask = (int8_t)c->replied_mask;
   st.stale_mask = (int8_t)c->stale_mask;
   st.limit_flags = (int32_t)c->limit_flags;

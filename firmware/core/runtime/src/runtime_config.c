@@ -344,3 +344,41 @@ const jc_act_counters *jc_runtime_counters(const jc_runtime *rt, unsigned joint)
 }
 const jc_bus_master *jc_runtime_bus(const jc_runtime *rt) { return &rt->bm; }
 const jc_cycle_record *jc_runtime_last_record(const jc_runtime *rt) { return &rt->record.last; }
+
+jc_rt_status jc_runtime_rearm(jc_runtime *rt) {
+  if (rt == NULL) return JC_RT_ERR_NULL;
+  if (rt->seq.phase != JC_PHASE_RELEASED || rt->sv.state != JC_STATE_SAFE || rt->sv.fault != JC_REASON_NONE ||
+      rt->mon.guard != NULL) {
+    return JC_RT_ERR_STATE;
+  }
+  /* Everything a start-up builds on is measured again by it (discovery, pose, torque
+   * entry), so the estimate starts empty as after init; what the run has seen so far
+   * (cycles, recorder, transitions, bus counters) stays. */
+  const uint64_t cycle = rt->seq.cycle;
+  memset(&rt->seq, 0, sizeof rt->seq);
+  rt->seq.cycle = cycle;
+  rt->seq.phase = JC_PHASE_IDLE;
+  memset(&rt->est, 0, sizeof rt->est);
+  memset(&rt->ctl, 0, sizeof rt->ctl);
+  memset(&rt->stop, 0, sizeof rt->stop);
+  /* The configuration passed these at init; they cannot fail now, but a failure must
+   * not leave a runtime that would start. */
+  if (jc_model_init(&rt->model, rt->cfg.model_scalar, &rt->cfg.payload) != JCM_OK ||
+      jc_controller_init(&rt->ctl.ctrl, rt->cfg.controller, &rt->cfg.gains) != JC_CTRL_OK ||
+      jc_controller_init(&rt->stop.ctrl, "hold", &rt->cfg.gains) != JC_CTRL_OK ||
+      jc_trajectory_init(&rt->ctl.traj, rt->cfg.trajectory, &rt->cfg.traj) != JC_CTRL_OK) {
+    rt->seq.phase = JC_PHASE_RELEASED;
+    return JC_RT_ERR_CONFIG;
+  }
+  rt->payload_est_kg = rt->cfg.payload.mass_kg;
+  jc_model_data_reset(&rt->mdata, rt->cfg.model_scalar);
+  jc_rt_goto(rt, JC_STATE_INIT, JC_REASON_OP_REARMED, RT_NO_JOINT);
+  return JC_RT_OK;
+}
+
+void jc_runtime_set_operator(jc_runtime *rt, uint8_t op_state, uint8_t op_flags, uint16_t op_reason) {
+  if (rt == NULL) return;
+  rt->record.op_state = op_state;
+  rt->record.op_flags = op_flags;
+  rt->record.op_reason = op_reason;
+}

@@ -90,6 +90,9 @@ void jc_rt_fill_record(jc_runtime *rt, jc_cycle_record *r, int64_t t0, int64_t c
   memcpy(r->q_ref_rad, rt->ctl.ref.q_rad, sizeof(r->q_ref_rad));
   memcpy(r->qd_ref_rad_s, rt->ctl.ref.qd_rad_s, sizeof(r->qd_ref_rad_s));
   memcpy(r->tau_cmd_Nm, rt->ctl.tau_cmd_Nm, sizeof(r->tau_cmd_Nm));
+  r->op_state = rt->record.op_state;
+  r->op_flags = rt->record.op_flags;
+  r->op_reason = rt->record.op_reason;
   memcpy(r->tau_ctrl_Nm, tau_ctrl, sizeof(r->tau_ctrl_Nm));
   r->state = (uint8_t)rt->sv.state;
   r->fault = (uint8_t)rt->sv.fault;
@@ -135,7 +138,7 @@ jc_step jc_runtime_cycle(jc_runtime *rt, jc_cycle_record *rec) {
   /* 1-2. Replies of one period ago, state estimate, communication checks. */
   jc_rt_estimate(rt, &io);
   if (rt->seq.phase == JC_PHASE_RUN && rt->seq.stop_requested) {
-    jc_rt_goto(rt, JC_STATE_STOPPING, JC_REASON_STOP_REQUEST, RT_NO_JOINT);
+    jc_rt_goto(rt, JC_STATE_STOPPING, rt->seq.stop_reason, RT_NO_JOINT);
     jc_rt_begin_stop(rt);
   }
 
@@ -170,14 +173,17 @@ jc_step jc_runtime_cycle(jc_runtime *rt, jc_cycle_record *rec) {
   return rt->seq.phase == JC_PHASE_RELEASED ? JC_STEP_DONE : JC_STEP_BUSY;
 }
 
-void jc_runtime_request_stop(jc_runtime *rt) {
+void jc_runtime_request_stop(jc_runtime *rt) { jc_runtime_request_stop_for(rt, JC_REASON_STOP_REQUEST); }
+
+void jc_runtime_request_stop_for(jc_runtime *rt, jc_reason why) {
   if (rt == NULL || rt->seq.phase == JC_PHASE_RELEASED) return;
+  if (!rt->seq.stop_requested) rt->seq.stop_reason = why;
   rt->seq.stop_requested = true;
   if (rt->seq.phase != JC_PHASE_RUN && !jc_rt_in_stop(rt) &&
       rt->seq.torque_mask == 0u && rt->sv.state != JC_STATE_FAULT) {
     /* Nothing is in torque mode: release now, no bus traffic needed. */
-    if (rt->sv.state == JC_STATE_TORQUE_ENTRY) jc_rt_goto(rt, JC_STATE_STOPPING, JC_REASON_STOP_REQUEST, RT_NO_JOINT);
-    jc_rt_goto(rt, JC_STATE_SAFE, JC_REASON_STOP_REQUEST, RT_NO_JOINT);
+    if (rt->sv.state == JC_STATE_TORQUE_ENTRY) jc_rt_goto(rt, JC_STATE_STOPPING, rt->seq.stop_reason, RT_NO_JOINT);
+    jc_rt_goto(rt, JC_STATE_SAFE, rt->seq.stop_reason, RT_NO_JOINT);
     rt->seq.phase = JC_PHASE_RELEASED;
   }
 }

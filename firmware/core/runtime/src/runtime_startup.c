@@ -627,13 +627,13 @@ static jc_step step_dispatch(jc_runtime *rt) {
     if (rt->seq.torque_mask != 0u) {
       /* Joints may be in torque mode (switched in an earlier round, or an answer due):
        * the stop sequence takes over in the next cycle() and feeds them from there. */
-      jc_rt_goto(rt, JC_STATE_STOPPING, JC_REASON_STOP_REQUEST, RT_NO_JOINT);
+      jc_rt_goto(rt, JC_STATE_STOPPING, rt->seq.stop_reason, RT_NO_JOINT);
       jc_rt_begin_stop(rt);
       return JC_STEP_FAILED;
     }
     /* Nothing was sent 0x203(1) yet. */
-    if (rt->sv.state == JC_STATE_TORQUE_ENTRY) jc_rt_goto(rt, JC_STATE_STOPPING, JC_REASON_STOP_REQUEST, RT_NO_JOINT);
-    jc_rt_goto(rt, JC_STATE_SAFE, JC_REASON_STOP_REQUEST, RT_NO_JOINT);
+    if (rt->sv.state == JC_STATE_TORQUE_ENTRY) jc_rt_goto(rt, JC_STATE_STOPPING, rt->seq.stop_reason, RT_NO_JOINT);
+    jc_rt_goto(rt, JC_STATE_SAFE, rt->seq.stop_reason, RT_NO_JOINT);
     rt->seq.phase = JC_PHASE_RELEASED;
     return JC_STEP_FAILED;
   }

@@ -11,7 +11,8 @@ void jc_supervisor_init(jc_supervisor *sv) {
 }
 
 /* Row = from, bit = to. FAULT is reachable from everywhere; SAFE only through
- * a stop (or before anything was switched); SAFE is terminal. */
+ * a stop (or before anything was switched). SAFE leads only back to INIT: the
+ * operator's re-arm (jc_runtime_rearm), which starts a whole new start-up. */
 #define B(s) (1u << (s))
 static const uint16_t k_legal[8] = {
     [JC_STATE_INIT] = B(JC_STATE_DISCOVERY) | B(JC_STATE_SAFE) | B(JC_STATE_FAULT),
@@ -20,7 +21,7 @@ static const uint16_t k_legal[8] = {
     [JC_STATE_TORQUE_ENTRY] = B(JC_STATE_RUNNING) | B(JC_STATE_STOPPING) | B(JC_STATE_FAULT),
     [JC_STATE_RUNNING] = B(JC_STATE_STOPPING) | B(JC_STATE_FAULT),
     [JC_STATE_STOPPING] = B(JC_STATE_SAFE) | B(JC_STATE_FAULT),
-    [JC_STATE_SAFE] = 0u,
+    [JC_STATE_SAFE] = B(JC_STATE_INIT),
     /* FAULT -> FAULT logs the stop's progress; the first reason stays. */
     [JC_STATE_FAULT] = B(JC_STATE_FAULT),
 };

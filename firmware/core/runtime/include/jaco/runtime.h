@@ -380,6 +380,7 @@ typedef struct jc_rt_seq_data {
                                      (0x208, 0x213, ...; 0 none), for CONFIG_NACK and the
                                      timeouts */
   bool stop_requested;            /* jc_runtime_request_stop */
+  jc_reason stop_reason;          /* ... the reason its transition is logged with */
   /* Time inside RUN and the stop counts cycles x period_ns, not the wall
    * clock: identical in realtime, and right in lockstep where cycles run
    * faster than real time. */
@@ -494,6 +495,8 @@ typedef struct jc_rt_record_data {
   jc_recorder recorder;           /* the flight recorder */
   jc_cycle_record last;           /* the record of the last start-up step or cycle */
   int64_t last_cycle_ns;          /* t_ns of the last record (its period) */
+  uint8_t op_state, op_flags;     /* jc_runtime_set_operator: copied into every record */
+  uint16_t op_reason;
 } jc_rt_record_data;
 
 /* The read-only monitor: jc_runtime_init_monitor, jc_runtime_monitor. */
@@ -566,6 +569,23 @@ jc_step jc_runtime_cycle(jc_runtime *rt, jc_cycle_record *rec);
 /* Asks for a controlled stop (signal, end of duration). Idempotent. Before
  * torque mode was entered it just releases. */
 void jc_runtime_request_stop(jc_runtime *rt);
+
+/* As jc_runtime_request_stop, the transition it causes logged with why (the
+ * operator bus's JC_REASON_OP_*) instead of STOP_REQUEST. The first request's
+ * reason is kept. */
+void jc_runtime_request_stop_for(jc_runtime *rt, jc_reason why);
+
+/* After a stop that ended in SAFE with no fault latched: back to INIT (logged
+ * SAFE -> INIT, OP_REARMED), so the next jc_runtime_step_startup begins a whole
+ * new start-up (discovery, pose check, torque entry). Keeps the cycle counter,
+ * the flight recorder, the transition log, the bus counters and the estimate's
+ * last state; resets the sequence, the trust check, the controller, the
+ * trajectory and the stop. JC_RT_ERR_STATE (nothing changed) otherwise. */
+jc_rt_status jc_runtime_rearm(jc_runtime *rt);
+
+/* The operator bus's state for the records of the next steps and cycles (the
+ * port's machine, jaco/operator.h). Without an operator bus it stays 0. */
+void jc_runtime_set_operator(jc_runtime *rt, uint8_t op_state, uint8_t op_flags, uint16_t op_reason);
 
 jc_state jc_runtime_state(const jc_runtime *rt);
 jc_reason jc_runtime_fault(const jc_runtime *rt);        /* JC_REASON_NONE if none */

@@ -313,6 +313,11 @@ typedef struct jc_cycle_record {
   uint32_t duplicate_total;     /* reply bookkeeping (jaco/actuator.h rule 3, 3b), cumulative: */
   uint32_t conflict_total;      /* identical second copies, windows with differing copies, */
   uint32_t stale_total;         /* stale repeats */
+  /* The operator bus (jaco/operator.h; all 0 without one), as the port set it before this
+   * step or cycle (jc_runtime_set_operator). */
+  uint8_t op_state;             /* jc_op_state */
+  uint8_t op_flags;             /* JC_OP_CTRL_* */
+  uint16_t op_reason;           /* jc_reason of the operator's last stop, 0 none */
 } jc_cycle_record;
 
 typedef struct jc_recorder {
