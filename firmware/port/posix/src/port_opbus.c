@@ -237,6 +237,8 @@ static port_status_t open_socket(struct port_opbus *b, const port_opbus_config *
   if (b->fd < 0) {
     if (errno == EAFNOSUPPORT) {
       say(why, why_len, "this kernel has no AF_CAN: modprobe can-raw, or a kernel with CONFIG_CAN");
+    } else if (errno == EPROTONOSUPPORT) {
+      say(why, why_len, "this kernel has AF_CAN but no raw CAN sockets: modprobe can-raw");
     } else {
       say(why, why_len, "CAN socket: %s", strerror(errno));
     }

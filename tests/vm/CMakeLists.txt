@@ -1,0 +1,25 @@
+# Tests in a real Linux kernel: a qemu VM (cmake/JacoVm.cmake, tests/vm/jaco-vm-run)
+# with vcan, for the SocketCAN code this machine's kernel cannot run.
+include(JacoVm)
+
+# The runner itself: bad input on the host, and a VM whose script fails or hangs.
+add_test(NAME jaco_vm_run_usage COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_jaco_vm_run.sh usage ${JACO_VM_RUN})
+add_test(NAME vm_runner_fail COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_jaco_vm_run.sh fail ${JACO_VM_RUN}
+  ${JACO_VM_KERNEL_DIR} ${CMAKE_BINARY_DIR}/vm/runner_fail)
+add_test(NAME vm_runner_hang COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_jaco_vm_run.sh hang ${JACO_VM_RUN}
+  ${JACO_VM_KERNEL_DIR} ${CMAKE_BINARY_DIR}/vm/runner_hang)
+set_tests_properties(jaco_vm_run_usage PROPERTIES TIMEOUT 60)
+set_tests_properties(vm_runner_fail vm_runner_hang PROPERTIES TIMEOUT 240 LABELS vm)
+
+# The SocketCAN operator bus: linked statically (the VM has no C library).
+if(TARGET jaco_port_opbus)
+  add_executable(test_port_opbus test_port_opbus.c)
+  set_target_properties(test_port_opbus PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  target_link_libraries(test_port_opbus PRIVATE jaco::port_opbus)
+  target_link_options(test_port_opbus PRIVATE -static)
+  jaco_warnings(test_port_opbus)
+  jaco_vm_test(NAME port_opbus SCRIPT port_opbus.sh EXES test_port_opbus /usr/bin/candump TIMEOUT 300)
+  # On a kernel without AF_CAN (this kind of build machine), the message a user sees.
+  add_test(NAME port_opbus_no_af_can COMMAND test_port_opbus host-kernel)
+  set_tests_properties(port_opbus_no_af_can PROPERTIES TIMEOUT 60)
+endif()
