@@ -26,3 +26,20 @@ if(TARGET jaco_uart_bridge)
   jaco_add_test(NAME uart_bridge_frames SOURCES test_uart_bridge_frames.cpp LIBS jaco_uart_bridge
     LABELS tools mcu TIMEOUT 60)
 endif()
+
+# jaco-pendant: the script parser, the period's frames and the candump lines on the host; the
+# CLI's bad-input paths, the dry-run frames checked by pendant_check (the core's CRC-8) and the
+# space mouse through libspnav against a fake spacenavd (docs/can-profile.md).
+if(TARGET jaco_pendant)
+  jaco_add_test(NAME pendant_parts SOURCES test_pendant_parts.cpp LIBS jaco_pendant LABELS tools operator
+    TIMEOUT 60)
+  add_executable(pendant_check pendant_check.c)
+  target_link_libraries(pendant_check PRIVATE jaco::core_operator)
+  set_target_properties(pendant_check PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  jaco_warnings(pendant_check)
+endif()
+if(TARGET jaco-pendant AND TARGET pendant_check)
+  add_test(NAME pendant_cli
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_pendant_cli.py --bin ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties(pendant_cli PROPERTIES TIMEOUT 120 LABELS "tools;operator")
+endif()

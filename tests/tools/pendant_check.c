@@ -1,0 +1,101 @@
+/* pendant_check: reads a candump -l log (candump -l, jaco-pendant --log or
+ * --dry-run) and prints, per pendant frame id, what the operator bus profile
+ * requires of it: counts, CRC-8 checked with the core's jc_op_crc8, counter
+ * steps (and wraps), lengths, mean period and the longest gap. The tests
+ * compare these numbers; the checker itself judges nothing.
+ * usage: pendant_check NODE [LOG] (stdin without LOG)
+ * Output lines: "id 190 frames 812 bad_crc 0 bad_counter 0 bad_len 0 wraps 3
+ *                mean_ms 10.01 max_gap_ms 11.20" (one line, per id seen). */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "jaco/operator.h"
+
+typedef struct {
+  unsigned id;
+  long frames, bad_crc, bad_counter, bad_len, wraps;
+  double first_s, last_s, max_gap_s;
+  int last_counter;
+} stats;
+
+static int hexval(char c)
+{
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  return -1;
+}
+
+int main(int argc, char **argv)
+{
+  if (argc < 2 || argc > 3) {
+    fprintf(stderr, "usage: pendant_check NODE [LOG]\n");
+    return 2;
+  }
+  unsigned node = (unsigned)strtoul(argv[1], NULL, 0);
+  FILE *f = argc == 3 ? fopen(argv[2], "r") : stdin;
+  if (!f) {
+    perror(argv[2]);
+    return 2;
+  }
+  const unsigned ids[4] = {JC_OP_ID_HEARTBEAT + node, JC_OP_ID_PDO1 + node, JC_OP_ID_PDO2 + node,
+                           JC_OP_ID_PDO3 + node};
+  stats st[4];
+  memset(st, 0, sizeof st);
+  for (int i = 0; i < 4; i++) {
+    st[i].id = ids[i];
+    st[i].last_counter = -1;
+  }
+  char line[256];
+  while (fgets(line, sizeof line, f)) {
+    double t;
+    char ifname[32], frame[64];
+    if (sscanf(line, " (%lf) %31s %63s", &t, ifname, frame) != 3) continue;
+    char *hash = strchr(frame, '#');
+    if (!hash) continue;
+    *hash = '\0';
+    unsigned id = (unsigned)strtoul(frame, NULL, 16);
+    int k = -1;
+    for (int i = 0; i < 4; i++) {
+      if (ids[i] == id) k = i;
+    }
+    if (k < 0) continue;
+    jc_can_frame cf;
+    memset(&cf, 0, sizeof cf);
+    cf.id = id;
+    const char *d = hash + 1;
+    size_t n = strlen(d) / 2;
+    if (n > 8) n = 8;
+    for (size_t i = 0; i < n; i++) cf.data[i] = (uint8_t)(hexval(d[2 * i]) * 16 + hexval(d[2 * i + 1]));
+    cf.len = (uint8_t)n;
+    stats *s = &st[k];
+    if (s->frames > 0 && t - s->last_s > s->max_gap_s) s->max_gap_s = t - s->last_s;
+    if (s->frames == 0) s->first_s = t;
+    s->last_s = t;
+    s->frames++;
+    if (k == 0) {
+      if (cf.len != 1) s->bad_len++;
+      continue;
+    }
+    if (cf.len != 8) {
+      s->bad_len++;
+      continue;
+    }
+    if (jc_op_crc8(id, cf.data, 7) != cf.data[7]) s->bad_crc++;
+    int c = cf.data[6];
+    if (s->last_counter >= 0) {
+      if (c != ((s->last_counter + 1) & 0xFF)) s->bad_counter++;
+      if (c < s->last_counter) s->wraps++;
+    }
+    s->last_counter = c;
+  }
+  for (int i = 0; i < 4; i++) {
+    const stats *s = &st[i];
+    if (s->frames == 0) continue;
+    double mean = s->frames > 1 ? (s->last_s - s->first_s) / (double)(s->frames - 1) : 0.0;
+    printf("id %03X frames %ld bad_crc %ld bad_counter %ld bad_len %ld wraps %ld mean_ms %.3f max_gap_ms %.3f\n",
+           s->id, s->frames, s->bad_crc, s->bad_counter, s->bad_len, s->wraps, mean * 1e3, s->max_gap_s * 1e3);
+  }
+  return 0;
+}
