@@ -80,6 +80,7 @@ int main(int argc, char **argv)
     }
     if (cf.len != 8) {
       s->bad_len++;
+      if (cf.len == 7) s->last_counter = cf.data[6];  /* a short frame still took its counter */
       continue;
     }
     if (jc_op_crc8(id, cf.data, 7) != cf.data[7]) s->bad_crc++;
