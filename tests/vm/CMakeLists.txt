@@ -23,3 +23,15 @@ if(TARGET jaco_port_opbus)
   add_test(NAME port_opbus_no_af_can COMMAND test_port_opbus host-kernel)
   set_tests_properties(port_opbus_no_af_can PROPERTIES TIMEOUT 60)
 endif()
+
+# jaco-fw and hostsim obeying a scripted pendant on vcan0 (tests/vm/operator_hil.sh),
+# then the bus of every run decoded with the profile's DBC on the host.
+if(TARGET jaco-fw AND TARGET jaco-hostsim AND TARGET jaco-pendant)
+  jaco_vm_test(NAME operator_hil SCRIPT operator_hil.sh
+    EXES jaco-fw jaco-hostsim jaco-pendant /usr/bin/candump /usr/bin/cansend
+    FILES ${PROJECT_SOURCE_DIR}/config/jaco-fw-hostsim.ini
+    TREES ${PROJECT_SOURCE_DIR}/hostsim/models
+    ENV HOSTSIM_INI=${PROJECT_SOURCE_DIR}/config/jaco-fw-hostsim.ini
+    TIMEOUT 900)
+  set_tests_properties(vm_operator_hil PROPERTIES FIXTURES_SETUP operator_hil)
+endif()

@@ -1,0 +1,172 @@
+# vm_operator_hil, inside the VM (busybox sh; jaco-vm-run): jaco-fw with hostsim
+# (lockstep, over a pty) obeying a scripted pendant (jaco-pendant) on vcan0, one
+# run per operator event. candump logs the whole bus of each run; the summaries,
+# jaco-fw's logs, the pendant's output and hostsim's command records come back
+# in /tmp/out for tests/vm/check_operator_hil.py, which decodes the bus with the
+# profile's DBC. Here: the exit codes and the transitions each run must show.
+#
+# Environment (jaco_vm_test ENV): HOSTSIM_INI, the simulator's jaco-fw settings.
+# The operator timeouts are 200 ms here, not 25: under the VM's emulated CPU
+# (TCG, about 30x slower than the host) the pendant, hostsim, jaco-fw and
+# candump share one CPU, and a 25 ms timeout would trip while the pendant waits
+# for it. The heartbeat-loss run shows the timeout itself.
+rc=0
+fail() { echo "FAIL: $*"; rc=1; }
+
+FW="--config $HOSTSIM_INI --clock lockstep --controller ct_joint_pd --trajectory sinusoid --rt-priority 0
+    --allow-non-rt --operator-can-interface vcan0 --operator-heartbeat-timeout-ms 200
+    --operator-safety-timeout-ms 200"
+
+# run NAME PENDANT_SCRIPT [jaco-fw options...]: one jaco-fw run against a fresh
+# hostsim, the pendant in the foreground; sets fw_rc, pendant_rc.
+run() {
+  name=$1 script=$2
+  shift 2
+  mkdir -p /tmp/work/$name
+  cd /tmp/work/$name
+  candump -L vcan0 >/tmp/out/$name.candump 2>/dev/null &
+  cd_pid=$!
+  jaco-hostsim --link tty --mode lockstep --record /tmp/out/$name.hostsim.jsonl >hostsim.txt 2>&1 &
+  hs_pid=$!
+  i=0
+  while [ ! -e tty ] && [ $i -lt 400 ]; do sleep 0.05; i=$((i + 1)); done
+  # shellcheck disable=SC2086
+  jaco-fw $FW --device tty --fault-dump /tmp/out/$name.recorder.csv "$@" \
+    >/tmp/out/$name.summary 2>/tmp/out/$name.fw.log &
+  fw_pid=$!
+  if [ -n "$script" ]; then
+    jaco-pendant --interface vcan0 --script "$script" >/tmp/out/$name.pendant 2>&1
+    pendant_rc=$?
+  fi
+  [ -n "$after_pendant" ] && eval "$after_pendant"
+  wait $fw_pid
+  fw_rc=$?
+  wait $hs_pid
+  sleep 0.2
+  kill $cd_pid
+  wait $cd_pid 2>/dev/null
+  echo "$name: jaco-fw exit $fw_rc, pendant exit ${pendant_rc:-none}"
+  grep -E "^(stop|final state|start-ups|operator)" /tmp/out/$name.summary
+  cd /tmp/work
+}
+
+# expect NAME REGEX: jaco-fw's log (transitions) or summary must show it.
+expect() {
+  grep -qE "$2" /tmp/out/$1.fw.log /tmp/out/$1.summary || fail "$1: no line matching '$2'"
+}
+
+# ---- enable -> torque mode -> release -> controlled stop (no re-arm: the run ends)
+cat >/tmp/work/release.txt <<'EOF'
+0.2 enable released
+0   enable enabled
+wait state RUNNING 120
+0.4 enable released
+wait state SAFE 60
+0.1 end
+EOF
+after_pendant=
+run release /tmp/work/release.txt --operator-rearm=false --lcm-url "file:///tmp/out/release.lcm?mode=w"
+[ "$fw_rc" = 0 ] || fail "release: jaco-fw exit $fw_rc"
+[ "$pendant_rc" = 0 ] || fail "release: pendant exit $pendant_rc"
+expect release "RUNNING -> STOPPING \(OP_ENABLE_RELEASED\)"
+expect release "STOPPING -> SAFE \(STOP_DONE\)"
+expect release "^stop +operator"
+
+# ---- the pendant falls silent: heartbeat timeout
+cat >/tmp/work/silent.txt <<'EOF'
+0.2 enable released
+0   enable enabled
+wait state RUNNING 120
+0.4 heartbeat off
+wait state SAFE 60
+0.1 end
+EOF
+run silent /tmp/work/silent.txt --operator-rearm=false
+[ "$fw_rc" = 0 ] || fail "silent: jaco-fw exit $fw_rc"
+expect silent "RUNNING -> STOPPING \(OP_(HEARTBEAT|SAFETY)_TIMEOUT\)"
+
+# ---- one safety frame with a bad CRC, then one with a repeated counter
+for kind in crc counter; do
+  cat >/tmp/work/$kind.txt <<EOF
+0.2 enable released
+0   enable enabled
+wait state RUNNING 120
+0.4 corrupt $kind 1
+wait state SAFE 60
+0.1 end
+EOF
+  run $kind /tmp/work/$kind.txt --operator-rearm=false
+  [ "$fw_rc" = 0 ] || fail "$kind: jaco-fw exit $fw_rc"
+  K=$(echo $kind | tr a-z A-Z)
+  expect $kind "RUNNING -> STOPPING \(OP_$K\)"
+done
+
+# ---- e-stop: stops at once and latches; enable alone does not re-arm; after the
+# e-stop is released only released-then-enabled starts a new start-up.
+cat >/tmp/work/estop.txt <<'EOF'
+0.2 enable released
+0   enable enabled
+wait state RUNNING 120
+0.4 estop pressed
+wait op LATCHED 30
+wait state SAFE 60
+0.2 enable released
+0.2 enable enabled
+0.6 estop released
+wait op DISARMED 30
+0.6 enable released
+wait op ARMED 30
+0.2 enable enabled
+wait state RUNNING 120
+0.4 end
+EOF
+after_pendant='sleep 0.3; kill -INT $fw_pid'
+run estop /tmp/work/estop.txt
+after_pendant=
+[ "$fw_rc" = 0 ] || fail "estop: jaco-fw exit $fw_rc"
+[ "$pendant_rc" = 0 ] || fail "estop: pendant exit $pendant_rc"
+expect estop "RUNNING -> STOPPING \(OP_ESTOP\)"
+expect estop "SAFE -> INIT \(OP_REARMED\)"
+expect estop "^start-ups +2"
+n=$(grep -c "SAFE -> INIT (OP_REARMED)" /tmp/out/estop.fw.log)
+[ "$n" = 1 ] || fail "estop: $n re-arms, expected exactly 1"
+
+# ---- bus-off of the controller's CAN controller (an error frame on vcan, as a
+# CAN controller driver reports it)
+cat >/tmp/work/busoff.txt <<'EOF'
+0.2 enable released
+0   enable enabled
+wait state RUNNING 120
+3   end
+EOF
+after_pendant=
+mkdir -p /tmp/work/busoff
+(
+  # Inject once the controller is RUNNING (the pendant prints the state it sees).
+  i=0
+  while ! grep -q "state=RUNNING" /tmp/out/busoff.pendant 2>/dev/null && [ $i -lt 1200 ]; do
+    sleep 0.1; i=$((i + 1))
+  done
+  sleep 0.4
+  cansend vcan0 20000040#0000000000000000
+) &
+inj_pid=$!
+run busoff /tmp/work/busoff.txt --operator-rearm=false
+wait $inj_pid
+[ "$fw_rc" = 0 ] || fail "busoff: jaco-fw exit $fw_rc"
+expect busoff "RUNNING -> STOPPING \(OP_BUS_OFF\)"
+
+# ---- nobody enables: the run ends after the enable timeout, nothing sent to the arm
+cat >/tmp/work/idle.txt <<'EOF'
+0   enable released
+3   end
+EOF
+run idle /tmp/work/idle.txt --operator-enable-timeout-s 1
+[ "$fw_rc" = 1 ] || fail "idle: jaco-fw exit $fw_rc, expected 1"
+expect idle "not enabled within"
+lines=0
+[ -f /tmp/out/idle.hostsim.jsonl ] && lines=$(wc -l </tmp/out/idle.hostsim.jsonl)
+[ "$lines" = 0 ] || fail "idle: hostsim recorded $lines messages, expected none"
+
+echo "operator HIL: rc $rc"
+exit $rc
