@@ -9,7 +9,13 @@
 # on the VM's PATH by base name; FILES and TREES appear at the same absolute
 # path. TIMEOUT (default 300) is ctest's limit; the VM gets 20 s less, so a
 # hang is reported by jaco-vm-run (exit 4) rather than killed by ctest.
-set(JACO_VM_KERNEL_DIR "${CMAKE_SOURCE_DIR}/.cache/vm-kernel" CACHE PATH
+# Default as scripts/vm-kernel.sh's: $JACO_VM_KERNEL_DIR, else the repo's cache.
+if(DEFINED ENV{JACO_VM_KERNEL_DIR} AND NOT "$ENV{JACO_VM_KERNEL_DIR}" STREQUAL "")
+  set(_jaco_vm_kdir "$ENV{JACO_VM_KERNEL_DIR}")
+else()
+  set(_jaco_vm_kdir "${CMAKE_SOURCE_DIR}/.cache/vm-kernel")
+endif()
+set(JACO_VM_KERNEL_DIR "${_jaco_vm_kdir}" CACHE PATH
   "Kernel and CAN modules of the test VM (scripts/vm-kernel.sh DIR)")
 set(JACO_VM_RUN "${CMAKE_SOURCE_DIR}/tests/vm/jaco-vm-run")
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what the project needs on Debian 12, and nothing twice:
 # Debian packages (apt-get, only the missing ones) and a Python venv in .venv
-# (Debian's matplotlib/numpy plus PyPI's lcm, which Debian does not package).
+# (Debian's matplotlib/numpy plus PyPI's lcm and cantools, which Debian does not
+# package), and the kernel of the test VM (scripts/vm-kernel.sh).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 
@@ -19,6 +20,10 @@ PKGS=(
   clang-14 libclang-rt-14-dev llvm-14          # libFuzzer, sanitizers
   gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi qemu-system-arm  # Cortex-M proof
   python3 python3-venv python3-matplotlib python3-numpy   # plotting
+  qemu-system-x86                  # the test VM with a CAN-capable kernel (tests/vm)
+  busybox-static                   # the test VM's userland and its initramfs (cpio)
+  can-utils                        # candump/cansend: the reference for the CAN log format
+  libspnav-dev                     # space mouse input of jaco-pendant
 )
 
 missing=()
@@ -33,13 +38,17 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-# Python: Debian's matplotlib, PyPI's lcm (1.5.x reads logs of Debian's LCM 1.3).
-if [ ! -x "$here/.venv/bin/python" ] || ! "$here/.venv/bin/python" -c 'import lcm, matplotlib' 2>/dev/null; then
+# Python: Debian's matplotlib, PyPI's lcm (1.5.x reads logs of Debian's LCM 1.3)
+# and cantools (the CAN profile's DBC file).
+if [ ! -x "$here/.venv/bin/python" ] || ! "$here/.venv/bin/python" -c 'import lcm, matplotlib, cantools' 2>/dev/null; then
   # Debian's interpreter: its site-packages hold python3-matplotlib (a python3
   # earlier on PATH, e.g. pyenv, would not see them).
   py=/usr/bin/python3
   [ -x "$py" ] || py=python3
   rm -rf "$here/.venv"
   "$py" -m venv --system-site-packages "$here/.venv"
-  "$here/.venv/bin/pip" install -q 'lcm==1.5.*'
+  "$here/.venv/bin/pip" install -q 'lcm==1.5.*' cantools
 fi
+
+# The test VM's kernel (tests/vm): Debian's generic image, its CAN modules.
+"$here/scripts/vm-kernel.sh"

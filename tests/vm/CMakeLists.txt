@@ -8,7 +8,9 @@ add_test(NAME vm_runner_fail COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_jaco_vm_ru
   ${JACO_VM_KERNEL_DIR} ${CMAKE_BINARY_DIR}/vm/runner_fail)
 add_test(NAME vm_runner_hang COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_jaco_vm_run.sh hang ${JACO_VM_RUN}
   ${JACO_VM_KERNEL_DIR} ${CMAKE_BINARY_DIR}/vm/runner_hang)
-set_tests_properties(jaco_vm_run_usage PROPERTIES TIMEOUT 60)
+add_test(NAME jaco_vm_kernel_usage COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_jaco_vm_run.sh kernel-usage
+  ${CMAKE_SOURCE_DIR}/scripts/vm-kernel.sh)
+set_tests_properties(jaco_vm_run_usage jaco_vm_kernel_usage PROPERTIES TIMEOUT 60)
 set_tests_properties(vm_runner_fail vm_runner_hang PROPERTIES TIMEOUT 240 LABELS vm)
 
 # The SocketCAN operator bus: linked statically (the VM has no C library).

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Tests of tests/vm/jaco-vm-run itself.
+# Tests of tests/vm/jaco-vm-run itself (and of scripts/vm-kernel.sh's bad input).
 #   test_jaco_vm_run.sh usage RUNNER               bad input, no VM needed
+#   test_jaco_vm_run.sh kernel-usage VM_KERNEL_SH  scripts/vm-kernel.sh's bad input
 #   test_jaco_vm_run.sh fail RUNNER KDIR OUT       a failing script's rc comes back as 1
 #   test_jaco_vm_run.sh hang RUNNER KDIR OUT       a hanging script ends in 4 at --timeout
 set -uo pipefail
@@ -55,6 +56,14 @@ case $mode in
     expect 2 "not a jaco-vm-run directory" "$run" --kernel-dir "$tmp/k" --out "$tmp/theirs" "$tmp/s.sh"
     [ -f "$tmp/theirs/keep.txt" ] || { echo "FAIL: a foreign --out was emptied"; fails=$((fails + 1)); }
     ;;
+  kernel-usage)
+    # scripts/vm-kernel.sh's bad input (no download: every case stops before it).
+    expect 0 "" "$run" --help
+    expect 2 "unknown option" "$run" --bogus
+    expect 2 "one DIR at most" "$run" "$tmp/a" "$tmp/b"
+    : >"$tmp/afile"
+    expect 2 "cannot create or write" "$run" "$tmp/afile/k"
+    ;;
   fail)
     kdir=${3:?kernel dir} out=${4:?out}
     printf 'echo about to fail\necho partial >/tmp/out/partial.txt\nexit 7\n' >"$tmp/s.sh"
@@ -65,7 +74,7 @@ case $mode in
   hang)
     kdir=${3:?kernel dir} out=${4:?out}
     printf 'echo hanging now\nwhile :; do sleep 1; done\n' >"$tmp/s.sh"
-    expect 4 "timed out" "$run" --kernel-dir "$kdir" --out "$out" --timeout 40 "$tmp/s.sh"
+    expect 4 "timed out" "$run" --kernel-dir "$kdir" --out "$out" --timeout 25 "$tmp/s.sh"
     grep -q '^hanging now$' "$out/console.log" || { echo "FAIL: the script did not start before the timeout"; fails=$((fails + 1)); }
     ;;
   *) echo "unknown mode $mode"; exit 2 ;;

@@ -1,7 +1,15 @@
 /* The operator bus on Linux (jaco/port/opbus.h): a raw SocketCAN socket, one
- * SCHED_OTHER thread that reads it into a receive ring and drains a send ring
- * into it, and the candump -l log written by that thread. The cycle thread only
- * copies frames through the SPSC rings (port_ring.c). */
+ * SCHED_OTHER thread ("jaco-fw-can") that reads it into a receive ring and
+ * drains a send ring into it, and the candump -l log written by that thread.
+ * The cycle thread only copies frames through the SPSC rings (port_ring.c).
+ *
+ * Policies the contract leaves to the port:
+ * - a full receive ring keeps the oldest frames: the new one is dropped and
+ *   counted (rx_dropped; rx_frames counts every frame read, dropped or not).
+ *   The SPSC ring cannot drop its oldest without the consumer; 256 frames are
+ *   fifteen 2 ms cycles of a saturated bus, so a full ring means a stalled cycle.
+ * - a frame the bus refuses is counted (tx_errors) and not retried.
+ * - error frames go to the log (as candump -e logs them), not to the ring. */
 #define _GNU_SOURCE
 #include "jaco/port/opbus.h"
 
@@ -103,6 +111,10 @@ static void log_frame(struct port_opbus *b, const struct can_frame *cf)
   }
   static const char hex[] = "0123456789ABCDEF";
   size_t len = cf->len <= CAN_MAX_DLEN ? cf->len : CAN_MAX_DLEN;
+  if (cf->can_id & CAN_RTR_FLAG) {
+    len = 0;   /* candump's "ID#R": a remote frame carries no data */
+    text[n++] = 'R';
+  }
   for (size_t i = 0; i < len; i++) {
     text[(size_t)n + 2u * i] = hex[cf->data[i] >> 4];
     text[(size_t)n + 2u * i + 1u] = hex[cf->data[i] & 0xFu];
