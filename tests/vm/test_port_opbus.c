@@ -226,6 +226,11 @@ static void test_send(port_opbus *b, int peer)
   CHECK(cf.data[0] == 0xA && cf.data[1] == 0xB && cf.data[2] == 0xC);
   CHECK(peer_recv(peer, &cf, 2000));
   CHECK_EQ_U(cf.can_id, 0x181);
+  /* The peer can read a frame before the port's thread counts its write. */
+  int64_t end = port_clock_now_ns() + 2000000000LL;
+  while (port_opbus_counters_get(b).tx_frames - c0.tx_frames < 2 && port_clock_now_ns() < end) {
+    sleep_ms(2);
+  }
   sleep_ms(50);
   port_can_frame back[2];
   CHECK_EQ_U(port_opbus_receive(b, back, 2), 0);
@@ -400,6 +405,11 @@ static void test_interface_down(void)
   CHECK(port_opbus_send(b, &f));
   struct can_frame cf;
   CHECK(peer >= 0 && peer_recv(peer, &cf, 2000) && cf.can_id == 0x281 && cf.data[0] == 9);
+  /* The peer can read the frame before the port's thread counts its write. */
+  end = port_clock_now_ns() + 2000000000LL;
+  while (port_opbus_counters_get(b).tx_frames < 1 && port_clock_now_ns() < end) {
+    sleep_ms(2);
+  }
   CHECK_EQ_U(port_opbus_counters_get(b).tx_frames, 1);
   if (peer >= 0) {
     close(peer);
