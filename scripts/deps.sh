@@ -17,13 +17,13 @@ PKGS=(
   libosmesa6-dev libglu1-mesa-dev libpng-dev   # headless rendering
   libinih-dev                      # configuration files
   nlohmann-json3-dev               # JSON lines of the jaco-model tool
+  libspnav-dev                     # jaco-pendant --spacemouse (spacenavd client)
   clang-14 libclang-rt-14-dev llvm-14          # libFuzzer, sanitizers
   gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi qemu-system-arm  # Cortex-M proof
   python3 python3-venv python3-matplotlib python3-numpy   # plotting
   qemu-system-x86                  # the test VM with a CAN-capable kernel (tests/vm)
   busybox-static                   # the test VM's userland and its initramfs (cpio)
   can-utils                        # candump/cansend: the reference for the CAN log format
-  libspnav-dev                     # space mouse input of jaco-pendant
 )
 
 missing=()
