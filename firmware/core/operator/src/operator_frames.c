@@ -98,18 +98,24 @@ static int16_t scaled(double x, double unit)
   return (int16_t)(v >= 0.0 ? v + 0.5 : v - 0.5);
 }
 
-static double wrap_deg(double q_rad)
+/* A joint position in 0.01 deg wrapped to [-18000, 18000); INT16_MIN if not finite or
+ * too large to carry an angle (beyond 2^52 turns a double has no fraction of a turn
+ * left, and the turn count would overflow the integer conversion below). */
+static int16_t centideg(double q_rad)
 {
   double d = q_rad * (180.0 / JC_PI);
-  if (!jcu_is_finite(d)) return d;
+  if (!jcu_is_finite(d)) return INT16_MIN;
   /* Positions of a continuous joint can be any number of turns; the frame carries the
    * angle. fmod without libm: the turn count fits a double exactly. */
   double turns = d / 360.0;
+  if (turns > 4503599627370496.0 || turns < -4503599627370496.0) return INT16_MIN;
   double k = (double)(int64_t)turns;
   d -= 360.0 * k;
   if (d >= 180.0) d -= 360.0;
   if (d < -180.0) d += 360.0;
-  return d;
+  int16_t c = scaled(d, 0.01);
+  /* 179.996 deg rounds up to +180.00, which is -180.00 on the circle. */
+  return c >= 18000 ? (int16_t)(c - 36000) : c;
 }
 
 void jc_op_encode_joints(jc_can_frame out[3], uint8_t node, const double q_rad[6], const double tau_Nm[6])
@@ -117,9 +123,9 @@ void jc_op_encode_joints(jc_can_frame out[3], uint8_t node, const double q_rad[6
   clear(&out[0], JC_OP_ID_PDO2 + node, 8u);
   clear(&out[1], JC_OP_ID_PDO3 + node, 8u);
   clear(&out[2], JC_OP_ID_PDO4 + node, 8u);
-  for (int j = 0; j < 4; j++) put_i16(out[0].data + 2 * j, scaled(wrap_deg(q_rad[j]), 0.01));
-  put_i16(out[1].data + 0, scaled(wrap_deg(q_rad[4]), 0.01));
-  put_i16(out[1].data + 2, scaled(wrap_deg(q_rad[5]), 0.01));
+  for (int j = 0; j < 4; j++) put_i16(out[0].data + 2 * j, centideg(q_rad[j]));
+  put_i16(out[1].data + 0, centideg(q_rad[4]));
+  put_i16(out[1].data + 2, centideg(q_rad[5]));
   put_i16(out[1].data + 4, scaled(tau_Nm[0], 0.01));
   put_i16(out[1].data + 6, scaled(tau_Nm[1], 0.01));
   for (int j = 0; j < 4; j++) put_i16(out[2].data + 2 * j, scaled(tau_Nm[2 + j], 0.01));
@@ -128,11 +134,13 @@ void jc_op_encode_joints(jc_can_frame out[3], uint8_t node, const double q_rad[6
 /* CiA 301 emergency error codes: 0x8130 life guard / heartbeat error, 0x8140 recovered
  * from bus-off (the bus-off itself cannot be sent), 0x8200 protocol error (counter, CRC,
  * frame), 0x8100 communication; the operator's own actions have no standard code and use
- * the device-specific range 0xFF00 + reason. Faults of the arm: 0x1000 generic. */
+ * the device-specific range 0xFF00 + reason. Faults of the arm: 0x1000 generic. A re-arm
+ * is no error: it sends CANopen's "error reset" (0x0000), like NONE. */
 uint16_t jc_op_emcy_code(jc_reason reason)
 {
   switch (reason) {
-    case JC_REASON_NONE: return 0x0000u;
+    case JC_REASON_NONE:
+    case JC_REASON_OP_REARMED: return 0x0000u;
     case JC_REASON_OP_HEARTBEAT_TIMEOUT:
     case JC_REASON_OP_SAFETY_TIMEOUT: return 0x8130u;
     case JC_REASON_OP_BUS_OFF: return 0x8140u;

@@ -74,23 +74,28 @@ static void withdraw(jc_operator *op, jc_op_state to, jc_reason why)
 }
 
 /* Errors of a frame's integrity: the pendant must be re-armed (DISARMED, not WAIT:
- * it is alive, its frames are not to be trusted until released-then-enabled again). */
+ * it is alive, its frames are not to be trusted until released-then-enabled again).
+ * A machine in WAIT stays there: a bad frame does not make a pendant alive. */
 static void frame_error(jc_operator *op, jc_reason why)
 {
   if (why == JC_REASON_OP_CRC) op->counters.crc_errors++;
   else if (why == JC_REASON_OP_COUNTER) op->counters.counter_errors++;
   else op->counters.frame_errors++;
-  withdraw(op, JC_OP_STATE_DISARMED, why);
+  withdraw(op, op->state == JC_OP_STATE_WAIT ? JC_OP_STATE_WAIT : JC_OP_STATE_DISARMED, why);
 }
 
 /* False (and the error handled) if the frame's CRC or counter is bad. */
 static bool check_sealed(jc_operator *op, const jc_can_frame *f, int k)
 {
+  /* A frame whose length or CRC is bad has no counter to trust, and it took one of
+   * the pendant's: the next good frame starts the count again (one error per fault). */
   if (f->len != 8u) {
+    op->have_counter[k] = false;
     frame_error(op, JC_REASON_OP_FRAME);
     return false;
   }
   if (jc_op_crc8(f->id, f->data, 7u) != f->data[7]) {
+    op->have_counter[k] = false;
     frame_error(op, JC_REASON_OP_CRC);
     return false;
   }
@@ -131,8 +136,13 @@ static void handle_safety(jc_operator *op, const jc_can_frame *f, int64_t t_ns)
     withdraw(op, JC_OP_STATE_LATCHED, JC_REASON_OP_ESTOP);
     return;
   }
+  if (!pendant_alive(op)) {
+    /* An e-stop read released unlatches, but a pendant without a heartbeat (or
+     * on a bus that is off) is not alive yet: WAIT, never DISARMED. */
+    if (op->state == JC_OP_STATE_LATCHED) op->state = JC_OP_STATE_WAIT;
+    return;
+  }
   if (op->state == JC_OP_STATE_LATCHED) op->state = JC_OP_STATE_DISARMED;
-  if (!pendant_alive(op)) return;
   switch (op->state) {
     case JC_OP_STATE_WAIT:
     case JC_OP_STATE_DISARMED:
@@ -140,7 +150,10 @@ static void handle_safety(jc_operator *op, const jc_can_frame *f, int64_t t_ns)
       op->state = sw == JC_OP_SWITCH_RELEASED ? JC_OP_STATE_ARMED : JC_OP_STATE_DISARMED;
       break;
     case JC_OP_STATE_ARMED:
+      /* Pressed through to panic from released: the way back from position 3 to 2
+       * must not enable (IEC 60947-5-8), so released has to be seen again. */
       if (sw == JC_OP_SWITCH_ENABLED) op->state = JC_OP_STATE_ENABLED;
+      else if (sw == JC_OP_SWITCH_PANIC) op->state = JC_OP_STATE_DISARMED;
       break;
     case JC_OP_STATE_ENABLED:
       if (sw == JC_OP_SWITCH_RELEASED) withdraw(op, JC_OP_STATE_ARMED, JC_REASON_OP_ENABLE_RELEASED);
@@ -171,6 +184,12 @@ static void handle_axes(jc_operator *op, const jc_can_frame *f, int64_t t_ns, bo
 void jc_op_frame(jc_operator *op, const jc_can_frame *f, int64_t t_ns)
 {
   op->counters.frames++;
+  /* A controller that is bus-off receives nothing: frames handed in now were read
+   * before it, and the pendant must be heard again after the recovery. */
+  if (op->bus == JC_OP_BUS_OFF) {
+    op->counters.ignored++;
+    return;
+  }
   const uint32_t p = op->cfg.pendant_node;
   if (f->id == JC_OP_ID_HEARTBEAT + p) {
     if (f->len != 1u) {
@@ -221,6 +240,9 @@ void jc_op_update(jc_operator *op, int64_t now_ns)
   if (op->have_safety && now_ns - op->safety_t_ns > op->cfg.safety_timeout_ns) {
     op->have_safety = false;
     op->counters.timeouts++;
+    /* The pendant went on counting while its frames were lost: take its next
+     * counter as the new start (the re-arm is what guards the restart). */
+    op->have_counter[K_SAFETY] = false;
     withdraw(op, JC_OP_STATE_WAIT, JC_REASON_OP_SAFETY_TIMEOUT);
   }
 }
