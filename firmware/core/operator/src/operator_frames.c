@@ -10,7 +10,7 @@ static uint8_t crc8_step(uint8_t crc, uint8_t byte)
 {
   crc = (uint8_t)(crc ^ byte);
   for (int b = 0; b < 8; b++) {
-    crc = (crc & 0x80u) ? (uint8_t)((uint8_t)(crc << 1) ^ 0x1Du) : (uint8_t)(crc << 1);
+    crc = (uint8_t)((crc & 0x80u) ? ((unsigned)crc << 1) ^ 0x1Du : ((unsigned)crc << 1));
   }
   return crc;
 }
