@@ -108,14 +108,15 @@ typedef struct jc_op_ctrl_status {
 void jc_op_encode_ctrl_status(jc_can_frame *f, uint8_t node, const jc_op_ctrl_status *s, uint8_t counter);
 
 /* Joint positions (0.01 deg, wrapped to [-180, 180)) and torques (0.01 Nm, saturated
- * to int16) in three frames: PDO2 q1..q4, PDO3 q5 q6 tau1 tau2, PDO4 tau3..tau6 (no
- * counter or CRC: information, not a safety signal). NaN is sent as INT16_MIN. */
+ * to +-32767) in three frames: PDO2 q1..q4, PDO3 q5 q6 tau1 tau2, PDO4 tau3..tau6 (no
+ * counter or CRC: information, not a safety signal). A value that is not finite (or a
+ * position beyond 2^52 turns) is sent as INT16_MIN. */
 void jc_op_encode_joints(jc_can_frame out[3], uint8_t node, const double q_rad[6], const double tau_Nm[6]);
 
 /* Emergency (0x080 + node): bytes 0-1 CANopen error code (jc_op_emcy_code), byte 2
  * the error register (bit 0 generic, bit 4 communication), byte 3 the reason (low
  * byte), byte 4 the joint (1..6, 0 none), byte 5 jc_state, counter, CRC. reason NONE
- * gives error code 0x0000, CANopen's "error reset" (sent on re-arm). */
+ * (and OP_REARMED) gives error code 0x0000, CANopen's "error reset" (sent on re-arm). */
 void jc_op_encode_emcy(jc_can_frame *f, uint8_t node, jc_reason reason, uint8_t joint_1based,
                        uint8_t state, uint8_t counter);
 uint16_t jc_op_emcy_code(jc_reason reason);
@@ -169,7 +170,7 @@ typedef struct jc_op_input {
 /* Counters (cumulative). */
 typedef struct jc_op_counters {
   uint32_t frames;          /* frames handed in */
-  uint32_t ignored;         /* not the pendant's, or not a profile id */
+  uint32_t ignored;         /* not the pendant's, not a profile id, or handed in while bus-off */
   uint32_t crc_errors;
   uint32_t counter_errors;
   uint32_t frame_errors;    /* wrong length, invalid value */
@@ -206,7 +207,8 @@ void jc_op_init(jc_operator *op, const jc_op_cfg *cfg);
 void jc_op_frame(jc_operator *op, const jc_can_frame *f, int64_t t_ns);
 
 /* The controller's CAN state changed (the port's error frames). BUS_OFF withdraws the
- * permit (OP_BUS_OFF) and waits for ACTIVE and a live pendant again. */
+ * permit (OP_BUS_OFF); frames handed in while it lasts are ignored, and once the state
+ * is anything but BUS_OFF the pendant must be heard alive again. */
 void jc_op_bus(jc_operator *op, jc_op_bus_state s, int64_t t_ns);
 
 /* Once per cycle after the frames: the timeouts at now_ns. */
