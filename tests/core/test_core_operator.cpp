@@ -618,6 +618,7 @@ TEST_F(OperatorFsm, CrcErrorStopsAndTheFrameIsNotUsed) {
   EXPECT_FALSE(op.estop);  // a corrupted frame's e-stop bit is not read
   EXPECT_EQ(op.counters.crc_errors, 1u);
   expect_rearm_needs_release();
+  EXPECT_EQ(op.counters.counter_errors, 0u);  // one error per fault
 }
 
 TEST_F(OperatorFsm, CrcCoversEveryByte) {
@@ -676,6 +677,9 @@ TEST_F(OperatorFsm, WrongLength) {
   deliver(f);
   expect_stop(JC_REASON_OP_FRAME, JC_OP_STATE_DISARMED);
   EXPECT_EQ(op.counters.frame_errors, 4u);
+  // Each bad frame took a counter value: the next good one restarts the count.
+  expect_rearm_needs_release();
+  EXPECT_EQ(op.counters.counter_errors, 0u);
 }
 
 TEST_F(OperatorFsm, BadFrameInWaitStaysWait) {
