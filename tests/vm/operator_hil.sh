@@ -15,7 +15,7 @@ fail() { echo "FAIL: $*"; rc=1; }
 
 FW="--config $HOSTSIM_INI --clock lockstep --controller ct_joint_pd --trajectory sinusoid --rt-priority 0
     --allow-non-rt --operator-can-interface vcan0 --operator-heartbeat-timeout-ms 200
-    --operator-safety-timeout-ms 200"
+    --operator-safety-timeout-ms 200 --operator-enable-timeout-s 60"
 
 # run NAME PENDANT_SCRIPT [jaco-fw options...]: one jaco-fw run against a fresh
 # hostsim, the pendant in the foreground; sets fw_rc, pendant_rc.
@@ -37,6 +37,8 @@ run() {
   if [ -n "$script" ]; then
     jaco-pendant --interface vcan0 --script "$script" >/tmp/out/$name.pendant 2>&1
     pendant_rc=$?
+    # A pendant that gave up (a wait timed out) leaves jaco-fw waiting for it.
+    [ "$pendant_rc" = 0 ] || { sleep 0.5; kill -INT $fw_pid 2>/dev/null; }
   fi
   [ -n "$after_pendant" ] && eval "$after_pendant"
   wait $fw_pid
@@ -46,6 +48,7 @@ run() {
   kill $cd_pid
   wait $cd_pid 2>/dev/null
   echo "$name: jaco-fw exit $fw_rc, pendant exit ${pendant_rc:-none}"
+  [ "$pendant_rc" = 0 ] || tail -5 /tmp/out/$name.pendant
   grep -E "^(stop|final state|start-ups|operator)" /tmp/out/$name.summary
   cd /tmp/work
 }
@@ -59,9 +62,9 @@ expect() {
 cat >/tmp/work/release.txt <<'EOF'
 0.2 enable released
 0   enable enabled
-wait state RUNNING 120
+0   wait state RUNNING 60
 0.4 enable released
-wait state SAFE 60
+0   wait state SAFE 60
 0.1 end
 EOF
 after_pendant=
@@ -76,9 +79,9 @@ expect release "^stop +operator"
 cat >/tmp/work/silent.txt <<'EOF'
 0.2 enable released
 0   enable enabled
-wait state RUNNING 120
+0   wait state RUNNING 60
 0.4 heartbeat off
-wait state SAFE 60
+0   wait state SAFE 60
 0.1 end
 EOF
 run silent /tmp/work/silent.txt --operator-rearm=false
@@ -90,9 +93,9 @@ for kind in crc counter; do
   cat >/tmp/work/$kind.txt <<EOF
 0.2 enable released
 0   enable enabled
-wait state RUNNING 120
+0   wait state RUNNING 60
 0.4 corrupt $kind 1
-wait state SAFE 60
+0   wait state SAFE 60
 0.1 end
 EOF
   run $kind /tmp/work/$kind.txt --operator-rearm=false
@@ -106,18 +109,18 @@ done
 cat >/tmp/work/estop.txt <<'EOF'
 0.2 enable released
 0   enable enabled
-wait state RUNNING 120
+0   wait state RUNNING 60
 0.4 estop pressed
-wait op LATCHED 30
-wait state SAFE 60
+0   wait op LATCHED 30
+0   wait state SAFE 60
 0.2 enable released
 0.2 enable enabled
 0.6 estop released
-wait op DISARMED 30
+0   wait op DISARMED 30
 0.6 enable released
-wait op ARMED 30
+0   wait op ARMED 30
 0.2 enable enabled
-wait state RUNNING 120
+0   wait state RUNNING 60
 0.4 end
 EOF
 after_pendant='sleep 0.3; kill -INT $fw_pid'
@@ -136,7 +139,7 @@ n=$(grep -c "SAFE -> INIT (OP_REARMED)" /tmp/out/estop.fw.log)
 cat >/tmp/work/busoff.txt <<'EOF'
 0.2 enable released
 0   enable enabled
-wait state RUNNING 120
+0   wait state RUNNING 60
 3   end
 EOF
 after_pendant=

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "jaco/port/clock.h"
+#include "jaco/port/status.h"
 #include "jaco/port/stop.h"
 
 /* Frames taken out of the port's ring per step: the pendant sends 4 frames per 10 ms,
@@ -224,6 +225,11 @@ bool fw_operator_wait(fw_operator *o, jc_runtime *rt, bool first, bool *timed_ou
 {
   *timed_out = false;
   if (!first && !o->rearm) return false;
+  if (!first) {
+    /* Between the cycles: the cycle thread may print here. */
+    port_status_print("jaco-fw: operator stop (%s) done: waiting for %s\n", jc_reason_name(o->op.reason),
+                      o->require_enable ? "release, then enable" : "the e-stop released");
+  }
   const int64_t t0 = port_clock_now_ns();
   int64_t slot = t0;
   for (;;) {

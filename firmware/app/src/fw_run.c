@@ -250,7 +250,11 @@ void fw_run_all(fw_run *r, const fw_run_platform *p)
         jc_runtime_request_stop(r->rt);
         r->stop_cause = "signal";
       }
-      /* Before the first start-up the request releases at once (nothing was sent). */
+      /* Before the first start-up the request releases at once (nothing was sent). The
+       * operator's frames once more: the emergency and status of that end. */
+      if (p->op_step) {
+        (void)p->op_step(p->ctx, r->rt, port_clock_now_ns());
+      }
       push_events(r);
       after_step(p);
       r->stop_requested = true;
@@ -266,13 +270,14 @@ void fw_run_all(fw_run *r, const fw_run_platform *p)
     }
     fw_run_startup(r, p);
     fw_run_cycles(r, p);
+    /* The end of this start-up's stop on the operator bus too (SAFE or FAULT, its
+     * emergency): the last step's frames went out before its transition. */
+    (void)p->op_step(p->ctx, r->rt, port_clock_now_ns());
     const bool operator_stop = r->stop_requested && strcmp(r->stop_cause, "operator") == 0;
     if (!operator_stop || r->stop_incomplete || jc_runtime_state(r->rt) != JC_STATE_SAFE ||
         jc_runtime_fault(r->rt) != JC_REASON_NONE || port_stop_requested()) {
       return;
     }
-    port_status_print("jaco-fw: operator stop (%s) done, SAFE: waiting for release, then enable\n",
-                      jc_reason_name(r->op_stop_reason));
   }
 }
 
