@@ -4,6 +4,11 @@
  * steps (and wraps), lengths, mean period and the longest gap. The tests
  * compare these numbers; the checker itself judges nothing.
  * usage: pendant_check NODE [LOG] (stdin without LOG)
+ * It also writes the controller's frames for cansend, made by the core's encoders,
+ * so a test can play the controller's side:
+ *   pendant_check status NODE STATE OP_STATE OP_REASON FLAGS COUNTER  -> "181#0400..."
+ *   pendant_check emcy NODE REASON STATE COUNTER                      -> "081#0082..."
+ * (numbers decimal or 0x..).
  * Output lines: "id 190 frames 812 bad_crc 0 bad_counter 0 bad_len 0 wraps 3
  *                mean_ms 10.01 max_gap_ms 11.20" (one line, per id seen). */
 #include <stdio.h>
@@ -27,8 +32,29 @@ static int hexval(char c)
   return -1;
 }
 
+static void print_cansend(const jc_can_frame *f)
+{
+  printf("%03X#", (unsigned)f->id);
+  for (unsigned i = 0; i < f->len; i++) printf("%02X", f->data[i]);
+  printf("\n");
+}
+
+static uint8_t num(const char *s) { return (uint8_t)strtoul(s, NULL, 0); }
+
 int main(int argc, char **argv)
 {
+  jc_can_frame out;
+  if (argc == 8 && strcmp(argv[1], "status") == 0) {
+    jc_op_ctrl_status st = {num(argv[3]), 0, num(argv[4]), num(argv[5]), num(argv[6]), 0};
+    jc_op_encode_ctrl_status(&out, num(argv[2]), &st, num(argv[7]));
+    print_cansend(&out);
+    return 0;
+  }
+  if (argc == 6 && strcmp(argv[1], "emcy") == 0) {
+    jc_op_encode_emcy(&out, num(argv[2]), (jc_reason)num(argv[3]), 0, num(argv[4]), num(argv[5]));
+    print_cansend(&out);
+    return 0;
+  }
   if (argc < 2 || argc > 3) {
     fprintf(stderr, "usage: pendant_check NODE [LOG]\n");
     return 2;

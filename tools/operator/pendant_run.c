@@ -114,7 +114,7 @@ typedef struct run {
   bool done;
   int rc;
   /* reaction of the controller's status to the last action */
-  bool react_pending, react_have_before;
+  bool react_pending;
   jc_op_ctrl_status react_before;
   int64_t react_t;
   char react_what[96];
@@ -155,8 +155,8 @@ static void did(run *r, int64_t t, const char *what)
 {
   react_none(r, t);
   say(r, t, "sent %s", what);
-  r->react_pending = true;
-  r->react_have_before = r->have_status;
+  /* A reaction needs a status to change from: the first status ever heard is no reaction. */
+  r->react_pending = r->have_status;
   r->react_before = r->status;
   r->react_t = t;
   snprintf(r->react_what, sizeof r->react_what, "%s", what);
@@ -237,7 +237,7 @@ static void on_frame(run *r, const jc_can_frame *f, int64_t t)
         pd_status_text(&m.status, text, sizeof text);
         say(r, t, "controller %s", text);
       }
-      if (r->react_pending && (!r->react_have_before || !status_same(&r->react_before, &m.status))) {
+      if (r->react_pending && !status_same(&r->react_before, &m.status)) {
         if (!r->o->quiet) {
           printf("t=%.3f reaction %s: %.1f ms\n", rel_s(r, t), r->react_what, (double)(t - r->react_t) * 1e-6);
         }
