@@ -43,3 +43,10 @@ if(TARGET jaco-pendant AND TARGET pendant_check)
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_pendant_cli.py --bin ${CMAKE_BINARY_DIR}/bin)
   set_tests_properties(pendant_cli PROPERTIES TIMEOUT 120 LABELS "tools;operator")
 endif()
+# jaco-pendant in the VM (tests/vm/pendant_vm.sh): on vcan0 beside candump, with cansend playing
+# the controller (cmake/JacoVm.cmake; a missing qemu, kernel or can-utils fails the test).
+include(JacoVm OPTIONAL RESULT_VARIABLE JACO_VM_MODULE)
+if(JACO_VM_MODULE AND TARGET jaco-pendant AND TARGET pendant_check)
+  jaco_vm_test(NAME pendant SCRIPT ${CMAKE_SOURCE_DIR}/tests/vm/pendant_vm.sh
+    EXES jaco-pendant pendant_check /usr/bin/candump /usr/bin/cansend TIMEOUT 240)
+endif()

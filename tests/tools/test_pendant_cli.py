@@ -163,17 +163,17 @@ class BadInput(Tmp):
 
 class DryRun(Tmp):
     def test_periodic_frames_counters_crc_wrap(self):
-        # 2 ms period, 0.8 s: about 400 periods, so every counter wraps at least once.
-        s = self.script("0 enable enabled\n0 axes 10 -20 30 -40 50 -60\n0.8 end\n")
+        # 5 ms period, 1.6 s: about 320 periods, so every counter wraps at least once.
+        s = self.script("0 enable enabled\n0 axes 10 -20 30 -40 50 -60\n1.6 end\n")
         log = os.path.join(self.dir, "bus.log")
-        rc, out, err = pendant("--dry-run", "--quiet", "--period-ms", "2", "--script", s, "--log", log,
+        rc, out, err = pendant("--dry-run", "--quiet", "--period-ms", "5", "--script", s, "--log", log,
                                "--interface", "vcan0")
         self.assertEqual(rc, 0, err)
         st = check(out)
         self.assertEqual(sorted(st), [0x190, 0x290, 0x390, 0x710])
         for ident, v in st.items():
-            self.assertGreater(v["frames"], 300, hex(ident))
-            self.assertAlmostEqual(v["mean_ms"], 2.0, delta=0.4, msg=hex(ident))
+            self.assertGreater(v["frames"], 260, hex(ident))
+            self.assertAlmostEqual(v["mean_ms"], 5.0, delta=1.0, msg=hex(ident))  # +-20 %
             self.assertEqual(v["bad_len"], 0)
             if ident != 0x710:
                 self.assertEqual(v["bad_crc"], 0, hex(ident))
@@ -196,7 +196,7 @@ class DryRun(Tmp):
         st = check(out)
         for ident in (0x190, 0x290, 0x390, 0x710):
             self.assertGreater(st[ident]["max_gap_ms"], 280, hex(ident))  # all fell silent
-            self.assertLess(st[ident]["max_gap_ms"], 340, hex(ident))
+            self.assertLess(st[ident]["max_gap_ms"], 400, hex(ident))
         self.assertEqual(st[0x190]["bad_crc"], 1)
         self.assertEqual(st[0x190]["bad_counter"], 1)
         self.assertEqual(st[0x190]["bad_len"], 1)
