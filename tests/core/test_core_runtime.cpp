@@ -1495,3 +1495,112 @@ TEST(CoreRuntime, SingleIdenticalRepeatBelowTheLimitIsAccepted) {
     EXPECT_EQ(c->missing, limit == 1u ? 1u : 0u) << limit;
   }
 }
+
+// The operator bus's stop: the transition carries the operator's reason, the stop is the
+// same controlled stop, and the first request's reason is kept.
+TEST(CoreRuntime, RequestStopForLogsTheOperatorsReason) {
+  Harness h;
+  h.arm.physics = true;
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  ASSERT_EQ(h.startup(), JC_STEP_READY);
+  h.cycles(20);
+  jc_runtime_request_stop_for(h.rt.get(), JC_REASON_OP_ESTOP);
+  jc_runtime_request_stop_for(h.rt.get(), JC_REASON_OP_ENABLE_RELEASED);
+  jc_runtime_request_stop(h.rt.get());
+  ASSERT_TRUE(h.finish());
+  EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_SAFE);
+  EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_NONE);
+  const jc_supervisor* sv = jc_runtime_supervisor(h.rt.get());
+  int found = 0;
+  for (uint32_t i = 0; i < sv->n_transitions; ++i) {
+    jc_transition t;
+    ASSERT_TRUE(jc_supervisor_transition(sv, i, &t));
+    if (t.from == JC_STATE_RUNNING) {
+      EXPECT_EQ(t.to, JC_STATE_STOPPING);
+      EXPECT_EQ(t.reason, JC_REASON_OP_ESTOP);
+      found++;
+    }
+    EXPECT_NE(t.reason, JC_REASON_STOP_REQUEST) << i;
+  }
+  EXPECT_EQ(found, 1);
+  for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(h.arm.mode[j], 0) << j;
+}
+
+// Before torque mode an operator stop releases at once, with its reason.
+TEST(CoreRuntime, RequestStopForBeforeTorqueModeReleasesWithTheReason) {
+  Harness h;
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  jc_runtime_request_stop_for(h.rt.get(), JC_REASON_OP_NOT_ENABLED);
+  EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_SAFE);
+  jc_transition t;
+  ASSERT_TRUE(jc_supervisor_transition(jc_runtime_supervisor(h.rt.get()), 0, &t));
+  EXPECT_EQ(t.reason, JC_REASON_OP_NOT_ENABLED);
+  EXPECT_TRUE(h.arm.received.empty()) << "nothing may be sent";
+}
+
+// Re-arm after an operator stop: a whole new start-up into torque mode, the cycle count and
+// the flight recorder carried on; refused anywhere but SAFE without a fault.
+TEST(CoreRuntime, RearmAfterAStopStartsAgainAndKeepsTheRecord) {
+  Harness h;
+  h.arm.physics = true;
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  EXPECT_EQ(jc_runtime_rearm(h.rt.get()), JC_RT_ERR_STATE) << "INIT";
+  ASSERT_EQ(h.startup(), JC_STEP_READY);
+  EXPECT_EQ(jc_runtime_rearm(h.rt.get()), JC_RT_ERR_STATE) << "RUNNING";
+  h.cycles(30);
+  jc_runtime_request_stop_for(h.rt.get(), JC_REASON_OP_ENABLE_RELEASED);
+  ASSERT_TRUE(h.finish());
+  ASSERT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_SAFE);
+  const uint64_t cycle_before = jc_runtime_last_record(h.rt.get())->cycle;
+  const uint64_t pushed_before = jc_runtime_recorder(h.rt.get())->n_pushed;
+  auto discoveries = [&h] {
+    return std::count_if(h.arm.received.begin(), h.arm.received.end(),
+                         [](const rs_msg_t& m) { return m.cmd == RS_CMD_GET_ACTUALPOSITION; });
+  };
+  const auto discoveries_before = discoveries();
+  const int torque_requests_before = h.arm.torque_requests[0];
+  jc_runtime_set_operator(h.rt.get(), 4u, 0x01u, 0u);
+  ASSERT_EQ(jc_runtime_rearm(h.rt.get()), JC_RT_OK);
+  EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_INIT);
+  EXPECT_EQ(jc_runtime_rearm(h.rt.get()), JC_RT_ERR_STATE) << "twice";
+  ASSERT_EQ(h.startup(), JC_STEP_READY) << jc_reason_name(jc_runtime_fault(h.rt.get()));
+  EXPECT_GT(discoveries(), discoveries_before) << "the new start-up discovers again";
+  EXPECT_GT(h.arm.torque_requests[0], torque_requests_before) << "and switches to torque mode again";
+  const jc_cycle_record* last = jc_runtime_last_record(h.rt.get());
+  EXPECT_GT(last->cycle, cycle_before);
+  EXPECT_EQ(last->op_state, 4u);
+  EXPECT_EQ(last->op_flags, 0x01u);
+  EXPECT_GT(jc_runtime_recorder(h.rt.get())->n_pushed, pushed_before);
+  for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(h.arm.mode[j], 1) << "torque mode again, joint " << j;
+  h.cycles(30);
+  EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_RUNNING);
+  // The log: ... STOPPING -> SAFE, SAFE -> INIT (OP_REARMED), INIT -> DISCOVERY ...
+  const jc_supervisor* sv = jc_runtime_supervisor(h.rt.get());
+  int rearms = 0;
+  for (uint32_t i = 0; i < sv->n_transitions; ++i) {
+    jc_transition t;
+    if (jc_supervisor_transition(sv, i, &t) && t.reason == JC_REASON_OP_REARMED) {
+      EXPECT_EQ(t.from, JC_STATE_SAFE);
+      EXPECT_EQ(t.to, JC_STATE_INIT);
+      rearms++;
+    }
+  }
+  EXPECT_EQ(rearms, 1);
+  jc_runtime_request_stop(h.rt.get());
+  ASSERT_TRUE(h.finish());
+  EXPECT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_SAFE);
+}
+
+TEST(CoreRuntime, RearmIsRefusedAfterAFault) {
+  Harness h;
+  h.arm.physics = true;
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  ASSERT_EQ(h.startup(), JC_STEP_READY);
+  h.expect(fake::kMissing);
+  h.arm.silent_joint = 2;  // COMM_LOSS
+  h.arm.silent_from = h.arm.batches + 2;
+  ASSERT_TRUE(h.finish());
+  ASSERT_NE(jc_runtime_fault(h.rt.get()), JC_REASON_NONE);
+  EXPECT_EQ(jc_runtime_rearm(h.rt.get()), JC_RT_ERR_STATE);
+  EXPECT_EQ(jc_runtime_rearm(nullptr), JC_RT_ERR_NULL);
+}

@@ -11,6 +11,7 @@
  * forbidden; so is every pthread lock call whether it contends or not.
  * clock_gettime calls are counted too: over the ring they are the sign that
  * the probe saw the cycle thread (its bus I/O makes no read/write calls).
+ * Reads and writes on an AF_CAN socket (the operator bus) count as forbidden.
  * Writes "name count" lines to $JACO_RT_PROBE_OUT at exit.
  * Test-only code: never linked into the product. */
 #define _GNU_SOURCE
@@ -45,7 +46,7 @@ enum {
   C_MALLOC, C_CALLOC, C_REALLOC, C_FREE, C_MEMALIGN,
   C_MUTEX_LOCK, C_MUTEX_TRYLOCK, C_COND_WAIT, C_SEM_WAIT,
   C_OPEN, C_CLOSE, C_STDIO, C_SLEEP_OTHER, C_POLL_OTHER, C_SOCKET_IO,
-  C_FUTEX_OTHER, C_SYSCALL_OTHER,
+  C_FUTEX_OTHER, C_SYSCALL_OTHER, C_CAN_IO,
   C_BUS_READ, C_BUS_WRITE, C_BUS_PPOLL, C_PERIOD_SLEEP, C_BUS_FUTEX, C_BUS_YIELD, C_CLOCK,
   C_N
 };
@@ -53,7 +54,7 @@ static const char *const k_names[C_N] = {
   "malloc", "calloc", "realloc", "free", "memalign",
   "pthread_mutex_lock", "pthread_mutex_trylock", "pthread_cond_wait", "sem_wait",
   "open", "close", "stdio", "sleep_other", "poll_other", "socket_io",
-  "futex_other", "syscall_other",
+  "futex_other", "syscall_other", "can_io",
   "bus_read", "bus_write", "bus_ppoll", "period_sleep", "bus_futex", "bus_yield", "clock"};
 static _Atomic unsigned long g_count[C_N];
 
@@ -154,8 +155,25 @@ int ppoll(struct pollfd *p, nfds_t n, const struct timespec *t, const sigset_t *
 }
 
 /* ---- I/O ---- */
-ssize_t read(int fd, void *b, size_t n) { count(C_BUS_READ); REAL(ssize_t, read, (int, void *, size_t)); return real_read(fd, b, n); }
-ssize_t write(int fd, const void *b, size_t n) { count(C_BUS_WRITE); REAL(ssize_t, write, (int, const void *, size_t)); return real_write(fd, b, n); }
+/* The operator bus's CAN socket is the port thread's alone: any I/O on an AF_CAN
+ * socket from the cycle thread is counted as forbidden (can_io), not as bus I/O. */
+static int is_can_socket(int fd)
+{
+  struct sockaddr_storage sa;
+  socklen_t len = sizeof sa;
+  if (getsockname(fd, (struct sockaddr *)&sa, &len) != 0) {
+    return 0;
+  }
+  return sa.ss_family == 29; /* AF_CAN */
+}
+static void count_io(int fd, int which)
+{
+  if (on_cycle_thread()) {
+    atomic_fetch_add(&g_count[is_can_socket(fd) ? C_CAN_IO : which], 1);
+  }
+}
+ssize_t read(int fd, void *b, size_t n) { count_io(fd, C_BUS_READ); REAL(ssize_t, read, (int, void *, size_t)); return real_read(fd, b, n); }
+ssize_t write(int fd, const void *b, size_t n) { count_io(fd, C_BUS_WRITE); REAL(ssize_t, write, (int, const void *, size_t)); return real_write(fd, b, n); }
 ssize_t send(int s, const void *b, size_t n, int f) { count(C_SOCKET_IO); REAL(ssize_t, send, (int, const void *, size_t, int)); return real_send(s, b, n, f); }
 ssize_t recv(int s, void *b, size_t n, int f) { count(C_SOCKET_IO); REAL(ssize_t, recv, (int, void *, size_t, int)); return real_recv(s, b, n, f); }
 

@@ -36,7 +36,7 @@ void expect_clean(const std::map<std::string, unsigned long> &m, bool realtime, 
   ASSERT_FALSE(m.empty()) << "the probe wrote nothing";
   for (const char *k : {"malloc", "calloc", "realloc", "free", "memalign", "pthread_mutex_lock",
                         "pthread_mutex_trylock", "pthread_cond_wait", "sem_wait", "open", "close", "stdio",
-                        "sleep_other", "poll_other", "socket_io", "futex_other", "syscall_other"}) {
+                        "sleep_other", "poll_other", "socket_io", "futex_other", "syscall_other", "can_io"}) {
     ASSERT_TRUE(m.count(k)) << k;
     EXPECT_EQ(m.at(k), 0u) << k << " called on the cycle thread";
   }

@@ -53,6 +53,16 @@ static void note_event(fw_operator *o, jc_reason before_pending, int64_t t_ns)
 
 static void frames_in(fw_operator *o, int64_t now_ns)
 {
+  /* The bus state first: after a bus-off the machine ignores what it is handed, and after
+   * the recovery the frames read since count at once. */
+  int64_t changed = 0;
+  port_can_state bs = port_opbus_state(o->bus, &changed);
+  if (bs != o->bus_state) {
+    o->bus_state = bs;
+    const jc_reason before = o->op.pending;
+    jc_op_bus(&o->op, (jc_op_bus_state)bs, changed);
+    note_event(o, before, changed != 0 ? changed : now_ns);
+  }
   port_can_frame in[FW_OP_RX_BATCH];
   size_t n;
   do {
@@ -73,14 +83,6 @@ static void frames_in(fw_operator *o, int64_t now_ns)
       }
     }
   } while (n == FW_OP_RX_BATCH);
-  int64_t changed = 0;
-  port_can_state bs = port_opbus_state(o->bus, &changed);
-  if (bs != o->bus_state) {
-    o->bus_state = bs;
-    const jc_reason before = o->op.pending;
-    jc_op_bus(&o->op, (jc_op_bus_state)bs, changed);
-    note_event(o, before, changed != 0 ? changed : now_ns);
-  }
   /* The deadline that passed, for the reaction time of a timeout. */
   int64_t deadline = now_ns;
   if (o->op.have_hb && o->op.hb_t_ns + o->cfg.heartbeat_timeout_ns < deadline) {
