@@ -47,7 +47,7 @@ if [ ! -x "$here/.venv/bin/python" ] || ! "$here/.venv/bin/python" -c 'import lc
   [ -x "$py" ] || py=python3
   rm -rf "$here/.venv"
   "$py" -m venv --system-site-packages "$here/.venv"
-  "$here/.venv/bin/pip" install -q 'lcm==1.5.*' cantools
+  "$here/.venv/bin/pip" install -q 'lcm==1.5.*' 'cantools==45.*'
 fi
 
 # The test VM's kernel (tests/vm): Debian's generic image, its CAN modules.

@@ -50,7 +50,17 @@ deb=$(ls "$dir/${pkg}_"*"_amd64.deb" 2>/dev/null | head -n 1)
 if [ -z "$deb" ] || ! dpkg-deb -f "$deb" Version 2>/dev/null | grep -qxF "$ver"; then
   rm -f "$dir/${pkg}_"*.deb
   echo "vm-kernel: downloading $pkg $ver (about 70 MB)"
-  (cd "$dir" && apt-get download -q "$pkg=$ver") || fail "apt-get download $pkg=$ver failed"
+  if ! (cd "$dir" && apt-get download -q "$pkg=$ver"); then
+    # Stale package lists name a kernel the mirror no longer has: refresh them once
+    # (as root, or through sudo) and ask again.
+    SUDO=""
+    [ "$(id -u)" -eq 0 ] || SUDO=sudo
+    $SUDO apt-get update -qq || fail "apt-get download $pkg=$ver failed, and apt-get update too"
+    pkg=$(apt-cache depends linux-image-amd64 2>/dev/null | awk '/Depends: linux-image-[0-9]/{print $2; exit}')
+    ver=$(apt-cache policy "$pkg" 2>/dev/null | awk '/Candidate:/{print $2; exit}')
+    (cd "$dir" && apt-get download -q "$pkg=$ver") || fail "apt-get download $pkg=$ver failed"
+    want="$pkg $ver"
+  fi
   deb=$(ls "$dir/${pkg}_"*"_amd64.deb" 2>/dev/null | head -n 1)
   [ -n "$deb" ] || fail "apt-get download left no ${pkg}_*.deb in $dir"
 fi

@@ -607,6 +607,11 @@ TEST(FwHil, BadArgumentsExit2AndSendNothing)
       {{"--plan-command", "0x15"}, "", "0x200|0x14"},
       {{"--plan-command", "0x14", "--plan-round-robin"}, "", "plan_round_robin"},
       {{"--plan-mode-status-word-0x17", "3"}, "", "no 0x17 in the 0x200 plan"},
+      {{"--operator-can-interface", "vcan0", "--operator-pendant-node", "1"}, "", "pendant_node (equal to controller_node)"},
+      {{"--operator-pendant-node", "128"}, "", "pendant_node"},
+      {{"--operator-heartbeat-timeout-ms", "0"}, "", "heartbeat_timeout_ms"},
+      {{"--operator-require-enable=maybe", "--duration", "1"}, "", "require-enable"},
+      {{"--config", ini}, "[operator]\ncan_interface = vcan0\nmax_counter_step = 0\n", "max_counter_step"},
   };
   for (const auto &c : cases) {
     if (!c.file.empty()) {
@@ -641,6 +646,18 @@ TEST(FwHil, NonRealtimeIsRefusedWithoutAllowNonRt)
   ASSERT_EQ(stat(hs.record().c_str(), &st), 0);
   EXPECT_EQ(st.st_size, 0) << read_text(hs.record());
   hs.terminate();
+}
+
+// An operator bus on a kernel without AF_CAN (this machine's): exit 3 with the reason,
+// before the arm's bus is opened (the device named does not even exist).
+TEST(FwHil, OperatorBusWithoutAfCanExit3BeforeTheArmsBus)
+{
+  TempDir d;
+  FwRun r = run_fw(d, d.file("no-such-tty"), {"--operator-can-interface", "vcan0"});
+  EXPECT_EQ(r.rc, 3) << context(r);
+  EXPECT_NE(r.err.find("cannot open the operator bus on vcan0"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("AF_CAN"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("no-such-tty"), std::string::npos) << "the arm's bus was tried first:\n" << r.err;
 }
 
 // A device that is not there: exit 3, nothing sent anywhere.

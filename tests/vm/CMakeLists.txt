@@ -28,12 +28,12 @@ endif()
 
 # jaco-fw and hostsim obeying a scripted pendant on vcan0 (tests/vm/operator_hil.sh),
 # then the bus of every run decoded with the profile's DBC on the host.
-if(TARGET jaco-fw AND TARGET jaco-hostsim AND TARGET jaco-pendant)
+if(TARGET jaco-fw AND TARGET jaco-hostsim AND TARGET jaco-pendant AND TARGET fw_rt_probe)
   jaco_vm_test(NAME operator_hil SCRIPT operator_hil.sh
     EXES jaco-fw jaco-hostsim jaco-pendant /usr/bin/candump /usr/bin/cansend
-    FILES ${PROJECT_SOURCE_DIR}/config/jaco-fw-hostsim.ini
+    FILES ${PROJECT_SOURCE_DIR}/config/jaco-fw-hostsim.ini $<TARGET_FILE:fw_rt_probe>
     TREES ${PROJECT_SOURCE_DIR}/hostsim/models
-    ENV HOSTSIM_INI=${PROJECT_SOURCE_DIR}/config/jaco-fw-hostsim.ini
+    ENV HOSTSIM_INI=${PROJECT_SOURCE_DIR}/config/jaco-fw-hostsim.ini RT_PROBE=$<TARGET_FILE:fw_rt_probe>
     TIMEOUT 900)
   set_tests_properties(vm_operator_hil PROPERTIES FIXTURES_SETUP operator_hil)
 endif()

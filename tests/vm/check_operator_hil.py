@@ -223,6 +223,24 @@ def main():
               "release: STATUS in RUNNING without op_state ENABLED and the permit flag")
         check(st and st[-1].op_reason == REASON["OP_ENABLE_RELEASED"], "release: the last STATUS's op_reason")
         print("  telemetry: %d STATUS messages, %d in RUNNING, op_state and op_reason as on the bus" % (len(st), len(running)))
+    # The real-time rule in the release run (LD_PRELOAD probe on the cycle thread).
+    probe = {}
+    path = os.path.join(a.dir, "release.probe")
+    if check(os.path.isfile(path), "release: no probe counts"):
+        for line in open(path):
+            k, v = line.split()
+            probe[k] = int(v)
+        forbidden = ["malloc", "calloc", "realloc", "free", "memalign", "pthread_mutex_lock", "pthread_mutex_trylock",
+                     "pthread_cond_wait", "sem_wait", "open", "close", "stdio", "sleep_other", "poll_other",
+                     "socket_io", "futex_other", "syscall_other", "can_io"]
+        for k in forbidden:
+            check(probe.get(k) == 0, "release: %s called %s times on the cycle thread" % (k, probe.get(k)))
+        check(probe.get("bus_write", 0) > 100 and probe.get("bus_read", 0) > 100,
+              "release: the probe saw no bus I/O of the cycle thread (%s)" % probe)
+        rx = sum(1 for t, p in runs["release"].pendant)
+        print("  real-time rule: cycle thread bus writes %d, reads %d, forbidden calls 0, CAN socket calls %d; "
+              "%d pendant safety frames on the bus" % (probe.get("bus_write", 0), probe.get("bus_read", 0),
+                                                       probe.get("can_io", -1), rx))
     print("%d checks failed" % len(failures))
     return 1 if failures else 0
 

@@ -5,7 +5,8 @@
 # in /tmp/out for tests/vm/check_operator_hil.py, which decodes the bus with the
 # profile's DBC. Here: the exit codes and the transitions each run must show.
 #
-# Environment (jaco_vm_test ENV): HOSTSIM_INI, the simulator's jaco-fw settings.
+# Environment (jaco_vm_test ENV): HOSTSIM_INI, the simulator's jaco-fw settings;
+# RT_PROBE, the real-time rule's LD_PRELOAD probe.
 # The operator timeouts are 200 ms here, not 25: under the VM's emulated CPU
 # (TCG, about 30x slower than the host) the pendant, hostsim, jaco-fw and
 # candump share one CPU, and a 25 ms timeout would trip while the pendant waits
@@ -15,7 +16,7 @@ fail() { echo "FAIL: $*"; rc=1; }
 
 FW="--config $HOSTSIM_INI --clock lockstep --controller ct_joint_pd --trajectory sinusoid --rt-priority 0
     --allow-non-rt --operator-can-interface vcan0 --operator-heartbeat-timeout-ms 200
-    --operator-safety-timeout-ms 200 --operator-enable-timeout-s 60"
+    --operator-safety-timeout-ms 200 --operator-enable-timeout-s 60 --lcm-url none"
 
 # run NAME PENDANT_SCRIPT [jaco-fw options...]: one jaco-fw run against a fresh
 # hostsim, the pendant in the foreground; sets fw_rc, pendant_rc.
@@ -31,7 +32,7 @@ run() {
   i=0
   while [ ! -e tty ] && [ $i -lt 400 ]; do sleep 0.05; i=$((i + 1)); done
   # shellcheck disable=SC2086
-  jaco-fw $FW --device tty --fault-dump /tmp/out/$name.recorder.csv "$@" \
+  env $fw_env jaco-fw $FW --device tty --fault-dump /tmp/out/$name.recorder.csv "$@" \
     >/tmp/out/$name.summary 2>/tmp/out/$name.fw.log &
   fw_pid=$!
   if [ -n "$script" ]; then
@@ -43,11 +44,20 @@ run() {
   [ -n "$after_pendant" ] && eval "$after_pendant"
   wait $fw_pid
   fw_rc=$?
+  echo "$name: jaco-fw exit $fw_rc"
+  # hostsim ends when jaco-fw closed the pty; bounded here so one stuck run cannot
+  # hold the whole VM test.
+  i=0
+  while kill -0 $hs_pid 2>/dev/null && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+  if kill -0 $hs_pid 2>/dev/null; then
+    echo "$name: hostsim still running 10 s after jaco-fw: stopped"
+    kill -TERM $hs_pid
+  fi
   wait $hs_pid
   sleep 0.2
   kill $cd_pid
   wait $cd_pid 2>/dev/null
-  echo "$name: jaco-fw exit $fw_rc, pendant exit ${pendant_rc:-none}"
+  echo "$name: pendant exit ${pendant_rc:-none}"
   [ "$pendant_rc" = 0 ] || tail -5 /tmp/out/$name.pendant
   grep -E "^(stop|final state|start-ups|operator)" /tmp/out/$name.summary
   cd /tmp/work
@@ -68,7 +78,11 @@ cat >/tmp/work/release.txt <<'EOF'
 0.1 end
 EOF
 after_pendant=
+# The real-time rule with the operator bus: the probe counts every call of the cycle
+# thread (tests/fw/rt_probe_shim.c; AF_CAN socket I/O there is forbidden).
+fw_env="LD_PRELOAD=$RT_PROBE JACO_RT_PROBE_OUT=/tmp/out/release.probe"
 run release /tmp/work/release.txt --operator-rearm=false --lcm-url "file:///tmp/out/release.lcm?mode=w"
+fw_env=
 [ "$fw_rc" = 0 ] || fail "release: jaco-fw exit $fw_rc"
 [ "$pendant_rc" = 0 ] || fail "release: pendant exit $pendant_rc"
 expect release "RUNNING -> STOPPING \(OP_ENABLE_RELEASED\)"

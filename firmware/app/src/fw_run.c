@@ -301,7 +301,8 @@ static void dump_recorder(const fw_run *r, const char *path)
         fprintf(f, ",%s%d", groups[g], j);
       }
     }
-    fputc('\n', f);
+    /* The operator bus's state last: the columns before it keep their places. */
+    fprintf(f, ",op_state,op_flags,op_reason\n");
     for (size_t i = 0; i < n; i++) {
       const jc_cycle_record *c = jc_recorder_at(rec, i);
       fprintf(f, "%" PRIu64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%u,%u,%u,%u,%u,%u,%u,%u,%u", c->cycle,
@@ -313,7 +314,7 @@ static void dump_recorder(const fw_run *r, const char *path)
           fprintf(f, ",%.9g", v[g][j]);
         }
       }
-      fputc('\n', f);
+      fprintf(f, ",%u,%u,%u\n", (unsigned)c->op_state, (unsigned)c->op_flags, (unsigned)c->op_reason);
     }
     fclose(f);
     port_status_print("jaco-fw: flight recorder (%lu cycles up to the fault) written to %s\n", (unsigned long)n, path);
