@@ -137,7 +137,7 @@ cat >/tmp/work/estop.txt <<'EOF'
 0   wait state RUNNING 60
 0.4 end
 EOF
-after_pendant='sleep 0.3; kill -INT $fw_pid'
+after_pendant='kill -INT $fw_pid'
 run estop /tmp/work/estop.txt
 after_pendant=
 [ "$fw_rc" = 0 ] || fail "estop: jaco-fw exit $fw_rc"

@@ -65,6 +65,8 @@ static void frames_in(fw_operator *o, int64_t now_ns)
   }
   port_can_frame in[FW_OP_RX_BATCH];
   size_t n;
+  /* At most the port's whole ring per step (256 frames): a flood cannot hold the cycle. */
+  unsigned batches = 0;
   do {
     n = port_opbus_receive(o->bus, in, FW_OP_RX_BATCH);
     for (size_t i = 0; i < n; i++) {
@@ -82,7 +84,7 @@ static void frames_in(fw_operator *o, int64_t now_ns)
         o->event_t_ns = in[i].t_ns;
       }
     }
-  } while (n == FW_OP_RX_BATCH);
+  } while (n == FW_OP_RX_BATCH && ++batches < 4u);
   /* The deadline that passed, for the reaction time of a timeout. */
   int64_t deadline = now_ns;
   if (o->op.have_hb && o->op.hb_t_ns + o->cfg.heartbeat_timeout_ns < deadline) {
