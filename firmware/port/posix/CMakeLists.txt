@@ -9,11 +9,12 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 
 # The operator bus (jaco/port/opbus.h, SocketCAN) with the contract parts it
-# needs (status, clock, ring): libc and pthread only, so a test program links it
-# with -static and runs in a VM with nothing else installed. jaco_port_posix
-# takes status, clock and ring from it.
+# needs (status, clock, ring, the background thread): libc and pthread only, so a
+# test program links it with -static and runs in a VM with nothing else installed.
+# jaco_port_posix takes status, clock, ring and thread from it.
 add_library(jaco_port_opbus STATIC
   src/port_opbus.c
+  src/port_thread.c
   src/port_status.c
   src/port_clock.c
   src/port_ring.c)

@@ -33,6 +33,7 @@
 
 #include "jaco/port/clock.h"
 #include "jaco/port/posix/ring.h"
+#include "jaco/port/posix/thread.h"
 
 /* Frames per ring: 256 is ~30 ms of a saturated 1 Mbit/s bus, fifteen cycles. */
 #define OPBUS_RING_LEN 256u
@@ -353,19 +354,7 @@ port_status_t port_opbus_open(port_opbus **out, const port_opbus_config *cfg, ch
       return fail(b, PORT_ERR_OPEN);
     }
   }
-  /* Explicit SCHED_OTHER: whatever the creating thread runs at, the bus thread
-   * never competes with the cycle. */
-  pthread_attr_t attr;
-  pthread_attr_init(&attr);
-  pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED);
-  pthread_attr_setschedpolicy(&attr, SCHED_OTHER);
-  struct sched_param sp;
-  memset(&sp, 0, sizeof sp);
-  pthread_attr_setschedparam(&attr, &sp);
-  /* A small stack: under mlockall every byte of it stays resident. */
-  pthread_attr_setstacksize(&attr, 256u * 1024u);
-  int e = pthread_create(&b->thread, &attr, opbus_main, b);
-  pthread_attr_destroy(&attr);
+  int e = port_thread_start_background(&b->thread, opbus_main, b);
   if (e != 0) {
     say(why, why_len, "CAN thread: %s", strerror(e));
     return fail(b, PORT_ERR_THREAD);

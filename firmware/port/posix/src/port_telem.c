@@ -10,6 +10,7 @@
 #include <time.h>
 
 #include "jaco/port/posix/ring.h"
+#include "jaco/port/posix/thread.h"
 
 /* Channels in one process: jaco-fw needs one; tests start a few in turn. */
 #define PORT_TELEM_MAX 4
@@ -89,19 +90,7 @@ port_status_t port_telem_start(port_telem **out, const port_telem_config_t *cfg)
   atomic_init(&t->stop, false);
   atomic_init(&t->published, 0);
   atomic_init(&t->publish_failures, 0);
-  /* Explicit SCHED_OTHER: whatever the creating thread runs at, the
-   * publisher must never compete with the cycle. */
-  pthread_attr_t attr;
-  pthread_attr_init(&attr);
-  pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED);
-  pthread_attr_setschedpolicy(&attr, SCHED_OTHER);
-  struct sched_param sp;
-  memset(&sp, 0, sizeof sp);
-  pthread_attr_setschedparam(&attr, &sp);
-  /* A small stack: under mlockall every byte of it stays resident. */
-  pthread_attr_setstacksize(&attr, 256u * 1024u);
-  int e = pthread_create(&t->thread, &attr, publisher_main, t);
-  pthread_attr_destroy(&attr);
+  int e = port_thread_start_background(&t->thread, publisher_main, t);
   if (e != 0) {
     return PORT_ERR_THREAD;
   }
