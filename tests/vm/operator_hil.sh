@@ -63,6 +63,12 @@ run() {
   cd /tmp/work
 }
 
+# exits NAME FW_RC: jaco-fw exited FW_RC and the pendant's script ran to its end.
+exits() {
+  [ "$fw_rc" = "$2" ] || fail "$1: jaco-fw exit $fw_rc, expected $2"
+  [ "$pendant_rc" = 0 ] || fail "$1: pendant exit $pendant_rc"
+}
+
 # expect NAME REGEX: jaco-fw's log (transitions) or summary must show it.
 expect() {
   grep -qE "$2" /tmp/out/$1.fw.log /tmp/out/$1.summary || fail "$1: no line matching '$2'"
@@ -83,8 +89,7 @@ after_pendant=
 fw_env="LD_PRELOAD=$RT_PROBE JACO_RT_PROBE_OUT=/tmp/out/release.probe"
 run release /tmp/work/release.txt --operator-rearm=false --lcm-url "file:///tmp/out/release.lcm?mode=w"
 fw_env=
-[ "$fw_rc" = 0 ] || fail "release: jaco-fw exit $fw_rc"
-[ "$pendant_rc" = 0 ] || fail "release: pendant exit $pendant_rc"
+exits release 0
 expect release "RUNNING -> STOPPING \(OP_ENABLE_RELEASED\)"
 expect release "STOPPING -> SAFE \(STOP_DONE\)"
 expect release "^stop +operator"
@@ -99,7 +104,7 @@ cat >/tmp/work/silent.txt <<'EOF'
 0.1 end
 EOF
 run silent /tmp/work/silent.txt --operator-rearm=false
-[ "$fw_rc" = 0 ] || fail "silent: jaco-fw exit $fw_rc"
+exits silent 0
 expect silent "RUNNING -> STOPPING \(OP_(HEARTBEAT|SAFETY)_TIMEOUT\)"
 
 # ---- one safety frame with a bad CRC, then one with a repeated counter
@@ -113,7 +118,7 @@ for kind in crc counter; do
 0.1 end
 EOF
   run $kind /tmp/work/$kind.txt --operator-rearm=false
-  [ "$fw_rc" = 0 ] || fail "$kind: jaco-fw exit $fw_rc"
+  exits $kind 0
   K=$(echo $kind | tr a-z A-Z)
   expect $kind "RUNNING -> STOPPING \(OP_$K\)"
 done
@@ -140,8 +145,7 @@ EOF
 after_pendant='kill -INT $fw_pid'
 run estop /tmp/work/estop.txt
 after_pendant=
-[ "$fw_rc" = 0 ] || fail "estop: jaco-fw exit $fw_rc"
-[ "$pendant_rc" = 0 ] || fail "estop: pendant exit $pendant_rc"
+exits estop 0
 expect estop "RUNNING -> STOPPING \(OP_ESTOP\)"
 expect estop "SAFE -> INIT \(OP_REARMED\)"
 expect estop "^start-ups +2"
@@ -170,7 +174,7 @@ mkdir -p /tmp/work/busoff
 inj_pid=$!
 run busoff /tmp/work/busoff.txt --operator-rearm=false
 wait $inj_pid
-[ "$fw_rc" = 0 ] || fail "busoff: jaco-fw exit $fw_rc"
+exits busoff 0
 expect busoff "RUNNING -> STOPPING \(OP_BUS_OFF\)"
 
 # ---- nobody enables: the run ends after the enable timeout, nothing sent to the arm
@@ -179,7 +183,7 @@ cat >/tmp/work/idle.txt <<'EOF'
 3   end
 EOF
 run idle /tmp/work/idle.txt --operator-enable-timeout-s 1
-[ "$fw_rc" = 1 ] || fail "idle: jaco-fw exit $fw_rc, expected 1"
+exits idle 1
 expect idle "not enabled within"
 lines=0
 [ -f /tmp/out/idle.hostsim.jsonl ] && lines=$(wc -l </tmp/out/idle.hostsim.jsonl)
