@@ -170,7 +170,7 @@ def main():
     check(reason in (REASON["OP_HEARTBEAT_TIMEOUT"], REASON["OP_SAFETY_TIMEOUT"]), "silent: reason %d" % reason)
     stop_checks(r, "OP_HEARTBEAT_TIMEOUT" if reason == REASON["OP_HEARTBEAT_TIMEOUT"] else "OP_SAFETY_TIMEOUT")
     if r.pendant:
-        reaction(r, r.pendant[-1][0], lambda s: s["OpReason"] == reason, "last pendant frame (timeout 200 ms)")
+        reaction(r, r.pendant[-1][0], lambda s: s["OpReason"] == reason, "last pendant frame (timeout 500 ms)")
     r = runs["crc"]
     check(len(r.bad_crc) == 1, "crc: %d pendant frames with a bad CRC, expected 1" % len(r.bad_crc))
     stop_checks(r, "OP_CRC")

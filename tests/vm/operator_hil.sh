@@ -7,19 +7,25 @@
 #
 # Environment (jaco_vm_test ENV): HOSTSIM_INI, the simulator's jaco-fw settings;
 # RT_PROBE, the real-time rule's LD_PRELOAD probe.
-# The operator timeouts are 200 ms here, not 25: under the VM's emulated CPU
+# The operator timeouts are 500 ms here, not 25: under the VM's emulated CPU
 # (TCG, about 30x slower than the host) the pendant, hostsim, jaco-fw and
 # candump share one CPU, and a 25 ms timeout would trip while the pendant waits
-# for it. The heartbeat-loss run shows the timeout itself.
+# for it. The heartbeat-loss run shows the timeout itself. For the same reason a
+# start-up exchange may take 400 ms (hostsim's first answers under a loaded host;
+# below the actuators' 501 ms torque watchdog, as the runtime demands), and each
+# script waits for the controller to show ARMED (it heard the switch released)
+# before it enables, so a pendant whose first frames came late is not taken for
+# one held down since start-up.
 rc=0
 fail() { echo "FAIL: $*"; rc=1; }
 
 FW="--config $HOSTSIM_INI --clock lockstep --controller ct_joint_pd --trajectory sinusoid --rt-priority 0
-    --allow-non-rt --operator-can-interface vcan0 --operator-heartbeat-timeout-ms 200
-    --operator-safety-timeout-ms 200 --operator-enable-timeout-s 60 --lcm-url none"
+    --allow-non-rt --operator-can-interface vcan0 --operator-heartbeat-timeout-ms 500
+    --operator-safety-timeout-ms 500 --operator-enable-timeout-s 60 --lcm-url none
+    --link-startup-timeout-ms 400"
 
 # run NAME PENDANT_SCRIPT [jaco-fw options...]: one jaco-fw run against a fresh
-# hostsim, the pendant in the foreground; sets fw_rc, pendant_rc.
+# hostsim and the pendant playing the script; sets fw_rc, pendant_rc.
 run() {
   name=$1 script=$2
   shift 2
@@ -35,13 +41,23 @@ run() {
   env $fw_env jaco-fw $FW --device tty --fault-dump /tmp/out/$name.recorder.csv "$@" \
     >/tmp/out/$name.summary 2>/tmp/out/$name.fw.log &
   fw_pid=$!
-  if [ -n "$script" ]; then
-    jaco-pendant --interface vcan0 --script "$script" >/tmp/out/$name.pendant 2>&1
+  jaco-pendant --interface vcan0 --script "$script" >/tmp/out/$name.pendant 2>&1 &
+  pd_pid=$!
+  while kill -0 $pd_pid 2>/dev/null && kill -0 $fw_pid 2>/dev/null; do sleep 0.1; done
+  if kill -0 $pd_pid 2>/dev/null; then
+    # jaco-fw ended first: the script gets 5 s to finish, then it is stopped.
+    i=0
+    while kill -0 $pd_pid 2>/dev/null && [ $i -lt 50 ]; do sleep 0.1; i=$((i + 1)); done
+    kill -TERM $pd_pid 2>/dev/null
+    wait $pd_pid
+    pendant_rc=$?
+  else
+    wait $pd_pid
     pendant_rc=$?
     # A pendant that gave up (a wait timed out) leaves jaco-fw waiting for it.
     [ "$pendant_rc" = 0 ] || { sleep 0.5; kill -INT $fw_pid 2>/dev/null; }
+    [ -n "$after_pendant" ] && eval "$after_pendant"
   fi
-  [ -n "$after_pendant" ] && eval "$after_pendant"
   wait $fw_pid
   fw_rc=$?
   echo "$name: jaco-fw exit $fw_rc"
@@ -77,6 +93,7 @@ expect() {
 # ---- enable -> torque mode -> release -> controlled stop (no re-arm: the run ends)
 cat >/tmp/work/release.txt <<'EOF'
 0.2 enable released
+0   wait op ARMED 60
 0   enable enabled
 0   wait state RUNNING 60
 0.4 enable released
@@ -97,6 +114,7 @@ expect release "^stop +operator"
 # ---- the pendant falls silent: heartbeat timeout
 cat >/tmp/work/silent.txt <<'EOF'
 0.2 enable released
+0   wait op ARMED 60
 0   enable enabled
 0   wait state RUNNING 60
 0.4 heartbeat off
@@ -111,6 +129,7 @@ expect silent "RUNNING -> STOPPING \(OP_(HEARTBEAT|SAFETY)_TIMEOUT\)"
 for kind in crc counter; do
   cat >/tmp/work/$kind.txt <<EOF
 0.2 enable released
+0   wait op ARMED 60
 0   enable enabled
 0   wait state RUNNING 60
 0.4 corrupt $kind 1
@@ -127,6 +146,7 @@ done
 # e-stop is released only released-then-enabled starts a new start-up.
 cat >/tmp/work/estop.txt <<'EOF'
 0.2 enable released
+0   wait op ARMED 60
 0   enable enabled
 0   wait state RUNNING 60
 0.4 estop pressed
@@ -156,6 +176,7 @@ n=$(grep -c "SAFE -> INIT (OP_REARMED)" /tmp/out/estop.fw.log)
 # CAN controller driver reports it)
 cat >/tmp/work/busoff.txt <<'EOF'
 0.2 enable released
+0   wait op ARMED 60
 0   enable enabled
 0   wait state RUNNING 60
 3   end
@@ -165,7 +186,7 @@ mkdir -p /tmp/work/busoff
 (
   # Inject once the controller is RUNNING (the pendant prints the state it sees).
   i=0
-  while ! grep -q "state=RUNNING" /tmp/out/busoff.pendant 2>/dev/null && [ $i -lt 1200 ]; do
+  while ! grep -q "controller state=RUNNING" /tmp/out/busoff.pendant 2>/dev/null && [ $i -lt 1200 ]; do
     sleep 0.1; i=$((i + 1))
   done
   sleep 0.4

@@ -200,6 +200,13 @@ jc_reason fw_operator_step(fw_operator *o, jc_runtime *rt, int64_t now_ns)
     }
     if (o->op.state != JC_OP_STATE_LATCHED) o->latched_seen = false;
   }
+  /* A withdrawal while the runtime is already stopping (a signal, a fault, an earlier
+   * withdrawal) changes nothing: not counted, no reaction measured. */
+  const jc_state st = jc_runtime_state(rt);
+  if (why != JC_REASON_NONE && (rt->seq.stop_requested || st == JC_STATE_STOPPING || st == JC_STATE_SAFE ||
+                                st == JC_STATE_FAULT)) {
+    why = JC_REASON_NONE;
+  }
   if (why != JC_REASON_NONE) {
     o->stops++;
     o->last_reason = why;
