@@ -154,7 +154,7 @@ def main():
     db = cantools.database.load_file(a.dbc)
     IDS.update(m.frame_id for m in db.messages)
     runs = {}
-    for name in ("release", "silent", "crc", "counter", "estop", "busoff", "idle"):
+    for name in ("release", "silent", "crc", "counter", "estop", "estoponly", "busoff", "idle"):
         path = os.path.join(a.dir, name + ".candump")
         if not check(os.path.isfile(path), "no bus log of the %s run" % name):
             continue
@@ -205,6 +205,19 @@ def main():
         check(any(s["State"] == STATE["RUNNING"] and s["Permit"] for t, s in r.status if t > t_en),
               "estop: not RUNNING again after the re-arm")
 
+    # require_enable = false: RUNNING without the permit, the e-stop stops it all the same.
+    r = runs["estoponly"]
+    t_run, _ = r.first_status(0, lambda s: s["State"] == STATE["RUNNING"])
+    if check(t_run is not None, "estoponly: never RUNNING"):
+        check(all(not s["Permit"] for t, s in r.status if t <= t_run), "estoponly: permit without an enable")
+        t_stop, s = r.first_status(t_run, lambda s: s["State"] != STATE["RUNNING"])
+        check(t_stop is not None and s["OpReason"] == REASON["OP_ESTOP"] and s["EStopLatched"] == 1,
+              "estoponly: the stop after RUNNING is not the latched e-stop")
+        check(REASON["OP_ESTOP"] in r.emcy_reasons(), "estoponly: no emergency with OP_ESTOP")
+        ev = [t for t, p in r.pendant if t > t_run and p["EStop"] == 1]
+        if ev:
+            reaction(r, ev[0], lambda s: s["State"] != STATE["RUNNING"], "OP_ESTOP, require_enable off")
+
     # Nobody enabled: the controller never left INIT / SAFE and never permitted.
     r = runs["idle"]
     check(all(s["State"] in (STATE["INIT"], STATE["SAFE"]) and not s["Permit"] for _, s in r.status),
@@ -223,6 +236,25 @@ def main():
               "release: STATUS in RUNNING without op_state ENABLED and the permit flag")
         check(st and st[-1].op_reason == REASON["OP_ENABLE_RELEASED"], "release: the last STATUS's op_reason")
         print("  telemetry: %d STATUS messages, %d in RUNNING, op_state and op_reason as on the bus" % (len(st), len(running)))
+    # jaco-fw's own log of the operator bus ([operator] log): candump -l lines, every frame
+    # it received and sent. Each direction in the order candump saw it on the bus (the CAN
+    # thread logs a read and a write when it does them, so the two interleave differently).
+    path = os.path.join(a.dir, "release.oplog")
+    if check(os.path.isfile(path), "release: no operator log of jaco-fw"):
+        mine = [(i, d) for _, i, d in read_log(path)]
+        bus = [(i, d) for _, i, d in read_log(os.path.join(a.dir, "release.candump"))]
+        for what, sent in (("sent", True), ("received", False)):
+            side = [f for f in mine if (f[0] & 0x7F == CONTROLLER) == sent]
+            k = 0
+            for f in bus:
+                if k < len(side) and f == side[k]:
+                    k += 1
+            check(len(side) > 50 and k == len(side),
+                  "release: jaco-fw's operator log, %s frame %d of %d not on the bus in order" % (what, k + 1, len(side)))
+        sent = sum(1 for i, _ in mine if i & 0x7F == CONTROLLER)
+        print("  jaco-fw's operator log: %d frames (%d sent, %d received), each direction on the bus in order" %
+              (len(mine), sent, len(mine) - sent))
+
     # The real-time rule in the release run (LD_PRELOAD probe on the cycle thread).
     probe = {}
     path = os.path.join(a.dir, "release.probe")

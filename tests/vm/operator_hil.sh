@@ -104,7 +104,8 @@ after_pendant=
 # The real-time rule with the operator bus: the probe counts every call of the cycle
 # thread (tests/fw/rt_probe_shim.c; AF_CAN socket I/O there is forbidden).
 fw_env="LD_PRELOAD=$RT_PROBE JACO_RT_PROBE_OUT=/tmp/out/release.probe"
-run release /tmp/work/release.txt --operator-rearm=false --lcm-url "file:///tmp/out/release.lcm?mode=w"
+run release /tmp/work/release.txt --operator-rearm=false --lcm-url "file:///tmp/out/release.lcm?mode=w" \
+  --operator-log /tmp/out/release.oplog
 fw_env=
 exits release 0
 expect release "RUNNING -> STOPPING \(OP_ENABLE_RELEASED\)"
@@ -171,6 +172,20 @@ expect estop "SAFE -> INIT \(OP_REARMED\)"
 expect estop "^start-ups +2"
 n=$(grep -c "SAFE -> INIT (OP_REARMED)" /tmp/out/estop.fw.log)
 [ "$n" = 1 ] || fail "estop: $n re-arms, expected exactly 1"
+
+# ---- require_enable = false: torque mode without the enabling device, the e-stop
+# still obeyed (and latched)
+cat >/tmp/work/estoponly.txt <<'EOF'
+0.2 enable released
+0   wait state RUNNING 60
+0.4 estop pressed
+0   wait state SAFE 60
+0.1 end
+EOF
+run estoponly /tmp/work/estoponly.txt --operator-require-enable=false --operator-rearm=false
+exits estoponly 0
+expect estoponly "RUNNING -> STOPPING \(OP_ESTOP\)"
+expect estoponly "the e-stop alone is obeyed"
 
 # ---- bus-off of the controller's CAN controller (an error frame on vcan, as a
 # CAN controller driver reports it)

@@ -147,7 +147,7 @@ static void status_out(fw_operator *o, const jc_runtime *rt, int64_t now_ns)
   s.state = (uint8_t)jc_runtime_state(rt);
   s.fault = (uint8_t)((unsigned)jc_runtime_fault(rt) & 0xFFu);
   s.op_state = (uint8_t)o->op.state;
-  s.op_reason = (uint8_t)((unsigned)o->op.reason & 0xFFu);
+  s.op_reason = (uint8_t)((unsigned)o->last_reason & 0xFFu);
   s.flags = flags_of(o, rt);
   const uint8_t fj = jc_runtime_fault_joint(rt);
   s.fault_joint = fj < 6u ? (uint8_t)(fj + 1u) : 0u;
@@ -173,7 +173,7 @@ static void status_out(fw_operator *o, const jc_runtime *rt, int64_t now_ns)
 static void poll(fw_operator *o, jc_runtime *rt, int64_t now_ns)
 {
   frames_in(o, now_ns);
-  jc_runtime_set_operator(rt, (uint8_t)o->op.state, flags_of(o, rt), (uint16_t)o->op.reason);
+  jc_runtime_set_operator(rt, (uint8_t)o->op.state, flags_of(o, rt), (uint16_t)o->last_reason);
   emcy_out(o, rt);
   status_out(o, rt, now_ns);
 }
@@ -224,7 +224,7 @@ jc_reason fw_operator_step(fw_operator *o, jc_runtime *rt, int64_t now_ns)
     if (o->last_ns > o->worst_ns) o->worst_ns = o->last_ns;
   }
   o->event_pending = false;
-  jc_runtime_set_operator(rt, (uint8_t)o->op.state, flags_of(o, rt), (uint16_t)o->op.reason);
+  jc_runtime_set_operator(rt, (uint8_t)o->op.state, flags_of(o, rt), (uint16_t)o->last_reason);
   /* The stop's own transition is logged by the runtime in this step: its emergency frame
    * goes out with the next step's. */
   emcy_out(o, rt);
@@ -238,7 +238,7 @@ bool fw_operator_wait(fw_operator *o, jc_runtime *rt, bool first, bool *timed_ou
   if (!first && !o->rearm) return false;
   if (!first) {
     /* Between the cycles: the cycle thread may print here. */
-    port_status_print("jaco-fw: operator stop (%s) done: waiting for %s\n", jc_reason_name(o->op.reason),
+    port_status_print("jaco-fw: operator stop (%s) done: waiting for %s\n", jc_reason_name(o->last_reason),
                       o->require_enable ? "release, then enable" : "the e-stop released");
   }
   const int64_t t0 = port_clock_now_ns();
@@ -285,7 +285,7 @@ void fw_operator_print_summary(const fw_operator *o, FILE *out)
   const jc_op_counters *c = &o->op.counters;
   const port_opbus_counters pc = o->bus ? port_opbus_counters_get(o->bus) : o->final;
   fprintf(out, "operator               %s, pendant node %u: %s, last stop %s\n", o->interface,
-          (unsigned)o->cfg.pendant_node, jc_op_state_name(o->op.state), jc_reason_name(o->op.reason));
+          (unsigned)o->cfg.pendant_node, jc_op_state_name(o->op.state), jc_reason_name(o->last_reason));
   fprintf(out, "operator frames        %u in (%u ignored), crc errors %u, counter errors %u, frame errors %u, "
                "timeouts %u, bus-off %u\n",
           (unsigned)c->frames, (unsigned)c->ignored, (unsigned)c->crc_errors, (unsigned)c->counter_errors,

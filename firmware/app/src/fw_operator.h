@@ -53,7 +53,7 @@ typedef struct fw_operator {
   int64_t worst_ns;              /* acting step's start minus the event */
   int64_t last_ns;
   uint32_t last_cycles;
-  jc_reason last_reason;
+  jc_reason last_reason;         /* the last stop asked for: the status frame, records, summary */
   bool latched_seen;             /* !require_enable: the e-stop latch already acted on */
   uint32_t waits;                /* fw_operator_wait calls that returned with the permit */
   port_opbus_counters final;     /* the port's counters when fw_operator_close closed it */
