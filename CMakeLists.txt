@@ -47,6 +47,15 @@ if(JACO_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# The Python of the tools and tests: the project's venv (scripts/deps.sh: Debian's
+# matplotlib and python-can, PyPI's lcm and cantools), else Debian's python3, with which
+# whatever needs the venv's modules fails loudly rather than being skipped.
+if(EXISTS ${CMAKE_SOURCE_DIR}/.venv/bin/python)
+  set(JACO_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
+else()
+  set(JACO_PYTHON /usr/bin/python3)
+endif()
+
 if(JACO_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING)
   enable_testing()
   include(JacoTest)

@@ -47,13 +47,8 @@ add_executable(operator-frames-log operator_frames_log.c)
 set_target_properties(operator-frames-log PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 target_link_libraries(operator-frames-log PRIVATE jaco::core_operator)
 jaco_warnings(operator-frames-log)
-if(EXISTS ${CMAKE_SOURCE_DIR}/.venv/bin/python)
-  set(JACO_OPERATOR_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
-else()
-  # cantools comes from the venv (scripts/deps.sh); without it the test fails, it is not skipped.
-  set(JACO_OPERATOR_PYTHON /usr/bin/python3)
-endif()
+# cantools comes from the venv (JACO_PYTHON); without it the test fails, it is not skipped.
 add_test(NAME core_operator_dbc
-  COMMAND ${JACO_OPERATOR_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_operator_dbc.py
+  COMMAND ${JACO_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_operator_dbc.py
     --bin $<TARGET_FILE:operator-frames-log> --dbc ${CMAKE_SOURCE_DIR}/tools/operator/jaco_operator.dbc)
 set_tests_properties(core_operator_dbc PROPERTIES TIMEOUT 120 LABELS "core;operator")

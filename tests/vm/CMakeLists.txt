@@ -38,14 +38,9 @@ if(TARGET jaco-fw AND TARGET jaco-hostsim AND TARGET jaco-pendant AND TARGET fw_
   set_tests_properties(vm_operator_hil PROPERTIES FIXTURES_SETUP operator_hil)
 endif()
 if(TARGET jaco-fw AND TARGET jaco-hostsim AND TARGET jaco-pendant)
-  # cantools and lcm come from the venv (scripts/deps.sh); without them the check fails.
-  if(EXISTS ${PROJECT_SOURCE_DIR}/.venv/bin/python)
-    set(_vm_python ${PROJECT_SOURCE_DIR}/.venv/bin/python)
-  else()
-    set(_vm_python /usr/bin/python3)
-  endif()
+  # cantools and lcm come from the venv (JACO_PYTHON); without them the check fails.
   add_test(NAME operator_hil_bus
-    COMMAND ${_vm_python} ${CMAKE_CURRENT_SOURCE_DIR}/check_operator_hil.py
+    COMMAND ${JACO_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_operator_hil.py
       --dbc ${PROJECT_SOURCE_DIR}/tools/operator/jaco_operator.dbc --dir ${CMAKE_BINARY_DIR}/vm/operator_hil
       --lcmtypes ${CMAKE_BINARY_DIR}/lcmgen/python)
   set_tests_properties(operator_hil_bus PROPERTIES FIXTURES_REQUIRED operator_hil TIMEOUT 120 LABELS "vm;operator")

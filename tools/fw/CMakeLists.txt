@@ -2,11 +2,6 @@
 # jaco-lcm-spy (lcm-spy with the project's types jar).
 set(JACO_LCMGEN_PYTHON ${CMAKE_BINARY_DIR}/lcmgen/python)
 set(JACO_TYPES_JAR ${CMAKE_BINARY_DIR}/lib/jaco_lcmtypes.jar)
-if(EXISTS ${CMAKE_SOURCE_DIR}/.venv/bin/python)
-  set(JACO_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
-else()
-  set(JACO_PYTHON /usr/bin/python3)
-endif()
 foreach(pair "jaco-fw-summary.py;jaco-fw-summary" "jaco-lcm-spy.sh;jaco-lcm-spy")
   list(GET pair 0 src)
   list(GET pair 1 dst)

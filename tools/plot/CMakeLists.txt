@@ -2,11 +2,6 @@
 # Installed as build*/bin/jaco-plot, run with the project's venv python
 # (scripts/deps.sh: Debian matplotlib + PyPI lcm), types from build*/lcmgen/python.
 set(JACO_LCMGEN_PYTHON ${CMAKE_BINARY_DIR}/lcmgen/python)
-if(EXISTS ${CMAKE_SOURCE_DIR}/.venv/bin/python)
-  set(JACO_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
-else()
-  set(JACO_PYTHON /usr/bin/python3)
-endif()
 configure_file(jaco-plot.py ${CMAKE_CURRENT_BINARY_DIR}/jaco-plot.body @ONLY)
 file(READ ${CMAKE_CURRENT_BINARY_DIR}/jaco-plot.body _body)
 string(REGEX REPLACE "^#![^\n]*\n" "#!${JACO_PYTHON}\n" _body "${_body}")
