@@ -524,6 +524,41 @@ TEST_F(OperatorFsm, HeartbeatTimeout) {
   expect_rearm_needs_release();
 }
 
+// Every withdrawal keeps when its cause happened (the reaction time starts there): the
+// frame's arrival, the timeout's deadline, the bus report; the latch keeps its frame's.
+TEST_F(OperatorFsm, EachStopKeepsWhenItsCauseHappened) {
+  enable();
+  const int64_t t_release = t;
+  tick(JC_OP_SWITCH_RELEASED);
+  EXPECT_EQ(op.pending_t_ns, t_release);
+  expect_stop(JC_REASON_OP_ENABLE_RELEASED, JC_OP_STATE_ARMED);
+
+  tick(JC_OP_SWITCH_ENABLED);
+  ASSERT_TRUE(jc_op_permit(&op));
+  const int64_t last_frames = t - 10 * kMs;
+  silence(40 * kMs);
+  EXPECT_EQ(op.pending_t_ns, last_frames + 25 * kMs) << "the heartbeat's deadline, not the update's time";
+  expect_stop(JC_REASON_OP_HEARTBEAT_TIMEOUT, JC_OP_STATE_WAIT);
+
+  expect_rearm_needs_release();
+  const int64_t t_off = t + 3 * kMs;
+  jc_op_bus(&op, JC_OP_BUS_OFF, t_off);
+  EXPECT_EQ(op.pending_t_ns, t_off);
+  expect_stop(JC_REASON_OP_BUS_OFF, JC_OP_STATE_WAIT);
+
+  jc_op_bus(&op, JC_OP_BUS_ACTIVE, t);
+  tick(JC_OP_SWITCH_RELEASED);
+  tick(JC_OP_SWITCH_RELEASED);
+  ASSERT_EQ(op.state, JC_OP_STATE_ARMED);
+  const int64_t t_press = t;
+  tick(JC_OP_SWITCH_RELEASED, true);  // not enabled: a latch, no withdrawal
+  EXPECT_EQ(op.state, JC_OP_STATE_LATCHED);
+  EXPECT_EQ(op.latched_t_ns, t_press);
+  EXPECT_EQ(jc_op_take_stop(&op), JC_REASON_NONE);
+  tick(JC_OP_SWITCH_RELEASED, true);  // still pressed: the latch keeps its first frame
+  EXPECT_EQ(op.latched_t_ns, t_press);
+}
+
 TEST_F(OperatorFsm, SafetyTimeout) {
   enable();
   const int64_t last = t - 10 * kMs;  // the last tick's safety frame

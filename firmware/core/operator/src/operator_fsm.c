@@ -61,14 +61,17 @@ void jc_op_init(jc_operator *op, const jc_op_cfg *cfg)
   op->sw = JC_OP_SWITCH_RELEASED;
 }
 
-/* Leaves ENABLED (or any state) for `to`, recording why if the permit is withdrawn. */
-static void withdraw(jc_operator *op, jc_op_state to, jc_reason why)
+/* Leaves ENABLED (or any state) for `to`, recording why (and when its cause happened,
+ * t_ns) if the permit is withdrawn. */
+static void withdraw(jc_operator *op, jc_op_state to, jc_reason why, int64_t t_ns)
 {
   if (op->state == JC_OP_STATE_ENABLED) {
     op->reason = why;
     op->pending = why;
+    op->pending_t_ns = t_ns;
     op->counters.stops++;
   }
+  if (to == JC_OP_STATE_LATCHED && op->state != JC_OP_STATE_LATCHED) op->latched_t_ns = t_ns;
   /* LATCHED is left only by an e-stop that reads released (handle_safety). */
   if (op->state != JC_OP_STATE_LATCHED || to == JC_OP_STATE_LATCHED) op->state = to;
 }
@@ -76,27 +79,27 @@ static void withdraw(jc_operator *op, jc_op_state to, jc_reason why)
 /* Errors of a frame's integrity: the pendant must be re-armed (DISARMED, not WAIT:
  * it is alive, its frames are not to be trusted until released-then-enabled again).
  * A machine in WAIT stays there: a bad frame does not make a pendant alive. */
-static void frame_error(jc_operator *op, jc_reason why)
+static void frame_error(jc_operator *op, jc_reason why, int64_t t_ns)
 {
   if (why == JC_REASON_OP_CRC) op->counters.crc_errors++;
   else if (why == JC_REASON_OP_COUNTER) op->counters.counter_errors++;
   else op->counters.frame_errors++;
-  withdraw(op, op->state == JC_OP_STATE_WAIT ? JC_OP_STATE_WAIT : JC_OP_STATE_DISARMED, why);
+  withdraw(op, op->state == JC_OP_STATE_WAIT ? JC_OP_STATE_WAIT : JC_OP_STATE_DISARMED, why, t_ns);
 }
 
 /* False (and the error handled) if the frame's CRC or counter is bad. */
-static bool check_sealed(jc_operator *op, const jc_can_frame *f, int k)
+static bool check_sealed(jc_operator *op, const jc_can_frame *f, int k, int64_t t_ns)
 {
   /* A frame whose length or CRC is bad has no counter to trust, and it took one of
    * the pendant's: the next good frame starts the count again (one error per fault). */
   if (f->len != 8u) {
     op->have_counter[k] = false;
-    frame_error(op, JC_REASON_OP_FRAME);
+    frame_error(op, JC_REASON_OP_FRAME, t_ns);
     return false;
   }
   if (jc_op_crc8(f->id, f->data, 7u) != f->data[7]) {
     op->have_counter[k] = false;
-    frame_error(op, JC_REASON_OP_CRC);
+    frame_error(op, JC_REASON_OP_CRC, t_ns);
     return false;
   }
   uint8_t c = f->data[6];
@@ -105,7 +108,7 @@ static bool check_sealed(jc_operator *op, const jc_can_frame *f, int k)
     if (step == 0u || step > op->cfg.max_counter_step) {
       /* Resynchronise on it: one error per fault, not one per frame after it. */
       op->last_counter[k] = c;
-      frame_error(op, JC_REASON_OP_COUNTER);
+      frame_error(op, JC_REASON_OP_COUNTER, t_ns);
       return false;
     }
   }
@@ -121,10 +124,10 @@ static bool pendant_alive(const jc_operator *op)
 
 static void handle_safety(jc_operator *op, const jc_can_frame *f, int64_t t_ns)
 {
-  if (!check_sealed(op, f, K_SAFETY)) return;
+  if (!check_sealed(op, f, K_SAFETY, t_ns)) return;
   uint8_t sw = f->data[0], es = f->data[1];
   if (sw > JC_OP_SWITCH_PANIC || es > 1u) {
-    frame_error(op, JC_REASON_OP_FRAME);
+    frame_error(op, JC_REASON_OP_FRAME, t_ns);
     return;
   }
   op->have_safety = true;
@@ -133,7 +136,7 @@ static void handle_safety(jc_operator *op, const jc_can_frame *f, int64_t t_ns)
   op->estop = es != 0u;
   op->buttons = (uint16_t)(f->data[2] | (uint16_t)(f->data[3] << 8));
   if (op->estop) {
-    withdraw(op, JC_OP_STATE_LATCHED, JC_REASON_OP_ESTOP);
+    withdraw(op, JC_OP_STATE_LATCHED, JC_REASON_OP_ESTOP, t_ns);
     return;
   }
   if (!pendant_alive(op)) {
@@ -156,8 +159,8 @@ static void handle_safety(jc_operator *op, const jc_can_frame *f, int64_t t_ns)
       else if (sw == JC_OP_SWITCH_PANIC) op->state = JC_OP_STATE_DISARMED;
       break;
     case JC_OP_STATE_ENABLED:
-      if (sw == JC_OP_SWITCH_RELEASED) withdraw(op, JC_OP_STATE_ARMED, JC_REASON_OP_ENABLE_RELEASED);
-      else if (sw == JC_OP_SWITCH_PANIC) withdraw(op, JC_OP_STATE_DISARMED, JC_REASON_OP_PANIC);
+      if (sw == JC_OP_SWITCH_RELEASED) withdraw(op, JC_OP_STATE_ARMED, JC_REASON_OP_ENABLE_RELEASED, t_ns);
+      else if (sw == JC_OP_SWITCH_PANIC) withdraw(op, JC_OP_STATE_DISARMED, JC_REASON_OP_PANIC, t_ns);
       break;
     default:
       break;
@@ -167,12 +170,12 @@ static void handle_safety(jc_operator *op, const jc_can_frame *f, int64_t t_ns)
 static void handle_axes(jc_operator *op, const jc_can_frame *f, int64_t t_ns, bool rotation)
 {
   int k = rotation ? K_ROT : K_LIN;
-  if (!check_sealed(op, f, k)) return;
+  if (!check_sealed(op, f, k, t_ns)) return;
   int16_t v[3];
   for (int i = 0; i < 3; i++) {
     v[i] = (int16_t)(uint16_t)(f->data[2 * i] | (uint16_t)(f->data[2 * i + 1] << 8));
     if (v[i] > JC_OP_AXIS_MAX || v[i] < -JC_OP_AXIS_MAX) {
-      frame_error(op, JC_REASON_OP_FRAME);
+      frame_error(op, JC_REASON_OP_FRAME, t_ns);
       return;
     }
   }
@@ -193,7 +196,7 @@ void jc_op_frame(jc_operator *op, const jc_can_frame *f, int64_t t_ns)
   const uint32_t p = op->cfg.pendant_node;
   if (f->id == JC_OP_ID_HEARTBEAT + p) {
     if (f->len != 1u) {
-      frame_error(op, JC_REASON_OP_FRAME);
+      frame_error(op, JC_REASON_OP_FRAME, t_ns);
       return;
     }
     op->have_hb = true;
@@ -202,7 +205,7 @@ void jc_op_frame(jc_operator *op, const jc_can_frame *f, int64_t t_ns)
     if (op->pendant_nmt != JC_OP_NMT_OPERATIONAL) {
       /* A pendant that rebooted or stopped: its counters start again. */
       op->have_counter[K_SAFETY] = op->have_counter[K_LIN] = op->have_counter[K_ROT] = false;
-      withdraw(op, JC_OP_STATE_WAIT, JC_REASON_OP_PENDANT_STATE);
+      withdraw(op, JC_OP_STATE_WAIT, JC_REASON_OP_PENDANT_STATE, t_ns);
     }
   } else if (f->id == JC_OP_ID_PDO1 + p) {
     handle_safety(op, f, t_ns);
@@ -217,7 +220,6 @@ void jc_op_frame(jc_operator *op, const jc_can_frame *f, int64_t t_ns)
 
 void jc_op_bus(jc_operator *op, jc_op_bus_state s, int64_t t_ns)
 {
-  (void)t_ns;
   if (s == op->bus) return;
   op->bus = s;
   if (s == JC_OP_BUS_OFF) {
@@ -225,7 +227,7 @@ void jc_op_bus(jc_operator *op, jc_op_bus_state s, int64_t t_ns)
     /* Nothing heard while off the bus counts: wait for fresh frames after recovery. */
     op->have_hb = op->have_safety = false;
     op->have_counter[K_SAFETY] = op->have_counter[K_LIN] = op->have_counter[K_ROT] = false;
-    withdraw(op, JC_OP_STATE_WAIT, JC_REASON_OP_BUS_OFF);
+    withdraw(op, JC_OP_STATE_WAIT, JC_REASON_OP_BUS_OFF, t_ns);
   }
 }
 
@@ -235,7 +237,7 @@ void jc_op_update(jc_operator *op, int64_t now_ns)
     op->have_hb = false;
     op->counters.timeouts++;
     op->have_counter[K_SAFETY] = op->have_counter[K_LIN] = op->have_counter[K_ROT] = false;
-    withdraw(op, JC_OP_STATE_WAIT, JC_REASON_OP_HEARTBEAT_TIMEOUT);
+    withdraw(op, JC_OP_STATE_WAIT, JC_REASON_OP_HEARTBEAT_TIMEOUT, op->hb_t_ns + op->cfg.heartbeat_timeout_ns);
   }
   if (op->have_safety && now_ns - op->safety_t_ns > op->cfg.safety_timeout_ns) {
     op->have_safety = false;
@@ -243,7 +245,7 @@ void jc_op_update(jc_operator *op, int64_t now_ns)
     /* The pendant went on counting while its frames were lost: take its next
      * counter as the new start (the re-arm is what guards the restart). */
     op->have_counter[K_SAFETY] = false;
-    withdraw(op, JC_OP_STATE_WAIT, JC_REASON_OP_SAFETY_TIMEOUT);
+    withdraw(op, JC_OP_STATE_WAIT, JC_REASON_OP_SAFETY_TIMEOUT, op->safety_t_ns + op->cfg.safety_timeout_ns);
   }
 }
 

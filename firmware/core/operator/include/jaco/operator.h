@@ -184,6 +184,9 @@ typedef struct jc_operator {
   jc_op_state state;
   jc_reason reason;             /* why the permit was last withdrawn (NONE: never) */
   jc_reason pending;            /* withdrawn since the last jc_op_take_stop (NONE: no) */
+  int64_t pending_t_ns;         /* when its cause happened: the frame's arrival, the bus
+                                   report, or the timeout's deadline (the reaction's start) */
+  int64_t latched_t_ns;         /* arrival of the frame that last latched the e-stop */
   jc_op_bus_state bus;
   uint8_t pendant_nmt;          /* last heartbeat state byte */
   uint8_t sw;                   /* last valid jc_op_switch */
