@@ -41,16 +41,6 @@ static void send(fw_operator *o, const jc_can_frame *f)
   (void)port_opbus_send(o->bus, &p); /* a full ring is counted by the port */
 }
 
-/* The machine's verdict changed from "permitted" (or never latched) in the last call:
- * remember when the cause happened, for the reaction time. */
-static void note_event(fw_operator *o, jc_reason before_pending, int64_t t_ns)
-{
-  if (before_pending == JC_REASON_NONE && o->op.pending != JC_REASON_NONE && !o->event_pending) {
-    o->event_pending = true;
-    o->event_t_ns = t_ns;
-  }
-}
-
 static void frames_in(fw_operator *o, int64_t now_ns)
 {
   /* The bus state first: after a bus-off the machine ignores what it is handed, and after
@@ -59,9 +49,7 @@ static void frames_in(fw_operator *o, int64_t now_ns)
   port_can_state bs = port_opbus_state(o->bus, &changed);
   if (bs != o->bus_state) {
     o->bus_state = bs;
-    const jc_reason before = o->op.pending;
-    jc_op_bus(&o->op, (jc_op_bus_state)bs, changed);
-    note_event(o, before, changed != 0 ? changed : now_ns);
+    jc_op_bus(&o->op, (jc_op_bus_state)bs, changed != 0 ? changed : now_ns);
   }
   port_can_frame in[FW_OP_RX_BATCH];
   size_t n;
@@ -74,28 +62,10 @@ static void frames_in(fw_operator *o, int64_t now_ns)
       f.id = in[i].id;
       f.len = in[i].len > 8u ? 8u : in[i].len;
       memcpy(f.data, in[i].data, sizeof f.data);
-      const jc_reason before = o->op.pending;
-      const jc_op_state st_before = o->op.state;
       jc_op_frame(&o->op, &f, in[i].t_ns);
-      note_event(o, before, in[i].t_ns);
-      if (!o->require_enable && st_before != JC_OP_STATE_LATCHED && o->op.state == JC_OP_STATE_LATCHED &&
-          !o->event_pending) {
-        o->event_pending = true;
-        o->event_t_ns = in[i].t_ns;
-      }
     }
   } while (n == FW_OP_RX_BATCH && ++batches < 4u);
-  /* The deadline that passed, for the reaction time of a timeout. */
-  int64_t deadline = now_ns;
-  if (o->op.have_hb && o->op.hb_t_ns + o->cfg.heartbeat_timeout_ns < deadline) {
-    deadline = o->op.hb_t_ns + o->cfg.heartbeat_timeout_ns;
-  }
-  if (o->op.have_safety && o->op.safety_t_ns + o->cfg.safety_timeout_ns < deadline) {
-    deadline = o->op.safety_t_ns + o->cfg.safety_timeout_ns;
-  }
-  const jc_reason before = o->op.pending;
   jc_op_update(&o->op, now_ns);
-  note_event(o, before, deadline);
 }
 
 static uint8_t flags_of(const fw_operator *o, const jc_runtime *rt)
@@ -169,10 +139,9 @@ static void status_out(fw_operator *o, const jc_runtime *rt, int64_t now_ns)
   for (int i = 0; i < 3; i++) send(o, &j[i]);
 }
 
-/* Frames in, the machine's state into the runtime's records, frames out. */
-static void poll(fw_operator *o, jc_runtime *rt, int64_t now_ns)
+/* The machine's state into the runtime's records, and the controller's frames out. */
+static void publish(fw_operator *o, jc_runtime *rt, int64_t now_ns)
 {
-  frames_in(o, now_ns);
   jc_runtime_set_operator(rt, (uint8_t)o->op.state, flags_of(o, rt), (uint16_t)o->last_reason);
   emcy_out(o, rt);
   status_out(o, rt, now_ns);
@@ -184,12 +153,15 @@ jc_reason fw_operator_step(fw_operator *o, jc_runtime *rt, int64_t now_ns)
   o->n_steps++;
   frames_in(o, now_ns);
   jc_reason why = jc_op_take_stop(&o->op);
+  /* When the cause happened: the machine keeps it with the withdrawal and the latch. */
+  int64_t ev = o->op.pending_t_ns;
   if (o->require_enable) {
     if (why == JC_REASON_NONE && !jc_op_permit(&o->op) && !rt->seq.stop_requested &&
         rt->seq.phase != JC_PHASE_RELEASED) {
       /* Not permitted and nothing asked for the stop yet (a start-up begun without the
        * wait): the last reason the machine gave, or "not enabled". */
       why = o->op.reason != JC_REASON_NONE ? o->op.reason : JC_REASON_OP_NOT_ENABLED;
+      ev = now_ns;
     }
   } else {
     /* Only the e-stop stops; the enabling device and the pendant's health are shown. */
@@ -197,6 +169,7 @@ jc_reason fw_operator_step(fw_operator *o, jc_runtime *rt, int64_t now_ns)
     if (o->op.state == JC_OP_STATE_LATCHED && !o->latched_seen) {
       o->latched_seen = true;
       why = JC_REASON_OP_ESTOP;
+      ev = o->op.latched_t_ns;
     }
     if (o->op.state != JC_OP_STATE_LATCHED) o->latched_seen = false;
   }
@@ -212,7 +185,6 @@ jc_reason fw_operator_step(fw_operator *o, jc_runtime *rt, int64_t now_ns)
     o->last_reason = why;
     /* Steps begun after the event, this one included: 1 = the first step that could. */
     uint32_t cycles = 0;
-    const int64_t ev = o->event_pending ? o->event_t_ns : now_ns;
     const uint32_t n = o->n_steps < FW_OP_STEP_HISTORY ? o->n_steps : FW_OP_STEP_HISTORY;
     for (uint32_t k = 0; k < n; k++) {
       if (o->step_t_ns[(o->n_steps - 1u - k) % FW_OP_STEP_HISTORY] >= ev) cycles++;
@@ -223,12 +195,9 @@ jc_reason fw_operator_step(fw_operator *o, jc_runtime *rt, int64_t now_ns)
     if (cycles > o->worst_cycles) o->worst_cycles = cycles;
     if (o->last_ns > o->worst_ns) o->worst_ns = o->last_ns;
   }
-  o->event_pending = false;
-  jc_runtime_set_operator(rt, (uint8_t)o->op.state, flags_of(o, rt), (uint16_t)o->last_reason);
   /* The stop's own transition is logged by the runtime in this step: its emergency frame
    * goes out with the next step's. */
-  emcy_out(o, rt);
-  status_out(o, rt, now_ns);
+  publish(o, rt, now_ns);
   return why;
 }
 
@@ -245,15 +214,14 @@ bool fw_operator_wait(fw_operator *o, jc_runtime *rt, bool first, bool *timed_ou
   int64_t slot = t0;
   for (;;) {
     const int64_t now = port_clock_now_ns();
-    poll(o, rt, now);
+    frames_in(o, now);
+    publish(o, rt, now);
     /* Nothing runs while waiting: a withdrawal now is not a stop to act on. */
     (void)jc_op_take_stop(&o->op);
-    o->event_pending = false;
     if (o->op.state != JC_OP_STATE_LATCHED) o->latched_seen = false;
     const bool ok = o->require_enable ? jc_op_permit(&o->op) : o->op.state != JC_OP_STATE_LATCHED;
     if (ok) {
       o->waits++;
-      o->event_pending = false;
       return true;
     }
     if (port_stop_requested()) return false;
@@ -272,10 +240,9 @@ void fw_operator_close(fw_operator *o)
   if (!o->bus) {
     return;
   }
-  port_opbus_counters *keep = &o->final;
   /* Read before the close: the counters live in the port's object. The close still
    * sends what the cycle queued last, so its frames count as sent but not here. */
-  *keep = port_opbus_counters_get(o->bus);
+  o->final = port_opbus_counters_get(o->bus);
   port_opbus_close(o->bus);
   o->bus = NULL;
 }

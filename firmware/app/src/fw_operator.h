@@ -46,8 +46,6 @@ typedef struct fw_operator {
   /* reactions: the start times of the last steps, and what each stop took */
   int64_t step_t_ns[FW_OP_STEP_HISTORY];
   uint32_t n_steps;
-  int64_t event_t_ns;            /* the frame (or deadline) that withdrew the permit */
-  bool event_pending;
   uint32_t stops;
   uint32_t worst_cycles;         /* steps begun after the event, the acting one included */
   int64_t worst_ns;              /* acting step's start minus the event */
