@@ -159,11 +159,12 @@ int fw_options_convert(const fw_options *o, jc_config *c, char *err, size_t err_
     set_err(err, err_cap, msg);
     return FW_EXIT_USAGE;
   }
-  if (jc_trajectory_find(o->trajectory) == NULL) {
+  if (jc_trajectory_find(o->trajectory) == NULL && strcmp(o->trajectory, "teleop") != 0) {
     size_t len = (size_t)snprintf(msg, sizeof msg, "control.trajectory (--trajectory): '%s' is not one of", o->trajectory);
     for (size_t i = 0; i < jc_trajectory_count() && len < sizeof msg; i++) {
       len += (size_t)snprintf(msg + len, sizeof msg - len, " %s", jc_trajectory_at(i)->name);
     }
+    if (len < sizeof msg) snprintf(msg + len, sizeof msg - len, " teleop");
     set_err(err, err_cap, msg);
     return FW_EXIT_USAGE;
   }

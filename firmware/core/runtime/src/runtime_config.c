@@ -128,6 +128,25 @@ void jc_config_default(jc_config *cfg) {
   jc_ctrl_gains_default(&cfg->gains);
   jc_traj_params_default(&cfg->traj);
   cfg->model_scalar = JC_MODEL_SCALAR_DOUBLE;
+  jc_tp_cfg_default(&cfg->teleop);
+  cfg->fingers = false;
+  cfg->finger_lost_misses = 5u;
+}
+
+/* The reference generator: the teleop generator for "teleop", else the named trajectory.
+ * "teleop" binds "hold" as the trajectory too, so nothing that reads ctl.traj sees an
+ * unbound one. */
+static const char *init_reference(jc_runtime *rt) {
+  const jc_config *cfg = &rt->cfg;
+  rt->ctl.teleop_on = strcmp(cfg->trajectory, "teleop") == 0;
+  if (rt->ctl.teleop_on) {
+    if (jc_trajectory_init(&rt->ctl.traj, "hold", &cfg->traj) != JC_CTRL_OK) return "traj";
+    if (jc_tp_init(&rt->ctl.tp, &cfg->teleop, cfg->limits.q_min_rad, cfg->limits.q_max_rad) != JC_CTRL_OK)
+      return "teleop";
+    return NULL;
+  }
+  if (jc_trajectory_init(&rt->ctl.traj, cfg->trajectory, &cfg->traj) != JC_CTRL_OK) return "traj";
+  return NULL;
 }
 
 jc_rt_status jc_config_set_position_limits_robot_deg(jc_config *cfg, const double min_robot_deg[JC_NJ],
@@ -270,7 +289,11 @@ static const char *check_config(const jc_config *c) {
       return "trust.retrust_samples (>= 1 and below trust.reject_cycles)";
   }
   if (!name_ok(c->controller) || jc_controller_find(c->controller) == NULL) return "controller";
-  if (!name_ok(c->trajectory) || jc_trajectory_find(c->trajectory) == NULL) return "trajectory";
+  if (!name_ok(c->trajectory) ||
+      (jc_trajectory_find(c->trajectory) == NULL && strncmp(c->trajectory, "teleop", JC_NAME_LEN) != 0))
+    return "trajectory";
+  if (strncmp(c->trajectory, "teleop", JC_NAME_LEN) == 0 && jc_tp_cfg_check(&c->teleop) != JC_CTRL_OK)
+    return "teleop";
   /* The hold controller ignores the reference: pairing it with a moving
    * trajectory would make the tracking check fire on purpose. */
   if (strncmp(c->controller, "hold", JC_NAME_LEN) == 0 && strncmp(c->trajectory, "hold", JC_NAME_LEN) != 0)
@@ -322,8 +345,13 @@ jc_rt_status jc_runtime_init(jc_runtime *rt, const jc_config *cfg, const jc_bus 
     set_error(rt, "gains (stop brake)");
     return JC_RT_ERR_CONFIG;
   }
-  if (jc_trajectory_init(&rt->ctl.traj, cfg->trajectory, &cfg->traj) != JC_CTRL_OK) {
-    set_error(rt, "traj");
+  if (cfg->fingers && cfg->finger_lost_misses == 0u) {
+    set_error(rt, "finger_lost_misses");
+    return JC_RT_ERR_CONFIG;
+  }
+  const char *bad_ref = init_reference(rt);
+  if (bad_ref != NULL) {
+    set_error(rt, bad_ref);
     return JC_RT_ERR_CONFIG;
   }
   jc_supervisor_init(&rt->sv);
@@ -361,12 +389,12 @@ jc_rt_status jc_runtime_rearm(jc_runtime *rt) {
   memset(&rt->est, 0, sizeof rt->est);
   memset(&rt->ctl, 0, sizeof rt->ctl);
   memset(&rt->stop, 0, sizeof rt->stop);
+  memset(&rt->fing, 0, sizeof rt->fing);
   /* The configuration passed these at init; they cannot fail now, but a failure must
    * not leave a runtime that would start. */
   if (jc_model_init(&rt->model, rt->cfg.model_scalar, &rt->cfg.payload) != JCM_OK ||
       jc_controller_init(&rt->ctl.ctrl, rt->cfg.controller, &rt->cfg.gains) != JC_CTRL_OK ||
-      jc_controller_init(&rt->stop.ctrl, "hold", &rt->cfg.gains) != JC_CTRL_OK ||
-      jc_trajectory_init(&rt->ctl.traj, rt->cfg.trajectory, &rt->cfg.traj) != JC_CTRL_OK) {
+      jc_controller_init(&rt->stop.ctrl, "hold", &rt->cfg.gains) != JC_CTRL_OK || init_reference(rt) != NULL) {
     rt->seq.phase = JC_PHASE_RELEASED;
     return JC_RT_ERR_CONFIG;
   }
@@ -374,6 +402,12 @@ jc_rt_status jc_runtime_rearm(jc_runtime *rt) {
   jc_model_data_reset(&rt->mdata, rt->cfg.model_scalar);
   jc_rt_goto(rt, JC_STATE_INIT, JC_REASON_OP_REARMED, RT_NO_JOINT);
   return JC_RT_OK;
+}
+
+void jc_runtime_set_teleop_input(jc_runtime *rt, const jc_tp_input *in) {
+  if (rt == NULL) return;
+  rt->ctl.tp_in_valid = in != NULL;
+  if (in != NULL) rt->ctl.tp_in = *in;
 }
 
 void jc_runtime_set_operator(jc_runtime *rt, uint8_t op_state, uint8_t op_flags, uint16_t op_reason) {

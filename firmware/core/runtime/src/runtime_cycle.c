@@ -104,6 +104,25 @@ void jc_rt_fill_record(jc_runtime *rt, jc_cycle_record *r, int64_t t0, int64_t c
     r->task_rot_err_rad = rt->ctl.task_track.rot_err_rad;
     r->task_valid = 1u;
   }
+  if (rt->ctl.teleop_on && rt->seq.phase == JC_PHASE_RUN) {
+    const jc_tp *tp = &rt->ctl.tp;
+    r->tp_active = 1u;
+    r->tp_mode = (uint8_t)tp->mode;
+    r->tp_flags = (uint8_t)tp->flags;
+    for (unsigned i = 0; i < 3u; ++i) {
+      r->tp_x_m[i] = (float)tp->p_m[i];
+      r->tp_v_m_s[i] = (float)tp->v_m_s[i];
+      r->tp_w_rad_s[i] = (float)tp->w_rad_s[i];
+    }
+    for (unsigned i = 0; i < 4u; ++i) r->tp_quat[i] = (float)tp->quat[i];
+  }
+  if (rt->cfg.fingers) {
+    r->finger_mask = (uint8_t)(rt->fing.replied_mask | (rt->fing.lost_mask << 4));
+    for (unsigned k = 0; k < JC_TP_NFINGERS; ++k) {
+      r->finger_pos_deg[k] = (float)rt->fing.pos_deg[k];
+      r->finger_cmd_deg[k] = (float)rt->fing.cmd_deg[k];
+    }
+  }
   for (unsigned j = 0; j < JC_NJ; ++j) {
     r->temperature_degC[j] = rt->est.temperature_degC[j];
     r->temperature_cycle[j] = rt->est.temperature_cycle[j];

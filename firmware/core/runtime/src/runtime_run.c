@@ -28,8 +28,13 @@ void jc_rt_run(jc_runtime *rt, jc_rt_cycle_io *io) {
   double *tau_ctrl = io->tau_ctrl_Nm;
   jc_limit_out *lim = &io->lim;
   const double t_s = (double)(rt->seq.cycle - rt->seq.run_cycle0) * (double)rt->cfg.period_ns * 1e-9;
-  jc_trajectory_eval(&rt->ctl.traj, t_s, &rt->ctl.ref);
   jc_ctrl_model cm = {&rt->model, &rt->mdata};
+  if (rt->ctl.teleop_on) {
+    jc_tp_step(&rt->ctl.tp, &cm, rt->ctl.tp_in_valid ? &rt->ctl.tp_in : NULL, io->t0_ns,
+               (double)rt->cfg.period_ns * 1e-9, &rt->ctl.ref);
+  } else {
+    jc_trajectory_eval(&rt->ctl.traj, t_s, &rt->ctl.ref);
+  }
   /* The fixed build clamps a result that leaves its Q range: finite, in range, and wrong, so
    * no finiteness or limit check would see it. The count moving over the controller is a
    * fault of its own (the stop's ramp then replaces this cycle's torque). */

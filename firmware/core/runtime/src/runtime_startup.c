@@ -591,6 +591,7 @@ static jc_step enter_run(jc_runtime *rt) {
    * plan is kinematics only, which a payload does not change). */
   const jc_ctrl_model cm = {&rt->model, &rt->mdata};
   jc_trajectory_start(&rt->ctl.traj, &cm, rt->est.state.q_rad);
+  if (rt->ctl.teleop_on) jc_tp_start(&rt->ctl.tp, &cm, rt->est.state.q_rad);
   if (rt->cfg.estimate_payload) estimate_payload(rt);
   /* The torque the arm was entered with (measured) minus the model's g(q): the
    * controller takes it over gradually instead of in one step. */

@@ -42,6 +42,7 @@
 #include "jaco/control.h"
 #include "jaco/model.h"
 #include "jaco/safety.h"
+#include "jaco/teleop.h"
 #include "rs485/rs485.h"
 
 #ifdef __cplusplus
@@ -303,6 +304,18 @@ typedef struct jc_config {
                                         is the fault MODEL_RANGE). Every call converts from and
                                         to double at the model's boundary (jaco/model.h); the
                                         joint map (Table 3.4) stays double whatever this is */
+  /* teleoperation (trajectory "teleop", jaco/teleop.h, docs/teleop.md): the reference comes
+   * from jc_runtime_set_teleop_input's samples through cfg.teleop */
+  jc_tp_cfg teleop;
+  /* The fingers 0x16..0x18 in the cycle (RUN only; off by default, and with it off the
+   * bus carries exactly what it did without fingers). Each cycle one finger in turn gets
+   * 20 bytes more out and 20 back: 0x01 (reply 0x02) until it has reported a position,
+   * then 0x10 with its reference (reply 0x11, read like 0x02), clamped to the teleop
+   * finger range whatever the reference says. A finger that misses finger_lost_misses
+   * replies in a row is reported lost (a flag, never an arm fault: the hand is not what
+   * holds the arm) and keeps being asked. */
+  bool fingers;
+  uint32_t finger_lost_misses;       /* default 5 */
 } jc_config;
 
 void jc_config_default(jc_config *cfg);
@@ -452,6 +465,12 @@ typedef struct jc_rt_control_data {
   double entry_offset_Nm[JC_NJ];  /* step_switch: entry torque minus g(q), faded out in RUN */
   jc_task_track task_track;       /* jc_rt_run: flange pose error of this cycle (task trajectories) */
   bool task_track_valid;          /* jc_rt_run sets it, jc_runtime_cycle clears it each cycle */
+  /* Teleoperation (cfg.trajectory "teleop"): the generator replaces the trajectory. */
+  bool teleop_on;                 /* jc_runtime_init: cfg.trajectory is "teleop" */
+  jc_tp tp;                       /* initialised by jc_runtime_init, started by step_switch,
+                                     stepped by jc_rt_run */
+  jc_tp_input tp_in;              /* jc_runtime_set_teleop_input: the latest sample */
+  bool tp_in_valid;               /* a sample was handed in */
 } jc_rt_control_data;
 
 /* The controlled stop: jc_rt_begin_stop, jc_rt_stop (brake, ramp), jc_rt_stop_switch; the
@@ -489,6 +508,19 @@ typedef struct jc_rt_stop_data {
   uint8_t check_joint;            /* its joint (0xFF none) */
   uint32_t check_failures;        /* checks failed in this stop (one per joint at most) */
 } jc_rt_stop_data;
+
+/* The fingers in the cycle (cfg.fingers; runtime_fingers.c). Index k = finger 0x16 + k. */
+typedef struct jc_rt_finger_data {
+  uint8_t rr;                     /* the finger this cycle's exchange asks */
+  uint8_t known_mask;             /* fingers that reported a position (0x02 or 0x11) */
+  uint8_t replied_mask;           /* fingers whose last exchange was answered */
+  uint8_t lost_mask;              /* finger_lost_misses in a row missing */
+  double pos_deg[JC_TP_NFINGERS]; /* last reported position (actuator degrees) */
+  double cmd_deg[JC_TP_NFINGERS]; /* last position commanded (clamped to the range) */
+  uint32_t consecutive_missing[JC_TP_NFINGERS];
+  uint32_t missing[JC_TP_NFINGERS];   /* cumulative */
+  uint32_t rejected[JC_TP_NFINGERS];  /* replies not finite or outside the range (+ 5 deg) */
+} jc_rt_finger_data;
 
 /* What is published: jc_rt_fill_record, jc_runtime_cycle, jc_runtime_step_startup. */
 typedef struct jc_rt_record_data {
@@ -528,6 +560,7 @@ typedef struct jc_runtime {
   jc_rt_stop_data stop;
   jc_rt_record_data record;
   jc_rt_monitor_data mon;
+  jc_rt_finger_data fing;
 } jc_runtime;
 
 /* Validates cfg (on error writes config_error and returns JC_RT_ERR_CONFIG;
@@ -586,6 +619,10 @@ jc_rt_status jc_runtime_rearm(jc_runtime *rt);
 /* The operator bus's state for the records of the next steps and cycles (the
  * port's machine, jaco/operator.h). Without an operator bus it stays 0. */
 void jc_runtime_set_operator(jc_runtime *rt, uint8_t op_state, uint8_t op_flags, uint16_t op_reason);
+
+/* The teleoperation input for the next cycles (copied; NULL: none connected). The
+ * port's reader fills a lock-free slot outside the cycle; the cycle copies it here. */
+void jc_runtime_set_teleop_input(jc_runtime *rt, const jc_tp_input *in);
 
 jc_state jc_runtime_state(const jc_runtime *rt);
 jc_reason jc_runtime_fault(const jc_runtime *rt);        /* JC_REASON_NONE if none */

@@ -318,6 +318,22 @@ typedef struct jc_cycle_record {
   uint8_t op_state;             /* jc_op_state */
   uint8_t op_flags;             /* JC_OP_CTRL_* */
   uint16_t op_reason;           /* jc_reason of the operator's last stop, 0 none */
+  /* Teleoperation (trajectory "teleop"; all 0 otherwise): the mode (jc_tp_mode), the
+   * step's JC_TP_F_* flags, and the task reference of this cycle (flange, base frame:
+   * position, unit quaternion w x y z, twist). Floats: the record is also an MCU's. */
+  uint8_t tp_active;            /* 1: the fields below hold this cycle's teleop reference */
+  uint8_t tp_mode;
+  uint8_t tp_flags;
+  float tp_x_m[3];
+  float tp_quat[4];
+  float tp_v_m_s[3];
+  float tp_w_rad_s[3];
+  /* The fingers (cfg.fingers; all 0 otherwise): last reported and last commanded
+   * positions (actuator degrees), bit k of finger_mask: finger k answered this cycle,
+   * bit 4 + k: finger k lost. */
+  uint8_t finger_mask;
+  float finger_pos_deg[3];
+  float finger_cmd_deg[3];
 } jc_cycle_record;
 
 typedef struct jc_recorder {
