@@ -560,3 +560,175 @@ TEST(CoreBusMaster, StaleCheckSkipsSlowRepliesAndIsOffAtZero) {
   EXPECT_EQ(window(t, tau), 0x00) << "limit 1: the first identical repeat is stale";
   for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(jc_bm_counters(&t.bm, j)->stale, 1u) << j;
 }
+
+// ---- the extra slot (a finger in the joints' exchange, tagging rule 6)
+namespace {
+
+rs_msg_t finger_cmd(unsigned k, float deg) {
+  rs_msg_t m;
+  rs_position_cmd_t v{};
+  v.position_deg = deg;
+  rs_enc_position_cmd(&m, static_cast<uint8_t>(RS_ADDR_FINGER_FIRST + k), &v);
+  return m;
+}
+rs_msg_t finger_reply(unsigned k, float pos, uint16_t cmd = RS_CMD_SEND_POSITION_CURRENT) {
+  rs_msg_t m;
+  rs_motion_state_t s{0, pos, 0, 0, 0};
+  if (cmd == RS_CMD_SEND_POSITION_CURRENT) {
+    rs_enc_position_current(&m, static_cast<uint8_t>(RS_ADDR_FINGER_FIRST + k), &s);
+  } else {
+    rs_enc_actual_position(&m, static_cast<uint8_t>(RS_ADDR_FINGER_FIRST + k), &s);
+  }
+  return m;
+}
+void answer_joints(Bm& t, int64_t dt = 100) {
+  for (unsigned j = 0; j < 6; ++j) {
+    t.sb.add(t.sb.now + dt, v1(j, static_cast<float>(j)));
+    t.sb.add(t.sb.now + dt, v2(j));
+  }
+}
+
+}  // namespace
+
+TEST(CoreBusMasterExtra, FingerMessageGoesAfterTheJointsInTheSameWrite) {
+  Bm plain, with;
+  plain.send();
+  const rs_msg_t f = finger_cmd(1, 42.0f);
+  ASSERT_EQ(jc_bm_set_extra(&with.bm, &f, RS_CMD_SEND_POSITION_CURRENT), JC_ACT_OK);
+  with.send();
+  ASSERT_EQ(plain.bm.writes, 1u);
+  ASSERT_EQ(with.bm.writes, 1u);
+  ASSERT_EQ(with.sb.written.size(), plain.sb.written.size() + RS_MSG_SIZE);
+  // The joints' bytes are those of the exchange without it, the finger's follow them.
+  EXPECT_TRUE(std::equal(plain.sb.written.begin(), plain.sb.written.end(), with.sb.written.begin()));
+  rs_msg_t got;
+  ASSERT_EQ(rs_msg_decode(with.sb.written.data() + plain.sb.written.size(), RS_MSG_SIZE, &got), RS_OK);
+  EXPECT_TRUE(rs_msg_equal(&got, &f));
+  EXPECT_EQ(jc_bm_extra_addr(&with.bm), 0x17u);
+  EXPECT_EQ(with.bm.plan.n_entries, 7u);
+  // Taken by that exchange: the next one carries no finger.
+  with.sb.written.clear();
+  with.send();
+  EXPECT_EQ(with.sb.written.size(), plain.sb.written.size());
+  EXPECT_EQ(jc_bm_extra_addr(&with.bm), 0u);
+}
+
+TEST(CoreBusMasterExtra, ReplyIsStoredApartAndCollectWaitsForIt) {
+  Bm t;
+  const rs_msg_t f = finger_cmd(0, 10.0f);
+  ASSERT_EQ(jc_bm_set_extra(&t.bm, &f, RS_CMD_SEND_POSITION_CURRENT), JC_ACT_OK);
+  t.send();
+  answer_joints(t);
+  t.sb.add(t.sb.now + 300, finger_reply(0, 11.5f));  // after the joints' set
+  jc_act_status st;
+  EXPECT_EQ(jc_bm_collect(&t.bm, t.sb.now + 1000000, &st), 0x3F);
+  const rs_msg_t* r = jc_bm_extra_reply(&t.bm);
+  ASSERT_NE(r, nullptr);
+  rs_motion_state_t s{};
+  ASSERT_EQ(rs_dec_position_current(r, &s), RS_OK);
+  EXPECT_FLOAT_EQ(s.position_deg, 11.5f);
+  EXPECT_EQ(t.sb.now, 1000 + 300);  // collect returned when the finger's reply was in
+  EXPECT_EQ(t.bm.extra.count.exchanges, 1u);
+  EXPECT_EQ(t.bm.extra.count.missing, 0u);
+  EXPECT_EQ(t.bm.unattributed, 0u);
+  for (unsigned j = 0; j < 6; ++j) {
+    EXPECT_EQ(jc_bm_reply(&t.bm, j, 0x11), nullptr);
+    EXPECT_EQ(t.bm.act[j].late + t.bm.act[j].corrupt + t.bm.act[j].missing, 0u) << j;
+  }
+}
+
+TEST(CoreBusMasterExtra, SilentFingerLeavesTheJointsCountersAsTheyAre) {
+  Bm plain, t;
+  for (int cyc = 0; cyc < 4; ++cyc) {
+    const rs_msg_t f = finger_cmd(2, 5.0f);
+    ASSERT_EQ(jc_bm_set_extra(&t.bm, &f, RS_CMD_SEND_POSITION_CURRENT), JC_ACT_OK);
+    for (Bm* b : {&plain, &t}) {
+      b->send();
+      answer_joints(*b);
+      jc_act_status st;
+      EXPECT_EQ(jc_bm_collect(&b->bm, b->sb.now + 1000000, &st), 0x3F);
+      EXPECT_EQ(st, JC_ACT_OK);
+    }
+    EXPECT_EQ(jc_bm_extra_reply(&t.bm), nullptr);
+  }
+  EXPECT_EQ(t.bm.extra.count.exchanges, 4u);
+  EXPECT_EQ(t.bm.extra.count.missing, 4u);
+  EXPECT_EQ(std::memcmp(t.bm.act, plain.bm.act, sizeof t.bm.act), 0);
+  EXPECT_EQ(t.bm.unattributed, 0u);
+}
+
+TEST(CoreBusMasterExtra, UnaskedLateAndWrongFingerRepliesNeverTouchAJoint) {
+  Bm t;
+  // No slot: a finger's message is unattributed, as it always was.
+  t.send();
+  answer_joints(t);
+  t.sb.add(t.sb.now + 100, finger_reply(1, 3.0f));
+  jc_act_status st;
+  EXPECT_EQ(jc_bm_collect(&t.bm, t.sb.now + 1000000, &st), 0x3F);
+  EXPECT_EQ(t.bm.unattributed, 1u);
+  EXPECT_EQ(jc_bm_extra_reply(&t.bm), nullptr);
+  // Slot on finger 0: finger 2 answering is unattributed; finger 0 with the wrong type,
+  // a second differing copy, and its reply after the window are counted in the slot.
+  const rs_msg_t f = finger_cmd(0, 10.0f);
+  ASSERT_EQ(jc_bm_set_extra(&t.bm, &f, RS_CMD_SEND_POSITION_CURRENT), JC_ACT_OK);
+  t.send();
+  answer_joints(t);
+  t.sb.add(t.sb.now + 100, finger_reply(2, 3.0f));
+  t.sb.add(t.sb.now + 100, finger_reply(0, 3.0f, RS_CMD_SEND_ACTUALPOSITION));
+  t.sb.add(t.sb.now + 100, finger_reply(0, 3.0f));
+  t.sb.add(t.sb.now + 100, finger_reply(0, 3.0f));   // identical: used once
+  EXPECT_EQ(jc_bm_collect(&t.bm, t.sb.now + 1000000, &st), 0x3F);
+  EXPECT_NE(jc_bm_extra_reply(&t.bm), nullptr);
+  EXPECT_EQ(t.bm.unattributed, 2u);
+  EXPECT_EQ(t.bm.extra.count.late, 1u);
+  EXPECT_EQ(t.bm.extra.count.duplicates, 1u);
+  // Differing copies: unusable, counted a conflict and missing.
+  ASSERT_EQ(jc_bm_set_extra(&t.bm, &f, RS_CMD_SEND_POSITION_CURRENT), JC_ACT_OK);
+  t.send();
+  answer_joints(t);
+  t.sb.add(t.sb.now + 100, finger_reply(0, 3.0f));
+  t.sb.add(t.sb.now + 100, finger_reply(0, 4.0f));
+  EXPECT_EQ(jc_bm_collect(&t.bm, t.sb.now + 1000000, &st), 0x3F);
+  EXPECT_EQ(jc_bm_extra_reply(&t.bm), nullptr);
+  EXPECT_EQ(t.bm.extra.count.conflicts, 1u);
+  EXPECT_EQ(t.bm.extra.count.missing, 1u);
+  // A reply of the last exchange that comes after its window: drained as the slot's late.
+  ASSERT_EQ(jc_bm_set_extra(&t.bm, &f, RS_CMD_SEND_POSITION_CURRENT), JC_ACT_OK);
+  t.send();
+  answer_joints(t);
+  EXPECT_EQ(jc_bm_collect(&t.bm, t.sb.now + 1000, &st), 0x3F);
+  t.sb.add(t.sb.now + 10, finger_reply(0, 3.0f));
+  t.sb.now += 100;
+  t.send();
+  EXPECT_EQ(t.bm.extra.count.late, 2u);
+  // A finger's 0x30: the slot's error count, never a joint's error mask.
+  answer_joints(t);
+  EXPECT_EQ(jc_bm_collect(&t.bm, t.sb.now + 1000, &st), 0x3F);
+  ASSERT_EQ(jc_bm_set_extra(&t.bm, &f, RS_CMD_SEND_POSITION_CURRENT), JC_ACT_OK);
+  t.send();
+  answer_joints(t);
+  rs_msg_t er;
+  rs_error_report_t e{};
+  e.error_type = RS_ERROR_VELOCITY;
+  rs_enc_error_report(&er, RS_ADDR_FINGER_FIRST, &e);
+  t.sb.add(t.sb.now + 100, er);
+  EXPECT_EQ(jc_bm_collect(&t.bm, t.sb.now + 1000, &st), 0x3F);
+  EXPECT_EQ(t.bm.extra.count.errors, 1u);
+  EXPECT_EQ(jc_bm_error_mask(&t.bm), 0u);
+  for (unsigned j = 0; j < 6; ++j)
+    EXPECT_EQ(t.bm.act[j].late + t.bm.act[j].corrupt + t.bm.act[j].missing + t.bm.act[j].errors, 0u) << j;
+}
+
+TEST(CoreBusMasterExtra, RefusesAnythingButARequestToAFinger) {
+  Bm t;
+  rs_msg_t m = finger_cmd(0, 1.0f);
+  EXPECT_EQ(jc_bm_set_extra(nullptr, &m, 0x11), JC_ACT_ERR_NULL);
+  EXPECT_EQ(jc_bm_set_extra(&t.bm, nullptr, 0x11), JC_ACT_ERR_NULL);
+  EXPECT_EQ(jc_bm_set_extra(&t.bm, &m, 0x10), JC_ACT_ERR_ENCODE);  // a request is no reply
+  rs_msg_t j;
+  rs_enc_get_actual_position(&j, 0x12);
+  EXPECT_EQ(jc_bm_set_extra(&t.bm, &j, 0x02), JC_ACT_ERR_ENCODE);  // a joint
+  rs_msg_t back = finger_reply(0, 1.0f);
+  EXPECT_EQ(jc_bm_set_extra(&t.bm, &back, 0x11), JC_ACT_ERR_ENCODE);  // from the finger
+  EXPECT_FALSE(t.bm.extra.queued);
+}

@@ -114,10 +114,39 @@ static bool is_stale_repeat(jc_bus_master *bm, unsigned j, const rs_msg_t *m) {
 /* The reply slot a message fills: a NACK answers the request an ACK would. */
 static uint16_t slot_cmd(uint16_t cmd) { return cmd == RS_CMD_NACK ? (uint16_t)RS_CMD_ACK : cmd; }
 
+/* A message from the address the extra slot asked (tagging rule 6): it fills the slot
+ * or is counted there, never in a joint's counters. */
+static void on_extra_msg(jc_bus_master *bm, const rs_msg_t *m, bool in_window, int64_t t_ns) {
+  jc_bm_extra *x = &bm->extra;
+  if (m->cmd == RS_CMD_REPORT_ERROR) {
+    x->count.errors++;
+    return;
+  }
+  if (!in_window || t_ns < bm->write_ns + bm->min_reply_latency_ns || m->cmd != x->expect_cmd) {
+    x->count.late++;
+    return;
+  }
+  if (x->got) {
+    if (rs_msg_equal(&x->reply, m)) {
+      x->count.duplicates++;
+    } else {
+      if (!x->conflict) x->count.conflicts++;
+      x->conflict = true;
+    }
+    return;
+  }
+  x->reply = *m;
+  x->got = true;
+}
+
 /* One decoded message. in_window: an exchange is open and the message is not
  * being drained. */
 static void on_msg(jc_bus_master *bm, const rs_msg_t *m, bool in_window, int64_t t_ns) {
   if (m->src == RS_ADDR_HOST) return; /* our own frame echoed by a half-duplex dongle */
+  if (bm->extra.addr != 0u && m->src == bm->extra.addr && m->dst == RS_ADDR_HOST) {
+    on_extra_msg(bm, m, in_window, t_ns);
+    return;
+  }
   if (!rs_addr_is_joint(m->src) || m->dst != RS_ADDR_HOST) {
     bm->unattributed++;
     return;
@@ -235,7 +264,15 @@ jc_act_status jc_bm_exchange_each(jc_bus_master *bm, const rs_msg_t msgs[JC_NJ],
   for (unsigned j = 0; j < JC_NJ; ++j)
     if ((send_mask & (1u << j)) != 0u && n_expect[j] > JC_ACT_MAX_REPLIES) return JC_ACT_ERR_CONFIG;
   bm->window_open = false;
+  /* The slot is taken by this exchange whatever its outcome; the drain still counts the
+   * last exchange's extra replies as late (rule 6). */
+  jc_bm_extra *x = &bm->extra;
+  const bool extra = x->queued;
+  x->queued = false;
   jc_act_status st = jc_bm_drain(bm);
+  x->addr = 0u;
+  x->got = false;
+  x->conflict = false;
   if (st != JC_ACT_OK) return st;
 
   rs_plan_init(&bm->plan);
@@ -261,6 +298,16 @@ jc_act_status jc_bm_exchange_each(jc_bus_master *bm, const rs_msg_t msgs[JC_NJ],
     rs->n_expected = n_expect[j];
     rs->complete = n_expect[j] == 0u;
     any_reply = any_reply || n_expect[j] > 0u;
+  }
+  if (extra) {
+    /* After the joints: their messages and replies keep the places they have without it. */
+    size_t fl = 0;
+    if (rs_plan_add(&bm->plan, x->msg.dst, x->msg.cmd, &x->expect_cmd, 1u) != RS_OK ||
+        rs_frame_encode(bm->framing, &x->msg, bm->tx + len, sizeof(bm->tx) - len, &fl) != RS_OK)
+      return JC_ACT_ERR_ENCODE;
+    len += fl;
+    x->addr = x->msg.dst;
+    any_reply = true;
   }
   if (len == 0u) return JC_ACT_OK;
   /* The window opens at the start of the write: the earliest a reply can
@@ -307,7 +354,7 @@ uint8_t jc_bm_collect(jc_bus_master *bm, int64_t deadline_ns, jc_act_status *st)
   }
   for (;;) {
     (void)complete_mask(bm, &pending);
-    if (pending == 0u) break;
+    if (pending == 0u && (bm->extra.addr == 0u || bm->extra.got)) break;
     int32_t n = bus_read(bm, deadline_ns);
     if (n < 0) {
       s = JC_ACT_ERR_IO;
@@ -346,9 +393,35 @@ uint8_t jc_bm_collect(jc_bus_master *bm, int64_t deadline_ns, jc_act_status *st)
     c->consecutive_conflicts = rs->conflict ? c->consecutive_conflicts + 1u : 0u;
     c->consecutive_stale = rs->stale && (done & (1u << j)) == 0u ? c->consecutive_stale + 1u : 0u;
   }
+  if (bm->extra.addr != 0u) {
+    jc_bm_extra *x = &bm->extra;
+    x->count.exchanges++;
+    if (!x->got || x->conflict) x->count.missing++;
+  }
   if (st != NULL) *st = s;
   return done;
 }
+
+jc_act_status jc_bm_set_extra(jc_bus_master *bm, const rs_msg_t *msg, uint16_t expect_cmd) {
+  if (bm == NULL || msg == NULL) return JC_ACT_ERR_NULL;
+  const rs_cmd_info_t *r = rs_cmd_find(expect_cmd);
+  if (!rs_addr_is_finger(msg->dst) || !rs_addr_is_host(msg->src) || rs_msg_validate(msg) != RS_OK ||
+      r == NULL || r->dir == RS_DIR_TO_ACTUATOR)
+    return JC_ACT_ERR_ENCODE;
+  bm->extra.msg = *msg;
+  bm->extra.expect_cmd = expect_cmd;
+  bm->extra.queued = true;
+  return JC_ACT_OK;
+}
+
+const rs_msg_t *jc_bm_extra_reply(const jc_bus_master *bm) {
+  const jc_bm_extra *x = &bm->extra;
+  return x->addr != 0u && !bm->window_open && x->got && !x->conflict ? &x->reply : NULL;
+}
+
+uint8_t jc_bm_extra_addr(const jc_bus_master *bm) { return bm->extra.addr; }
+
+const jc_extra_counters *jc_bm_extra_counters(const jc_bus_master *bm) { return &bm->extra.count; }
 
 const rs_msg_t *jc_bm_reply(const jc_bus_master *bm, unsigned joint, uint16_t cmd) {
   if (joint >= JC_NJ) return NULL;

@@ -43,6 +43,16 @@
  *  5. A 0x3E NACK takes the place of an expected 0x3F ACK (it answers the same
  *     request): the set is complete, jc_bm_reply(j, 0x3E) returns it and
  *     jc_bm_reply(j, 0x3F) NULL, so the caller names the refusal at once.
+ *  6. The extra slot (jc_bm_set_extra): one actuator outside the joints (a finger
+ *     0x16..0x18) rides in the next exchange's write, after the joints' messages,
+ *     with one reply expected in the same window. Its reply is kept apart from the
+ *     joints' sets and never touches a joint: the joints' completeness, counters and
+ *     missing logic are those of an exchange without it. jc_bm_collect waits for it
+ *     like for a joint's set (up to the same deadline). From the asked address, a
+ *     reply outside the window, too early, of another type or a surplus copy counts
+ *     in the slot's own counters (late); a message from a finger that was not asked
+ *     stays unattributed, as without the slot. Its 0x30 is counted (errors), never
+ *     a joint's error. No stale-repeat check: a finger at rest repeats its reply.
  * Residual ambiguity: a reply more than a whole period late that lands between
  * the drain and the write, AND the fresh reply missing at the next collect:
  * then the stale one (one period old, right actuator, right type) is used.
@@ -209,6 +219,28 @@ typedef struct jc_reply_set {
   rs_msg_t msg[JC_ACT_MAX_REPLIES]; /* the matched replies, arrival order */
 } jc_reply_set;
 
+/* The extra slot's counters (tagging rule 6), over every address it asked. */
+typedef struct jc_extra_counters {
+  uint32_t exchanges;        /* exchanges that carried the slot */
+  uint32_t missing;          /* ... whose reply was missing or unusable at the deadline */
+  uint32_t late;             /* from the asked address, not usable for its window */
+  uint32_t duplicates;       /* identical second copies (used once) */
+  uint32_t conflicts;        /* windows with differing copies (reply unusable) */
+  uint32_t errors;           /* 0x30 from the asked address */
+} jc_extra_counters;
+
+/* The extra slot (jc_bm_set_extra). */
+typedef struct jc_bm_extra {
+  bool queued;                    /* goes out with the next exchange */
+  rs_msg_t msg;
+  uint16_t expect_cmd;
+  uint8_t addr;                   /* the address the last exchange asked (0: none) */
+  bool got;                       /* its reply arrived in the window */
+  bool conflict;                  /* differing copies: unusable */
+  rs_msg_t reply;
+  jc_extra_counters count;
+} jc_bm_extra;
+
 typedef struct jc_bus_master {
   jc_bus bus;
   jc_clock clock;
@@ -236,6 +268,7 @@ typedef struct jc_bus_master {
   uint32_t unattributed;          /* valid messages from a source not in the joints */
   uint32_t io_errors;             /* seam errors */
   uint32_t writes;
+  jc_bm_extra extra;
   uint8_t tx[RS_PLAN_MAX_ENTRIES * RS_FRAME_MAX];
   uint8_t rxbuf[256];
 } jc_bus_master;
@@ -267,6 +300,17 @@ jc_act_status jc_bm_exchange_each(jc_bus_master *bm, const rs_msg_t msgs[JC_NJ],
                                   uint8_t send_mask,
                                   const uint16_t expect_cmd[JC_NJ][JC_ACT_MAX_REPLIES],
                                   const uint8_t n_expect[JC_NJ]);
+
+/* Tagging rule 6: msg (to a finger 0x16..0x18, a plausible request) goes out with the
+ * next exchange, after the joints' messages, and expect_cmd is its one reply. Taken by
+ * that exchange whatever its outcome (set it again for the one after). */
+jc_act_status jc_bm_set_extra(jc_bus_master *bm, const rs_msg_t *msg, uint16_t expect_cmd);
+/* The extra slot's reply in the last exchange (after jc_bm_collect), or NULL: not asked,
+ * missing or unusable. */
+const rs_msg_t *jc_bm_extra_reply(const jc_bus_master *bm);
+/* The address the last exchange's extra slot asked, 0 if it carried none. */
+uint8_t jc_bm_extra_addr(const jc_bus_master *bm);
+const jc_extra_counters *jc_bm_extra_counters(const jc_bus_master *bm);
 
 /* Reads until every expected reply set is complete or deadline_ns passes,
  * then closes the window and counts the missing. Returns the mask of joints
