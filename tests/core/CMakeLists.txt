@@ -15,6 +15,7 @@ jaco_add_test(NAME core_runtime SOURCES test_core_runtime.cpp LIBS jaco_core_fak
 jaco_add_test(NAME core_stop SOURCES test_core_stop.cpp LIBS jaco_core_fake_arm LABELS core)
 jaco_add_test(NAME core_monitor SOURCES test_core_monitor.cpp LIBS jaco_core_fake_arm LABELS core)
 jaco_add_test(NAME core_runtime_startup SOURCES test_core_runtime_startup.cpp LIBS jaco_core_fake_arm LABELS core)
+jaco_add_test(NAME core_fingers SOURCES test_core_fingers.cpp LIBS jaco_core_fake_arm LABELS core)
 jaco_add_test(NAME core_trust SOURCES test_core_trust.cpp LIBS jaco_core_fake_arm LABELS core)
 jaco_add_test(NAME core_scalar SOURCES test_core_scalar.cpp LIBS jaco_core_fake_arm LABELS core TIMEOUT 300)
 jaco_add_test(NAME core_safety SOURCES test_core_safety.cpp LIBS jaco::core_safety jaco::model

@@ -118,9 +118,32 @@ int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
   std::array<double, 6> g{};
   jcm_d_dbl_gravity(&model_, &data_, q.data(), g.data());
 
-  for (const rs_msg_t& m : in) {
+  std::vector<rs_msg_t> finger_out;
+  for (size_t mi = 0; mi < in.size(); ++mi) {
+    const rs_msg_t& m = in[mi];
     received.push_back(m);
     received_write.push_back(writes);
+    if (rs_addr_is_finger(m.dst)) {
+      const unsigned k = m.dst - RS_ADDR_FINGER_FIRST;
+      FingerMsg fm{writes, k, m.cmd, std::numeric_limits<float>::quiet_NaN(), false, mi};
+      if (m.cmd == RS_CMD_GET_POSITION_COMMAND) {
+        rs_position_cmd_t c{};
+        if (rs_dec_position_cmd(&m, &c) == RS_OK) {
+          fm.position_deg = c.position_deg;
+          fm.words_equal = c.words_equal;
+          if (c.words_equal && std::isfinite(c.position_deg)) finger_pos[k] = c.position_deg;
+        }
+      }
+      finger_msgs.push_back(fm);
+      if (finger_silent[k]) continue;
+      rs_motion_state_t s{0.1f, finger_lies[k] ? finger_lie_deg : static_cast<float>(finger_pos[k]), 0.0f,
+                          0.01f * static_cast<float>(writes % 7), 0};
+      rs_msg_t r;
+      if (m.cmd == RS_CMD_GET_ACTUALPOSITION && rs_enc_actual_position(&r, m.dst, &s) == RS_OK) finger_out.push_back(r);
+      if (m.cmd == RS_CMD_GET_POSITION_COMMAND && rs_enc_position_current(&r, m.dst, &s) == RS_OK)
+        finger_out.push_back(r);
+      continue;
+    }
     if (!rs_addr_is_joint(m.dst)) continue;
     const unsigned j = m.dst - RS_ADDR_JOINT_FIRST;
     const bool is14 = m.cmd == RS_CMD_GET_POSITION_COMMAND_ALL_VALUES || m.cmd == RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND;
@@ -275,6 +298,7 @@ int32_t FakeArm::on_write(const uint8_t* buf, size_t len) {
     }
   }
   if (has14 && reply_hook) reply_hook(batch, out);
+  out.insert(out.end(), finger_out.begin(), finger_out.end());
   if (reorder) std::shuffle(out.begin(), out.end(), rng_);
 
   auto serialise = [&](const std::vector<rs_msg_t>& msgs, int64_t t) {

@@ -119,6 +119,24 @@ class FakeArm {
   int implausible_joint = -1;         // 0x15 position +1000 deg (a flipped exponent bit)
   uint64_t implausible_from = 0, implausible_to = 0;  // batches [from, to)
 
+  // Fingers 0x16..0x18: 0x01 -> 0x02, 0x10 -> 0x11 (0x02's layout), answered with the
+  // joints' replies of the same write, after them. A 0x10 moves the finger to its command
+  // at once (position-controlled, no physics). Silenced fingers answer nothing; a lying
+  // one answers with finger_lie_deg as its position (NaN, out of range, ...).
+  std::array<double, 3> finger_pos{{10.0, 20.0, 30.0}};
+  std::array<bool, 3> finger_silent{};
+  std::array<bool, 3> finger_lies{};
+  float finger_lie_deg = 0.0f;
+  struct FingerMsg {
+    uint64_t write;      // the write it came in (FakeArm::writes)
+    unsigned finger;     // 0..2
+    uint16_t cmd;        // 0x01 or 0x10 (or anything else the host sent)
+    float position_deg;  // 0x10's word 0 (NaN for another command)
+    bool words_equal;    // 0x10: word 1 bit-equal to word 0
+    size_t index;        // position of the message in its write (0-based)
+  };
+  std::vector<FingerMsg> finger_msgs;
+
   // Arm state, DH frame.
   std::array<double, 6> q{}, qd{}, tau_applied{};
   std::array<int, 6> mode{};          // 0 position, 1 torque

@@ -8,6 +8,7 @@ add_library(jaco_core_runtime STATIC
   src/runtime_startup.c
   src/runtime_cycle.c
   src/runtime_estimate.c
+  src/runtime_fingers.c
   src/runtime_run.c
   src/runtime_stop.c
   src/runtime_trust.c

@@ -74,6 +74,8 @@ jc_act_status jc_rt_send_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ]) {
   uint8_t send = RT_ALL_JOINTS;
   if (jc_rt_in_stop(rt))
     send = (uint8_t)(RT_ALL_JOINTS & ~rt->seq.no_motion_mask);
+  /* The fingers ride in RUN only: the stop commands the arm and nothing else. */
+  if (rt->cfg.fingers && rt->seq.phase == JC_PHASE_RUN) jc_rt_fingers_queue(rt);
   return jc_bm_exchange_each(&rt->bm, msgs, send, (const uint16_t(*)[JC_ACT_MAX_REPLIES])expect, n_expect);
 }
 

@@ -241,6 +241,7 @@ void jc_rt_estimate(jc_runtime *rt, jc_rt_cycle_io *io) {
     io->replied = jc_bm_collect(&rt->bm, jc_bm_write_ns(&rt->bm) + rt->cfg.reply_timeout_ns, &st);
     io->stale = (uint8_t)(~io->replied & RT_ALL_JOINTS);
     if (st == JC_ACT_ERR_IO) jc_rt_fault(rt, JC_REASON_BUS_IO, RT_NO_JOINT);
+    if (rt->cfg.fingers) jc_rt_fingers_collect(rt);
   }
   io->tc_ns = jc_rt_now_ns(rt);
 

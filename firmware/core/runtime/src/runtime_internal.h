@@ -92,6 +92,11 @@ jc_act_status jc_rt_send_torque(jc_runtime *rt, const double tau_dh_Nm[JC_NJ]);
 /* The fault a failed exchange (jc_rt_send_torque, jc_bm_exchange) stands for:
  * ENCODE for a message refused by rs485_proto or the bus master, else BUS_IO. */
 jc_reason jc_rt_send_fault(jc_act_status st);
+/* runtime_fingers.c (cfg.fingers): jc_rt_send_torque queues finger rt->fing.rr into the
+ * RUN cycle's write (0x01 until it reported a position, then 0x10 with its clamped
+ * reference); jc_rt_estimate reads its reply after the collect (check, lost flag). */
+void jc_rt_fingers_queue(jc_runtime *rt);
+void jc_rt_fingers_collect(jc_runtime *rt);
 /* g(q) of the current state into rt->g_last_Nm if q is finite. */
 void jc_rt_update_gravity(jc_runtime *rt);
 /* Fills a telemetry record from the runtime's current state. */
