@@ -99,6 +99,13 @@ rs_status_t rs_plan_round_robin(rs_plan_t *plan, unsigned rr_joint, unsigned n_r
   return st;
 }
 
+rs_status_t rs_plan_add_finger(rs_plan_t *plan, unsigned finger) {
+  static const uint16_t k_reply = RS_CMD_SEND_POSITION_CURRENT;
+  if (plan == NULL) return RS_ERR_NULL;
+  if (finger >= RS_NUM_FINGERS) return RS_ERR_ARG;
+  return rs_plan_add(plan, (uint8_t)(RS_ADDR_FINGER_FIRST + finger), RS_CMD_GET_POSITION_COMMAND, &k_reply, 1u);
+}
+
 size_t rs_plan_cmd_count(const rs_plan_t *plan) {
   if (plan == NULL) return 0;
   return plan->n_entries < RS_PLAN_MAX_ENTRIES ? plan->n_entries : RS_PLAN_MAX_ENTRIES;

@@ -214,6 +214,7 @@ def test_bad_args():
         ("rs485-budget", ["--baud", "1000000", "--plan", "0x15"], "--plan"),
         ("rs485-budget", ["--baud", "1000000", "--duplex", "simplex"], "--duplex"),
         ("rs485-budget", ["--baud", "1000000", "--latency-us", "-1"], "--latency-us"),
+        ("rs485-budget", ["--baud", "1000000", "--fingers", "3"], "3"),
         ("rs485-roundtrip", ["--cycles", "0"], "--cycles"),
         ("rs485-roundtrip", ["-x"], "-x"),
     ]:
@@ -255,6 +256,20 @@ def test_budget():
     check("full duplex: bus time/cycle: 1266.7 us" in b14, "budget 0x14: 19 messages full duplex")
     check("bytes/cycle: 280" in brr and "full duplex: bus time/cycle: 600.0 us" in brr,
           "budget round robin: 280 bytes, 9 messages full duplex")
+    # The finger round robin: +20 B out, +20 B in per cycle, every plan, each finger at 166.7 Hz.
+    rc, out, _ = run("rs485-budget", ["--baud", "3000000", "--fingers"])
+    text = out.decode()
+    f200, f14, frr = budget_block(text, "0x200"), budget_block(text, "0x14"), budget_block(text, "round_robin")
+    check("bytes/cycle: 280" in f200 and "half duplex: bus time/cycle: 933.3 us" in f200,
+          "budget --fingers 0x200: 280 bytes, 933.3 us half duplex")
+    check("full duplex: bus time/cycle: 533.3 us" in f200, "budget --fingers 0x200: 533.3 us full duplex")
+    check("half duplex: max control rate at this baud and margin: 857 Hz" in f200, "budget --fingers 0x200: 857 Hz")
+    check("bytes/cycle: 520" in f14 and "half duplex: fits: no" in f14, "budget --fingers 0x14: 520 bytes, no fit")
+    check("bytes/cycle: 320" in frr, "budget --fingers round robin: 320 bytes")
+    check(rc == 1 and text.count("+ fingers: 0x10 to one finger a cycle") == 3 and "166.7 Hz" in text,
+          "budget --fingers: the finger line in every plan, 0x14 does not fit -> exit 1 (rc %d)" % rc)
+    rc, out, _ = run("rs485-budget", ["--baud", "3000000"])
+    check("+ fingers" not in out.decode(), "budget without --fingers: no finger line")
     rc, out, _ = run("rs485-budget", ["--baud", "2000000"])
     text = out.decode()
     check(rc == 1 and "half duplex: fits: no" in budget_block(text, "0x14"), "budget 2 Mbaud: 0x14 does not fit -> exit 1")

@@ -215,6 +215,43 @@ TEST(RsPlan, RoundRobinGivesOneJointTheFullReplySet) {
   EXPECT_EQ(rs_plan_round_robin(&plan, 0, 4), RS_ERR_ARG);
 }
 
+TEST(RsPlan, FingerRoundRobinAddsOneExchangeAfterTheJoints) {
+  rs_plan_t plan;
+  ASSERT_EQ(rs_plan_torque_0x200(&plan), RS_OK);
+  ASSERT_EQ(rs_plan_add_finger(&plan, 1), RS_OK);
+  ASSERT_EQ(plan.n_entries, 7u);
+  EXPECT_EQ(plan.entry[6].addr, 0x17);
+  EXPECT_EQ(plan.entry[6].cmd, 0x10);
+  ASSERT_EQ(plan.entry[6].n_replies, 1);
+  EXPECT_EQ(plan.entry[6].reply_cmd[0], 0x11);
+  EXPECT_EQ(rs_plan_msg_count(&plan), 14u);
+  EXPECT_EQ(rs_plan_add_finger(&plan, 1), RS_ERR_ARG);  // once per plan
+  EXPECT_EQ(rs_plan_add_finger(&plan, 3), RS_ERR_ARG);
+  EXPECT_EQ(rs_plan_add_finger(nullptr, 0), RS_ERR_NULL);
+  ASSERT_EQ(rs_plan_add_finger(&plan, 0), RS_OK);
+  ASSERT_EQ(rs_plan_add_finger(&plan, 2), RS_OK);
+  EXPECT_EQ(plan.n_entries, RS_PLAN_MAX_ENTRIES);  // the nine entries the plan holds
+  // +20 bytes out, +20 in per cycle (raw, 8N1): 0x200 at 3 Mbaud goes from 800.0 us to
+  // 933.3 us half duplex, and from 466.7 us to 533.3 us full duplex.
+  ASSERT_EQ(rs_plan_torque_0x200(&plan), RS_OK);
+  rs_budget_params_t p;
+  rs_budget_params_default(&p);
+  p.baud = 3000000;
+  rs_budget_t b0, b1;
+  ASSERT_EQ(rs_budget_compute(&plan, &p, &b0), RS_OK);
+  ASSERT_EQ(rs_plan_add_finger(&plan, 0), RS_OK);
+  ASSERT_EQ(rs_budget_compute(&plan, &p, &b1), RS_OK);
+  EXPECT_EQ(b1.bytes_per_cycle, b0.bytes_per_cycle + 40u);
+  EXPECT_EQ(b1.bytes_per_cycle, 280u);
+  EXPECT_EQ(b0.bus_time_ns, 800000u);
+  EXPECT_EQ(b1.bus_time_ns, 933334u);
+  EXPECT_TRUE(b1.fits);
+  EXPECT_EQ(b1.max_rate_Hz, 857u);
+  p.duplex = RS_DUPLEX_FULL;
+  ASSERT_EQ(rs_budget_compute(&plan, &p, &b1), RS_OK);
+  EXPECT_EQ(b1.bus_time_ns, 533334u);
+}
+
 TEST(RsPlan, Budget0x200HalfDuplex) {
   // 12 messages x 20 bytes = 240 bytes x 10 bits = 2400 bits; 3 Mbaud: 0.8 ms.
   rs_plan_t plan;

@@ -1,6 +1,6 @@
 /* rs485-budget: bytes, bus time, margin and highest control rate of the torque
- * cycle's bus plans (0x200, 0x14, 0x200 with the 0x14 round robin), for a half-
- * and a full-duplex bus. */
+ * cycle's bus plans (0x200, 0x14, 0x200 with the 0x14 round robin), with or
+ * without the finger round robin, for a half- and a full-duplex bus. */
 #include <inttypes.h>
 #include <stdio.h>
 #include <string.h>
@@ -16,6 +16,7 @@ static void usage(void) {
   printf("usage: %s --baud N [--plan all|0x200|0x14|round_robin] [--duplex both|half|full]\n"
          "                    [--format 8N1|8E1|8N2] [--replies 2|3] [--framing raw|framed]\n"
          "                    [--rate HZ] [--margin PCT] [--gap-us US] [--latency-us US]\n"
+         "                    [--fingers]\n"
          "Prints, per bus plan of the torque cycle and per duplex model, the messages,\n"
          "bytes and bits per cycle, the time on the bus, the headroom and margin against\n"
          "the period, the least baud that fits and the highest control rate the plan\n"
@@ -34,32 +35,40 @@ static void usage(void) {
          "  --rate HZ       control rate (500)       --margin   idle share of the period, %% (20)\n"
          "  --gap-us US     idle time per message, e.g. driver turnaround (0)\n"
          "  --latency-us US actuator reply latency after the request it answers (0)\n"
+         "  --fingers       every plan plus the finger round robin (jaco-fw's fingers): one\n"
+         "                  finger 0x16..0x18 a cycle, 0x10 after the joints, reply 0x11\n"
+         "                  (+1 message each way, each finger every 3rd cycle)\n"
          "Exit: 0 every plan shown fits, 1 one does not, 2 bad arguments.\n",
          kProg);
 }
 
 /* The plan's budget; the round robin's worst over the joint given 0x14. */
-static int plan_budget(int which, unsigned replies, const rs_budget_params_t *p, rs_budget_t *b) {
+/* The finger entry goes last, as jaco-fw writes it; every finger costs the same. */
+static bool with_finger(rs_plan_t *plan, bool fingers) { return !fingers || rs_plan_add_finger(plan, 0u) == RS_OK; }
+
+static int plan_budget(int which, unsigned replies, bool fingers, const rs_budget_params_t *p, rs_budget_t *b) {
   rs_plan_t plan;
   if (which == PLAN_0X200) {
-    if (rs_plan_torque_0x200(&plan) != RS_OK) return -1;
+    if (rs_plan_torque_0x200(&plan) != RS_OK || !with_finger(&plan, fingers)) return -1;
     return rs_budget_compute(&plan, p, b) == RS_OK ? 0 : -1;
   }
   if (which == PLAN_0X14) {
-    if (rs_plan_torque(&plan, replies) != RS_OK) return -1;
+    if (rs_plan_torque(&plan, replies) != RS_OK || !with_finger(&plan, fingers)) return -1;
     return rs_budget_compute(&plan, p, b) == RS_OK ? 0 : -1;
   }
   bool have = false;
   for (unsigned j = 0; j < RS_NUM_JOINTS; ++j) {
     rs_budget_t one;
-    if (rs_plan_round_robin(&plan, j, replies) != RS_OK || rs_budget_compute(&plan, p, &one) != RS_OK) return -1;
+    if (rs_plan_round_robin(&plan, j, replies) != RS_OK || !with_finger(&plan, fingers) ||
+        rs_budget_compute(&plan, p, &one) != RS_OK)
+      return -1;
     if (!have || one.bus_time_ns > b->bus_time_ns) *b = one;
     have = true;
   }
   return 0;
 }
 
-static void print_plan_head(int which, unsigned replies) {
+static void print_plan_head(int which, unsigned replies, bool fingers, uint32_t rate_Hz) {
   if (which == PLAN_0X200) {
     printf("plan 0x200: 0x200 to 6 joints, 1 reply each (0x15)\n");
   } else if (which == PLAN_0X14) {
@@ -68,6 +77,9 @@ static void print_plan_head(int which, unsigned replies) {
     printf("plan round_robin: 0x200 to 5 joints (1 reply), 0x14 to one (%u replies), each joint every 6th cycle\n",
            replies);
   }
+  if (fingers)
+    printf("  + fingers: 0x10 to one finger a cycle after the joints (1 reply, 0x11), each finger at %.1f Hz\n",
+           (double)rate_Hz / (double)RS_NUM_FINGERS);
 }
 
 int main(int argc, char **argv) {
@@ -75,7 +87,7 @@ int main(int argc, char **argv) {
   rs_budget_params_default(&p);
   uint32_t replies = 3, margin_pct = 20, gap_us = 0, latency_us = 0;
   int plans = PLAN_ALL, duplex = DUP_BOTH;
-  bool have_baud = false;
+  bool have_baud = false, fingers = false;
   for (int i = 1; i < argc; ++i) {
     const char *a = argv[i];
     const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -128,6 +140,8 @@ int main(int argc, char **argv) {
     } else if (strcmp(a, "--gap-us") == 0) {
       if (!rs_opt_u32(kProg, a, v, 0, RS_BUDGET_MAX_DELAY_NS / 1000u, &gap_us)) return 2;
       ++i;
+    } else if (strcmp(a, "--fingers") == 0) {
+      fingers = true;
     } else if (strcmp(a, "--latency-us") == 0) {
       if (!rs_opt_u32(kProg, a, v, 0, RS_BUDGET_MAX_DELAY_NS / 1000u, &latency_us)) return 2;
       ++i;
@@ -149,11 +163,11 @@ int main(int argc, char **argv) {
     if ((plans & which) == 0) continue;
     rs_budget_t b;
     p.duplex = RS_DUPLEX_HALF;
-    if (plan_budget(which, replies, &p, &b) != 0) {
+    if (plan_budget(which, replies, fingers, &p, &b) != 0) {
       fprintf(stderr, "%s: internal error computing the budget\n", kProg);
       return 1;
     }
-    print_plan_head(which, replies);
+    print_plan_head(which, replies, fingers, p.rate_Hz);
     printf("  messages/cycle: %" PRIu32 "\n", b.msgs_per_cycle);
     printf("  bytes/cycle: %" PRIu32 "\n", b.bytes_per_cycle);
     printf("  bits/cycle: %" PRIu32 "\n", b.bits_per_cycle);
@@ -162,7 +176,7 @@ int main(int argc, char **argv) {
     for (int d = DUP_HALF; d <= DUP_FULL; d <<= 1) {
       if ((duplex & d) == 0) continue;
       p.duplex = d == DUP_HALF ? RS_DUPLEX_HALF : RS_DUPLEX_FULL;
-      if (plan_budget(which, replies, &p, &b) != 0) {
+      if (plan_budget(which, replies, fingers, &p, &b) != 0) {
         fprintf(stderr, "%s: internal error computing the budget\n", kProg);
         return 1;
       }

@@ -15,6 +15,10 @@
  *    arms): 0x200 to each joint, one reply 0x15 each: 12 messages = 240 bytes.
  *  - round robin: the 0x200 plan in which one joint per cycle gets 0x14 with
  *    its full reply set instead (that joint's 0x16/0x17 every sixth cycle).
+ *  - fingers (rs_plan_add_finger): any of these plus one finger a cycle, after
+ *    the joints: 0x10 with one reply 0x11 (0x01 -> 0x02 until its position is
+ *    known: the same size), +20 bytes out and +20 in per cycle raw, each finger
+ *    every third cycle.
  *
  * Duplex. Whether the arm's bus is half duplex (one talker at a time) or full
  * duplex is not public; the budget models both:
@@ -71,6 +75,10 @@ rs_status_t rs_plan_torque_0x200(rs_plan_t *plan);
 /* Round-robin plan: the 0x200 plan, except joint rr_joint (0..5), which gets
  * 0x14 with n_replies (2 or 3) replies; RS_ERR_ARG otherwise. */
 rs_status_t rs_plan_round_robin(rs_plan_t *plan, unsigned rr_joint, unsigned n_replies);
+/* The finger round robin's entry: 0x10 to finger 0x16 + finger (0..2), one reply
+ * 0x11, appended to plan (after the joints). RS_ERR_ARG for finger >= 3, and
+ * rs_plan_add's errors (RS_ERR_FULL, an address already in the plan). */
+rs_status_t rs_plan_add_finger(rs_plan_t *plan, unsigned finger);
 /* Commands plus replies per cycle. */
 size_t rs_plan_msg_count(const rs_plan_t *plan);
 /* Commands (host -> actuators) per cycle; replies are the difference. */
