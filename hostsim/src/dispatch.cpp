@@ -196,9 +196,11 @@ void Dispatch::apply_setting(const rs_msg_t& m, double now_s, std::vector<rs_msg
 void Dispatch::motion_replies(uint8_t a, uint16_t cmd, bool extended, std::vector<rs_msg_t>* out) {
   rs_msg_t m;
   if (rs_addr_is_finger(a)) {
+    // The joints' 0x02 layout: no current or torque model, the velocity word is the finger's
+    // rate (deg/s) as it moves toward its command.
     const Finger& f = finger_[a - RS_ADDR_FINGER_FIRST];
-    rs_motion_state_t ms{0.0f, static_cast<float>(f.pos_deg), 0.0f, 0.0f, 0};
-    if (cmd == RS_CMD_GET_ACTUALPOSITION && rs_enc_actual_position(&m, a, &ms) == RS_OK) out->push_back(m);
+    rs_motion_state_t ms{0.0f, static_cast<float>(f.pos_deg), static_cast<float>(f.vel_deg_s), 0.0f, 0};
+    if (cmd == RS_CMD_GET_ACTUALPOSITION && enc_state(&m, RS_CMD_SEND_ACTUALPOSITION, a, ms)) out->push_back(m);
     if (cmd == RS_CMD_GET_POSITION_COMMAND && enc_state(&m, RS_CMD_SEND_POSITION_CURRENT, a, ms)) out->push_back(m);
     if (cmd == RS_CMD_GET_POSITION_COMMAND_ALL_VALUES || cmd == RS_CMD_SEND_POSITION_AND_TORQUE_COMMAND) {
       if (rs_enc_all_values_1(&m, a, &ms) == RS_OK) out->push_back(m);

@@ -157,7 +157,9 @@ struct Sim::Impl {
     // Fingers: position-controlled, rate-limited at 60 deg/s, no physics.
     for (Finger& f : finger) {
       const double s = 60.0 * dt;
-      f.pos_deg += std::max(-s, std::min(s, f.cmd_deg - f.pos_deg));
+      const double step = std::max(-s, std::min(s, f.cmd_deg - f.pos_deg));
+      f.pos_deg += step;
+      f.vel_deg_s = step / dt;
     }
     ++stats.steps;
     // Realtime: one truth sample per bus period of physics; lockstep: per completed cycle.
@@ -219,6 +221,7 @@ struct Sim::Impl {
     }
     const Eigen::Vector3d p = arm.T_base_flange().translation();
     t.p_base_flange_m = {p.x(), p.y(), p.z()};
+    for (size_t k = 0; k < 3; ++k) t.finger_pos_deg[k] = finger[k].pos_deg;
     return t;
   }
 
@@ -244,6 +247,7 @@ struct Sim::Impl {
       m.temp_winding_C[j] = t.temp_winding_C[j];
     }
     for (size_t k = 0; k < 3; ++k) m.p_base_flange_m[k] = t.p_base_flange_m[k];
+    for (size_t k = 0; k < 3; ++k) m.finger_pos_deg[k] = t.finger_pos_deg[k];
     m.msgs_rx = static_cast<int64_t>(stats.msgs_rx);
     m.msgs_tx = static_cast<int64_t>(stats.msgs_tx);
     m.replies_dropped = static_cast<int64_t>(stats.replies_dropped);
@@ -432,6 +436,8 @@ struct Sim::Impl {
     const char* mode = nullptr;
     if (rs_addr_is_joint(m.dst))
       mode = act[m.dst - RS_ADDR_JOINT_FIRST].mode() == ActMode::kTorque ? "torque" : "position";
+    else if (rs_addr_is_finger(m.dst))
+      mode = "position";  // the fingers have no other mode
     record.write(now(), mode, m, codec);
   }
 

@@ -701,4 +701,146 @@ TEST(ProtocolRealtime, WatchdogFiresOnTheWallClock) {
   EXPECT_LT(fired, 0.6);
 }
 
+// ---- fingers in the joints' write (jaco-fw's fingers: one finger after the six joints)
+// In-process lockstep bus (no link): the same bytes a pty carries, deterministic.
+class NoLinkBus {
+ public:
+  explicit NoLinkBus(const std::string& record = "") {
+    hostsim::SimOptions o;
+    o.no_link = true;
+    o.mode = hostsim::SimMode::kLockstep;
+    o.model_path = model_path();
+    o.record_path = record;
+    rs_stream_init(&rx_, RS_FRAMING_RAW);
+    std::string err;
+    ok = sim.init(o, &err);
+    EXPECT_TRUE(ok) << err;
+    sim.set_truth_observer([this](const hostsim::Truth& t) { truth = t; });
+  }
+  std::vector<rs_msg_t> write(const std::vector<rs_msg_t>& v) {
+    std::vector<uint8_t> bytes;
+    for (const rs_msg_t& m : v) {
+      uint8_t b[RS_FRAME_MAX];
+      size_t n = 0;
+      rs_frame_encode(RS_FRAMING_RAW, &m, b, sizeof b, &n);
+      bytes.insert(bytes.end(), b, b + n);
+    }
+    sim.feed_rx(bytes.data(), bytes.size());
+    std::vector<rs_msg_t> out;
+    for (uint8_t b : sim.take_tx()) {
+      rs_msg_t m;
+      if (rs_stream_push(&rx_, b, &m)) out.push_back(m);
+    }
+    return out;
+  }
+  hostsim::Sim sim;
+  hostsim::Truth truth{};
+  bool ok = false;
+
+ private:
+  rs_stream_t rx_{};
+};
+
+std::vector<rs_msg_t> joints01() {
+  std::vector<rs_msg_t> v;
+  for (uint8_t a = kJ0; a < kJ0 + 6; ++a) v.push_back(req(RS_CMD_GET_ACTUALPOSITION, a));
+  return v;
+}
+
+TEST(ProtocolFingers, FingerAfterTheJointsIsAnsweredAfterThemAndChangesNothingOfTheirs) {
+  const std::string rec = tmp_path("fingers.jsonl");
+  NoLinkBus plain, with(rec);
+  ASSERT_TRUE(plain.ok && with.ok);
+  const uint8_t f = RS_ADDR_FINGER_FIRST + 2;
+  float last_pos = 0.0f;
+  for (int c = 0; c < 150; ++c) {
+    std::vector<rs_msg_t> v = joints01();
+    const std::vector<rs_msg_t> rp = plain.write(v);
+    v.push_back(c == 0 ? req(RS_CMD_GET_ACTUALPOSITION, f) : position_cmd(f, 90.0f));
+    const std::vector<rs_msg_t> rw = with.write(v);
+    ASSERT_EQ(rp.size(), 6u);
+    ASSERT_EQ(rw.size(), 7u) << "cycle " << c;
+    // The joints' replies are those of the write without the finger, byte for byte (the
+    // same step, the same noise draws), and the finger's comes after them.
+    for (size_t i = 0; i < 6; ++i) EXPECT_TRUE(rs_msg_equal(&rp[i], &rw[i])) << "cycle " << c << " reply " << i;
+    const rs_msg_t& fr = rw[6];
+    EXPECT_EQ(fr.src, f);
+    EXPECT_EQ(fr.cmd, c == 0 ? RS_CMD_SEND_ACTUALPOSITION : RS_CMD_SEND_POSITION_CURRENT);
+    // The 0x02 layout: current 0, position, velocity = the finger's rate, torque 0.
+    EXPECT_EQ(f32(fr, 0), 0.0f);
+    EXPECT_EQ(f32(fr, 3), 0.0f);
+    const float pos = f32(fr, 1), vel = f32(fr, 2);
+    if (c == 0) {
+      EXPECT_EQ(pos, 0.0f);
+      EXPECT_EQ(vel, 0.0f);
+    } else if (c >= 2 && pos < 89.0f) {
+      EXPECT_NEAR(vel, 60.0f, 1e-3) << "cycle " << c;
+      EXPECT_NEAR(pos - last_pos, 60.0f * 0.002f, 1e-4) << "one step per write, cycle " << c;
+    }
+    last_pos = pos;
+    EXPECT_EQ(with.sim.stats().cycles, plain.sim.stats().cycles) << "cycle " << c;
+  }
+  EXPECT_EQ(with.sim.stats().cycles, 150u);
+  // The finger's command is applied after the step its write's joints close: writes 2..149
+  // moved it, 148 steps of 2 ms at 60 deg/s.
+  EXPECT_NEAR(last_pos, 60.0f * 0.002f * 148.0f, 1e-3f);
+  EXPECT_NEAR(with.truth.finger_pos_deg[2], 60.0 * 0.002 * 148.0, 1e-6);
+  EXPECT_EQ(with.truth.finger_pos_deg[0], 0.0);
+  // At the command the rate reads 0 and 0x01 answers in the same layout.
+  // (A finger's message alone steps nothing in lockstep: the joints' cycles do.)
+  const float before = f32(with.write({position_cmd(f, 90.0f)})[0], 1);
+  EXPECT_EQ(f32(with.write({position_cmd(f, 90.0f)})[0], 1), before);
+  for (int c = 0; c < 700; ++c) {
+    std::vector<rs_msg_t> v = joints01();
+    v.push_back(position_cmd(f, 90.0f));
+    with.write(v);
+  }
+  const std::vector<rs_msg_t> r = with.write({req(RS_CMD_GET_ACTUALPOSITION, f)});
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].cmd, RS_CMD_SEND_ACTUALPOSITION);
+  EXPECT_NEAR(f32(r[0], 1), 90.0f, 1e-3);
+  EXPECT_EQ(f32(r[0], 2), 0.0f);
+  with.sim.stop();
+  // The command record shows the finger's commands as it shows the joints'.
+  std::ifstream in(rec);
+  std::string line;
+  int finger_lines = 0;
+  bool joint_seen = false;
+  while (std::getline(in, line)) {
+    if (line.find("\"dst\":24") != std::string::npos || line.find("\"dst\":\"0x18\"") != std::string::npos) {
+      ++finger_lines;
+      EXPECT_NE(line.find("\"mode\":\"position\""), std::string::npos) << line;
+    } else if (line.find("\"mode\":") != std::string::npos) {
+      joint_seen = true;
+    }
+  }
+  std::remove(rec.c_str());
+  EXPECT_TRUE(joint_seen);
+  EXPECT_GE(finger_lines, 150);
+}
+
+TEST(ProtocolRealtime, FingerAfterTheJointsInOneWriteIsAnsweredLast) {
+  hostsim::SimOptions o;
+  o.mode = hostsim::SimMode::kRealtime;
+  SimRunner run(o);
+  std::string err;
+  ASSERT_TRUE(run.start(&err)) << err;
+  Client c;
+  ASSERT_TRUE(c.open(run.link(), RS_FRAMING_RAW));
+  for (int k = 0; k < 3; ++k) {
+    std::vector<rs_msg_t> v = joints01();
+    v.push_back(position_cmd(RS_ADDR_FINGER_FIRST, 40.0f));
+    ASSERT_TRUE(c.send_all(v));
+    const std::vector<rs_msg_t> r = c.recv(7, 2.0);
+    ASSERT_EQ(r.size(), 7u);
+    for (size_t j = 0; j < 6; ++j) {
+      EXPECT_EQ(r[j].src, kJ0 + j);
+      EXPECT_EQ(r[j].cmd, RS_CMD_SEND_ACTUALPOSITION);
+    }
+    EXPECT_EQ(r[6].src, RS_ADDR_FINGER_FIRST);
+    EXPECT_EQ(r[6].cmd, RS_CMD_SEND_POSITION_CURRENT);
+  }
+  run.stop();
+}
+
 }  // namespace

@@ -19,9 +19,10 @@
 
 namespace hostsim {
 
-/// A finger actuator (0x16-0x18): position-controlled, no physics.
+/// A finger actuator (0x16-0x18): position-controlled, no physics. vel_deg_s is the rate of
+/// the last physics step (what its replies report in the velocity word).
 struct Finger {
-  double pos_deg = 0, cmd_deg = 0;
+  double pos_deg = 0, cmd_deg = 0, vel_deg_s = 0;
 };
 
 /// Motion commands: answered with the state after the physics step that follows them.

@@ -111,6 +111,7 @@ struct Truth {
   std::array<uint32_t, 6> errors, faults;
   std::array<double, 6> temp_frame_C, temp_winding_C;
   std::array<double, 3> p_base_flange_m;
+  std::array<double, 3> finger_pos_deg;  // fingers 0x16..0x18
 };
 
 class Sim {
