@@ -80,7 +80,7 @@ TEST(CoreFingers, JointTrafficIsTheSameWithTheFingersOn) {
   EXPECT_EQ(on.arm.finger_msgs.size(), 45u);
 }
 
-TEST(CoreFingers, RoundRobinAskesFirstThenCommandsTheFirstPosition) {
+TEST(CoreFingers, RoundRobinAsksFirstThenCommandsTheFirstPosition) {
   Harness h;
   const uint64_t w0 = start(h, true);
   EXPECT_TRUE(h.arm.finger_msgs.empty()) << "start-up carries no finger";
