@@ -6,6 +6,11 @@ if(NOT TARGET jaco::core_control)
 endif()
 add_library(jaco_core_teleop STATIC
   src/teleop_cfg.c
+  src/teleop_fingers.c
+  src/teleop_fsm.c
+  src/teleop_input.c
+  src/teleop_quat.c
+  src/teleop_ref.c
   src/teleop_step.c)
 add_library(jaco::core_teleop ALIAS jaco_core_teleop)
 target_include_directories(jaco_core_teleop PUBLIC

@@ -1,61 +1,118 @@
-/* Teleoperation: the per-cycle step (placeholder: the reference holds the start pose). */
+/* Teleoperation: set-up, start and the per-cycle step (the order of jaco/teleop.h). */
 #include <string.h>
 
 #include "jaco/core_math.h"
-#include "jaco/teleop.h"
+#include "teleop_internal.h"
 
 jc_ctrl_status jc_tp_init(jc_tp *tp, const jc_tp_cfg *cfg, const double q_min_rad[JC_NJ],
                           const double q_max_rad[JC_NJ]) {
   if (tp == NULL || cfg == NULL || q_min_rad == NULL || q_max_rad == NULL) return JC_CTRL_ERR_NULL;
   if (jc_tp_cfg_check(cfg) != JC_CTRL_OK) return JC_CTRL_ERR_PARAMS;
+  for (unsigned j = 0; j < JC_NJ; ++j)
+    if (!jcu_is_finite(q_min_rad[j]) || !jcu_is_finite(q_max_rad[j]) || !(q_min_rad[j] < q_max_rad[j]))
+      return JC_CTRL_ERR_PARAMS;
   memset(tp, 0, sizeof(*tp));
   tp->cfg = *cfg;
   memcpy(tp->q_min_rad, q_min_rad, sizeof(tp->q_min_rad));
   memcpy(tp->q_max_rad, q_max_rad, sizeof(tp->q_max_rad));
+  tp->quat[0] = 1.0;
+  tp->mode = cfg->start_mode;
+  tp->mode_before_fingers = cfg->start_mode;
   return JC_CTRL_OK;
 }
 
 void jc_tp_start(jc_tp *tp, const jc_ctrl_model *m, const double q0_rad[JC_NJ]) {
-  double T[16];
+  if (tp == NULL) return;
+  tp->started = false;
+  if (m == NULL || m->model == NULL || m->data == NULL || q0_rad == NULL || !jcu_all_finite(q0_rad, JC_NJ))
+    return;
+  double T[16], R[9];
   jc_model_fk(m->model, m->data, q0_rad, T);
-  for (unsigned r = 0; r < 3; ++r) tp->p_m[r] = T[4 * r + 3];
-  tp->quat[0] = 1.0;
+  for (unsigned r = 0; r < 3u; ++r) {
+    tp->p_m[r] = T[4 * r + 3];
+    for (unsigned c = 0; c < 3u; ++c) R[3 * r + c] = T[4 * r + c];
+  }
+  jc_tp_quat_from_R(R, tp->quat);
+  memset(tp->v_m_s, 0, sizeof tp->v_m_s);
+  memset(tp->w_rad_s, 0, sizeof tp->w_rad_s);
+  memset(tp->a_m_s2, 0, sizeof tp->a_m_s2);
+  memset(tp->wd_rad_s2, 0, sizeof tp->wd_rad_s2);
   memcpy(tp->q_ref_rad, q0_rad, sizeof(tp->q_ref_rad));
+  memset(tp->qd_ref_rad_s, 0, sizeof tp->qd_ref_rad_s);
+  memset(tp->qdd_ref_rad_s2, 0, sizeof tp->qdd_ref_rad_s2);
+  memset(tp->twist_cmd, 0, sizeof tp->twist_cmd);
+  tp->finger_v_deg_s = 0.0;
   tp->mode = tp->cfg.start_mode;
-  tp->started = true;
+  tp->mode_before_fingers = tp->cfg.start_mode;
+  tp->presses_valid = false; /* the next sample's counters are the baseline */
+  tp->flags = 0u;
+  tp->n_steps = tp->n_stale = tp->n_box = tp->n_margin = tp->n_transitions = 0u;
+  tp->started = jcu_all_finite(tp->p_m, 3u) && jcu_all_finite(tp->quat, 4u);
 }
 
-void jc_tp_set_finger_measured(jc_tp *tp, unsigned finger, double pos_deg) {
-  if (tp == NULL || finger >= JC_TP_NFINGERS || (tp->finger_known & (1u << finger)) != 0u) return;
-  tp->finger_ref_deg[finger] = pos_deg;
-  tp->finger_known = (uint8_t)(tp->finger_known | (1u << finger));
-}
-
-uint32_t jc_tp_scale(const jc_tp_cfg *c, const int32_t axis[JC_TP_NAXES], double twist[6]) {
-  (void)c;
-  (void)axis;
-  for (unsigned i = 0; i < 6; ++i) twist[i] = 0.0;
-  return 0u;
-}
-
-jc_tp_mode jc_tp_fsm(jc_tp_mode mode, jc_tp_mode *before, unsigned button) {
-  (void)before;
-  (void)button;
-  return mode;
+static void fill_reference(const jc_tp *tp, const jc_ctrl_model *m, jc_reference *ref) {
+  memset(ref, 0, sizeof(*ref));
+  if (!tp->started) {
+    /* Never started (or from a pose that was not finite): nothing to track; NaN is
+     * what the controllers and the limits refuse. */
+    const double nan = jcu_nan();
+    for (unsigned j = 0; j < JC_NJ; ++j) ref->q_rad[j] = ref->qd_rad_s[j] = ref->qdd_rad_s2[j] = nan;
+    ref->x_m[0] = nan;
+    return;
+  }
+  memcpy(ref->q_rad, tp->q_ref_rad, sizeof(ref->q_rad));
+  memcpy(ref->qd_rad_s, tp->qd_ref_rad_s, sizeof(ref->qd_rad_s));
+  memcpy(ref->qdd_rad_s2, tp->qdd_ref_rad_s2, sizeof(ref->qdd_rad_s2));
+  ref->task_valid = true;
+  memcpy(ref->x_m, tp->p_m, sizeof(ref->x_m));
+  jc_tp_quat_to_R(tp->quat, ref->R_base_ee);
+  if (m != NULL && m->data != NULL) jc_model_R_to_euler_xyz(m->data, ref->R_base_ee, ref->euler_xyz_rad);
+  memcpy(ref->v_m_s, tp->v_m_s, sizeof(ref->v_m_s));
+  memcpy(ref->w_rad_s, tp->w_rad_s, sizeof(ref->w_rad_s));
+  memcpy(ref->a_m_s2, tp->a_m_s2, sizeof(ref->a_m_s2));
+  memcpy(ref->wd_rad_s2, tp->wd_rad_s2, sizeof(ref->wd_rad_s2));
 }
 
 void jc_tp_step(jc_tp *tp, const jc_ctrl_model *m, const jc_tp_input *in, int64_t now_ns, double dt_s,
                 jc_reference *ref) {
-  (void)m;
-  (void)in;
-  (void)now_ns;
-  (void)dt_s;
-  memset(ref, 0, sizeof(*ref));
-  memcpy(ref->q_rad, tp->q_ref_rad, sizeof(ref->q_rad));
-  ref->task_valid = true;
-  memcpy(ref->x_m, tp->p_m, sizeof(ref->x_m));
-  double T[16];
-  jc_model_fk(m->model, m->data, tp->q_ref_rad, T);
-  for (unsigned r = 0; r < 3; ++r)
-    for (unsigned c = 0; c < 3; ++c) ref->R_base_ee[3 * r + c] = T[4 * r + c];
+  if (tp == NULL || ref == NULL) return;
+  tp->flags = 0u;
+  ++tp->n_steps;
+  const bool model_ok = m != NULL && m->model != NULL && m->data != NULL;
+  if (!tp->started || !model_ok || !(dt_s > 0.0 && dt_s <= 1.0)) {
+    /* No period to integrate over: the reference stays where it is. */
+    tp->flags |= JC_TP_F_STALE;
+    ++tp->n_stale;
+    fill_reference(tp, m, ref);
+    return;
+  }
+  /* 1-2. Presses act whatever the axes' age: they are counted, never lost or repeated. */
+  jc_tp_apply_presses(tp, in);
+  double twist[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, finger_v = 0.0;
+  /* The sample holds integers only; a non-finite twist could only come from the
+   * configuration, which jc_tp_init checked, so finiteness is a last guard. */
+  bool fresh = jc_tp_input_fresh(&tp->cfg, in, now_ns);
+  if (fresh) {
+    uint32_t f = jc_tp_scale(&tp->cfg, in->axis, twist);
+    const double s = (double)in->axis[tp->cfg.finger_axis] * (double)tp->cfg.finger_sign;
+    finger_v = jc_tp_axis_scale(&tp->cfg, s, tp->cfg.finger_v_max_deg_s, &f);
+    fresh = jcu_all_finite(twist, 6u) && jcu_is_finite(finger_v);
+    if (fresh) tp->flags |= f;
+  }
+  if (!fresh) {
+    memset(twist, 0, sizeof twist);
+    finger_v = 0.0;
+    tp->flags |= JC_TP_F_STALE;
+    ++tp->n_stale;
+  }
+  /* 3. The mode's mask. */
+  const bool keep_v = tp->mode == JC_TP_MODE_FREE || tp->mode == JC_TP_MODE_TRANSLATION;
+  const bool keep_w = tp->mode == JC_TP_MODE_FREE || tp->mode == JC_TP_MODE_ROTATION;
+  for (unsigned i = 0; i < 6u; ++i) tp->twist_cmd[i] = (i < 3u ? keep_v : keep_w) ? twist[i] : 0.0;
+  tp->finger_v_deg_s = tp->mode == JC_TP_MODE_FINGERS ? finger_v : 0.0;
+  /* 4-7. */
+  jc_tp_ref_advance(tp, m, tp->twist_cmd, dt_s);
+  /* 8. */
+  jc_tp_fingers_advance(tp, dt_s);
+  fill_reference(tp, m, ref);
 }
