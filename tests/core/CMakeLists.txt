@@ -1,5 +1,5 @@
-# Core tests: math, safety, control, actuator, operator, runtime (in-process fake arm).
-foreach(t jaco::core_safety jaco::core_control jaco::core_actuator jaco::core_operator jaco::core_runtime)
+# Core tests: math, safety, control, actuator, operator, teleop, runtime (in-process fake arm).
+foreach(t jaco::core_safety jaco::core_control jaco::core_actuator jaco::core_operator jaco::core_teleop jaco::core_runtime)
   if(NOT TARGET ${t})
     message(STATUS "tests/core: ${t} missing, tests skipped")
     return()
@@ -23,13 +23,15 @@ jaco_add_test(NAME core_control SOURCES test_core_control.cpp LIBS jaco::core_co
 jaco_add_test(NAME core_actuator SOURCES test_core_actuator.cpp LIBS jaco::core_actuator LABELS core)
 jaco_add_test(NAME core_math SOURCES test_core_math.cpp LIBS jaco::core_math LABELS core)
 jaco_add_test(NAME core_operator SOURCES test_core_operator.cpp LIBS jaco::core_operator LABELS core operator)
+jaco_add_test(NAME core_teleop SOURCES test_core_teleop.cpp LIBS jaco::core_teleop jaco::model LABELS core teleop)
+target_include_directories(test_core_teleop PRIVATE ${CMAKE_SOURCE_DIR}/firmware/core/teleop/src)
 
 # The core allocates nothing and reaches no OS: none of its libraries may refer
 # to malloc & co, stdio, time or threads (the libraries' undefined symbols).
 find_program(JACO_NM nm)
 if(JACO_NM)
   add_test(NAME core_no_alloc_no_os
-    COMMAND sh -c "! ${JACO_NM} -u $<TARGET_FILE:jaco_core_math> $<TARGET_FILE:jaco_model> $<TARGET_FILE:jaco_core_safety> $<TARGET_FILE:jaco_core_control> $<TARGET_FILE:jaco_core_actuator> $<TARGET_FILE:jaco_core_operator> $<TARGET_FILE:jaco_core_runtime> | grep -E ' (malloc|calloc|realloc|free|printf|fprintf|puts|clock_gettime|nanosleep|usleep|read|write|poll|pthread_[a-z_]*|abort|exit|sin|cos|sqrt)$'")
+    COMMAND sh -c "! ${JACO_NM} -u $<TARGET_FILE:jaco_core_math> $<TARGET_FILE:jaco_model> $<TARGET_FILE:jaco_core_safety> $<TARGET_FILE:jaco_core_control> $<TARGET_FILE:jaco_core_actuator> $<TARGET_FILE:jaco_core_operator> $<TARGET_FILE:jaco_core_teleop> $<TARGET_FILE:jaco_core_runtime> | grep -E ' (malloc|calloc|realloc|free|printf|fprintf|puts|clock_gettime|nanosleep|usleep|read|write|poll|pthread_[a-z_]*|abort|exit|sin|cos|sqrt)$'")
   set_tests_properties(core_no_alloc_no_os PROPERTIES LABELS core)
 endif()
 

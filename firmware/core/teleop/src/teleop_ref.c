@@ -5,26 +5,99 @@
 #include "jaco/core_math.h"
 #include "teleop_internal.h"
 
-/* The speed toward a face from which the reference still stops at it, decelerating by
- * a dt per cycle: v (v + a dt) / (2 a) <= d, the discrete braking distance. On this curve
- * the next cycle's bound is exactly a dt lower, so following it keeps the limit. */
-static double brake_speed(double d_m, double a, double dt) {
+/* The box brakes each axis at a_max / sqrt(3): three axes braking at once (a corner)
+ * together stay within a_max, so the braking never has to wait for the norm's budget. */
+#define JC_TP_BRAKE_SHARE 0.57735026918962576
+
+/* The speed toward a face at distance d from which steps of v, v - b dt, v - 2 b dt, ...
+ * (the last one shorter than b dt) end exactly on the face. With v = k b dt + r, 0 <= r <
+ * b dt, they cover b dt^2 k (k + 1) / 2 + dt (k + 1) r; on this curve the next cycle's
+ * bound is exactly b dt lower, and the last step lands on the face. */
+static double brake_speed(double d_m, double b, double dt) {
   if (!(d_m > 0.0)) return 0.0;
-  const double adt = a * dt;
-  return 0.5 * (-adt + jcu_sqrt(adt * adt + 8.0 * a * d_m));
+  const double bdt = b * dt, u = d_m / (bdt * dt);
+  if (!(u < 1e15)) return 1e300; /* a face this far away does not bind */
+  double k = (double)(int64_t)(0.5 * (-1.0 + jcu_sqrt(1.0 + 8.0 * u)));
+  /* The root can land one off either way in floating point. */
+  while (k > 0.0 && 0.5 * k * (k + 1.0) > u) k -= 1.0;
+  while (0.5 * (k + 1.0) * (k + 2.0) <= u) k += 1.0;
+  double r = (d_m - bdt * dt * 0.5 * k * (k + 1.0)) / (dt * (k + 1.0));
+  if (r > bdt) r = bdt;
+  if (r < 0.0) r = 0.0;
+  return k * bdt + r;
 }
 
-/* Moves v toward target by at most lim (vector norm); true if it was limited. */
-static bool step_toward(double v[3], const double target[3], double lim) {
-  double dv[3], n2 = 0.0;
+/* Moves v toward target by at most lim (vector norm); the axes in prio (bits) go first
+ * with at most share * lim each, the others share what is left. True if limited. */
+static bool step_toward(double v[3], const double target[3], double lim, unsigned prio, double share) {
+  double dv[3], n2p = 0.0, n2o = 0.0;
+  bool limited = false;
   for (unsigned i = 0; i < 3u; ++i) {
     dv[i] = target[i] - v[i];
-    n2 += dv[i] * dv[i];
+    if ((prio & (1u << i)) != 0u) {
+      const double m = share * lim;
+      if (dv[i] > m || dv[i] < -m) {
+        dv[i] = dv[i] > 0.0 ? m : -m;
+        limited = true;
+      }
+      n2p += dv[i] * dv[i];
+    } else {
+      n2o += dv[i] * dv[i];
+    }
   }
-  const double n = jcu_sqrt(n2);
-  const double k = n > lim ? lim / n : 1.0;
-  for (unsigned i = 0; i < 3u; ++i) v[i] += k * dv[i];
-  return n > lim;
+  const double left2 = lim * lim - n2p;
+  const double left = left2 > 0.0 ? jcu_sqrt(left2) : 0.0;
+  const double no = jcu_sqrt(n2o);
+  const double k = no > left ? left / no : 1.0;
+  for (unsigned i = 0; i < 3u; ++i) v[i] += (prio & (1u << i)) != 0u ? dv[i] : k * dv[i];
+  return limited || no > left;
+}
+
+/* The gap between the pose reference and FK(q_ref) from which the twist that widens it
+ * fades out (gone at twice this). */
+#define JC_TP_LAG_POS_M 0.002
+#define JC_TP_LAG_ROT_RAD (1.0 * JC_DEG2RAD)
+
+static void clamp_ball(double v[3], double max) {
+  const double n = jcu_sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  if (n > max)
+    for (unsigned i = 0; i < 3u; ++i) v[i] *= max / n;
+}
+
+/* The target loses g times its component along the gap e (only where it widens it), g
+ * rising from 0 at |e| = e0 to 1 at 2 e0. True if it acted. */
+static bool lag_govern(double t[3], const double e[3], double e0) {
+  const double n = jcu_sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+  if (!(n > e0)) return false;
+  const double along = (t[0] * e[0] + t[1] * e[1] + t[2] * e[2]) / n;
+  if (!(along > 0.0)) return false;
+  const double g = n >= 2.0 * e0 ? 1.0 : (n - e0) / e0;
+  for (unsigned i = 0; i < 3u; ++i) t[i] -= g * along * e[i] / n;
+  return true;
+}
+
+/* A step that would leave the box ends on its face (or, outside, stays): the velocity
+ * becomes that of the step actually taken. True if it acted. */
+static bool box_clamp(const jc_tp_cfg *c, const double p[3], double v[3], double dt) {
+  bool box = false;
+  for (unsigned i = 0; i < 3u; ++i) {
+    const double pn = p[i] + v[i] * dt;
+    double face = 0.0;
+    bool out = false;
+    if (v[i] > 0.0 && pn > c->box_max_m[i]) {
+      face = c->box_max_m[i];
+      out = true;
+    } else if (v[i] < 0.0 && pn < c->box_min_m[i]) {
+      face = c->box_min_m[i];
+      out = true;
+    }
+    if (out) {
+      const double to_face = (face - p[i]) / dt;
+      v[i] = (to_face > 0.0) == (v[i] > 0.0) ? to_face : 0.0;
+      box = true;
+    }
+  }
+  return box;
 }
 
 /* qd = J^T (J J^T + l^2 I)^-1 x for the two right-hand sides of x (6 x 2, row-major). */
@@ -75,14 +148,36 @@ void jc_tp_ref_advance(jc_tp *tp, const jc_ctrl_model *m, const double cmd[6], d
   memcpy(w_old, tp->w_rad_s, sizeof w_old);
   memcpy(qd_old, tp->qd_ref_rad_s, sizeof qd_old);
 
+  /* e = pose reference minus FK(q_ref), base frame (position; rotation vector). */
+  double T[16], R[9], quat_c[4], e[6];
+  jc_model_fk(m->model, m->data, tp->q_ref_rad, T);
+  for (unsigned r = 0; r < 3u; ++r)
+    for (unsigned k = 0; k < 3u; ++k) R[3 * r + k] = T[4 * r + k];
+  jc_tp_quat_from_R(R, quat_c);
+  for (unsigned r = 0; r < 3u; ++r) e[r] = tp->p_m[r] - T[4 * r + 3];
+  jc_tp_quat_error(tp->quat, quat_c, e + 3);
+
+  /* Where the joints cannot follow (near a singular pose the damped inverse gives up the
+   * lost direction) the pose reference would run away from them. Once the gap passes its
+   * first bound the part of the target that widens it fades out, gone at twice the bound;
+   * the rest, and any motion that closes the gap, stay. On the target, so the limits
+   * below still shape the result. Normal use stays well below the bounds. */
+  double tv[3] = {cmd[0], cmd[1], cmd[2]}, tw[3] = {cmd[3], cmd[4], cmd[5]};
+  const bool lag_v = lag_govern(tv, e, JC_TP_LAG_POS_M);
+  if (lag_govern(tw, e + 3, JC_TP_LAG_ROT_RAD) || lag_v) {
+    tp->flags |= JC_TP_F_LAG;
+    ++tp->n_lag;
+  }
+
   /* 4-5a. The box shapes the target before the acceleration limit, so the reference
    * brakes into a face instead of hitting it. */
-  double tv[3], tw[3] = {cmd[3], cmd[4], cmd[5]};
+  double want[3] = {tv[0], tv[1], tv[2]};
   bool box = false;
+  unsigned braking = 0u;
+  const double brake = c->a_max_m_s2 * JC_TP_BRAKE_SHARE;
   for (unsigned i = 0; i < 3u; ++i) {
-    tv[i] = cmd[i];
-    const double up = brake_speed(c->box_max_m[i] - tp->p_m[i], c->a_max_m_s2, dt);
-    const double dn = brake_speed(tp->p_m[i] - c->box_min_m[i], c->a_max_m_s2, dt);
+    const double up = brake_speed(c->box_max_m[i] - tp->p_m[i], brake, dt);
+    const double dn = brake_speed(tp->p_m[i] - c->box_min_m[i], brake, dt);
     if (tv[i] > up) {
       tv[i] = up;
       box = true;
@@ -90,51 +185,33 @@ void jc_tp_ref_advance(jc_tp *tp, const jc_ctrl_model *m, const double cmd[6], d
       tv[i] = -dn;
       box = true;
     }
+    /* An axis above its bound must come down by its share this cycle, whatever the
+     * target: it goes before the others in the acceleration budget. */
+    if (tv[i] != want[i] || v_old[i] > up || v_old[i] < -dn) braking |= 1u << i;
   }
   double v[3], w[3];
   memcpy(v, v_old, sizeof v);
   memcpy(w, w_old, sizeof w);
-  if (step_toward(v, tv, c->a_max_m_s2 * dt)) tp->flags |= JC_TP_F_ACCEL;
-  if (step_toward(w, tw, c->alpha_max_rad_s2 * dt)) tp->flags |= JC_TP_F_ACCEL;
+  if (step_toward(v, tv, c->a_max_m_s2 * dt, braking, JC_TP_BRAKE_SHARE)) tp->flags |= JC_TP_F_ACCEL;
+  if (step_toward(w, tw, c->alpha_max_rad_s2 * dt, 0u, 0.0)) tp->flags |= JC_TP_F_ACCEL;
+  /* The braking axes go first, so v may leave the segment toward the target and, by a
+   * little, the ball |v| <= v_Rm: back onto it. The projection onto a ball that holds the
+   * previous v moves no farther from it, so the acceleration limit still holds, and every
+   * component only shrinks, so the braking does too. */
+  clamp_ball(v, c->v_max_m_s);
 
-  /* 5b. A step that would still leave the box ends on its face (or, outside, stays):
-   * that component of the reference velocity is 0 from here. */
-  double step[3];
-  for (unsigned i = 0; i < 3u; ++i) {
-    step[i] = v[i];
-    const double pn = tp->p_m[i] + v[i] * dt;
-    double face = 0.0;
-    bool out = false;
-    if (v[i] > 0.0 && pn > c->box_max_m[i]) {
-      face = c->box_max_m[i];
-      out = true;
-    } else if (v[i] < 0.0 && pn < c->box_min_m[i]) {
-      face = c->box_min_m[i];
-      out = true;
-    }
-    if (out) {
-      const double to_face = (face - tp->p_m[i]) / dt;
-      step[i] = (to_face > 0.0) == (v[i] > 0.0) ? to_face : 0.0;
-      v[i] = 0.0;
-      box = true;
-    }
-  }
+  /* 5b. So p and v stay one another's integral, and the component reaches 0 on the face
+   * without a jump beyond a dt. */
+  if (box_clamp(c, tp->p_m, v, dt)) box = true;
   if (box) {
     tp->flags |= JC_TP_F_BOX;
     ++tp->n_box;
   }
 
-  /* 5c. Resolved rate: qd = J# (twist + K e), e = pose reference minus FK(q_ref). */
-  double T[16], R[9], quat_c[4], J[36], x[12], qd2[12];
-  jc_model_fk(m->model, m->data, tp->q_ref_rad, T);
-  for (unsigned r = 0; r < 3u; ++r)
-    for (unsigned k = 0; k < 3u; ++k) R[3 * r + k] = T[4 * r + k];
-  jc_tp_quat_from_R(R, quat_c);
-  double e[6];
-  for (unsigned r = 0; r < 3u; ++r) e[r] = tp->p_m[r] - T[4 * r + 3];
-  jc_tp_quat_error(tp->quat, quat_c, e + 3);
+  /* 5c. Resolved rate: qd = J# (twist + K e). */
+  double J[36], x[12], qd2[12];
   for (unsigned r = 0; r < 6u; ++r) {
-    x[2 * r] = r < 3u ? step[r] : w[r - 3u];
+    x[2 * r] = r < 3u ? v[r] : w[r - 3u];
     x[2 * r + 1] = c->clik_gain_1_s * e[r];
   }
   jc_model_jacobian(m->model, m->data, tp->q_ref_rad, JCM_FRAME_BASE, J);
@@ -155,6 +232,12 @@ void jc_tp_ref_advance(jc_tp *tp, const jc_ctrl_model *m, const double cmd[6], d
     ++tp->n_margin;
   }
 
+  double vr[3], wr[3];
+  for (unsigned i = 0; i < 3u; ++i) {
+    vr[i] = s * v[i];
+    wr[i] = s * w[i];
+  }
+
   /* The joint reference, with the margins as a hard stop for the pull term too. */
   for (unsigned j = 0; j < JC_NJ; ++j) {
     const double lo = tp->q_min_rad[j] + c->joint_margin_rad, hi = tp->q_max_rad[j] - c->joint_margin_rad;
@@ -170,9 +253,9 @@ void jc_tp_ref_advance(jc_tp *tp, const jc_ctrl_model *m, const double cmd[6], d
 
   /* 6. Integration of the pose reference with the twist the joints can follow. */
   for (unsigned i = 0; i < 3u; ++i) {
-    tp->v_m_s[i] = s * v[i];
-    tp->w_rad_s[i] = s * w[i];
-    tp->p_m[i] += s * step[i] * dt;
+    tp->v_m_s[i] = vr[i];
+    tp->w_rad_s[i] = wr[i];
+    tp->p_m[i] += tp->v_m_s[i] * dt;
     tp->a_m_s2[i] = (tp->v_m_s[i] - v_old[i]) / dt;
     tp->wd_rad_s2[i] = (tp->w_rad_s[i] - w_old[i]) / dt;
   }

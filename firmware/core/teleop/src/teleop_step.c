@@ -46,7 +46,7 @@ void jc_tp_start(jc_tp *tp, const jc_ctrl_model *m, const double q0_rad[JC_NJ]) 
   tp->mode_before_fingers = tp->cfg.start_mode;
   tp->presses_valid = false; /* the next sample's counters are the baseline */
   tp->flags = 0u;
-  tp->n_steps = tp->n_stale = tp->n_box = tp->n_margin = tp->n_transitions = 0u;
+  tp->n_steps = tp->n_stale = tp->n_box = tp->n_margin = tp->n_transitions = tp->n_lag = 0u;
   tp->started = jcu_all_finite(tp->p_m, 3u) && jcu_all_finite(tp->quat, 4u);
 }
 
@@ -71,6 +71,12 @@ static void fill_reference(const jc_tp *tp, const jc_ctrl_model *m, jc_reference
   memcpy(ref->w_rad_s, tp->w_rad_s, sizeof(ref->w_rad_s));
   memcpy(ref->a_m_s2, tp->a_m_s2, sizeof(ref->a_m_s2));
   memcpy(ref->wd_rad_s2, tp->wd_rad_s2, sizeof(ref->wd_rad_s2));
+}
+
+static void clamp_norm(double v[3], double max) {
+  const double n = jcu_sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  if (n > max)
+    for (unsigned i = 0; i < 3u; ++i) v[i] *= max / n;
 }
 
 void jc_tp_step(jc_tp *tp, const jc_ctrl_model *m, const jc_tp_input *in, int64_t now_ns, double dt_s,
@@ -109,6 +115,10 @@ void jc_tp_step(jc_tp *tp, const jc_ctrl_model *m, const jc_tp_input *in, int64_
   const bool keep_v = tp->mode == JC_TP_MODE_FREE || tp->mode == JC_TP_MODE_TRANSLATION;
   const bool keep_w = tp->mode == JC_TP_MODE_FREE || tp->mode == JC_TP_MODE_ROTATION;
   for (unsigned i = 0; i < 6u; ++i) tp->twist_cmd[i] = (i < 3u ? keep_v : keep_w) ? twist[i] : 0.0;
+  /* Eq 6.1 bounds each axis; a diagonal deflection would reach sqrt(3) v_Rm. The speed
+   * limit Kinova suggests is the flange's speed, so the norm is held to it as well. */
+  clamp_norm(tp->twist_cmd, tp->cfg.v_max_m_s);
+  clamp_norm(tp->twist_cmd + 3, tp->cfg.w_max_rad_s);
   tp->finger_v_deg_s = tp->mode == JC_TP_MODE_FINGERS ? finger_v : 0.0;
   /* 4-7. */
   jc_tp_ref_advance(tp, m, tp->twist_cmd, dt_s);

@@ -15,14 +15,21 @@
  *     mu_i = S_i mu_Rm / S_m, with the reference axes taken from the device axes by the
  *     remap of eq 6.2 (cfg.map, cfg.sign). The mode masks it: TRANSLATION keeps v,
  *     ROTATION keeps mu, FINGERS keeps neither (the arm is held) and drives the hand.
+ *     A deflection of several axes at once is held to |v| <= v_Rm, |mu| <= mu_Rm (the
+ *     norms: eq 6.1 alone would give sqrt(3) v_Rm on a diagonal).
  *  4. The commanded twist is reached under the acceleration limits (the reference's
  *     velocity moves toward it by at most a_max dt, alpha_max dt per cycle).
  *  5. Workspace box (base frame) and joint-limit margins: the reference may not cross
- *     them. The position step is clamped to the box per axis (the velocity component
- *     that pushes out is zeroed); the joint reference q_ref follows the pose reference
+ *     them. Toward a face the target speed is held to what still stops on it at
+ *     a_max / sqrt(3) per axis (so it brakes within step 4's limit); a step that would
+ *     still leave the box ends on the face (the velocity is that step's, 0 from then on
+ *     toward the face). The joint reference q_ref follows the pose reference
  *     by resolved rate (damped least squares of the twist plus a pull toward the pose
  *     reference), and when a joint would enter its margin the whole twist is scaled
  *     down (to zero at the margin) so the pose reference stays what the joints can do.
+ *     Where the joints cannot follow (near a singular pose) and FK(q_ref) falls more
+ *     than 2 mm / 1 deg behind the pose reference, the part of the target twist that
+ *     widens the gap fades out (gone at twice that; flag LAG).
  *  6. Integration: p += v dt; orientation on SO(3) as a unit quaternion,
  *     q <- exp(w dt / 2) * q (w in the base frame), renormalised.
  *  7. ref: task_valid, x_m, R_base_ee (of the quaternion), v, w, a, wd; q/qd/qdd = the
@@ -59,7 +66,12 @@ const char *jc_tp_mode_name(jc_tp_mode m);
 typedef struct jc_tp_input {
   int32_t axis[JC_TP_NAXES];          /* raw device axes, +-input_range nominal */
   uint32_t presses[JC_TP_NBUTTONS];   /* presses counted since the device connected
-                                         (monotonic, wraps): the FSM acts on the increase */
+                                         (monotonic, wraps): the FSM acts on the increase.
+                                         Index k is Fig 6.4's button k + 1: the reader
+                                         counts device button cfg.button_fingers into [0]
+                                         and cfg.button_mode into [1]. An increase above 8
+                                         in one cycle (or a decrease) is a new device: it
+                                         only sets the baseline */
   uint32_t buttons;                   /* bit b: button b held now (for logs) */
   int64_t t_ns;                       /* port clock of the latest event */
   bool connected;                     /* a device / daemon is there */
@@ -67,12 +79,14 @@ typedef struct jc_tp_input {
 
 /* Flags of the last step (jc_tp.flags). */
 #define JC_TP_F_STALE 0x01u       /* the sample was too old (or disconnected): axes read 0 */
-#define JC_TP_F_DEADBAND 0x02u    /* at least one axis was inside the dead band */
+#define JC_TP_F_DEADBAND 0x02u    /* at least one deflected axis (not 0) was inside the dead band */
 #define JC_TP_F_ACCEL 0x04u       /* the acceleration limit shaped the velocity */
-#define JC_TP_F_BOX 0x08u         /* the workspace box clamped the position */
+#define JC_TP_F_BOX 0x08u         /* the workspace box braked or clamped the position */
 #define JC_TP_F_MARGIN 0x10u      /* a joint-limit margin scaled the twist down */
 #define JC_TP_F_SATURATED 0x20u   /* an axis beyond input_range was clamped to it */
 #define JC_TP_F_FINGER_LIMIT 0x40u /* a finger reference sits at its range's end */
+#define JC_TP_F_LAG 0x80u         /* the joint reference lagged the pose reference (a singular
+                                     pose): the twist that would widen the gap was removed */
 
 typedef struct jc_tp_cfg {
   /* eq 6.1 */
@@ -135,6 +149,7 @@ typedef struct jc_tp {
   /* Last step and counters. */
   uint32_t flags;
   uint32_t n_steps, n_stale, n_box, n_margin, n_transitions;
+  uint32_t n_lag;                /* steps with JC_TP_F_LAG */
 } jc_tp;
 
 /* Copies cfg and the soft limits (DH rad, min < max). ERR_PARAMS if cfg is bad. */
