@@ -625,6 +625,26 @@ TEST_F(Teleop, WorkspaceBoxEveryFace) {
     }
 }
 
+// A reference already faster than the braking allows (set by hand) still does not cross a
+// face: the last step ends on it.
+TEST_F(Teleop, BoxHoldsAReferenceTooFastToBrake) {
+  double T[16];
+  jc_model_fk(&model, &data, q0, T);
+  cfg.box_max_m[2] = T[11] + 0.001;
+  start();
+  tp.v_m_s[2] = 0.2;  // 1 mm from the face at 0.2 m/s: 20 mm of braking needed
+  set_axes({0, 350, 0, 0, 0, 0});  // device y -> vz, into the face
+  bool saw_box = false;
+  for (int k = 0; k < 100; ++k) {
+    step();
+    ASSERT_LE(ref.x_m[2], cfg.box_max_m[2] + 1e-12) << k;
+    saw_box = saw_box || (tp.flags & JC_TP_F_BOX);
+  }
+  EXPECT_TRUE(saw_box);
+  EXPECT_NEAR(ref.x_m[2], cfg.box_max_m[2], 1e-12);
+  EXPECT_EQ(tp.v_m_s[2], 0.0);
+}
+
 TEST_F(Teleop, StartOutsideTheBoxOnlyMovesBack) {
   double T[16];
   jc_model_fk(&model, &data, q0, T);
