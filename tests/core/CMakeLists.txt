@@ -23,7 +23,8 @@ jaco_add_test(NAME core_control SOURCES test_core_control.cpp LIBS jaco::core_co
 jaco_add_test(NAME core_actuator SOURCES test_core_actuator.cpp LIBS jaco::core_actuator LABELS core)
 jaco_add_test(NAME core_math SOURCES test_core_math.cpp LIBS jaco::core_math LABELS core)
 jaco_add_test(NAME core_operator SOURCES test_core_operator.cpp LIBS jaco::core_operator LABELS core operator)
-jaco_add_test(NAME core_teleop SOURCES test_core_teleop.cpp LIBS jaco::core_teleop jaco::model LABELS core teleop)
+jaco_add_test(NAME core_teleop SOURCES test_core_teleop.cpp LIBS jaco_core_fake_arm jaco::core_teleop jaco::model
+  LABELS core teleop)
 target_include_directories(test_core_teleop PRIVATE ${CMAKE_SOURCE_DIR}/firmware/core/teleop/src)
 
 # The core allocates nothing and reaches no OS: none of its libraries may refer

@@ -5,12 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <climits>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <random>
 #include <cstdlib>
+#include <random>
+
+#include "harness.hpp"
 
 extern "C" {
 #include "jaco/control.h"
@@ -857,6 +860,49 @@ TEST_F(Teleop, JointReferenceFollowsThePose) {
   EXPECT_NEAR(tw[5], 0.0, 0.01);
 }
 
+// The runtime may run the model in float or Q11.20: the generator works on either.
+TEST_F(Teleop, OtherModelScalars) {
+  for (jc_model_scalar_t sc : {JC_MODEL_SCALAR_FLOAT, JC_MODEL_SCALAR_FIXED}) {
+    ASSERT_EQ(jc_model_init(&model, sc, nullptr), JCM_OK);
+    jc_model_data_reset(&data, sc);
+    start();
+    double worst_p = 0, worst_r = 0;
+    const int32_t legs[][6] = {{350, 0, 0, 0, 0, 0}, {0, 0, 350, 0, 0, 0}, {0, 0, 0, 0, 350, 0},
+                               {-250, 250, -250, 200, -200, 200}, {0, 0, 0, 0, 0, 0}};
+    for (const auto &a : legs) {
+      std::memcpy(in.axis, a, sizeof in.axis);
+      for (int k = 0; k < 250; ++k) {
+        step();
+        double pe, re;
+        consistency(&pe, &re);
+        worst_p = std::max(worst_p, pe);
+        worst_r = std::max(worst_r, re);
+        ASSERT_TRUE(std::isfinite(ref.q_rad[0]) && std::isfinite(ref.x_m[0]));
+      }
+    }
+    std::printf("%s model: FK(q_ref) vs pose worst %.4f mm, %.4f deg\n", jc_model_scalar_name(sc), worst_p * 1e3,
+                worst_r / kDeg);
+    EXPECT_LT(worst_p, 1e-3);
+    EXPECT_LT(worst_r, 0.5 * kDeg);
+  }
+}
+
+// The cost of one step (FK, Jacobian, a 6x6 Cholesky and the rest), for the cycle budget.
+// Printed; the bound only catches a step gone badly wrong (the machine is shared).
+TEST_F(Teleop, StepCost) {
+  start();
+  set_axes({200, -150, 100, 100, -50, 80});
+  const int N = 20000;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < N; ++k) {
+    if (k % 2000 == 0) in.axis[0] = -in.axis[0];
+    step();
+  }
+  const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() / N;
+  std::printf("jc_tp_step: %.2f us per step (double model)\n", us);
+  EXPECT_LT(us, 200.0);
+}
+
 // ---------------------------------------------------------------- mode masks
 TEST_F(Teleop, ModeMasks) {
   start();
@@ -955,4 +1001,59 @@ TEST_F(Teleop, Fingers) {
   // A finger reported late joins with its own position.
   jc_tp_set_finger_measured(&tp, 1, 500.0);  // beyond the range: clamped into it
   EXPECT_EQ(tp.finger_ref_deg[1], cfg.finger_max_deg);
+}
+
+// ---------------------------------------------------------------- in the runtime
+// Trajectory "teleop" through the runtime on the fake arm with physics: the start pose at
+// the switch to RUN, a push along base x at full speed, a rotation in ROTATION mode,
+// release; the flange follows the reference and the run stays clean.
+TEST(TeleopRuntime, DrivesTheArmThroughTheRuntime) {
+  fake::Harness h;
+  h.arm.physics = true;
+  // The joint controller tracks the generator's joint reference, which is what this test is
+  // about (the in-process fake has no rotor inertia, and the task controllers are tuned for
+  // the arm and hostsim: the HIL runs those).
+  std::strcpy(h.cfg.controller, "ct_joint_pd");
+  std::strcpy(h.cfg.trajectory, "teleop");
+  ASSERT_EQ(h.init(), JC_RT_OK);
+  ASSERT_EQ(h.startup(), JC_STEP_READY);
+  jc_tp_input in{};
+  in.connected = true;
+  double x_first = NAN, x_after_push = NAN;
+  double worst_pos = 0, worst_rot = 0, worst_v = 0;
+  int run_records = 0;
+  for (int i = 0; i < 2000; ++i) {
+    std::memset(in.axis, 0, sizeof in.axis);
+    if (i >= 100 && i < 600) in.axis[0] = 350;   // +x at 0.2 m/s for 1 s
+    if (i == 800) in.presses[1] += 2;            // FREE -> TRANSLATION -> ROTATION
+    if (i >= 900 && i < 1400) in.axis[5] = 200;  // rz -> wy
+    h.pace();
+    in.t_ns = h.arm.now;
+    jc_runtime_set_teleop_input(h.rt.get(), &in);
+    jc_cycle_record rec;
+    ASSERT_EQ(jc_runtime_cycle(h.rt.get(), &rec), JC_STEP_BUSY) << "cycle " << i;
+    ASSERT_EQ(jc_runtime_state(h.rt.get()), JC_STATE_RUNNING) << "cycle " << i;
+    h.records.push_back(rec);
+    if (!rec.tp_active) continue;
+    ++run_records;
+    if (std::isnan(x_first)) x_first = rec.tp_x_m[0];
+    if (i == 700) x_after_push = rec.tp_x_m[0];
+    ASSERT_TRUE(rec.task_valid);
+    const double pe = std::sqrt(rec.task_pos_err_m[0] * rec.task_pos_err_m[0] +
+                                rec.task_pos_err_m[1] * rec.task_pos_err_m[1] +
+                                rec.task_pos_err_m[2] * rec.task_pos_err_m[2]);
+    worst_pos = std::max(worst_pos, pe);
+    worst_rot = std::max(worst_rot, rec.task_rot_err_rad);
+    const double v[3] = {rec.tp_v_m_s[0], rec.tp_v_m_s[1], rec.tp_v_m_s[2]};
+    worst_v = std::max(worst_v, norm3(v));
+  }
+  EXPECT_EQ(jc_runtime_fault(h.rt.get()), JC_REASON_NONE);
+  EXPECT_GT(run_records, 1900);
+  EXPECT_EQ(h.rt->ctl.tp.mode, JC_TP_MODE_ROTATION);
+  EXPECT_NEAR(x_after_push - x_first, 0.2 * 1.0, 0.01);  // 1 s at 0.2 m/s (less the ramps' share)
+  EXPECT_LE(worst_v, 0.2 + 1e-6);
+  std::printf("runtime: flange vs teleop reference worst %.2f mm, %.2f deg; moved %.3f m in x\n", worst_pos * 1e3,
+              worst_rot / kDeg, x_after_push - x_first);
+  EXPECT_LT(worst_pos, 0.015);
+  EXPECT_LT(worst_rot, 3.0 * kDeg);
 }
