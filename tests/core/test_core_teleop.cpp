@@ -715,6 +715,28 @@ TEST_F(Teleop, JointLimitMargins) {
   EXPECT_GE(reached, 10);
 }
 
+// A start pose already inside a margin: that joint may not go deeper, only back out.
+TEST_F(Teleop, StartInsideAMarginOnlyMovesOut) {
+  const int jm = 0;  // the base joint: every translation in the base xy plane moves it
+  q_max[jm] = q0[jm] + 0.5 * cfg.joint_margin_rad;
+  start();
+  double q_lo = q0[jm];
+  bool out = false;
+  for (int32_t sgn : {1, -1})
+    for (int dev : {0, 2}) {
+      axes_zero();
+      in.axis[dev] = 300 * sgn;
+      for (int k = 0; k < 200; ++k) {
+        step();
+        ASSERT_LE(tp.q_ref_rad[jm], q0[jm] + 1e-12) << "deeper into the margin";
+        q_lo = std::min(q_lo, tp.q_ref_rad[jm]);
+      }
+      out = out || q_lo < q0[jm] - 0.01;
+      jc_tp_start(&tp, &cm, q0);
+    }
+  EXPECT_TRUE(out) << "never moved back out of the margin";
+}
+
 // ---------------------------------------------------------------- SO(3)
 // The integrator itself: 10^5 steps of a constant w stay a unit quaternion and turn by
 // |w| T about w exactly (rotations about one axis commute).
