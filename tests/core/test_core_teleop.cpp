@@ -81,8 +81,15 @@ class Teleop : public ::testing::Test {
     }
     in.connected = true;
   }
+  // The joint speed cap (JointSpeedCapScalesTheTwist) is out of the way by default, so
+  // the other tests see eq 6.1 and the limits they test on their own.
+  bool real_speed_limits = false;
   void start() {
     ASSERT_EQ(jc_tp_init(&tp, &cfg, q_min, q_max), JC_CTRL_OK);
+    if (!real_speed_limits) {
+      const double huge[6] = {1e3, 1e3, 1e3, 1e3, 1e3, 1e3};
+      ASSERT_EQ(jc_tp_set_joint_speed_limits(&tp, huge), JC_CTRL_OK);
+    }
     jc_tp_start(&tp, &cm, q0);
     ASSERT_TRUE(tp.started);
   }
@@ -1078,4 +1085,46 @@ TEST(TeleopRuntime, DrivesTheArmThroughTheRuntime) {
               worst_rot / kDeg, x_after_push - x_first);
   EXPECT_LT(worst_pos, 0.015);
   EXPECT_LT(worst_rot, 3.0 * kDeg);
+}
+
+// At HOME a full-deflection rotation asks the wrist for more than its no-load speed
+// (~166 deg/s against 122): the cap scales the twist down, direction kept, and no joint
+// reference speed passes joint_speed_frac of its limit; with the cap at 1 of a huge limit
+// the same input is eq 6.1's full 1 rad/s.
+TEST_F(Teleop, JointSpeedCapScalesTheTwist) {
+  real_speed_limits = true;
+  start();
+  // jc_tp_init's own default: joint_speed_frac of the no-load speeds.
+  EXPECT_NEAR(tp.qd_cap_rad_s[3], cfg.joint_speed_frac * JC_ARM_NO_LOAD_SPEED_DPS(3) * kDeg, 1e-12);
+  const double big[6] = {100, 100, 100, 100, 100, 100};
+  double lim[6];
+  for (int j = 0; j < 6; ++j) lim[j] = (j < 3 ? 73.0 : 122.0) * kDeg;
+  ASSERT_EQ(jc_tp_set_joint_speed_limits(&tp, lim), JC_CTRL_OK);
+  const double bad[6] = {1, 1, 1, 0, 1, 1};
+  EXPECT_EQ(jc_tp_set_joint_speed_limits(&tp, bad), JC_CTRL_ERR_PARAMS);
+  const double nan[6] = {1, 1, 1, std::nan(""), 1, 1};
+  EXPECT_EQ(jc_tp_set_joint_speed_limits(&tp, nan), JC_CTRL_ERR_PARAMS);
+  step();
+  set_axes({0, 0, 0, 0, 350, 0});  // device ry -> w_z (eq 6.2)
+  double worst_frac = 0, w_min = 1e9;
+  for (int k = 0; k < 500; ++k) {
+    step();
+    for (int j = 0; j < 6; ++j) worst_frac = std::max(worst_frac, std::fabs(ref.qd_rad_s[j]) / lim[j]);
+    if (k > 300) w_min = std::min(w_min, norm3(ref.w_rad_s));
+    // Direction kept: only w_z.
+    EXPECT_NEAR(ref.w_rad_s[0], 0.0, 1e-9);
+    EXPECT_NEAR(ref.w_rad_s[1], 0.0, 1e-9);
+  }
+  EXPECT_LE(worst_frac, cfg.joint_speed_frac + 1e-9);
+  EXPECT_GT(tp.n_joint_speed, 0u);
+  EXPECT_LT(w_min, 0.999 * cfg.w_max_rad_s);  // it did bind
+  EXPECT_GT(w_min, 0.3);                      // and still moves
+  // Without a binding cap the same input reaches the full 1 rad/s.
+  real_speed_limits = false;
+  start();
+  ASSERT_EQ(jc_tp_set_joint_speed_limits(&tp, big), JC_CTRL_OK);
+  step();
+  for (int k = 0; k < 300; ++k) step();
+  EXPECT_NEAR(norm3(ref.w_rad_s), cfg.w_max_rad_s, 1e-9);
+  EXPECT_EQ(tp.n_joint_speed, 0u);
 }

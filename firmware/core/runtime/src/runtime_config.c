@@ -141,7 +141,8 @@ static const char *init_reference(jc_runtime *rt) {
   rt->ctl.teleop_on = strcmp(cfg->trajectory, "teleop") == 0;
   if (rt->ctl.teleop_on) {
     if (jc_trajectory_init(&rt->ctl.traj, "hold", &cfg->traj) != JC_CTRL_OK) return "traj";
-    if (jc_tp_init(&rt->ctl.tp, &cfg->teleop, cfg->limits.q_min_rad, cfg->limits.q_max_rad) != JC_CTRL_OK)
+    if (jc_tp_init(&rt->ctl.tp, &cfg->teleop, cfg->limits.q_min_rad, cfg->limits.q_max_rad) != JC_CTRL_OK ||
+        jc_tp_set_joint_speed_limits(&rt->ctl.tp, cfg->limits.qd_max_rad_s) != JC_CTRL_OK)
       return "teleop";
     return NULL;
   }

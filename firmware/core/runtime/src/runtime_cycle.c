@@ -110,7 +110,7 @@ void jc_rt_fill_record(jc_runtime *rt, jc_cycle_record *r, int64_t t0, int64_t c
     const jc_tp *tp = &rt->ctl.tp;
     r->tp_active = 1u;
     r->tp_mode = (uint8_t)tp->mode;
-    r->tp_flags = (uint8_t)tp->flags;
+    r->tp_flags = (uint16_t)tp->flags;
     for (unsigned i = 0; i < 3u; ++i) {
       r->tp_x_m[i] = (float)tp->p_m[i];
       r->tp_v_m_s[i] = (float)tp->v_m_s[i];

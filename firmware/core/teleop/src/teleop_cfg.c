@@ -34,6 +34,7 @@ void jc_tp_cfg_default(jc_tp_cfg *c) {
   c->box_max_m[1] = 0.7;
   c->box_max_m[2] = 0.9;
   c->joint_margin_rad = 0.0873; /* 5 deg */
+  c->joint_speed_frac = 0.6;
   c->clik_gain_1_s = 20.0;
   c->dls_lambda = 0.01;
   c->input_max_age_ns = 250000000; /* 250 ms */
@@ -57,6 +58,8 @@ jc_ctrl_status jc_tp_cfg_check(const jc_tp_cfg *c) {
   if (!jcu_is_finite(c->dead_band) || c->dead_band < 0.0 || c->dead_band >= 1.0) return JC_CTRL_ERR_PARAMS;
   if (!jcu_is_finite(c->dls_lambda) || c->dls_lambda < 0.0) return JC_CTRL_ERR_PARAMS;
   if (!jcu_is_finite(c->joint_margin_rad) || c->joint_margin_rad < 0.0) return JC_CTRL_ERR_PARAMS;
+  if (!jcu_is_finite(c->joint_speed_frac) || !(c->joint_speed_frac > 0.0) || c->joint_speed_frac > 1.0)
+    return JC_CTRL_ERR_PARAMS;
   unsigned seen = 0u;
   for (unsigned i = 0; i < JC_TP_NAXES; ++i) {
     if (c->map[i] >= JC_TP_NAXES || (c->sign[i] != 1 && c->sign[i] != -1)) return JC_CTRL_ERR_PARAMS;

@@ -141,6 +141,24 @@ static double margin_scale(const jc_tp *tp, const double a[6], const double b[6]
   return s;
 }
 
+/* The largest s' in [0, s] with |s' a_j + b_j| <= cap_j for every joint (the pull b
+ * alone beyond its cap gives 0; the hard clamp below then bounds it). */
+static double speed_scale(const jc_tp *tp, const double a[6], const double b[6], double s) {
+  for (unsigned j = 0; j < JC_NJ; ++j) {
+    const double cap = tp->qd_cap_rad_s[j];
+    if (!(cap > 0.0)) continue;
+    const double q = s * a[j] + b[j];
+    if (q <= cap && q >= -cap) continue;
+    /* |s' a + b| <= cap on s' in [0, s]: q is out at s', the bound it crossed decides. */
+    const double bound = q > cap ? cap : -cap;
+    if (a[j] == 0.0) return 0.0;
+    double sj = (bound - b[j]) / a[j];
+    if (!(sj >= 0.0)) sj = 0.0;
+    if (sj < s) s = sj;
+  }
+  return s;
+}
+
 void jc_tp_ref_advance(jc_tp *tp, const jc_ctrl_model *m, const double cmd[6], double dt) {
   const jc_tp_cfg *c = &tp->cfg;
   double v_old[3], w_old[3], qd_old[JC_NJ];
@@ -167,6 +185,35 @@ void jc_tp_ref_advance(jc_tp *tp, const jc_ctrl_model *m, const double cmd[6], d
   if (lag_govern(tw, e + 3, JC_TP_LAG_ROT_RAD) || lag_v) {
     tp->flags |= JC_TP_F_LAG;
     ++tp->n_lag;
+  }
+
+  /* The joint speed cap shapes the target too (before the acceleration limit, so the
+   * reference slows down within it): the target's joint velocity at q_ref, scaled so no
+   * joint passes its cap. The backstop after the limits catches what the change of pose
+   * within one cycle adds. */
+  {
+    double Jt[36], xt[12], qt[12];
+    jc_model_jacobian(m->model, m->data, tp->q_ref_rad, JCM_FRAME_BASE, Jt);
+    for (unsigned r = 0; r < 6u; ++r) {
+      xt[2 * r] = r < 3u ? tv[r] : tw[r - 3u];
+      xt[2 * r + 1] = 0.0;
+    }
+    if (dls_solve(Jt, c->dls_lambda * c->dls_lambda, xt, qt)) {
+      double k = 1.0;
+      for (unsigned j = 0; j < JC_NJ; ++j) {
+        const double cap = tp->qd_cap_rad_s[j], q = qt[2 * j] < 0.0 ? -qt[2 * j] : qt[2 * j];
+        /* 90 %: room for the pull toward the pose and the pose's change in a cycle, so
+         * the backstop below (which may step the twist) stays a backstop. */
+        if (cap > 0.0 && q > 0.9 * cap && 0.9 * cap / q < k) k = 0.9 * cap / q;
+      }
+      if (k < 1.0) {
+        for (unsigned i = 0; i < 3u; ++i) {
+          tv[i] *= k;
+          tw[i] *= k;
+        }
+        tp->flags |= JC_TP_F_JOINT_SPEED;
+      }
+    }
   }
 
   /* 4-5a. The box shapes the target before the acceleration limit, so the reference
@@ -231,6 +278,10 @@ void jc_tp_ref_advance(jc_tp *tp, const jc_ctrl_model *m, const double cmd[6], d
     tp->flags |= JC_TP_F_MARGIN;
     ++tp->n_margin;
   }
+  const double s_margin = s;
+  s = speed_scale(tp, a, b, s);
+  if (s < s_margin) tp->flags |= JC_TP_F_JOINT_SPEED;
+  if ((tp->flags & JC_TP_F_JOINT_SPEED) != 0u) ++tp->n_joint_speed;
 
   double vr[3], wr[3];
   for (unsigned i = 0; i < 3u; ++i) {
@@ -242,7 +293,11 @@ void jc_tp_ref_advance(jc_tp *tp, const jc_ctrl_model *m, const double cmd[6], d
   for (unsigned j = 0; j < JC_NJ; ++j) {
     const double lo = tp->q_min_rad[j] + c->joint_margin_rad, hi = tp->q_max_rad[j] - c->joint_margin_rad;
     const double q = tp->q_ref_rad[j];
-    double qn = q + (s * a[j] + b[j]) * dt;
+    double qd_j = s * a[j] + b[j];
+    const double cap = tp->qd_cap_rad_s[j];
+    if (cap > 0.0 && qd_j > cap) qd_j = cap;
+    if (cap > 0.0 && qd_j < -cap) qd_j = -cap;
+    double qn = q + qd_j * dt;
     if (qn > hi && qn > q) qn = q < hi ? hi : q;
     if (qn < lo && qn < q) qn = q > lo ? lo : q;
     const double qd = (qn - q) / dt;

@@ -15,9 +15,19 @@ jc_ctrl_status jc_tp_init(jc_tp *tp, const jc_tp_cfg *cfg, const double q_min_ra
   tp->cfg = *cfg;
   memcpy(tp->q_min_rad, q_min_rad, sizeof(tp->q_min_rad));
   memcpy(tp->q_max_rad, q_max_rad, sizeof(tp->q_max_rad));
+  for (unsigned j = 0; j < JC_NJ; ++j)
+    tp->qd_cap_rad_s[j] = cfg->joint_speed_frac * JC_ARM_NO_LOAD_SPEED_DPS(j) * JC_DEG2RAD;
   tp->quat[0] = 1.0;
   tp->mode = cfg->start_mode;
   tp->mode_before_fingers = cfg->start_mode;
+  return JC_CTRL_OK;
+}
+
+jc_ctrl_status jc_tp_set_joint_speed_limits(jc_tp *tp, const double qd_max_rad_s[JC_NJ]) {
+  if (tp == NULL || qd_max_rad_s == NULL) return JC_CTRL_ERR_NULL;
+  for (unsigned j = 0; j < JC_NJ; ++j)
+    if (!jcu_is_finite(qd_max_rad_s[j]) || !(qd_max_rad_s[j] > 0.0)) return JC_CTRL_ERR_PARAMS;
+  for (unsigned j = 0; j < JC_NJ; ++j) tp->qd_cap_rad_s[j] = tp->cfg.joint_speed_frac * qd_max_rad_s[j];
   return JC_CTRL_OK;
 }
 
@@ -46,7 +56,7 @@ void jc_tp_start(jc_tp *tp, const jc_ctrl_model *m, const double q0_rad[JC_NJ]) 
   tp->mode_before_fingers = tp->cfg.start_mode;
   tp->presses_valid = false; /* the next sample's counters are the baseline */
   tp->flags = 0u;
-  tp->n_steps = tp->n_stale = tp->n_box = tp->n_margin = tp->n_transitions = tp->n_lag = 0u;
+  tp->n_steps = tp->n_stale = tp->n_box = tp->n_margin = tp->n_transitions = tp->n_lag = tp->n_joint_speed = 0u;
   tp->started = jcu_all_finite(tp->p_m, 3u) && jcu_all_finite(tp->quat, 4u);
 }
 

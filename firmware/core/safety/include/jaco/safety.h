@@ -323,7 +323,7 @@ typedef struct jc_cycle_record {
    * position, unit quaternion w x y z, twist). Floats: the record is also an MCU's. */
   uint8_t tp_active;            /* 1: the fields below hold this cycle's teleop reference */
   uint8_t tp_mode;
-  uint8_t tp_flags;
+  uint16_t tp_flags;            /* JC_TP_F_* */
   float tp_x_m[3];
   float tp_quat[4];
   float tp_v_m_s[3];

@@ -27,6 +27,10 @@
  *     by resolved rate (damped least squares of the twist plus a pull toward the pose
  *     reference), and when a joint would enter its margin the whole twist is scaled
  *     down (to zero at the margin) so the pose reference stays what the joints can do.
+ *     The joint reference's speed is capped the same way (joint_speed_frac of each joint's
+ *     speed limit): the target twist is scaled down, direction kept, before the
+ *     acceleration limit; a backstop after it scales the twist (and then may step it)
+ *     only where the pose changes the Jacobian faster than the target's margin covers.
  *     Where the joints cannot follow (near a singular pose) and FK(q_ref) falls more
  *     than 2 mm / 1 deg behind the pose reference, the part of the target twist that
  *     widens the gap fades out (gone at twice that; flag LAG).
@@ -87,6 +91,7 @@ typedef struct jc_tp_input {
 #define JC_TP_F_FINGER_LIMIT 0x40u /* a finger reference sits at its range's end */
 #define JC_TP_F_LAG 0x80u         /* the joint reference lagged the pose reference (a singular
                                      pose): the twist that would widen the gap was removed */
+#define JC_TP_F_JOINT_SPEED 0x100u /* a joint reference speed cap scaled the twist down */
 
 typedef struct jc_tp_cfg {
   /* eq 6.1 */
@@ -107,6 +112,12 @@ typedef struct jc_tp_cfg {
   double box_max_m[3];
   /* The joint reference stays this far inside the soft position limits (rad). */
   double joint_margin_rad;
+  /* The joint reference's speed stays within this fraction of each joint's speed limit
+   * (jc_tp_set_joint_speed_limits; the no-load speeds until then): 0.6. At HOME a
+   * full-deflection rotation asks joints 4 and 6 for ~166 deg/s against their 122 deg/s,
+   * which the supervisor's VELOCITY_LIMIT would stop; the twist is scaled down instead,
+   * direction kept, so the flange moves slower there rather than the arm stopping. */
+  double joint_speed_frac;
   double clik_gain_1_s;          /* pull of the joint reference toward the pose reference */
   double dls_lambda;             /* damping of the resolved-rate inverse (m) */
   int64_t input_max_age_ns;      /* older samples read as zero (see docs/teleop.md) */
@@ -150,11 +161,16 @@ typedef struct jc_tp {
   uint32_t flags;
   uint32_t n_steps, n_stale, n_box, n_margin, n_transitions;
   uint32_t n_lag;                /* steps with JC_TP_F_LAG */
+  uint32_t n_joint_speed;        /* steps with JC_TP_F_JOINT_SPEED */
+  double qd_cap_rad_s[JC_NJ];    /* joint_speed_frac x the joints' speed limits */
 } jc_tp;
 
 /* Copies cfg and the soft limits (DH rad, min < max). ERR_PARAMS if cfg is bad. */
 jc_ctrl_status jc_tp_init(jc_tp *tp, const jc_tp_cfg *cfg, const double q_min_rad[JC_NJ],
                           const double q_max_rad[JC_NJ]);
+/* The joints' speed limits (rad/s, > 0; e.g. the supervisor's qd_max): the joint reference
+ * keeps within joint_speed_frac of them. ERR_PARAMS (nothing changed) if one is not. */
+jc_ctrl_status jc_tp_set_joint_speed_limits(jc_tp *tp, const double qd_max_rad_s[JC_NJ]);
 /* At the switch to RUN: reference = FK(q0) at rest, q_ref = q0, mode = start_mode, the
  * button counters of the next sample become the baseline (no stale press acts). */
 void jc_tp_start(jc_tp *tp, const jc_ctrl_model *m, const double q0_rad[JC_NJ]);
