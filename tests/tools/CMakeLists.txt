@@ -43,6 +43,11 @@ if(TARGET jaco-pendant AND TARGET pendant_check)
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_pendant_cli.py --bin ${CMAKE_BINARY_DIR}/bin)
   set_tests_properties(pendant_cli PROPERTIES TIMEOUT 120 LABELS "tools;operator")
 endif()
+# The fake spacenavd replaying a teleoperation session (docs/teleop.md) to libspnav itself
+# (ctypes on Debian's libspnav 1.0, no X11, no device); its bad-input paths.
+add_test(NAME fake_spacenavd
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_fake_spacenavd.py)
+set_tests_properties(fake_spacenavd PROPERTIES TIMEOUT 120 LABELS "tools;teleop")
 # jaco-pendant in the VM (tests/vm/pendant_vm.sh): on vcan0 beside candump, with cansend playing
 # the controller (cmake/JacoVm.cmake; a missing qemu, kernel or can-utils fails the test).
 include(JacoVm OPTIONAL RESULT_VARIABLE JACO_VM_MODULE)
