@@ -38,7 +38,8 @@ At the session's end the connection is closed (the client sees the daemon go awa
 
 Exit: 0 every client served; 2 usage error or a bad session file (FILE:LINE: what); 3 the
 socket could not be set up (its directory missing, the path taken by something that is not a
-socket); 4 no client came within --accept-timeout; 5 a client broke the protocol (no version
+socket); 4 fewer clients than --clients came (within --accept-timeout, or before SIGTERM or
+SIGINT stopped it); 5 a client broke the protocol (no version
 request) or went away before its session ended (without --hold / --loop).
 """
 import argparse
@@ -257,12 +258,14 @@ class SessionServer:
             try:
                 conn, _ = self.srv.accept()
             except socket.timeout:
-                if deadline is not None and not threads and time.monotonic() > deadline:
+                if deadline is not None and time.monotonic() > deadline:
                     self.log("no client within %g s" % accept_timeout)
-                    return EXIT_NO_CLIENT
+                    break
                 continue
             except OSError:
                 break
+            if deadline is not None:
+                deadline = time.monotonic() + accept_timeout
             n = len(threads) + 1
             th = threading.Thread(target=self._client, args=(conn, n), daemon=True)
             th.start()
@@ -270,7 +273,12 @@ class SessionServer:
         for th in threads:
             while th.is_alive() and not self.stop.is_set():
                 th.join(0.2)
-        return EXIT_CLIENT if self.failures else EXIT_OK
+        if self.failures:
+            return EXIT_CLIENT
+        if clients and len(threads) < clients:
+            self.log("stopped after %d of %d clients" % (len(threads), clients))
+            return EXIT_NO_CLIENT
+        return EXIT_OK
 
     def _client(self, conn, n):
         lock = threading.Lock()
@@ -407,7 +415,7 @@ def check_socket_path(path):
 def main(argv=None):
     ap = Parser(prog="fake_spacenavd.py", description=__doc__.split("\n\n")[0],
                 epilog="Exit: 0 every client served, 2 usage or bad session (FILE:LINE), 3 socket set-up, "
-                       "4 no client within --accept-timeout, 5 a client broke the protocol or left early.",
+                       "4 fewer clients than --clients came (--accept-timeout, a signal), 5 a client broke the protocol or left early.",
                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--socket", required=True, metavar="PATH", help="the Unix socket to listen on (SPNAV_SOCKET)")
     ap.add_argument("--session", required=True, metavar="FILE", help="the session to replay")

@@ -293,6 +293,11 @@ class BadInput(Tmp):
         self.assertIn("no client within 0.5 s", err)
         self.assertLess(time.monotonic() - t0, 5)
         self.assertFalse(os.path.exists(self.sock), "the socket is removed at exit")
+        d = self.daemon("--session", s)
+        d.send_signal(15)
+        self.assertEqual(d.wait(10), 4, "stopped before its client came")
+        self.assertIn("stopped after 0 of 1 clients", d.stderr.read())
+        self.assertFalse(os.path.exists(self.sock))
 
 
 if __name__ == "__main__":
