@@ -42,6 +42,30 @@ if(TARGET jaco-fw AND TARGET jaco-hostsim)
   set_tests_properties(fw_hil_scalar PROPERTIES RUN_SERIAL TRUE)
 endif()
 
+# Teleoperation (docs/teleop.md): a space-mouse session replayed by the fake spacenavd drives
+# jaco-fw against hostsim in realtime (the session is paced by wall time: run alone);
+# check_teleop_hil.py checks it and writes the PNG into build/tests/fw/teleop_hil/.
+if(TARGET fw_hil_util AND TARGET jaco-model)
+  jaco_add_test(NAME fw_teleop_hil SOURCES test_fw_teleop_hil.cpp LIBS fw_hil_util LABELS fw hil teleop TIMEOUT 300)
+  target_compile_definitions(test_fw_teleop_hil PRIVATE
+    JACO_HOSTSIM_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini"
+    JACO_PYTHON="${JACO_PYTHON}"
+    JACO_MODEL_EXE="$<TARGET_FILE:jaco-model>"
+    JACO_LCMTYPES_PY="${CMAKE_BINARY_DIR}/lcmgen/python"
+    FAKE_SPACENAVD="${CMAKE_SOURCE_DIR}/tests/tools/fake_spacenavd.py"
+    TELEOP_SESSION_GEN="${CMAKE_CURRENT_SOURCE_DIR}/teleop_square_session.py"
+    TELEOP_HIL_CHECK="${CMAKE_CURRENT_SOURCE_DIR}/check_teleop_hil.py"
+    TELEOP_HIL_OUT="${CMAKE_CURRENT_BINARY_DIR}/teleop_hil")
+  add_dependencies(test_fw_teleop_hil jaco-fw jaco-hostsim jaco-model)
+  set_tests_properties(fw_teleop_hil PROPERTIES RUN_SERIAL TRUE)
+endif()
+# The checks themselves on made-up runs (each fault fails its check), their CLI and the
+# session generator's; numpy and matplotlib come from the venv (JACO_PYTHON): without them
+# the test fails, it is not skipped.
+add_test(NAME fw_teleop_check
+  COMMAND ${JACO_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_check_teleop_hil.py)
+set_tests_properties(fw_teleop_check PROPERTIES TIMEOUT 180 LABELS "fw;teleop")
+
 if(TARGET fw_hil_util)
   jaco_add_test(NAME fw_monitor SOURCES test_fw_monitor.cpp LIBS fw_hil_util LABELS fw hil TIMEOUT 300)
   add_dependencies(test_fw_monitor jaco-fw jaco-hostsim)
