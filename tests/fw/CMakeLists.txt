@@ -44,10 +44,11 @@ endif()
 
 # Teleoperation (docs/teleop.md): a space-mouse session replayed by the fake spacenavd drives
 # jaco-fw against hostsim in realtime (the session is paced by wall time: run alone);
-# check_teleop_hil.py checks it and writes the PNG into build/tests/fw/teleop_hil/.
+# check_teleop_hil.py checks it and writes the PNG into build/tests/fw/teleop_session_hil/.
 if(TARGET fw_hil_util AND TARGET jaco-model)
-  jaco_add_test(NAME fw_teleop_hil SOURCES test_fw_teleop_hil.cpp LIBS fw_hil_util LABELS fw hil teleop TIMEOUT 300)
-  target_compile_definitions(test_fw_teleop_hil PRIVATE
+  jaco_add_test(NAME fw_teleop_session_hil SOURCES test_fw_teleop_session_hil.cpp LIBS fw_hil_util LABELS fw hil teleop
+    TIMEOUT 300)
+  target_compile_definitions(test_fw_teleop_session_hil PRIVATE
     JACO_HOSTSIM_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini"
     JACO_PYTHON="${JACO_PYTHON}"
     JACO_MODEL_EXE="$<TARGET_FILE:jaco-model>"
@@ -55,9 +56,9 @@ if(TARGET fw_hil_util AND TARGET jaco-model)
     FAKE_SPACENAVD="${CMAKE_SOURCE_DIR}/tests/tools/fake_spacenavd.py"
     TELEOP_SESSION_GEN="${CMAKE_CURRENT_SOURCE_DIR}/teleop_square_session.py"
     TELEOP_HIL_CHECK="${CMAKE_CURRENT_SOURCE_DIR}/check_teleop_hil.py"
-    TELEOP_HIL_OUT="${CMAKE_CURRENT_BINARY_DIR}/teleop_hil")
-  add_dependencies(test_fw_teleop_hil jaco-fw jaco-hostsim jaco-model)
-  set_tests_properties(fw_teleop_hil PROPERTIES RUN_SERIAL TRUE)
+    TELEOP_HIL_OUT="${CMAKE_CURRENT_BINARY_DIR}/teleop_session_hil")
+  add_dependencies(test_fw_teleop_session_hil jaco-fw jaco-hostsim jaco-model)
+  set_tests_properties(fw_teleop_session_hil PROPERTIES RUN_SERIAL TRUE)
 endif()
 # The checks themselves on made-up runs (each fault fails its check), their CLI and the
 # session generator's; numpy and matplotlib come from the venv (JACO_PYTHON): without them

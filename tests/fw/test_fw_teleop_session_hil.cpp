@@ -22,7 +22,7 @@ namespace {
 
 // jaco-fw's teleop keys as this test uses them (docs/teleop.md, "Configuration").
 const std::vector<std::string> kTeleopArgs = {"--trajectory", "teleop", "--controller", "nullspace_dyn",
-                                              "--teleop-source", "spnav", "--teleop-fingers", "true"};
+                                              "--teleop-source", "spnav", "--teleop-fingers", "on"};
 
 std::string shell_quote(const std::string &s) { return "'" + s + "'"; }
 
@@ -32,7 +32,7 @@ bool copy_file(const std::string &from, const std::string &to)
   return std::system(cmd.c_str()) == 0;
 }
 
-TEST(FwTeleopHil, ReplayedSessionDrawsTheSquareRotatesAndClosesTheHand)
+TEST(FwTeleopSessionHil, ReplayedSessionDrawsTheSquareRotatesAndClosesTheHand)
 {
   TempDir d;
   const std::string out_dir = TELEOP_HIL_OUT;
