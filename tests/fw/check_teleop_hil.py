@@ -230,6 +230,8 @@ class Run:
         self.summary_state = None
         self.summary_fault = None
         self.align_offset_ms = None
+        self.p_qref = None              # FK of jaco-fw's joint reference (diagnostic)
+        self.qd_ref_max_deg_s = None
         self.align_q_err_deg = None
 
 
@@ -274,6 +276,11 @@ def load(a):
     run.t = np.array([(joints[c].utime - utime0) * 1e-6 for c in cycles])
     q = np.array([joints[c].q_rad for c in cycles])
     run.p_meas, run.R_meas = fk(model_bin, q)
+    # Diagnostics of the joint reference the generator derived (not checked: the supervisor
+    # bounds it): how far FK(q_ref) is from the pose reference, and its joint speeds.
+    qref = np.array([joints[c].q_ref_rad for c in cycles])
+    run.p_qref, _ = fk(model_bin, qref)
+    run.qd_ref_max_deg_s = np.degrees(np.abs(np.array([joints[c].qd_ref_rad_s for c in cycles])).max(axis=0))
     j0 = joints[cycles[0]]
     if hasattr(j0, "finger_pos_deg"):
         run.finger_fw = np.array([joints[c].finger_pos_deg for c in cycles])
@@ -303,7 +310,7 @@ def load(a):
     off0 = (min(ts - m.utime for ts, m in tr) - min(fw_wall)) * 1e-6
     ut_rel = (ut - utime0) * 1e-6
     off = refine_offset(run.t, q, ut_rel, qt, off0)
-    run.align_offset_ms = 1e3 * off
+    run.align_offset_ms = 1e3 * (off - off0)
     run.t_truth = ut_rel + off
     run.p_truth = np.array([m.p_base_flange_m for _, m in tr])
     _, run.R_truth = fk(model_bin, qt)
@@ -424,9 +431,9 @@ def evaluate(run, events, a):
             eto = np.array([rot_angle(run.R_truth_at[i], run.R_ref[i]) for i in np.nonzero(ok)[0]])
             metrics.update(max_pos_err_truth_mm=1e3 * float(et.max()), max_ori_err_truth_deg=math.degrees(eto.max()))
             c.add("tracking (hostsim's truth)", et.max() <= tol_m and eto.max() <= tol_rad,
-                  "max %.2f mm, max %.2f deg (truth aligned by %s ms)"
+                  "max %.2f mm, max %.2f deg (truth aligned by the LCM timestamps, refined by %s ms)"
                   % (1e3 * et.max(), math.degrees(eto.max()),
-                     "?" if run.align_offset_ms is None else "%.1f" % run.align_offset_ms))
+                     "?" if run.align_offset_ms is None else "%+.1f" % run.align_offset_ms))
 
         # bounds (the record carries floats: one ulp of the bound on top of 1e-9)
         vn = np.linalg.norm(run.v_ref[ok], axis=1)
@@ -565,6 +572,10 @@ def evaluate(run, events, a):
     if a.summary:
         c.add("summary", run.summary_state == "SAFE" and run.summary_fault in (None, "NONE"),
               "jaco-fw's summary: final state %s, fault %s" % (run.summary_state, run.summary_fault))
+    if run.p_qref is not None and run.have_ref:
+        metrics["max_fk_qref_minus_x_ref_mm"] = 1e3 * float(np.linalg.norm(run.p_qref - run.x_ref, axis=1)[run.ref_ok].max())
+    if run.qd_ref_max_deg_s is not None:
+        metrics["max_qd_ref_deg_s"] = [float(v) for v in run.qd_ref_max_deg_s]
     metrics["align_offset_ms"] = run.align_offset_ms
     metrics["align_q_err_deg"] = run.align_q_err_deg
     return c, metrics, wps, (p0, R0)

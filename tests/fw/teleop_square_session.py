@@ -7,9 +7,10 @@ The session, as an operator would do it with the default mapping (eq 6.2: base v
 vy = device z, vz = device y, wz = device ry; eq 6.1 with the 5 % dead band rescaled):
   - a lead-in of zero motion (jaco-fw's start-up: a press before RUN is the baseline, not a
     transition);
-  - button 2 (bnum 1): FREE -> TRANSLATION; a square in the base x-y plane, +x at full
-    deflection (the 0.2 m/s bound), +y, -x at full deflection, -y, each side followed by a
-    pause at rest so the reference stops on the corner; back at the start;
+  - button 2 (bnum 1): FREE -> TRANSLATION; a square in the base x-y plane, +x, +y at full
+    deflection (the 0.2 m/s bound), -x, -y at full deflection (the x sides at half speed:
+    --full-axis), each side followed by a pause at rest so the reference stops on the
+    corner; back at the start;
   - button 2: ROTATION; a twist about base z of --angle-rad and back;
   - button 1 (bnum 0): FINGERS; a twist that closes the hand, a pause, one that opens it;
   - button 1: back to ROTATION; button 2: FREE; zero motion to the end.
@@ -17,7 +18,8 @@ While translating, the rotation axes carry a deflection the mode must mask and t
 axis a wobble inside the dead band; while rotating, the translation axes carry one.
 
   teleop_square_session.py -o FILE [--side-m 0.09] [--lead-in-s 1.5] [--angle-rad 0.5]
-                           [--finger-s 1.2] [--pause-s 0.5] [--tail-s 1.0] [--no-coupling]
+                           [--finger-s 1.2] [--pause-s 0.5] [--tail-s 1.0] [--full-axis x|y]
+                           [--no-coupling]
 
 Prints the session's length in seconds on stdout (the HIL's --duration is derived from it).
 Exit: 0 written; 2 usage error (a value out of range, the output's directory missing, or the
@@ -94,7 +96,10 @@ def build(a):
     s.rest(a.pause_s)
     # (device x, device z) per side; device y (base z) wobbles inside the dead band and the
     # rotation axes carry what TRANSLATION must mask.
-    sides = [(+1, 0, full, v_full), (0, +1, mod, v_mod), (-1, 0, full, v_full), (0, -1, mod, v_mod)]
+    if a.full_axis == "x":
+        sides = [(+1, 0, full, v_full), (0, +1, mod, v_mod), (-1, 0, full, v_full), (0, -1, mod, v_mod)]
+    else:
+        sides = [(+1, 0, mod, v_mod), (0, +1, full, v_full), (-1, 0, mod, v_mod), (0, -1, full, v_full)]
     for k, (dx, dz, defl, v) in enumerate(sides):
         s.comment("side %d: %s at %.4f m/s" % (k + 1, ("+x", "+y", "-x", "-y")[k], v))
         dur = a.side_m / v
@@ -159,6 +164,9 @@ def main(argv=None):
     ap.add_argument("--pause-s", type=positive("--pause-s", 0.3, 5.0), default=0.5,
                     help="rest after each segment (>= 0.3 s: the reference must stop on the corner)")
     ap.add_argument("--tail-s", type=positive("--tail-s", 0.0, 60.0), default=1.0)
+    ap.add_argument("--full-axis", choices=("x", "y"), default="y",
+                    help="the sides at full deflection (default y: from HOME, 0.2 m/s along base x asks joint 1 "
+                         "for 71 deg/s, at its no-load speed; along y joint 2 for 34)")
     ap.add_argument("--no-coupling", action="store_true", help="no off-axis deflections")
     try:
         a = ap.parse_args(argv)

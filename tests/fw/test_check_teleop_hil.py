@@ -285,7 +285,11 @@ class Generator(unittest.TestCase):
         presses = [v for _, k, v in ev if k == "press"]
         self.assertEqual(presses, [1, 1, 0, 0, 1])
         self.assertEqual(len([v for _, k, v in ev if k == "release"]), len(presses))
-        self.assertIn(350, [abs(v[0]) for _, k, v in ev if k == "motion"], "a side at full deflection")
+        self.assertIn(350, [abs(v[2]) for _, k, v in ev if k == "motion"], "the y sides at full deflection")
+        rc, _, _ = self.gen("-o", out, "--full-axis", "x")
+        self.assertEqual(rc, 0)
+        self.assertIn(350, [abs(v[0]) for _, k, v in fake_spacenavd.parse_session(out) if k == "motion"])
+        rc, _, _ = self.gen("-o", out)
         self.assertGreaterEqual(ev[1][0], 1.5, "the lead-in")
         a = limits()
         modes, wps = chk.expected(ev, chk.Mapping(a), (0, 0, 0))
@@ -308,6 +312,7 @@ class Generator(unittest.TestCase):
                            (["-o", out, "--pause-s", "0.1"], "--pause-s"),
                            (["-o", out, "--angle-rad", "inf"], "--angle-rad"),
                            (["-o", out, "--bogus"], "unrecognized"),
+                           (["-o", out, "--full-axis", "z"], "--full-axis"),
                            (["-o", d], "is a directory"),
                            (["-o", os.path.join(d, "nodir", "s.txt")], "directory does not exist")]:
             rc, _, err = self.gen(*args)
