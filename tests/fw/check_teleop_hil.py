@@ -444,7 +444,7 @@ def evaluate(run, events, a):
         c.add("w_ref bound", wn.max() <= a.w_max * (1 + FLOAT_ULP) + 1e-9,
               "max |w_ref| %.9f rad/s, bound %g" % (wn.max(), a.w_max))
         c.add("v_ref reached the bound", vn.max() >= 0.95 * a.v_max,
-              "max |v_ref| %.4f m/s: the full-deflection side never drove the reference near %g"
+              "max |v_ref| %.4f m/s; the full-deflection sides must drive it to 0.95 x %g"
               % (vn.max(), a.v_max))
 
         # masks: what each mode keeps still, measured from the mode's entry
