@@ -30,6 +30,9 @@ extern "C" {
 #endif
 
 typedef enum { FW_CLOCK_REALTIME = 0, FW_CLOCK_LOCKSTEP = 1 } fw_clock_mode;
+/* [teleop] fingers (auto: on exactly with --trajectory teleop) and source. */
+typedef enum { FW_TP_FINGERS_AUTO = 0, FW_TP_FINGERS_ON = 1, FW_TP_FINGERS_OFF = 2 } fw_tp_fingers_mode;
+typedef enum { FW_TP_SOURCE_SPNAV = 0, FW_TP_SOURCE_PENDANT = 1, FW_TP_SOURCE_REPLAY = 2 } fw_tp_source;
 
 /* Every setting, in the units of its key (fw_options_table.h): scalars, [3]
  * per task axis (x y z), [JC_NJ] per joint. */

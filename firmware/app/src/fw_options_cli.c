@@ -20,6 +20,11 @@ static const char *const k_model_scalar[] = {"double", "float", "fixed", NULL};
 static const char *const k_profile[] = {"abr2019", "validate", NULL};
 static const char *const k_test_torque[] = {"hold", "zero", NULL};
 static const char *const k_test_word1[] = {"off", "int", NULL};
+/* [teleop]: source in the order of fw_tp_source (fw_teleop.h), start_mode in the order of
+ * jc_tp_mode, fingers in the order fw_options_core.c reads it. */
+static const char *const k_tp_source[] = {"spnav", "pendant", "replay", NULL};
+static const char *const k_tp_start_mode[] = {"free", "translation", "rotation", NULL};
+static const char *const k_tp_fingers[] = {"auto", "on", "off", NULL};
 
 /* ------------------------------------------------------------------ table */
 

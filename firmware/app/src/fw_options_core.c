@@ -52,6 +52,37 @@ static double f32_decimal(float v)
   return strtod(b, NULL);
 }
 
+static void format_six_u8(char *out, size_t cap, const uint8_t v[JC_TP_NAXES])
+{
+  snprintf(out, cap, "%u,%u,%u,%u,%u,%u", (unsigned)v[0], (unsigned)v[1], (unsigned)v[2], (unsigned)v[3],
+           (unsigned)v[4], (unsigned)v[5]);
+}
+
+static void format_six_i8(char *out, size_t cap, const int8_t v[JC_TP_NAXES])
+{
+  snprintf(out, cap, "%d,%d,%d,%d,%d,%d", v[0], v[1], v[2], v[3], v[4], v[5]);
+}
+
+/* Six comma-separated integers (blanks allowed around them), nothing else. */
+static bool parse_six(const char *text, long out[JC_TP_NAXES])
+{
+  const char *p = text;
+  for (unsigned i = 0; i < JC_TP_NAXES; i++) {
+    char *end;
+    while (*p == ' ' || *p == '\t') p++;
+    if (*p == '\0') return false;
+    out[i] = strtol(p, &end, 10);
+    if (end == p) return false;
+    p = end;
+    while (*p == ' ' || *p == '\t') p++;
+    if (i + 1u < JC_TP_NAXES) {
+      if (*p != ',') return false;
+      p++;
+    }
+  }
+  return *p == '\0';
+}
+
 void fw_options_default(fw_options *o)
 {
   jc_config c;
@@ -74,6 +105,10 @@ void fw_options_default(fw_options *o)
   for (int j = 0; j < JC_NJ; j++) {
     o->speed_limiter = o->speed_limiter || c.gains.jt_kd_soft_Nms_rad[j] > 0.0;
   }
+  /* DERIVED: eq 6.2's map and signs as text, the fingers by the trajectory. */
+  format_six_u8(o->tp_map, sizeof o->tp_map, c.teleop.map);
+  format_six_i8(o->tp_sign, sizeof o->tp_sign, c.teleop.sign);
+  o->tp_fingers = FW_TP_FINGERS_AUTO;
 }
 
 static void set_err(char *err, size_t cap, const char *msg)
@@ -129,6 +164,71 @@ static int design_gains(const fw_options *o, jc_config *c, char *err, size_t err
     set_err(err, err_cap, msg);
     return FW_EXIT_USAGE;
   }
+  return 0;
+}
+
+/* [teleop]: the map and signs of eq 6.2 from their text, the fingers, and every check
+ * of jc_tp_cfg_check with the key it is about named. */
+static int teleop_convert(const fw_options *o, jc_config *c, char *err, size_t err_cap)
+{
+  char msg[256];
+  long v[JC_TP_NAXES];
+  unsigned seen = 0u;
+  bool ok = parse_six(o->tp_map, v);
+  for (unsigned i = 0; ok && i < JC_TP_NAXES; i++) {
+    ok = v[i] >= 0 && v[i] < (long)JC_TP_NAXES && (seen & (1u << v[i])) == 0u;
+    if (ok) {
+      seen |= 1u << v[i];
+      c->teleop.map[i] = (uint8_t)v[i];
+    }
+  }
+  if (!ok) {
+    snprintf(msg, sizeof msg, "teleop.map (--teleop-map): '%s' is not a permutation of 0..5 (six device axes "
+             "0..5 = x y z rx ry rz for vx vy vz wx wy wz, comma-separated; eq 6.2 is 0,2,1,3,5,4)", o->tp_map);
+    set_err(err, err_cap, msg);
+    return FW_EXIT_USAGE;
+  }
+  ok = parse_six(o->tp_sign, v);
+  for (unsigned i = 0; ok && i < JC_TP_NAXES; i++) {
+    ok = v[i] == 1 || v[i] == -1;
+    if (ok) c->teleop.sign[i] = (int8_t)v[i];
+  }
+  if (!ok) {
+    snprintf(msg, sizeof msg, "teleop.sign (--teleop-sign): '%s' must be six comma-separated 1 or -1", o->tp_sign);
+    set_err(err, err_cap, msg);
+    return FW_EXIT_USAGE;
+  }
+  static const char *const axis[3] = {"x", "y", "z"};
+  for (int i = 0; i < 3; i++) {
+    if (!(o->tp_box_min_m[i] < o->tp_box_max_m[i])) {
+      snprintf(msg, sizeof msg, "teleop.box_min_%s_m (--teleop-box-min-%s-m) %g must be below teleop.box_max_%s_m %g",
+               axis[i], axis[i], o->tp_box_min_m[i], axis[i], o->tp_box_max_m[i]);
+      set_err(err, err_cap, msg);
+      return FW_EXIT_USAGE;
+    }
+  }
+  if (o->tp_finger_sign == 0) {
+    set_err(err, err_cap, "teleop.finger_sign (--teleop-finger-sign) must be 1 or -1");
+    return FW_EXIT_USAGE;
+  }
+  if (!(o->tp_finger_min_deg < o->tp_finger_max_deg)) {
+    snprintf(msg, sizeof msg, "teleop.finger_min_deg (--teleop-finger-min-deg) %g must be below teleop.finger_max_deg %g",
+             o->tp_finger_min_deg, o->tp_finger_max_deg);
+    set_err(err, err_cap, msg);
+    return FW_EXIT_USAGE;
+  }
+  if (o->tp_button_fingers == o->tp_button_mode) {
+    snprintf(msg, sizeof msg, "teleop.button_mode (--teleop-button-mode) %d is teleop.button_fingers too: "
+             "Fig 6.4 needs two buttons", o->tp_button_mode);
+    set_err(err, err_cap, msg);
+    return FW_EXIT_USAGE;
+  }
+  if (jc_tp_cfg_check(&c->teleop) != JC_CTRL_OK) {
+    set_err(err, err_cap, "[teleop]: the teleoperation settings are rejected by the core (jc_tp_cfg_check)");
+    return FW_EXIT_USAGE;
+  }
+  c->fingers = o->tp_fingers == FW_TP_FINGERS_ON ||
+               (o->tp_fingers == FW_TP_FINGERS_AUTO && strcmp(o->trajectory, "teleop") == 0);
   return 0;
 }
 
@@ -214,5 +314,9 @@ int fw_options_convert(const fw_options *o, jc_config *c, char *err, size_t err_
     return FW_EXIT_USAGE;
   }
   c->gains.period_s = period_s;  /* what the integrals and the designs assume */
+  const int tp = teleop_convert(o, c, err, err_cap);
+  if (tp != 0) {
+    return tp;
+  }
   return design_gains(o, c, err, err_cap);
 }

@@ -380,6 +380,68 @@ FW_KEY(BOOL, "operator", "rearm", NULL, op_rearm, APP, -, -, -, true,
 FW_KEY(TEXT, "operator", "log", NULL, op_log, APP, -, 0, 256, "",
        "candump -l log of every operator-bus frame in and out (empty: none)")
 
+/* Teleoperation (--trajectory teleop; jaco/teleop.h, docs/teleop.md): eq 6.1-6.2, the
+ * modes of Fig 6.4, the limits of the reference, the input and its recording. */
+FW_KEY(NAMES, "teleop", "source", NULL, tp_source, APP, -, -, k_tp_source, 0,
+       "6-axis input: spnav (spacenavd through libspnav), pendant (the operator bus's axes) or replay (a session file)")
+FW_KEY(TEXT, "teleop", "socket", NULL, tp_socket, APP, -, 0, 108, "",
+       "spacenavd's socket for source spnav (empty: libspnav's own, $SPNAV_SOCKET else /var/run/spnav.sock)")
+FW_KEY(TEXT, "teleop", "record", NULL, tp_record, APP, -, 0, 256, "",
+       "source spnav: write the session as received to this file (empty: none; docs/teleop.md has the format)")
+FW_KEY(TEXT, "teleop", "replay", NULL, tp_replay, APP, -, 0, 256, "",
+       "source replay: the session file, fed by time since RUNNING began (cycles x period)")
+FW_KEY(DBL, "teleop", "input_range", NULL, tp_input_range, SAME, teleop.input_range, 1, 32767, -,
+       "S_m of eq 6.1: device axis value that gives the full speed (SpaceNavigator: 350)")
+FW_KEY(DBL, "teleop", "v_max_m_s", NULL, tp_v_max_m_s, SAME, teleop.v_max_m_s, 0.001, 1, -,
+       "v_Rm of eq 6.1: reference speed at full deflection, m/s (0.2)")
+FW_KEY(DBL, "teleop", "w_max_rad_s", NULL, tp_w_max_rad_s, SAME, teleop.w_max_rad_s, 0.001, 5, -,
+       "mu_Rm of eq 6.1: reference angular speed at full deflection, rad/s (1)")
+FW_KEY(TEXT, "teleop", "map", NULL, tp_map, DERIVED, -, 11, 32, -,
+       "eq 6.2: device axis (0..5 = x y z rx ry rz) of vx vy vz wx wy wz, a permutation (0,2,1,3,5,4)")
+FW_KEY(TEXT, "teleop", "sign", NULL, tp_sign, DERIVED, -, 11, 32, -,
+       "sign (1 or -1) of each of vx vy vz wx wy wz after the map")
+FW_KEY(DBL, "teleop", "dead_band", NULL, tp_dead_band, SAME, teleop.dead_band, 0, 0.99, -,
+       "|axis| up to this fraction of input_range reads 0; above it the output starts at 0")
+FW_KEY(DBL, "teleop", "a_max_m_s2", NULL, tp_a_max_m_s2, SAME, teleop.a_max_m_s2, 0.001, 100, -,
+       "acceleration limit of the reference velocity, m/s^2")
+FW_KEY(DBL, "teleop", "alpha_max_rad_s2", NULL, tp_alpha_max_rad_s2, SAME, teleop.alpha_max_rad_s2, 0.001, 500, -,
+       "angular acceleration limit of the reference, rad/s^2")
+FW_AXES_BEGIN
+FW_AXIS(DBL, "teleop", "box_min_", "_m", tp_box_min_m, SAME, teleop.box_min_m, -1, 1, -,
+        "workspace box of the flange origin (base frame), lower bound, m")
+FW_AXIS(DBL, "teleop", "box_max_", "_m", tp_box_max_m, SAME, teleop.box_max_m, -1, 1, -,
+        "workspace box, upper bound, m (above its min)")
+FW_AXES_END
+FW_KEY(DBL, "teleop", "joint_margin_deg", NULL, tp_joint_margin_deg, DEG, teleop.joint_margin_rad, 0, 90, -,
+       "the joint reference stays this far inside the soft position limits, deg")
+FW_KEY(DBL, "teleop", "clik_gain_1_s", NULL, tp_clik_gain_1_s, SAME, teleop.clik_gain_1_s, 0.001, 1000, -,
+       "pull of the joint reference toward the pose reference (resolved rate), 1/s")
+FW_KEY(DBL, "teleop", "dls_lambda_m", NULL, tp_dls_lambda_m, SAME, teleop.dls_lambda, 0, 1, -,
+       "damping of the resolved-rate inverse, m")
+FW_KEY(DBL, "teleop", "input_max_age_ms", NULL, tp_input_max_age_ms, MS_NS, teleop.input_max_age_ns, 1, 10000, -,
+       "a sample older than this reads as zero, ms (spacenavd sends on change only unless its repeat interval is set)")
+FW_KEY(INT, "teleop", "finger_axis", NULL, tp_finger_axis, SAME, teleop.finger_axis, 0, 5, -,
+       "device axis that opens / closes the hand in FINGERS mode (4 = ry, the twist)")
+FW_KEY(INT, "teleop", "finger_sign", NULL, tp_finger_sign, SAME, teleop.finger_sign, -1, 1, -,
+       "1: a positive finger axis closes, -1: it opens")
+FW_KEY(DBL, "teleop", "finger_speed_deg_s", NULL, tp_finger_speed_deg_s, SAME, teleop.finger_v_max_deg_s, 0, 1000, -,
+       "finger speed at full deflection, actuator deg/s")
+FW_KEY(DBL, "teleop", "finger_min_deg", NULL, tp_finger_min_deg, SAME, teleop.finger_min_deg, -1000, 1000, -,
+       "finger range, open end, actuator deg")
+FW_KEY(DBL, "teleop", "finger_max_deg", NULL, tp_finger_max_deg, SAME, teleop.finger_max_deg, -1000, 1000, -,
+       "finger range, closed end, actuator deg (above finger_min_deg)")
+FW_KEY(INT, "teleop", "button_fingers", NULL, tp_button_fingers, SAME, teleop.button_fingers, 0, 31, -,
+       "device button (libspnav bnum; pendant: bit of its buttons) that is button 1 of Fig 6.4 (fingers)")
+FW_KEY(INT, "teleop", "button_mode", NULL, tp_button_mode, SAME, teleop.button_mode, 0, 31, -,
+       "device button that is button 2 of Fig 6.4 (free -> translation -> rotation), not button_fingers")
+FW_KEY(NAMES, "teleop", "start_mode", NULL, tp_start_mode, SAME, teleop.start_mode, -, k_tp_start_mode, -,
+       "mode at the switch to RUNNING: free, translation or rotation")
+/* auto: on exactly with --trajectory teleop (fw_options_core.c). */
+FW_KEY(NAMES, "teleop", "fingers", NULL, tp_fingers, DERIVED, -, -, k_tp_fingers, -,
+       "fingers 0x16..0x18 in the cycle: auto (with trajectory teleop), on or off")
+FW_KEY(U32, "teleop", "finger_lost_misses", NULL, tp_finger_lost_misses, SAME, finger_lost_misses, 1, 1000, -,
+       "a finger that misses this many replies in a row is reported lost (never an arm fault)")
+
 FW_KEY(INT, "rt", "priority", NULL, rt_priority, APP, -, 0, 99, 80,
        "SCHED_FIFO priority of the cycle (0: do not ask)")
 FW_KEY(INT, "rt", "cpu", NULL, rt_cpu, APP, -, -1, 1023, -1,
