@@ -40,3 +40,17 @@ target_link_libraries(jaco_port_posix PUBLIC jaco::port_opbus jaco::simring jaco
 jaco_warnings(jaco_port_posix)
 target_compile_options(jaco_port_posix PRIVATE -Wconversion -Wsign-conversion)
 add_library(jaco::port_posix ALIAS jaco_port_posix)
+
+# The space mouse through spacenavd (jaco/port/posix/spnav.h): a library of its own,
+# so only jaco-fw links libspnav (Debian: libspnav-dev).
+find_library(JACO_SPNAV_LIBRARY spnav)
+find_path(JACO_SPNAV_INCLUDE spnav.h)
+if(NOT JACO_SPNAV_LIBRARY OR NOT JACO_SPNAV_INCLUDE)
+  message(FATAL_ERROR "jaco-fw's teleoperation needs libspnav (Debian: libspnav-dev; scripts/deps.sh installs it)")
+endif()
+add_library(jaco_port_spnav STATIC src/port_spnav.c)
+target_include_directories(jaco_port_spnav PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${JACO_SPNAV_INCLUDE})
+target_link_libraries(jaco_port_spnav PUBLIC jaco::port_opbus Threads::Threads PRIVATE ${JACO_SPNAV_LIBRARY})
+jaco_warnings(jaco_port_spnav)
+target_compile_options(jaco_port_spnav PRIVATE -Wconversion -Wsign-conversion)
+add_library(jaco::port_spnav ALIAS jaco_port_spnav)
