@@ -9,6 +9,7 @@
 #include "jaco_fw_event_t.h"
 #include "jaco_fw_joint_state_t.h"
 #include "jaco_fw_status_t.h"
+#include "jaco_fw_teleop_t.h"
 
 static int encode_cycle(const fw_telem_rec *r, uint8_t *buf, size_t cap, fw_telem_emit_fn emit, void *ctx)
 {
@@ -31,6 +32,11 @@ static int encode_cycle(const fw_telem_rec *r, uint8_t *buf, size_t cap, fw_tele
     js.temperature_degC[j] = have_temp ? (double)c->temperature_degC[j] : NAN;
     js.temperature_cycle[j] = have_temp ? (int64_t)c->temperature_cycle[j] : -1;
   }
+  for (int k = 0; k < 3; k++) {
+    js.finger_pos_deg[k] = (double)c->finger_pos_deg[k];
+    js.finger_cmd_deg[k] = (double)c->finger_cmd_deg[k];
+  }
+  js.finger_mask = (int8_t)c->finger_mask;
   jaco_fw_status_t st;
   memset(&st, 0, sizeof st);
   st.utime = utime;
@@ -68,6 +74,24 @@ static int encode_cycle(const fw_telem_rec *r, uint8_t *buf, size_t cap, fw_tele
   n = jaco_fw_status_t_encode(buf, 0, (int)cap, &st);
   if (n < 0 || emit(ctx, FW_CH_STATUS, buf, (size_t)n) != 0) {
     rc = -1;
+  }
+  if (c->tp_active) {
+    jaco_fw_teleop_t tp;
+    memset(&tp, 0, sizeof tp);
+    tp.utime = utime;
+    tp.cycle = (int64_t)c->cycle;
+    tp.mode = (int8_t)c->tp_mode;
+    tp.flags = (int8_t)c->tp_flags;
+    for (int i = 0; i < 3; i++) {
+      tp.x_ref_m[i] = (double)c->tp_x_m[i];
+      tp.v_ref_m_s[i] = (double)c->tp_v_m_s[i];
+      tp.w_ref_rad_s[i] = (double)c->tp_w_rad_s[i];
+    }
+    for (int i = 0; i < 4; i++) tp.quat_ref[i] = (double)c->tp_quat[i];
+    n = jaco_fw_teleop_t_encode(buf, 0, (int)cap, &tp);
+    if (n < 0 || emit(ctx, FW_CH_TELEOP, buf, (size_t)n) != 0) {
+      rc = -1;
+    }
   }
   return rc;
 }

@@ -1,6 +1,6 @@
 /* jaco-fw telemetry, the target-neutral part: the record the cycle hands to
  * the publisher, and its encoding into the LCM messages jaco.fw_joint_state_t,
- * jaco.fw_status_t and jaco.fw_event_t (lcm-gen's C encoders). jaco-fw's sink
+ * jaco.fw_status_t, jaco.fw_teleop_t and jaco.fw_event_t (lcm-gen's C encoders). jaco-fw's sink
  * (fw_telemetry.h) publishes the bytes with lcm_publish; the MCU's sends them
  * framed on its telemetry UART, where jaco-uart-bridge publishes them
  * unchanged: both produce the same bytes for the same record. */
@@ -20,6 +20,7 @@ extern "C" {
 #define FW_CH_JOINTS "JACO_FW_JOINTS"
 #define FW_CH_STATUS "JACO_FW_STATUS"
 #define FW_CH_EVENT "JACO_FW_EVENT"
+#define FW_CH_TELEOP "JACO_FW_TELEOP" /* RUNNING cycles of trajectory teleop only */
 
 /* Bytes the largest encoded message needs (jaco.fw_joint_state_t is about
  * 430; an event carries three short names). */
@@ -41,7 +42,8 @@ typedef int (*fw_telem_emit_fn)(void *ctx, const char *channel, const uint8_t *m
 
 /* Encodes the messages of one record into buf[cap] (FW_TELEM_MSG_MAX is
  * enough) and hands each to emit: a cycle gives JACO_FW_JOINTS then
- * JACO_FW_STATUS, an event JACO_FW_EVENT. Returns 0, or -1 if an encode or
+ * JACO_FW_STATUS (then JACO_FW_TELEOP when its record holds a teleop reference), an
+ * event JACO_FW_EVENT. Returns 0, or -1 if an encode or
  * an emit failed (the others are still tried). */
 int fw_telem_encode(const fw_telem_rec *r, uint8_t *buf, size_t cap, fw_telem_emit_fn emit, void *ctx);
 
