@@ -67,10 +67,10 @@ jaco_warnings(jaco-fw-config-gen)
 # guarantee it exists.
 # Everything but main() in a library, so tests can check option handling.
 add_library(jaco_fw_app STATIC src/fw_stats.c src/fw_run.c src/fw_telem_encode.c src/fw_telemetry.c
-  src/fw_monitor.c src/fw_operator.c)
+  src/fw_monitor.c src/fw_operator.c src/fw_teleop.c src/fw_teleop_session.c)
 target_include_directories(jaco_fw_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(jaco_fw_app PUBLIC jaco_fw_options jaco::core_runtime jaco::core_operator jaco::core_math
-  jaco::port_posix jaco::port_opbus jaco_lcmtypes m)
+  jaco::port_posix jaco::port_opbus jaco::port_spnav jaco_lcmtypes m)
 jaco_warnings(jaco_fw_app)
 
 add_executable(jaco-fw src/fw_main.c)

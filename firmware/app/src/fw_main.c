@@ -21,6 +21,7 @@
 #include "fw_options.h"
 #include "fw_run.h"
 #include "fw_stats.h"
+#include "fw_teleop.h"
 #include "fw_telemetry.h"
 #include "jaco/port/bus.h"
 #include "jaco/port/posix/simlink.h"
@@ -52,6 +53,16 @@ static jc_recorder g_fault_snapshot;
 static fw_operator g_op;
 static port_opbus *g_opbus;
 
+/* Teleoperation (--trajectory teleop): its input source. */
+static fw_teleop g_tp;
+static bool g_tp_on;
+static bool g_have_operator;
+
+static void tp_input(void *ctx, jc_runtime *rt, int64_t now_ns)
+{
+  fw_teleop_input((fw_teleop *)ctx, rt, now_ns);
+}
+
 static jc_reason op_step(void *ctx, jc_runtime *rt, int64_t now_ns)
 {
   return fw_operator_step((fw_operator *)ctx, rt, now_ns);
@@ -62,9 +73,15 @@ static bool op_wait(void *ctx, jc_runtime *rt, bool first, bool *timed_out)
   return fw_operator_wait((fw_operator *)ctx, rt, first, timed_out);
 }
 
-static void op_summary(void *ctx, FILE *out)
+static void extra_summary(void *ctx, FILE *out)
 {
-  fw_operator_print_summary((const fw_operator *)ctx, out);
+  (void)ctx;
+  if (g_have_operator) {
+    fw_operator_print_summary(&g_op, out);
+  }
+  if (g_tp_on) {
+    fw_teleop_print_summary(&g_tp, &g_stats, &g_rt, out);
+  }
 }
 
 /* The operator's settings in the core's terms; NULL if valid, else the key at fault. */
@@ -104,6 +121,7 @@ static void cycle_phase(void *ctx, bool entering)
 
 static void shutdown_telemetry(lcm_t *lcm)
 {
+  fw_teleop_stop(&g_tp);
   close_operator();
   port_telem_stop(g_telem);
   if (lcm) {
@@ -136,6 +154,17 @@ int main(int argc, char **argv)
   if (o.monitor) {
     /* Read-only: its own loop, no torque mode, no real-time scheduling. */
     return fw_monitor_run(&o, &cfg);
+  }
+
+  /* Teleoperation: the settings that span keys or need the file system, and a replayed
+   * session read and checked, before anything is opened. */
+  g_tp_on = strcmp(cfg.trajectory, "teleop") == 0;
+  if (g_tp_on) {
+    if (fw_teleop_check(&o, err, sizeof err) != 0 || fw_teleop_open(&g_tp, &o, &cfg, err, sizeof err) != 0) {
+      port_status_print("jaco-fw: %s\n", err);
+      fw_teleop_stop(&g_tp);
+      return FW_EXIT_USAGE;
+    }
   }
 
   /* The core validates everything before anything is opened. */
@@ -206,6 +235,20 @@ int main(int argc, char **argv)
                       o.op_rearm ? ", re-arm by release then enable" : "");
   }
 
+  /* The teleoperation input's reader thread (SCHED_OTHER) and its recording, before
+   * real time and before anything is sent on the arm's bus. */
+  if (g_tp_on) {
+    if (fw_teleop_start(&g_tp, have_operator ? &g_op : NULL, err, sizeof err) != 0) {
+      port_status_print("jaco-fw: cannot start the teleoperation input (%s): %s\n",
+                        fw_teleop_source_name(g_tp.source), err);
+      shutdown_telemetry(lcm);
+      return FW_EXIT_SETUP;
+    }
+    port_status_print("jaco-fw: teleoperation: source %s, controller %s, fingers %s%s%s\n",
+                      fw_teleop_source_name(g_tp.source), cfg.controller, cfg.fingers ? "on" : "off",
+                      g_tp.record_path ? ", recording to " : "", g_tp.record_path ? g_tp.record_path : "");
+  }
+
   /* Real time for this (the cycle) thread. */
   port_rt_request_t req = {o.rt_priority, o.rt_cpu, o.rt_lock_memory};
   port_rt_report_t rep;
@@ -258,10 +301,14 @@ int main(int argc, char **argv)
   static fw_run run;
   fw_run_begin(&run, &g_rt, &cfg, &g_stats, g_telem, realtime, o.duration_s, &g_fault_snapshot);
   const fw_run_platform plat = {have_operator ? &g_op : NULL, NULL, NULL, cycle_phase,
-                                have_operator ? op_step : NULL, have_operator ? op_wait : NULL};
+                                have_operator ? op_step : NULL, have_operator ? op_wait : NULL,
+                                g_tp_on ? &g_tp : NULL, g_tp_on ? tp_input : NULL};
+  g_have_operator = have_operator;
+  if (have_operator || g_tp_on) {
+    run.summary_extra = extra_summary;
+    run.summary_ctx = NULL;
+  }
   if (have_operator) {
-    run.summary_extra = op_summary;
-    run.summary_ctx = &g_op;
     if (o.op_require_enable) {
       port_status_print("jaco-fw: waiting for the operator: release, then enable\n");
     }

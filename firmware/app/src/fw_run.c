@@ -63,6 +63,14 @@ static void operator_step(fw_run *r, const fw_run_platform *p)
   }
 }
 
+/* Before a cycle, after the operator's step: the teleoperation input. */
+static void teleop_input(fw_run *r, const fw_run_platform *p)
+{
+  if (p && p->tp_input) {
+    p->tp_input(p->tp_ctx, r->rt, port_clock_now_ns());
+  }
+}
+
 int fw_run_init_runtime(jc_runtime *rt, const jc_config *cfg, port_bus_link *link, const char *prog)
 {
   link->bus = NULL;
@@ -180,6 +188,7 @@ void fw_run_cycles(fw_run *r, const fw_run_platform *p)
       fw_hist_add(&r->stats->wake_late, port_clock_now_ns() - slot);
     }
     operator_step(r, p);
+    teleop_input(r, p);
     jc_step st = jc_runtime_cycle(r->rt, &rec);
     if (r->realtime) {
       int64_t end = port_clock_now_ns();
@@ -301,8 +310,13 @@ static void dump_recorder(const fw_run *r, const char *path)
         fprintf(f, ",%s%d", groups[g], j);
       }
     }
-    /* The operator bus's state last: the columns before it keep their places. */
-    fprintf(f, ",op_state,op_flags,op_reason\n");
+    /* The operator bus's state, then teleoperation and the fingers: the columns before
+     * each keep their places. */
+    fprintf(f, ",op_state,op_flags,op_reason");
+    fprintf(f, ",tp_active,tp_mode,tp_flags,tp_x_m1,tp_x_m2,tp_x_m3,tp_quat_w,tp_quat_x,tp_quat_y,tp_quat_z,"
+               "tp_v_m_s1,tp_v_m_s2,tp_v_m_s3,tp_w_rad_s1,tp_w_rad_s2,tp_w_rad_s3");
+    fprintf(f, ",finger_mask,finger_pos_deg1,finger_pos_deg2,finger_pos_deg3,finger_cmd_deg1,finger_cmd_deg2,"
+               "finger_cmd_deg3\n");
     for (size_t i = 0; i < n; i++) {
       const jc_cycle_record *c = jc_recorder_at(rec, i);
       fprintf(f, "%" PRIu64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%u,%u,%u,%u,%u,%u,%u,%u,%u", c->cycle,
@@ -314,7 +328,19 @@ static void dump_recorder(const fw_run *r, const char *path)
           fprintf(f, ",%.9g", v[g][j]);
         }
       }
-      fprintf(f, ",%u,%u,%u\n", (unsigned)c->op_state, (unsigned)c->op_flags, (unsigned)c->op_reason);
+      fprintf(f, ",%u,%u,%u", (unsigned)c->op_state, (unsigned)c->op_flags, (unsigned)c->op_reason);
+      fprintf(f, ",%u,%u,%u", (unsigned)c->tp_active, (unsigned)c->tp_mode, (unsigned)c->tp_flags);
+      const float *tv[] = {c->tp_x_m, c->tp_quat, c->tp_v_m_s, c->tp_w_rad_s};
+      const int tn[] = {3, 4, 3, 3};
+      for (int g = 0; g < 4; g++) {
+        for (int k = 0; k < tn[g]; k++) {
+          fprintf(f, ",%.9g", (double)tv[g][k]);
+        }
+      }
+      fprintf(f, ",%u", (unsigned)c->finger_mask);
+      for (int k = 0; k < 3; k++) fprintf(f, ",%.9g", (double)c->finger_pos_deg[k]);
+      for (int k = 0; k < 3; k++) fprintf(f, ",%.9g", (double)c->finger_cmd_deg[k]);
+      fputc('\n', f);
     }
     fclose(f);
     port_status_print("jaco-fw: flight recorder (%lu cycles up to the fault) written to %s\n", (unsigned long)n, path);

@@ -42,6 +42,10 @@ typedef struct fw_run_platform {
   /* Before a start-up (first: the run's first): waits for the operator's permit; false
    * ends the run (*timed_out: the enable timeout passed). */
   bool (*op_wait)(void *ctx, jc_runtime *rt, bool first, bool *timed_out);
+  /* Teleoperation (fw_teleop.h; NULL: none): before every cycle, after op_step, hands
+   * the runtime its input sample (jc_runtime_set_teleop_input). Its own context. */
+  void *tp_ctx;
+  void (*tp_input)(void *tp_ctx, jc_runtime *rt, int64_t now_ns);
 } fw_run_platform;
 
 /* One run: fw_run_begin, fw_run_startup, fw_run_cycles, then fw_run_report. */

@@ -67,6 +67,38 @@ void fw_stats_reset(fw_stats *s)
   fw_hist_reset(&s->cycle_busy);
 }
 
+static double norm3f(const float v[3])
+{
+  return sqrt((double)v[0] * (double)v[0] + (double)v[1] * (double)v[1] + (double)v[2] * (double)v[2]);
+}
+
+static void add_teleop(fw_tp_stats *t, const jc_cycle_record *r)
+{
+  const uint8_t mode = r->tp_mode < 4u ? r->tp_mode : 0u;
+  if (t->cycles > 0 && mode != t->mode) {
+    if (t->transitions < FW_TP_TRANSITION_LOG) {
+      t->log[t->transitions].cycle = r->cycle;
+      t->log[t->transitions].from = t->mode;
+      t->log[t->transitions].to = mode;
+    }
+    t->transitions++;
+  }
+  t->mode = mode;
+  t->cycles++;
+  t->mode_cycles[mode]++;
+  const unsigned f = r->tp_flags;
+  t->stale += (f & JC_TP_F_STALE) != 0u;
+  t->deadband += (f & JC_TP_F_DEADBAND) != 0u;
+  t->accel += (f & JC_TP_F_ACCEL) != 0u;
+  t->box += (f & JC_TP_F_BOX) != 0u;
+  t->margin += (f & JC_TP_F_MARGIN) != 0u;
+  t->saturated += (f & JC_TP_F_SATURATED) != 0u;
+  t->finger_limit += (f & JC_TP_F_FINGER_LIMIT) != 0u;
+  const double v = norm3f(r->tp_v_m_s), w = norm3f(r->tp_w_rad_s);
+  if (v > t->v_max_m_s) t->v_max_m_s = v;
+  if (w > t->w_max_rad_s) t->w_max_rad_s = w;
+}
+
 void fw_stats_add_record(fw_stats *s, const jc_cycle_record *r)
 {
   s->cycles_total++;
@@ -75,6 +107,9 @@ void fw_stats_add_record(fw_stats *s, const jc_cycle_record *r)
     return;
   }
   s->cycles_running++;
+  if (r->tp_active) {
+    add_teleop(&s->tp, r);
+  }
   if (r->period_ns > 0) {
     fw_hist_add(&s->period, r->period_ns);
   }

@@ -39,6 +39,18 @@ void fw_hist_add(fw_hist *h, int64_t ns);
  * 1 ms above), capped by the maximum; max_ns if it falls in the overflow. */
 int64_t fw_hist_quantile_ns(const fw_hist *h, double q);
 
+/* Teleoperation (records with tp_active): modes of Fig 6.4 and the generator's flags. */
+#define FW_TP_TRANSITION_LOG 16u
+typedef struct fw_tp_stats {
+  uint64_t cycles;                /* RUNNING cycles with a teleop reference */
+  uint64_t mode_cycles[4];        /* per jc_tp_mode */
+  uint32_t transitions;
+  uint8_t mode;                   /* of the last such cycle */
+  struct { uint64_t cycle; uint8_t from, to; } log[FW_TP_TRANSITION_LOG]; /* the first ones */
+  uint64_t stale, deadband, accel, box, margin, saturated, finger_limit; /* cycles with the flag */
+  double v_max_m_s, w_max_rad_s;  /* largest |v_ref|, |w_ref| */
+} fw_tp_stats;
+
 typedef struct fw_stats {
   fw_hist period;         /* cycle start to cycle start, RUNNING cycles */
   fw_hist compute;        /* replies collected -> commands written */
@@ -51,6 +63,7 @@ typedef struct fw_stats {
   double err_max_deg[JC_NJ];
   double tau_abs_max_Nm[JC_NJ];
   uint32_t limit_flags_seen;  /* OR of the final check's flags */
+  fw_tp_stats tp;
 } fw_stats;
 
 void fw_stats_reset(fw_stats *s);

@@ -201,9 +201,10 @@ int main(void)
                       (double)cfg.period_ns / 1e6, (unsigned long)port_board_core_hz());
     return FW_EXIT_USAGE;
   }
-  /* No operator bus on the MCU yet (its port has no CAN driver): no op_step, no op_wait. */
+  /* No operator bus on the MCU yet (its port has no CAN driver): no op_step, no op_wait;
+   * no teleoperation input either. */
   const fw_run_platform plat = {NULL, realtime ? wait_slot : NULL, realtime ? NULL : after_step,
-                                realtime ? cycle_phase : NULL, NULL, NULL};
+                                realtime ? cycle_phase : NULL, NULL, NULL, NULL, NULL};
   fw_run_startup(&run, &plat);
   const uint32_t heap_before = g_heap_calls;
   fw_run_cycles(&run, &plat);
