@@ -94,6 +94,12 @@ if(TARGET fw_hil_util)
   add_dependencies(test_fw_tools jaco-fw jaco-hostsim)
 endif()
 if(TARGET jaco_fw_app)
+  # Teleoperation: the session file, the replay and pendant sources, the cross-key checks;
+  # the libspnav reader against an in-process spacenavd.
+  jaco_add_test(NAME fw_teleop SOURCES test_fw_teleop.cpp LIBS jaco_fw_app LABELS fw TIMEOUT 60)
+  jaco_add_test(NAME fw_port_spnav SOURCES test_port_spnav.cpp LIBS jaco_fw_app jaco::port_spnav LABELS fw TIMEOUT 120)
+endif()
+if(TARGET jaco_fw_app)
   jaco_add_test(NAME fw_stats SOURCES test_fw_stats.cpp LIBS jaco_fw_app LABELS fw TIMEOUT 60)
 endif()
 

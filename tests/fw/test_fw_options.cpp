@@ -247,6 +247,124 @@ TEST(FwOptions, SimLinkDeviceNamesAreChecked)
   EXPECT_EQ(fw_options_to_core(&o, &c, buf, sizeof buf), 0) << buf;
 }
 
+// [teleop]: every setting of jc_tp_cfg in the units of its key.
+TEST(FwOptions, TeleopKeysReachTheCore)
+{
+  fw_options o;
+  jc_config c, d;
+  char err[512];
+  jc_config_default(&d);
+  ASSERT_EQ(parse(&o, {}), 0);
+  ASSERT_EQ(fw_options_to_core(&o, &c, err, sizeof err), 0) << err;
+  EXPECT_EQ(memcmp(c.teleop.map, d.teleop.map, sizeof c.teleop.map), 0);
+  EXPECT_EQ(memcmp(c.teleop.sign, d.teleop.sign, sizeof c.teleop.sign), 0);
+  EXPECT_EQ(c.teleop.input_max_age_ns, d.teleop.input_max_age_ns);
+  EXPECT_NEAR(c.teleop.joint_margin_rad, d.teleop.joint_margin_rad, 1e-15);
+  EXPECT_FALSE(c.fingers) << "auto: off with another trajectory";
+  EXPECT_EQ(c.finger_lost_misses, 5u);
+  ASSERT_EQ(parse(&o, {"--trajectory", "teleop", "--teleop-map", " 1, 0,2,3 ,4,5", "--teleop-sign", "-1,1,1,1,1,-1",
+                       "--teleop-input-range", "500", "--teleop-v-max-m-s", "0.1", "--teleop-w-max-rad-s", "0.5",
+                       "--teleop-dead-band", "0.1", "--teleop-a-max-m-s2", "2", "--teleop-alpha-max-rad-s2", "3",
+                       "--teleop-box-min-y-m", "-0.5", "--teleop-box-max-z-m", "0.7", "--teleop-joint-margin-deg", "10",
+                       "--teleop-clik-gain-1-s", "15", "--teleop-dls-lambda-m", "0.02", "--teleop-input-max-age-ms", "80",
+                       "--teleop-finger-axis", "5", "--teleop-finger-sign", "-1", "--teleop-finger-speed-deg-s", "30",
+                       "--teleop-finger-min-deg", "5", "--teleop-finger-max-deg", "100", "--teleop-button-fingers", "3",
+                       "--teleop-button-mode", "4", "--teleop-start-mode", "rotation", "--teleop-finger-lost-misses", "9"}),
+            0);
+  ASSERT_EQ(fw_options_to_core(&o, &c, err, sizeof err), 0) << err;
+  const uint8_t map[6] = {1, 0, 2, 3, 4, 5};
+  const int8_t sign[6] = {-1, 1, 1, 1, 1, -1};
+  EXPECT_EQ(memcmp(c.teleop.map, map, 6), 0);
+  EXPECT_EQ(memcmp(c.teleop.sign, sign, 6), 0);
+  EXPECT_DOUBLE_EQ(c.teleop.input_range, 500);
+  EXPECT_DOUBLE_EQ(c.teleop.v_max_m_s, 0.1);
+  EXPECT_DOUBLE_EQ(c.teleop.w_max_rad_s, 0.5);
+  EXPECT_DOUBLE_EQ(c.teleop.dead_band, 0.1);
+  EXPECT_DOUBLE_EQ(c.teleop.a_max_m_s2, 2);
+  EXPECT_DOUBLE_EQ(c.teleop.alpha_max_rad_s2, 3);
+  EXPECT_DOUBLE_EQ(c.teleop.box_min_m[1], -0.5);
+  EXPECT_DOUBLE_EQ(c.teleop.box_max_m[2], 0.7);
+  EXPECT_NEAR(c.teleop.joint_margin_rad, 10 * M_PI / 180, 1e-12);
+  EXPECT_DOUBLE_EQ(c.teleop.clik_gain_1_s, 15);
+  EXPECT_DOUBLE_EQ(c.teleop.dls_lambda, 0.02);
+  EXPECT_EQ(c.teleop.input_max_age_ns, 80000000);
+  EXPECT_EQ(c.teleop.finger_axis, 5u);
+  EXPECT_EQ(c.teleop.finger_sign, -1);
+  EXPECT_DOUBLE_EQ(c.teleop.finger_v_max_deg_s, 30);
+  EXPECT_DOUBLE_EQ(c.teleop.finger_min_deg, 5);
+  EXPECT_DOUBLE_EQ(c.teleop.finger_max_deg, 100);
+  EXPECT_EQ(c.teleop.button_fingers, 3u);
+  EXPECT_EQ(c.teleop.button_mode, 4u);
+  EXPECT_EQ(c.teleop.start_mode, JC_TP_MODE_ROTATION);
+  EXPECT_EQ(c.finger_lost_misses, 9u);
+  EXPECT_TRUE(c.fingers) << "auto: on with trajectory teleop";
+  EXPECT_STREQ(c.trajectory, "teleop");
+  ASSERT_EQ(parse(&o, {"--trajectory", "teleop", "--teleop-fingers", "off"}), 0);
+  ASSERT_EQ(fw_options_to_core(&o, &c, err, sizeof err), 0) << err;
+  EXPECT_FALSE(c.fingers);
+  ASSERT_EQ(parse(&o, {"--trajectory", "hold", "--teleop-fingers", "on"}), 0);
+  ASSERT_EQ(fw_options_to_core(&o, &c, err, sizeof err), 0) << err;
+  EXPECT_TRUE(c.fingers);
+  EXPECT_EQ(jc_tp_cfg_check(&c.teleop), JC_CTRL_OK);
+}
+
+// Every bad [teleop] value is a usage error naming its key.
+TEST(FwOptions, BadTeleopValuesAreNamed)
+{
+  struct Case {
+    std::vector<std::string> args;
+    std::string key;
+  };
+  const std::vector<Case> cases = {
+      {{"--teleop-map", "0,1,1,3,4,5"}, "map"},
+      {{"--teleop-map", "0,1,2,3,4"}, "map"},
+      {{"--teleop-map", "0,1,2,3,4,6"}, "map"},
+      {{"--teleop-map", "0,1,2,3,4,5,"}, "map"},
+      {{"--teleop-map", "0;1;2;3;4;5"}, "map"},
+      {{"--teleop-map", "a,1,2,3,4,5"}, "map"},
+      {{"--teleop-sign", "1,1,1,1,1,0"}, "sign"},
+      {{"--teleop-sign", "1,1,1,1,1,2"}, "sign"},
+      {{"--teleop-sign", "1,1,1,1,1"}, "sign"},
+      {{"--teleop-box-min-x-m", "0.6"}, "box_min_x_m"},
+      {{"--teleop-box-max-y-m", "-0.8"}, "box_min_y_m"},
+      {{"--teleop-box-min-z-m", "0.9"}, "box_min_z_m"},
+      {{"--teleop-box-max-z-m", "1.5"}, "box_max_z_m"},
+      {{"--teleop-finger-sign", "0"}, "finger_sign"},
+      {{"--teleop-finger-min-deg", "120"}, "finger_min_deg"},
+      {{"--teleop-button-mode", "0"}, "button_mode"},
+      {{"--teleop-button-fingers", "32"}, "button_fingers"},
+      {{"--teleop-finger-axis", "6"}, "finger_axis"},
+      {{"--teleop-dead-band", "1"}, "dead_band"},
+      {{"--teleop-v-max-m-s", "0"}, "v_max_m_s"},
+      {{"--teleop-input-max-age-ms", "0"}, "input_max_age_ms"},
+      {{"--teleop-start-mode", "fingers"}, "start_mode"},
+      {{"--teleop-source", "mouse"}, "source"},
+      {{"--teleop-fingers", "maybe"}, "fingers"},
+      {{"--teleop-finger-lost-misses", "0"}, "finger_lost_misses"},
+      {{"--teleop-socket", std::string(120, 's')}, "socket"},
+  };
+  for (const Case &c : cases) {
+    for (const char *traj : {"teleop", "hold"}) {
+      fw_options o;
+      std::string perr;
+      std::vector<std::string> args = c.args;
+      args.push_back("--trajectory");
+      args.push_back(traj);
+      int rc = parse(&o, args, &perr);
+      if (rc == 0) {
+        jc_config cfg;
+        char err[512];
+        rc = fw_options_to_core(&o, &cfg, err, sizeof err);
+        perr = err;
+      }
+      EXPECT_EQ(rc, FW_EXIT_USAGE) << c.args[0] << " " << c.args[1];
+      // The parser names "[teleop] key", the conversion "teleop.key (--teleop-key)".
+      EXPECT_NE(perr.find(c.key), std::string::npos) << perr;
+      EXPECT_NE(perr.find("teleop"), std::string::npos) << perr;
+    }
+  }
+}
+
 TEST(FwOptions, ShippedExampleIsTheDefaults)
 {
   fw_options o;
@@ -736,7 +854,9 @@ TEST(FwOptions, EveryCoreKeyChangesTheCoreConfiguration)
       "operator.can_interface", "operator.controller_node", "operator.pendant_node",
       "operator.heartbeat_timeout_ms", "operator.safety_timeout_ms", "operator.input_max_age_ms",
       "operator.max_counter_step", "operator.require_enable", "operator.status_rate_hz",
-      "operator.enable_timeout_s", "operator.rearm", "operator.log"};
+      "operator.enable_timeout_s", "operator.rearm", "operator.log",
+      // the teleoperation input: read by jaco-fw's teleop (fw_teleop.c), not by the runtime
+      "teleop.source", "teleop.socket", "teleop.record", "teleop.replay"};
   static Table d;
   jc_config base;
   char err[512];
@@ -750,6 +870,12 @@ TEST(FwOptions, EveryCoreKeyChangesTheCoreConfiguration)
     if (name == "control.trajectory") v = "sinusoid";
     if (std::string(k.key) == "q_min_deg") v = "-100";  // still below q_max
     if (std::string(k.key) == "q_max_deg") v = "100";
+    // [teleop]: values the cross-key checks take (the moved value must stay valid).
+    if (name == "teleop.map") v = "0,1,2,3,4,5";
+    if (name == "teleop.sign") v = "-1,1,1,1,1,-1";
+    if (name == "teleop.box_max_z_m") v = "0.5";
+    if (name == "teleop.finger_max_deg") v = "90";
+    if (name == "teleop.button_mode") v = "2";
     static fw_options o;
     std::string perr;
     ASSERT_EQ(parse(&o, {"--" + option_of(k) + "=" + v}, &perr), 0) << name << ": " << perr;

@@ -5,6 +5,7 @@
 #include <errno.h>
 #include <inttypes.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "jaco/port/status.h"
@@ -32,6 +33,12 @@ static bool dir_writable(const char *path, char *dir, size_t dir_cap)
     snprintf(dir, dir_cap, "/");
   } else {
     snprintf(dir, dir_cap, "%.*s", (int)(slash - path), path);
+  }
+  struct stat st;
+  if (stat(dir, &st) != 0) return false;
+  if (!S_ISDIR(st.st_mode)) {
+    errno = ENOTDIR;
+    return false;
   }
   return access(dir, W_OK | X_OK) == 0;
 }
@@ -71,7 +78,7 @@ int fw_teleop_check(const fw_options *o, char *err, size_t err_cap)
     char dir[256];
     if (!dir_writable(o->tp_record, dir, sizeof dir)) {
       snprintf(msg, sizeof msg, "teleop.record (--teleop-record) '%s': directory '%s' %s", o->tp_record, dir,
-               errno == ENOENT ? "does not exist" : "is not writable");
+               errno == ENOENT ? "does not exist" : errno == ENOTDIR ? "is not a directory" : "is not writable");
       set_err(err, err_cap, msg);
       return FW_EXIT_USAGE;
     }
