@@ -1,0 +1,166 @@
+// Teleoperation against jaco-hostsim, lockstep, source replay: a session that rests
+// for 0.5 s, then pushes the space mouse's x axis to its full range for 0.5 s (with
+// spacenavd's repeats every 20 ms), then lets go. With eq 6.2's map, device x is the
+// base frame's x: the reference (JACO_FW_TELEOP) and the flange (FK of the measured q
+// in JACO_FW_JOINTS) move along +x base and only after the push began, the reference
+// never faster than v_Rm, and the run ends SAFE.
+#include <gtest/gtest.h>
+
+#include <lcm/lcm.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "hil_util.h"
+#include "jaco_fw_joint_state_t.h"
+#include "jaco_fw_teleop_t.h"
+
+extern "C" {
+#include "jaco/model.h"
+}
+
+using namespace hil;
+
+namespace {
+
+constexpr int kRunning = 4;
+constexpr double kPeriod = 0.002;
+
+struct Ref {
+  long cycle;
+  int mode, flags;
+  double x[3], v[3];
+};
+struct Joints {
+  long cycle;
+  int state;
+  double q[6];
+};
+
+void read_log(const std::string &path, std::vector<Ref> *refs, std::vector<Joints> *joints)
+{
+  lcm_eventlog_t *log = lcm_eventlog_create(path.c_str(), "r");
+  ASSERT_NE(log, nullptr) << path;
+  for (lcm_eventlog_event_t *ev; (ev = lcm_eventlog_read_next_event(log)) != nullptr;) {
+    if (std::strcmp(ev->channel, "JACO_FW_TELEOP") == 0) {
+      jaco_fw_teleop_t m;
+      if (jaco_fw_teleop_t_decode(ev->data, 0, (int)ev->datalen, &m) >= 0) {
+        Ref r{(long)m.cycle, m.mode, (int)(uint8_t)m.flags, {}, {}};
+        for (int i = 0; i < 3; i++) {
+          r.x[i] = m.x_ref_m[i];
+          r.v[i] = m.v_ref_m_s[i];
+        }
+        refs->push_back(r);
+        jaco_fw_teleop_t_decode_cleanup(&m);
+      }
+    } else if (std::strcmp(ev->channel, "JACO_FW_JOINTS") == 0) {
+      jaco_fw_joint_state_t m;
+      if (jaco_fw_joint_state_t_decode(ev->data, 0, (int)ev->datalen, &m) >= 0) {
+        Joints j{(long)m.cycle, m.state, {}};
+        for (int k = 0; k < 6; k++) j.q[k] = m.q_rad[k];
+        joints->push_back(j);
+        jaco_fw_joint_state_t_decode_cleanup(&m);
+      }
+    }
+    lcm_eventlog_free_event(ev);
+  }
+  lcm_eventlog_destroy(log);
+}
+
+std::string push_session()
+{
+  std::string s = "# jaco-teleop-session 1\n0.000 motion 0 0 0 0 0 0\n";
+  char line[96];
+  for (int k = 0; k < 25; k++) {
+    snprintf(line, sizeof line, "%.3f motion 350 0 0 0 0 0\n", 0.5 + 0.02 * k);
+    s += line;
+  }
+  s += "1.000 motion 0 0 0 0 0 0\n";
+  return s;
+}
+
+TEST(FwTeleopHil, ReplayedPushMovesTheFlangeAlongBaseX)
+{
+  TempDir d;
+  const std::string session = d.file("push.session");
+  {
+    std::ofstream f(session);
+    f << push_session();
+  }
+  Hostsim hs(d, {});
+  ASSERT_TRUE(hs.up());
+  FwRun r = run_fw(d, hs.link(),
+                   {"--config", JACO_HOSTSIM_INI, "--controller", "nullspace_dyn", "--trajectory", "teleop",
+                    "--teleop-source", "replay", "--teleop-replay", session, "--duration", "2.5"});
+  EXPECT_EQ(hs.finish(), 0);
+  ASSERT_EQ(r.rc, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("teleop source          replay: 27 events, 27 replayed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("final state            SAFE"), std::string::npos) << r.out;
+
+  std::vector<Ref> refs;
+  std::vector<Joints> joints;
+  read_log(r.log, &refs, &joints);
+  ASSERT_GT(refs.size(), 1200u) << "one JACO_FW_TELEOP per RUNNING cycle";
+  std::map<long, const Joints *> by_cycle;
+  size_t running = 0;
+  for (const Joints &j : joints) {
+    by_cycle[j.cycle] = &j;
+    running += j.state == kRunning;
+  }
+  // Only RUNNING cycles carry a teleop reference.
+  for (const Ref &x : refs) {
+    auto it = by_cycle.find(x.cycle);
+    ASSERT_NE(it, by_cycle.end()) << x.cycle;
+    EXPECT_EQ(it->second->state, kRunning) << x.cycle;
+  }
+  EXPECT_LE(refs.size(), running + 1u);
+
+  jc_model_t model;
+  ASSERT_EQ(jc_model_init(&model, JC_MODEL_SCALAR_DOUBLE, nullptr), JCM_OK);
+  static jc_model_data_t data;
+  auto flange = [&](const Joints &j, double p[3]) {
+    double T[16];
+    jc_model_fk(&model, &data, j.q, T);
+    for (int i = 0; i < 3; i++) p[i] = T[4 * i + 3];
+  };
+  const long c0 = refs.front().cycle;
+  ASSERT_TRUE(by_cycle.count(c0));
+  double p0[3];
+  flange(*by_cycle[c0], p0);
+  const Ref &r0 = refs.front();
+  // Before the push (t < 0.5 s, the session's age included): nothing moves.
+  double ref_rest = 0.0, flange_rest = 0.0, v_max = 0.0;
+  for (const Ref &x : refs) {
+    const double t = (double)(x.cycle - c0) * kPeriod;
+    v_max = std::max(v_max, std::sqrt(x.v[0] * x.v[0] + x.v[1] * x.v[1] + x.v[2] * x.v[2]));
+    if (t >= 0.49) continue;
+    double p[3];
+    flange(*by_cycle[x.cycle], p);
+    for (int i = 0; i < 3; i++) {
+      ref_rest = std::max(ref_rest, std::fabs(x.x[i] - r0.x[i]));
+      flange_rest = std::max(flange_rest, std::fabs(p[i] - p0[i]));
+    }
+  }
+  EXPECT_LT(ref_rest, 1e-6) << "the reference moved before the push";
+  EXPECT_LT(flange_rest, 1e-3) << "the flange moved before the push";
+  EXPECT_LE(v_max, 0.2 + 1e-6) << "v_Rm of eq 6.1";
+  // After it (the last cycles): +x base, by about v_Rm x 0.5 s less the ramps.
+  const Ref &rn = refs.back();
+  double pn[3];
+  flange(*by_cycle[rn.cycle], pn);
+  const double ref_dx = rn.x[0] - r0.x[0], fl_dx = pn[0] - p0[0];
+  EXPECT_GT(ref_dx, 0.05) << "reference x: " << r0.x[0] << " -> " << rn.x[0];
+  EXPECT_LT(ref_dx, 0.11);
+  EXPECT_LT(std::fabs(rn.x[1] - r0.x[1]), 0.005);
+  EXPECT_LT(std::fabs(rn.x[2] - r0.x[2]), 0.005);
+  EXPECT_GT(fl_dx, 0.05) << "flange x: " << p0[0] << " -> " << pn[0];
+  EXPECT_GT(fl_dx, 5.0 * std::fabs(pn[1] - p0[1]));
+  EXPECT_GT(fl_dx, 5.0 * std::fabs(pn[2] - p0[2]));
+}
+
+}  // namespace
