@@ -62,7 +62,10 @@ if(TARGET jaco-fw AND TARGET jaco-hostsim)
   set_target_properties(fw_rt_probe PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   jaco_warnings(fw_rt_probe)
   jaco_add_test(NAME fw_rt_rule SOURCES test_fw_rt_rule.cpp LIBS fw_hil_util LABELS fw hil TIMEOUT 300)
-  target_compile_definitions(test_fw_rt_rule PRIVATE JACO_RT_PROBE="$<TARGET_FILE:fw_rt_probe>")
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+  target_compile_definitions(test_fw_rt_rule PRIVATE JACO_RT_PROBE="$<TARGET_FILE:fw_rt_probe>"
+    JACO_PYTHON="${Python3_EXECUTABLE}" JACO_FAKE_SPACENAVD_DIR="${CMAKE_SOURCE_DIR}/tests/tools"
+    JACO_HOSTSIM_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini")
   add_dependencies(test_fw_rt_rule fw_rt_probe jaco-fw jaco-hostsim)
 endif()
 

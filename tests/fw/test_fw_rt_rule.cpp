@@ -9,7 +9,11 @@
 // probe demonstrably saw the cycle thread).
 #include <gtest/gtest.h>
 
+#include <signal.h>
+
+#include <fstream>
 #include <map>
+#include <regex>
 #include <sstream>
 
 #include "hil_util.h"
@@ -127,6 +131,64 @@ TEST(FwRtRule, RealtimeCycleOverTheSimLinkMakesNoForbiddenCalls)
   EXPECT_NE(r.out.find("=== jaco-fw summary ==="), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("shared-memory ring"), std::string::npos) << r.err;
   expect_clean(read_probe(probe), true, 250, Link::kRing);
+}
+
+// Teleoperation with source spnav against the fake spacenavd (tests/tools/
+// fake_spacenavd.py) sending motion and button events through the whole run: libspnav
+// is read on the reader thread ("jaco-fw-spnav"), and the cycle only copies its
+// lock-free slot, so the cycle's calls are what they are without it. The summary
+// shows the reader received the events (the probe would otherwise prove nothing).
+TEST(FwRtRule, RealtimeTeleopWithTheSpnavReaderMakesNoForbiddenCalls)
+{
+  TempDir d;
+  const std::string sock = d.file("spnav.sock");
+  {
+    // The fake's own event list: rest, then 3 s of 20 ms repeats with a button press.
+    std::ofstream py(d.file("spnavd.py"));
+    py << "import sys, time\n"
+          "sys.path.insert(0, " << "'" JACO_FAKE_SPACENAVD_DIR "'" << ")\n"
+          "from fake_spacenavd import FakeSpacenavd\n"
+          "ev = [('sleep', 0.3)]\n"
+          "for k in range(150):\n"
+          "    ev.append(('motion', (k % 50, 0, -(k % 30), 0, 0, 0)))\n"
+          "    if k == 40: ev.append(('press', 1))\n"
+          "    if k == 45: ev.append(('release', 1))\n"
+          "    ev.append(('sleep', 0.02))\n"
+          "d = FakeSpacenavd(sys.argv[1], ev).start()\n"
+          "open(sys.argv[2], 'w').close()\n"
+          "d.thread.join()\n"
+          "sys.exit(1 if d.error else 0)\n";
+  }
+  const std::string ready = d.file("spnavd.ready");
+  pid_t fake = spawn({JACO_PYTHON, d.file("spnavd.py"), sock, ready}, d.file("spnavd.out"), d.file("spnavd.err"));
+  ASSERT_GT(fake, 0);
+  ASSERT_TRUE(wait_for_path(ready, 20.0)) << read_text(d.file("spnavd.err"));
+  Hostsim hs(d, {}, "realtime");
+  ASSERT_TRUE(hs.up());
+  std::string probe = d.file("probe.txt");
+  FwRun r = run_fw(d, hs.link(),
+                   {"--config", JACO_HOSTSIM_INI, "--clock", "realtime", "--controller", "nullspace_dyn",
+                    "--trajectory", "teleop", "--teleop-source", "spnav", "--teleop-socket", sock,
+                    "--teleop-record", d.file("session.txt"), "--duration", "3",
+                    "--limits-max-consecutive-misses", "250"},
+                   {"LD_PRELOAD=" JACO_RT_PROBE, "JACO_RT_PROBE_OUT=" + probe});
+  hs.terminate();
+  kill(fake, SIGTERM);
+  wait_exit(fake, 10.0);
+  EXPECT_TRUE(r.rc == 0 || r.rc == 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("spacenavd connected"), std::string::npos) << r.err;
+  std::smatch m;
+  static const std::regex events(R"(teleop source +spnav: events motion (\d+), press (\d+), release (\d+), ignored \d+; connects (\d+))");
+  ASSERT_TRUE(std::regex_search(r.out, m, events)) << r.out;
+  EXPECT_GT(std::stol(m[1]), 100) << "the reader got the motion events";
+  EXPECT_EQ(std::stol(m[2]), 1);
+  EXPECT_EQ(std::stol(m[3]), 1);
+  EXPECT_EQ(std::stol(m[4]), 1);
+  // The recording, written by the reader thread: the session as received.
+  const std::string rec = read_text(d.file("session.txt"));
+  EXPECT_EQ(rec.rfind("# jaco-teleop-session 1\n", 0), 0u) << rec.substr(0, 200);
+  EXPECT_NE(rec.find(" press 1\n"), std::string::npos);
+  expect_clean(read_probe(probe), true, 250);
 }
 
 }  // namespace
