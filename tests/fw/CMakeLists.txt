@@ -42,7 +42,8 @@ if(TARGET jaco-fw AND TARGET jaco-hostsim)
   set_tests_properties(fw_hil_scalar PROPERTIES RUN_SERIAL TRUE)
   # Teleoperation, source replay: a push on the space mouse's x moves the flange along +x base.
   jaco_add_test(NAME fw_teleop_hil SOURCES test_fw_teleop_hil.cpp LIBS fw_hil_util jaco::model LABELS fw hil TIMEOUT 300)
-  target_compile_definitions(test_fw_teleop_hil PRIVATE JACO_HOSTSIM_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini")
+  target_compile_definitions(test_fw_teleop_hil PRIVATE JACO_HOSTSIM_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini"
+    JACO_SUMMARY_EXE="${CMAKE_BINARY_DIR}/bin/jaco-fw-summary")
   add_dependencies(test_fw_teleop_hil jaco-fw jaco-hostsim)
   set_tests_properties(fw_teleop_hil PROPERTIES RUN_SERIAL TRUE)
 endif()

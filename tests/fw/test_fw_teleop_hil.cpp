@@ -163,4 +163,37 @@ TEST(FwTeleopHil, ReplayedPushMovesTheFlangeAlongBaseX)
   EXPECT_GT(fl_dx, 5.0 * std::fabs(pn[2] - p0[2]));
 }
 
+// jaco-fw-summary recomputes the teleop lines from the log as jaco-fw printed them.
+TEST(FwTeleopHil, SummaryToolRecomputesTheTeleopLines)
+{
+  TempDir d;
+  const std::string session = d.file("push.session");
+  {
+    std::ofstream f(session);
+    f << push_session();
+  }
+  Hostsim hs(d, {});
+  ASSERT_TRUE(hs.up());
+  FwRun r = run_fw(d, hs.link(),
+                   {"--config", JACO_HOSTSIM_INI, "--controller", "nullspace_dyn", "--trajectory", "teleop",
+                    "--teleop-source", "replay", "--teleop-replay", session, "--duration", "1.5"});
+  EXPECT_EQ(hs.finish(), 0);
+  ASSERT_EQ(r.rc, 0) << r.out << r.err;
+  int rc = wait_exit(spawn({JACO_SUMMARY_EXE, r.log}, d.file("sum.out"), d.file("sum.err")), 120);
+  ASSERT_EQ(rc, 0) << read_text(d.file("sum.err"));
+  const std::string text = read_text(d.file("sum.out"));
+  auto line = [](const std::string &all, const std::string &head) {
+    const size_t p = all.find("\n" + head);
+    return p == std::string::npos ? std::string() : all.substr(p + 1, all.find('\n', p + 1) - p - 1);
+  };
+  for (const char *head : {"teleop modes ", "teleop limited cycles ", "teleop reference max "}) {
+    const std::string mine = line("\n" + r.out, head);
+    EXPECT_FALSE(mine.empty()) << head << r.out;
+    EXPECT_EQ(line("\n" + text, head), mine) << text;
+  }
+  rc = wait_exit(spawn({JACO_SUMMARY_EXE, r.log, "--period-ms", "0"}, d.file("bad.out"), d.file("bad.err")), 60);
+  EXPECT_NE(rc, 0);
+  EXPECT_NE(read_text(d.file("bad.err")).find("--period-ms"), std::string::npos);
+}
+
 }  // namespace

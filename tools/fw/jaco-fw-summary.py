@@ -3,10 +3,11 @@
 
 Prints the supervisor transitions (JACO_FW_EVENT), the tracking error per
 joint over the RUNNING cycles (JACO_FW_JOINTS), cycle period and compute time
-quantiles and the bus counters (JACO_FW_STATUS), as jaco-fw prints them at the
-end of a run. Useful for logs recorded with lcm-logger from a live arm.
+quantiles and the bus counters (JACO_FW_STATUS), and for --trajectory teleop the
+time per mode, the limited cycles and the largest reference speeds
+(JACO_FW_TELEOP), as jaco-fw prints them at the end of a run. Useful for logs recorded with lcm-logger from a live arm.
 
-  jaco-fw-summary LOG [--lcmtypes DIR]
+  jaco-fw-summary LOG [--lcmtypes DIR] [--period-ms MS]
 """
 import argparse
 import math
@@ -14,6 +15,10 @@ import os
 import sys
 
 STATE_RUNNING = 4
+TP_MODES = ("FREE", "TRANSLATION", "ROTATION", "FINGERS")
+# JC_TP_F_* of jaco/teleop.h, in the order jaco-fw prints them.
+TP_FLAGS = (("stale", 0x01), ("dead band", 0x02), ("accel", 0x04), ("box", 0x08), ("margin", 0x10),
+            ("saturated", 0x20), ("finger limit", 0x40))
 
 
 def find_types(explicit):
@@ -39,12 +44,16 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("log")
     ap.add_argument("--lcmtypes", default=None)
+    ap.add_argument("--period-ms", type=float, default=2.0,
+                    help="the run's [run] period_ms, for the time per teleop mode (default 2)")
     a = ap.parse_args(argv)
+    if not (a.period_ms > 0.0 and math.isfinite(a.period_ms)):
+        sys.exit("jaco-fw-summary: --period-ms must be a positive number of milliseconds")
     if not os.path.isfile(a.log):
         sys.exit("jaco-fw-summary: %s: no such file" % a.log)
     find_types(a.lcmtypes)
     import lcm
-    from jaco import fw_event_t, fw_joint_state_t, fw_status_t
+    from jaco import fw_event_t, fw_joint_state_t, fw_status_t, fw_teleop_t
 
     sq = [0.0] * 6
     mx = [0.0] * 6
@@ -52,7 +61,24 @@ def main(argv=None):
     periods, computes = [], []
     last = None
     events = []
+    tp_n, tp_mode_n, tp_trans = 0, [0] * 4, 0
+    tp_flag_n = [0] * len(TP_FLAGS)
+    tp_mode, tp_period_s = None, None
+    v_max = w_max = 0.0
     for ev in lcm.EventLog(a.log, "r"):
+        if ev.channel == "JACO_FW_TELEOP":
+            m = fw_teleop_t.decode(ev.data)
+            mode = m.mode if 0 <= m.mode < 4 else 0
+            if tp_mode is not None and mode != tp_mode:
+                tp_trans += 1
+            tp_mode = mode
+            tp_n += 1
+            tp_mode_n[mode] += 1
+            for i, (_, bit) in enumerate(TP_FLAGS):
+                tp_flag_n[i] += 1 if (m.flags & 0xFF) & bit else 0
+            v_max = max(v_max, math.sqrt(sum(x * x for x in m.v_ref_m_s)))
+            w_max = max(w_max, math.sqrt(sum(x * x for x in m.w_ref_rad_s)))
+            continue
         if ev.channel == "JACO_FW_JOINTS":
             m = fw_joint_state_t.decode(ev.data)
             if m.state != STATE_RUNNING:
@@ -93,6 +119,13 @@ def main(argv=None):
         last.missing_total, last.late_total, last.corrupt_total, last.error_total))
     print("reply bookkeeping      duplicates %d, conflicts %d, stale %d" % (
         last.duplicate_total, last.conflict_total, last.stale_total))
+    if tp_n:
+        tp_period_s = a.period_ms * 1e-3
+        print("teleop modes           %d cycles: %s; transitions %d" % (
+            tp_n, " ".join("%s %.3f s" % (TP_MODES[k], tp_mode_n[k] * tp_period_s) for k in range(4)), tp_trans))
+        print("teleop limited cycles  " + ", ".join("%s %d" % (name, tp_flag_n[i])
+                                                   for i, (name, _) in enumerate(TP_FLAGS)))
+        print("teleop reference max   |v| %.4f m/s, |w| %.4f rad/s" % (v_max, w_max))
     print("telemetry drops        %d" % last.telemetry_drops)
     print("last state             %d, fault %d" % (last.state, last.fault))
     return 0

@@ -103,13 +103,15 @@ void fw_stats_add_record(fw_stats *s, const jc_cycle_record *r)
 {
   s->cycles_total++;
   s->limit_flags_seen |= r->limit_flags;
+  /* Every cycle with a teleop reference, as published on JACO_FW_TELEOP (the one that
+   * begins the stop included). */
+  if (r->tp_active) {
+    add_teleop(&s->tp, r);
+  }
   if (r->state != JC_STATE_RUNNING) {
     return;
   }
   s->cycles_running++;
-  if (r->tp_active) {
-    add_teleop(&s->tp, r);
-  }
   if (r->period_ns > 0) {
     fw_hist_add(&s->period, r->period_ns);
   }

@@ -42,7 +42,7 @@ int64_t fw_hist_quantile_ns(const fw_hist *h, double q);
 /* Teleoperation (records with tp_active): modes of Fig 6.4 and the generator's flags. */
 #define FW_TP_TRANSITION_LOG 16u
 typedef struct fw_tp_stats {
-  uint64_t cycles;                /* RUNNING cycles with a teleop reference */
+  uint64_t cycles;                /* cycles with a teleop reference (tp_active) */
   uint64_t mode_cycles[4];        /* per jc_tp_mode */
   uint32_t transitions;
   uint8_t mode;                   /* of the last such cycle */
