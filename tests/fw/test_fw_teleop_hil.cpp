@@ -1,5 +1,5 @@
 // Teleoperation against jaco-hostsim, lockstep, source replay: a session that rests
-// for 0.5 s, then pushes the space mouse's x axis to its full range for 0.5 s (with
+// for 0.5 s, then pushes the space mouse's x axis to half its range for 0.5 s (with
 // spacenavd's repeats every 20 ms), then lets go. With eq 6.2's map, device x is the
 // base frame's x: the reference (JACO_FW_TELEOP) and the flange (FK of the measured q
 // in JACO_FW_JOINTS) move along +x base and only after the push began, the reference
@@ -77,7 +77,7 @@ std::string push_session()
   std::string s = "# jaco-teleop-session 1\n0.000 motion 0 0 0 0 0 0\n";
   char line[96];
   for (int k = 0; k < 25; k++) {
-    snprintf(line, sizeof line, "%.3f motion 350 0 0 0 0 0\n", 0.5 + 0.02 * k);
+    snprintf(line, sizeof line, "%.3f motion 175 0 0 0 0 0\n", 0.5 + 0.02 * k);
     s += line;
   }
   s += "1.000 motion 0 0 0 0 0 0\n";
@@ -149,16 +149,17 @@ TEST(FwTeleopHil, ReplayedPushMovesTheFlangeAlongBaseX)
   EXPECT_LT(ref_rest, 1e-6) << "the reference moved before the push";
   EXPECT_LT(flange_rest, 1e-3) << "the flange moved before the push";
   EXPECT_LE(v_max, 0.2 + 1e-6) << "v_Rm of eq 6.1";
-  // After it (the last cycles): +x base, by about v_Rm x 0.5 s less the ramps.
+  // After it (the last cycles): +x base, by eq 6.1 at half deflection with the dead
+  // band (0.0947 m/s) for 0.5 s less the acceleration ramps: about 0.043 m.
   const Ref &rn = refs.back();
   double pn[3];
   flange(*by_cycle[rn.cycle], pn);
   const double ref_dx = rn.x[0] - r0.x[0], fl_dx = pn[0] - p0[0];
-  EXPECT_GT(ref_dx, 0.05) << "reference x: " << r0.x[0] << " -> " << rn.x[0];
-  EXPECT_LT(ref_dx, 0.11);
+  EXPECT_GT(ref_dx, 0.03) << "reference x: " << r0.x[0] << " -> " << rn.x[0];
+  EXPECT_LT(ref_dx, 0.06);
   EXPECT_LT(std::fabs(rn.x[1] - r0.x[1]), 0.005);
   EXPECT_LT(std::fabs(rn.x[2] - r0.x[2]), 0.005);
-  EXPECT_GT(fl_dx, 0.05) << "flange x: " << p0[0] << " -> " << pn[0];
+  EXPECT_GT(fl_dx, 0.03) << "flange x: " << p0[0] << " -> " << pn[0];
   EXPECT_GT(fl_dx, 5.0 * std::fabs(pn[1] - p0[1]));
   EXPECT_GT(fl_dx, 5.0 * std::fabs(pn[2] - p0[2]));
 }
