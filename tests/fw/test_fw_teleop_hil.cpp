@@ -197,4 +197,39 @@ TEST(FwTeleopHil, SummaryToolRecomputesTheTeleopLines)
   EXPECT_NE(read_text(d.file("bad.err")).find("--period-ms"), std::string::npos);
 }
 
+// Refused before anything is opened: exit 2 naming the key, on a device that does
+// not exist (opening it would be exit 3) and a record file never created.
+TEST(FwTeleopHil, BadTeleopSettingsExitTwoBeforeAnythingIsOpened)
+{
+  TempDir d;
+  const std::string bad_session = d.file("bad.session");
+  {
+    std::ofstream f(bad_session);
+    f << "# jaco-teleop-session 1\n0 motion 1 2 3 4 5 6\n0.5 motion 1 2\n";
+  }
+  struct Case {
+    std::vector<std::string> args;
+    std::string says;
+  };
+  const std::vector<Case> cases = {
+      {{"--teleop-source", "pendant"}, "teleop.source"},
+      {{"--operator-can-interface", "vcan0", "--operator-require-enable=false"}, "operator.require_enable"},
+      {{"--teleop-source", "replay"}, "teleop.replay"},
+      {{"--teleop-source", "replay", "--teleop-replay", bad_session}, bad_session + ":3:"},
+      {{"--teleop-source", "replay", "--teleop-replay", d.file("none.session")}, "none.session"},
+      {{"--teleop-record", d.file("no/dir/rec.session")}, "does not exist"},
+      {{"--teleop-map", "0,2,1,3,5,5"}, "teleop.map"},
+      {{"--teleop-box-min-x-m", "0.7"}, "teleop.box_min_x_m"},
+  };
+  for (const Case &c : cases) {
+    std::vector<std::string> args = {"--trajectory", "teleop", "--controller", "nullspace_dyn"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    FwRun r = run_fw(d, d.file("no-such-tty"), args);
+    EXPECT_EQ(r.rc, 2) << c.says << ": " << r.err;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("no-such-tty"), std::string::npos) << "the device was tried: " << r.err;
+  }
+  EXPECT_FALSE(wait_for_path(d.file("no/dir/rec.session"), 0.01));
+}
+
 }  // namespace
