@@ -18,7 +18,7 @@ set(_lcm_inc ${CMAKE_BINARY_DIR}/lcm-include)
 configure_file(${JACO_LCM_CORETYPES} ${_lcm_inc}/lcm/lcm_coretypes.h COPYONLY)
 set(_gen ${CMAKE_BINARY_DIR}/lcmgen/c)
 set(_lcm_c)
-foreach(t jaco_fw_joint_state_t jaco_fw_status_t jaco_fw_event_t)
+foreach(t jaco_fw_joint_state_t jaco_fw_status_t jaco_fw_event_t jaco_fw_teleop_t)
   set(_f ${PROJECT_SOURCE_DIR}/lcmtypes/${t}.lcm)
   list(APPEND _lcm_c ${_gen}/${t}.c)
   add_custom_command(OUTPUT ${_gen}/${t}.c ${_gen}/${t}.h
