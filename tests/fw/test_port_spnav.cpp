@@ -284,8 +284,9 @@ TEST(PortSpnav, RecordIntoAMissingDirectoryFailsAtStart)
   EXPECT_EQ(r.s, nullptr);
 }
 
-// Held without repeats: one warning once the age limit passed, not one per poll.
-TEST(PortSpnav, HeldInputWithoutRepeatsWarnsOnce)
+// Held without repeats: one stall once the age limit passed, not one per poll; a
+// new event ends it, the next hold is another.
+TEST(PortSpnav, HeldInputWithoutRepeatsIsAStall)
 {
   TempDir d;
   Daemon dm(d.file("spnav.sock"));
@@ -295,11 +296,19 @@ TEST(PortSpnav, HeldInputWithoutRepeatsWarnsOnce)
   ASSERT_TRUE(dm.accept_client());
   ASSERT_TRUE(dm.motion(0, 0, 200, 0, 0, 0));
   std::this_thread::sleep_for(std::chrono::milliseconds(600));
-  EXPECT_EQ(port_spnav_counters_get(r.s).stale_warnings, 1u);
+  EXPECT_EQ(port_spnav_counters_get(r.s).stalls, 1u);
   // Back at rest: zero axes are never stale news.
   ASSERT_TRUE(dm.motion(0, 0, 0, 0, 0, 0));
   std::this_thread::sleep_for(std::chrono::milliseconds(400));
-  EXPECT_EQ(port_spnav_counters_get(r.s).stale_warnings, 1u);
+  EXPECT_EQ(port_spnav_counters_get(r.s).stalls, 1u);
+  // Repeats faster than the limit: no stall.
+  for (int k = 0; k < 20; k++) {
+    ASSERT_TRUE(dm.motion(0, 30, 0, 0, 0, 0));
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_EQ(port_spnav_counters_get(r.s).stalls, 1u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  EXPECT_EQ(port_spnav_counters_get(r.s).stalls, 2u) << "the second hold without repeats";
 }
 
 }  // namespace

@@ -239,8 +239,8 @@ void fw_teleop_print_summary(const fw_teleop *t, const fw_stats *st, const jc_ru
   if (t->source == FW_TP_SOURCE_SPNAV) {
     const port_spnav_counters c = t->spnav ? port_spnav_counters_get(t->spnav) : t->final;
     fprintf(out, ": events motion %" PRIu64 ", press %" PRIu64 ", release %" PRIu64 ", ignored %" PRIu64
-                 "; connects %" PRIu64 ", disconnects %" PRIu64 ", no-repeat warnings %" PRIu64,
-            c.motion, c.press, c.release, c.ignored, c.connects, c.disconnects, c.stale_warnings);
+                 "; connects %" PRIu64 ", disconnects %" PRIu64 ", holds without repeats %" PRIu64,
+            c.motion, c.press, c.release, c.ignored, c.connects, c.disconnects, c.stalls);
     if (t->record_path) fprintf(out, "; recorded to %s (%" PRIu64 " write errors)", t->record_path, c.record_errors);
   } else if (t->source == FW_TP_SOURCE_REPLAY) {
     fprintf(out, ": %zu events, %zu replayed", t->session.n ? t->session.n : t->session_events, t->next);

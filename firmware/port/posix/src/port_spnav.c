@@ -38,7 +38,7 @@ typedef struct spnav_slot {
 
 /* Counters the thread writes and anyone reads. */
 typedef struct spnav_atomic_counters {
-  atomic_ullong motion, press, release, ignored, connects, disconnects, record_errors, stale_warnings;
+  atomic_ullong motion, press, release, ignored, connects, disconnects, record_errors, stalls;
 } spnav_atomic_counters;
 
 struct port_spnav {
@@ -54,7 +54,8 @@ struct port_spnav {
   FILE *rec;
   bool rec_t0_set;
   int64_t rec_t0_ns;
-  bool warned;
+  bool stalled;                /* the current hold has aged past the limit */
+  bool warned;                 /* the warning was printed (once per run) */
   int fd;
 };
 
@@ -115,7 +116,7 @@ port_spnav_counters port_spnav_counters_get(const port_spnav *cs)
   c.connects = atomic_load(&s->n.connects);
   c.disconnects = atomic_load(&s->n.disconnects);
   c.record_errors = atomic_load(&s->n.record_errors);
-  c.stale_warnings = atomic_load(&s->n.stale_warnings);
+  c.stalls = atomic_load(&s->n.stalls);
   return c;
 }
 
@@ -148,7 +149,7 @@ static void handle_event(port_spnav *s, const spnav_event *ev, int64_t now)
     for (unsigned i = 0; i < PORT_SPNAV_NAXES; i++) s->cur.axis[i] = (int32_t)v[i];
     s->cur.t_ns = now;
     atomic_fetch_add(&s->n.motion, 1u);
-    s->warned = false; /* a new event: a later stall is worth a new warning */
+    s->stalled = false; /* a new event ends a stall */
     publish(s);
     record(s, now, "motion %d %d %d %d %d %d\n", v[0], v[1], v[2], v[3], v[4], v[5]);
     return;
@@ -208,9 +209,12 @@ static void check_age(port_spnav *s, int64_t now)
 {
   bool held = false;
   for (unsigned i = 0; i < PORT_SPNAV_NAXES; i++) held = held || s->cur.axis[i] != 0;
-  if (!held || s->warned || s->cfg.max_age_ns <= 0 || now - s->cur.t_ns <= s->cfg.max_age_ns) return;
+  if (!held || s->stalled || s->cfg.max_age_ns <= 0 || now - s->cur.t_ns <= s->cfg.max_age_ns) return;
+  s->stalled = true;
+  atomic_fetch_add(&s->n.stalls, 1u);
+  /* Once per run: a daemon without repeats stalls on every hold. */
+  if (s->warned) return;
   s->warned = true;
-  atomic_fetch_add(&s->n.stale_warnings, 1u);
   port_status_print("jaco-fw: WARNING: the space mouse is held but spacenavd sent no event for %.0f ms: it sends "
                     "motion only on change, so the held input now reads as zero. Set spacenavd's repeat interval "
                     "(repeat-interval in /etc/spnavrc, below teleop.input_max_age_ms; docs/teleop.md)\n",

@@ -12,7 +12,8 @@
  *
  * spacenavd sends motion only when it changes unless its repeat interval is set, so
  * a held deflection stops producing events: with non-zero axes and no event for
- * cfg.max_age_ns the thread prints one warning (the cycle then reads the sample as
+ * cfg.max_age_ns the thread counts a stall and, the first time in the run, prints a
+ * warning that says how to set the repeat interval (the cycle reads such a sample as
  * stale, i.e. zero).
  *
  * With cfg.record_path the thread also writes every event it receives to that file
@@ -64,7 +65,8 @@ typedef struct port_spnav_counters {
   uint64_t ignored;                 /* events of another kind or bnum out of range */
   uint64_t connects, disconnects;   /* successful spnav_open calls, daemon losses */
   uint64_t record_errors;           /* lines the recorder could not write */
-  uint64_t stale_warnings;          /* times the held-without-repeats warning was printed */
+  uint64_t stalls;                  /* holds that aged past max_age_ns without an event (the
+                                       warning is printed for the first one only) */
 } port_spnav_counters;
 
 typedef struct port_spnav port_spnav;
