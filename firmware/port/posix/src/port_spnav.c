@@ -75,9 +75,8 @@ static void publish(port_spnav *s)
   atomic_store_explicit(&w->seq, q + 2u, memory_order_release);
 }
 
-bool port_spnav_read(const port_spnav *cs, port_spnav_sample *out)
+bool port_spnav_read(port_spnav *s, port_spnav_sample *out)
 {
-  port_spnav *s = (port_spnav *)cs; /* the miss counter only */
   spnav_slot *w = &s->slot;
   for (int attempt = 0; attempt < SPNAV_READ_RETRIES; attempt++) {
     const unsigned q0 = atomic_load_explicit(&w->seq, memory_order_acquire);

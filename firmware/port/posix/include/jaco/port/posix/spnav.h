@@ -79,7 +79,7 @@ port_status_t port_spnav_start(port_spnav **out, const port_spnav_config *cfg, c
 /* Cycle thread: copies the latest sample without locking (a bounded number of retries
  * while the writer is inside an update). true: *out holds a consistent sample; false:
  * *out is left as it was (the caller keeps its previous copy). No system call. */
-bool port_spnav_read(const port_spnav *s, port_spnav_sample *out);
+bool port_spnav_read(port_spnav *s, port_spnav_sample *out);
 
 /* Any thread: the counters so far (approximate while the thread runs). */
 port_spnav_counters port_spnav_counters_get(const port_spnav *s);
