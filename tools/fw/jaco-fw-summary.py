@@ -18,7 +18,7 @@ STATE_RUNNING = 4
 TP_MODES = ("FREE", "TRANSLATION", "ROTATION", "FINGERS")
 # JC_TP_F_* of jaco/teleop.h, in the order jaco-fw prints them.
 TP_FLAGS = (("stale", 0x01), ("dead band", 0x02), ("accel", 0x04), ("box", 0x08), ("margin", 0x10),
-            ("saturated", 0x20), ("finger limit", 0x40))
+            ("saturated", 0x20), ("finger limit", 0x40), ("lag", 0x80), ("joint speed", 0x100))
 
 
 def find_types(explicit):
@@ -75,7 +75,7 @@ def main(argv=None):
             tp_n += 1
             tp_mode_n[mode] += 1
             for i, (_, bit) in enumerate(TP_FLAGS):
-                tp_flag_n[i] += 1 if (m.flags & 0xFF) & bit else 0
+                tp_flag_n[i] += 1 if (m.flags & 0xFFFF) & bit else 0
             v_max = max(v_max, math.sqrt(sum(x * x for x in m.v_ref_m_s)))
             w_max = max(w_max, math.sqrt(sum(x * x for x in m.w_ref_rad_s)))
             continue

@@ -87,13 +87,9 @@ static void add_teleop(fw_tp_stats *t, const jc_cycle_record *r)
   t->cycles++;
   t->mode_cycles[mode]++;
   const unsigned f = r->tp_flags;
-  t->stale += (f & JC_TP_F_STALE) != 0u;
-  t->deadband += (f & JC_TP_F_DEADBAND) != 0u;
-  t->accel += (f & JC_TP_F_ACCEL) != 0u;
-  t->box += (f & JC_TP_F_BOX) != 0u;
-  t->margin += (f & JC_TP_F_MARGIN) != 0u;
-  t->saturated += (f & JC_TP_F_SATURATED) != 0u;
-  t->finger_limit += (f & JC_TP_F_FINGER_LIMIT) != 0u;
+  for (unsigned b = 0; b < FW_TP_FLAG_BITS; b++) {
+    t->flag_cycles[b] += (f >> b) & 1u;
+  }
   const double v = norm3f(r->tp_v_m_s), w = norm3f(r->tp_w_rad_s);
   if (v > t->v_max_m_s) t->v_max_m_s = v;
   if (w > t->w_max_rad_s) t->w_max_rad_s = w;

@@ -41,13 +41,14 @@ int64_t fw_hist_quantile_ns(const fw_hist *h, double q);
 
 /* Teleoperation (records with tp_active): modes of Fig 6.4 and the generator's flags. */
 #define FW_TP_TRANSITION_LOG 16u
+#define FW_TP_FLAG_BITS 16u
 typedef struct fw_tp_stats {
   uint64_t cycles;                /* cycles with a teleop reference (tp_active) */
   uint64_t mode_cycles[4];        /* per jc_tp_mode */
   uint32_t transitions;
   uint8_t mode;                   /* of the last such cycle */
   struct { uint64_t cycle; uint8_t from, to; } log[FW_TP_TRANSITION_LOG]; /* the first ones */
-  uint64_t stale, deadband, accel, box, margin, saturated, finger_limit; /* cycles with the flag */
+  uint64_t flag_cycles[FW_TP_FLAG_BITS]; /* cycles with JC_TP_F_* bit b set */
   double v_max_m_s, w_max_rad_s;  /* largest |v_ref|, |w_ref| */
 } fw_tp_stats;
 

@@ -81,7 +81,7 @@ static int encode_cycle(const fw_telem_rec *r, uint8_t *buf, size_t cap, fw_tele
     tp.utime = utime;
     tp.cycle = (int64_t)c->cycle;
     tp.mode = (int8_t)c->tp_mode;
-    tp.flags = (int8_t)c->tp_flags;
+    tp.flags = (int16_t)c->tp_flags;
     for (int i = 0; i < 3; i++) {
       tp.x_ref_m[i] = (double)c->tp_x_m[i];
       tp.v_ref_m_s[i] = (double)c->tp_v_m_s[i];

@@ -231,6 +231,21 @@ void fw_teleop_stop(fw_teleop *t)
 
 static const char *mode_name(unsigned m) { return jc_tp_mode_name((jc_tp_mode)m); }
 
+/* The generator's flags in the summary, by bit: JC_TP_F_* of jaco/teleop.h (0x80 LAG,
+ * 0x100 JOINT_SPEED). */
+static const struct {
+  const char *name;
+  unsigned bit;
+} k_flag_names[] = {{"stale", 0}, {"dead band", 1}, {"accel", 2}, {"box", 3}, {"margin", 4},
+                    {"saturated", 5}, {"finger limit", 6}, {"lag", 7}, {"joint speed", 8}};
+_Static_assert(JC_TP_F_STALE == 1u << 0 && JC_TP_F_DEADBAND == 1u << 1 && JC_TP_F_ACCEL == 1u << 2 &&
+                   JC_TP_F_BOX == 1u << 3 && JC_TP_F_MARGIN == 1u << 4 && JC_TP_F_SATURATED == 1u << 5 &&
+                   JC_TP_F_FINGER_LIMIT == 1u << 6,
+               "the summary names the flags by bit");
+#ifdef JC_TP_F_LAG
+_Static_assert(JC_TP_F_LAG == 1u << 7 && JC_TP_F_JOINT_SPEED == 1u << 8, "the summary names the flags by bit");
+#endif
+
 void fw_teleop_print_summary(const fw_teleop *t, const fw_stats *st, const jc_runtime *rt, FILE *out)
 {
   const fw_tp_stats *s = &st->tp;
@@ -259,9 +274,11 @@ void fw_teleop_print_summary(const fw_teleop *t, const fw_stats *st, const jc_ru
     }
     fprintf(out, "%s\n", s->transitions > n ? " ..." : "");
   }
-  fprintf(out, "teleop limited cycles  stale %" PRIu64 ", dead band %" PRIu64 ", accel %" PRIu64 ", box %" PRIu64
-               ", margin %" PRIu64 ", saturated %" PRIu64 ", finger limit %" PRIu64 "\n",
-          s->stale, s->deadband, s->accel, s->box, s->margin, s->saturated, s->finger_limit);
+  fprintf(out, "teleop limited cycles ");
+  for (size_t i = 0; i < sizeof k_flag_names / sizeof k_flag_names[0]; i++) {
+    fprintf(out, "%s %s %" PRIu64, i ? "," : "", k_flag_names[i].name, s->flag_cycles[k_flag_names[i].bit]);
+  }
+  fputc('\n', out);
   fprintf(out, "teleop reference max   |v| %.4f m/s, |w| %.4f rad/s\n", s->v_max_m_s, s->w_max_rad_s);
   if (rt->cfg.fingers) {
     const jc_rt_finger_data *f = &rt->fing;
