@@ -40,6 +40,12 @@ if(TARGET jaco-fw AND TARGET jaco-hostsim)
   target_compile_definitions(test_fw_hil_scalar PRIVATE JACO_HOSTSIM_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini")
   add_dependencies(test_fw_hil_scalar jaco-fw jaco-hostsim)
   set_tests_properties(fw_hil_scalar PROPERTIES RUN_SERIAL TRUE)
+  # Teleoperation, source replay: a push on the space mouse's x moves the flange along +x base.
+  jaco_add_test(NAME fw_teleop_hil SOURCES test_fw_teleop_hil.cpp LIBS fw_hil_util jaco::model LABELS fw hil TIMEOUT 300)
+  target_compile_definitions(test_fw_teleop_hil PRIVATE JACO_HOSTSIM_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini"
+    JACO_SUMMARY_EXE="${CMAKE_BINARY_DIR}/bin/jaco-fw-summary")
+  add_dependencies(test_fw_teleop_hil jaco-fw jaco-hostsim)
+  set_tests_properties(fw_teleop_hil PROPERTIES RUN_SERIAL TRUE)
 endif()
 
 # Teleoperation (docs/teleop.md): a space-mouse session replayed by the fake spacenavd drives
@@ -82,7 +88,10 @@ if(TARGET jaco-fw AND TARGET jaco-hostsim)
   set_target_properties(fw_rt_probe PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   jaco_warnings(fw_rt_probe)
   jaco_add_test(NAME fw_rt_rule SOURCES test_fw_rt_rule.cpp LIBS fw_hil_util LABELS fw hil TIMEOUT 300)
-  target_compile_definitions(test_fw_rt_rule PRIVATE JACO_RT_PROBE="$<TARGET_FILE:fw_rt_probe>")
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+  target_compile_definitions(test_fw_rt_rule PRIVATE JACO_RT_PROBE="$<TARGET_FILE:fw_rt_probe>"
+    JACO_PYTHON="${Python3_EXECUTABLE}" JACO_FAKE_SPACENAVD_DIR="${CMAKE_SOURCE_DIR}/tests/tools"
+    JACO_HOSTSIM_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini")
   add_dependencies(test_fw_rt_rule fw_rt_probe jaco-fw jaco-hostsim)
 endif()
 
@@ -117,6 +126,12 @@ if(TARGET fw_hil_util)
   target_compile_definitions(test_fw_tools PRIVATE JACO_PLOT_EXE="${CMAKE_BINARY_DIR}/bin/jaco-plot"
     JACO_SUMMARY_EXE="${CMAKE_BINARY_DIR}/bin/jaco-fw-summary")
   add_dependencies(test_fw_tools jaco-fw jaco-hostsim)
+endif()
+if(TARGET jaco_fw_app)
+  # Teleoperation: the session file, the replay and pendant sources, the cross-key checks;
+  # the libspnav reader against an in-process spacenavd.
+  jaco_add_test(NAME fw_teleop SOURCES test_fw_teleop.cpp LIBS jaco_fw_app LABELS fw TIMEOUT 60)
+  jaco_add_test(NAME fw_port_spnav SOURCES test_port_spnav.cpp LIBS jaco_fw_app jaco::port_spnav LABELS fw TIMEOUT 120)
 endif()
 if(TARGET jaco_fw_app)
   jaco_add_test(NAME fw_stats SOURCES test_fw_stats.cpp LIBS jaco_fw_app LABELS fw TIMEOUT 60)
