@@ -434,6 +434,14 @@ void fw_run_print_plan(const jc_config *cfg, uint32_t baud)
                     (double)b[0].period_ns / 1e3, 100.0 - (double)b[0].load_permille / 10.0,
                     100.0 - (double)b[1].load_permille / 10.0, (unsigned)b[0].max_rate_Hz,
                     (unsigned)b[1].max_rate_Hz);
+  if (cfg->fingers) {
+    /* One finger a cycle in turn (runtime.h): one 20-byte message out and its 20-byte reply. */
+    const double rate_hz = 1e9 / (double)cfg->period_ns;
+    const double frame = cfg->framing == RS_FRAMING_RAW ? 20.0 : (double)b[0].bytes_per_cycle / (double)b[0].msgs_per_cycle;
+    port_status_print("jaco-fw: plan + fingers 0x16..0x18: one 0x01/0x10 and its reply a cycle, +%.0f bytes/cycle "
+                      "(%.1f us more half duplex at %u baud), each finger at %.1f Hz\n",
+                      2.0 * frame, 2.0 * frame * 10.0 * 1e6 / (double)baud, (unsigned)baud, rate_hz / 3.0);
+  }
   if (!b[0].fits) {
     port_status_print("jaco-fw: WARNING: at %u baud the plan leaves less than 20 %% of the period idle on a half-duplex "
                       "bus (rs485-budget --baud %u)\n", (unsigned)baud, (unsigned)baud);
