@@ -55,7 +55,7 @@ if(TARGET fw_hil_util AND TARGET jaco-model)
   jaco_add_test(NAME fw_teleop_session_hil SOURCES test_fw_teleop_session_hil.cpp LIBS fw_hil_util LABELS fw hil teleop
     TIMEOUT 300)
   target_compile_definitions(test_fw_teleop_session_hil PRIVATE
-    JACO_HOSTSIM_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim.ini"
+    JACO_HOSTSIM_INI="${CMAKE_SOURCE_DIR}/config/jaco-fw-hostsim-teleop.ini"
     JACO_PYTHON="${JACO_PYTHON}"
     JACO_MODEL_EXE="$<TARGET_FILE:jaco-model>"
     JACO_LCMTYPES_PY="${CMAKE_BINARY_DIR}/lcmgen/python"

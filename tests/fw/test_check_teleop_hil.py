@@ -295,7 +295,7 @@ class Generator(unittest.TestCase):
         modes, wps = chk.expected(ev, chk.Mapping(a), (0, 0, 0))
         corners = [w["p"] for w in wps if w["mode"] == chk.TRANSLATION]
         self.assertEqual(len(corners), 4)
-        for c, want in zip(corners, ([0.09, 0, 0], [0.09, 0.09, 0], [0, 0.09, 0], [0, 0, 0])):
+        for c, want in zip(corners, ([0.16, 0, 0], [0.16, -0.16, 0], [0, -0.16, 0], [0, 0, 0])):
             np.testing.assert_allclose(c, want, atol=2e-4)
         rots = [np.linalg.norm(chk.rotvec(w["R"])) for w in wps if w["mode"] == chk.ROTATION]
         self.assertAlmostEqual(rots[0], 0.5, places=3)

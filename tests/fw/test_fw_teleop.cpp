@@ -232,6 +232,7 @@ TEST(FwTeleopPendant, AxesAndButtonPresses)
   op.op.axes_t_ns[1] = 995000000;
   const int16_t ax[6] = {1, 2, 3, 4, 5, 6};
   memcpy(op.op.axes, ax, sizeof ax);
+  op.op.state = JC_OP_STATE_ENABLED;
   int64_t now = 1000000000;
   uint32_t presses_mode = 0;
   const uint16_t seq[] = {0, 2, 2, 0, 2, 3, 1, 0};
@@ -245,6 +246,45 @@ TEST(FwTeleopPendant, AxesAndButtonPresses)
   EXPECT_EQ(now - rt.ctl.tp_in.t_ns, 10000000) << "the older axes frame's age";
   EXPECT_EQ(presses_mode, 2u) << "bit 1 rose twice";
   EXPECT_EQ(rt.ctl.tp_in.presses[0], 1u) << "bit 0 rose once";
+  fw_teleop_stop(&t);
+}
+
+// With an operator bus, motion only while ENABLED: in every other state of its machine the
+// axes reach the generator as zero, whatever the source (here a replayed push), and the
+// button presses still count; ENABLED lets the same sample through.
+TEST(FwTeleopGate, AxesReadZeroUnlessTheOperatorEnables)
+{
+  static jc_runtime rt;
+  static fw_operator op;
+  memset(&rt, 0, sizeof rt);
+  memset(&op, 0, sizeof op);
+  jc_op_cfg oc;
+  jc_op_cfg_default(&oc);
+  jc_op_init(&op.op, &oc);
+  const int16_t ax[6] = {300, 0, 0, 0, 0, 0};
+  memcpy(op.op.axes, ax, sizeof ax);
+  op.op.have_axes[0] = op.op.have_axes[1] = true;
+  op.op.axes_t_ns[0] = op.op.axes_t_ns[1] = 999000000;
+  fw_options o = teleop_options({{"source", "1"}, {"can", "vcan0"}});
+  jc_config cfg;
+  jc_config_default(&cfg);
+  fw_teleop t;
+  char err[256];
+  ASSERT_EQ(fw_teleop_open(&t, &o, &cfg, err, sizeof err), 0) << err;
+  ASSERT_EQ(fw_teleop_start(&t, &op, err, sizeof err), 0) << err;
+  for (jc_op_state st : {JC_OP_STATE_WAIT, JC_OP_STATE_DISARMED, JC_OP_STATE_ARMED, JC_OP_STATE_LATCHED}) {
+    op.op.state = st;
+    op.op.buttons = 0;
+    fw_teleop_input(&t, &rt, 1000000000);
+    op.op.buttons = 2;
+    fw_teleop_input(&t, &rt, 1000000000);
+    EXPECT_EQ(rt.ctl.tp_in.axis[0], 0) << "state " << (int)st;
+  }
+  EXPECT_EQ(rt.ctl.tp_in.presses[1], 4u) << "presses count while gated";
+  EXPECT_EQ(t.gated, 8u);
+  op.op.state = JC_OP_STATE_ENABLED;
+  fw_teleop_input(&t, &rt, 1000000000);
+  EXPECT_EQ(rt.ctl.tp_in.axis[0], 300);
   fw_teleop_stop(&t);
 }
 

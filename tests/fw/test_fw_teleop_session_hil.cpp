@@ -21,7 +21,7 @@ using namespace hil;
 namespace {
 
 // jaco-fw's teleop keys as this test uses them (docs/teleop.md, "Configuration").
-const std::vector<std::string> kTeleopArgs = {"--trajectory", "teleop", "--controller", "nullspace_dyn",
+const std::vector<std::string> kTeleopArgs = {"--trajectory", "teleop",
                                               "--teleop-source", "spnav", "--teleop-fingers", "on"};
 
 std::string shell_quote(const std::string &s) { return "'" + s + "'"; }

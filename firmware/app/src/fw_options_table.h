@@ -414,6 +414,8 @@ FW_AXIS(DBL, "teleop", "box_max_", "_m", tp_box_max_m, SAME, teleop.box_max_m, -
 FW_AXES_END
 FW_KEY(DBL, "teleop", "joint_margin_deg", NULL, tp_joint_margin_deg, DEG, teleop.joint_margin_rad, 0, 90, -,
        "the joint reference stays this far inside the soft position limits, deg")
+FW_KEY(DBL, "teleop", "joint_speed_frac", NULL, tp_joint_speed_frac, SAME, teleop.joint_speed_frac, 0.01, 1, -,
+       "the joint reference's speed stays within this fraction of each joint's qd_max_deg_s (the twist is scaled down)")
 FW_KEY(DBL, "teleop", "clik_gain_1_s", NULL, tp_clik_gain_1_s, SAME, teleop.clik_gain_1_s, 0.001, 1000, -,
        "pull of the joint reference toward the pose reference (resolved rate), 1/s")
 FW_KEY(DBL, "teleop", "dls_lambda_m", NULL, tp_dls_lambda_m, SAME, teleop.dls_lambda, 0, 1, -,

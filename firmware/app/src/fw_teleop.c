@@ -107,6 +107,7 @@ int fw_teleop_open(fw_teleop *t, const fw_options *o, const jc_config *cfg, char
 
 int fw_teleop_start(fw_teleop *t, const fw_operator *op, char *err, size_t err_cap)
 {
+  t->gate = op;
   if (t->source == FW_TP_SOURCE_PENDANT) {
     t->op = op;
     return op ? 0 : FW_EXIT_SETUP;
@@ -212,6 +213,16 @@ void fw_teleop_input(fw_teleop *t, jc_runtime *rt, int64_t now_ns)
     break;
   }
   t->samples++;
+  if (t->gate != NULL && t->gate->op.state != JC_OP_STATE_ENABLED) {
+    /* With an operator bus, motion only while its machine is ENABLED: whatever the
+     * source says, the axes read zero (the presses still count, so the modes do not
+     * jump when the permit returns). The machine's own stop acts besides. */
+    jc_tp_input gated = t->in;
+    memset(gated.axis, 0, sizeof gated.axis);
+    t->gated++;
+    jc_runtime_set_teleop_input(rt, &gated);
+    return;
+  }
   jc_runtime_set_teleop_input(rt, &t->in);
 }
 

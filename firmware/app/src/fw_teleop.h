@@ -63,6 +63,8 @@ typedef struct fw_teleop {
   uint32_t buttons_dev;
   /* pendant */
   const fw_operator *op;
+  const fw_operator *gate;          /* the operator bus, if any: axes read zero unless ENABLED */
+  uint64_t gated;                   /* samples zeroed that way */
   uint16_t pendant_buttons;
 } fw_teleop;
 

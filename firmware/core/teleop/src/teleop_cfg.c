@@ -23,8 +23,15 @@ void jc_tp_cfg_default(jc_tp_cfg *c) {
   memcpy(c->map, map, sizeof(map));
   for (unsigned i = 0; i < JC_TP_NAXES; ++i) c->sign[i] = 1;
   c->dead_band = 0.05;
-  c->a_max_m_s2 = 1.0;
-  c->alpha_max_rad_s2 = 5.0;
+  /* What the actuators' torque loops can follow. At HOME a flange acceleration of 1 m/s^2
+   * along base x asks joint 1 for ~6 rad/s^2, ~6 Nm with its rotor; an actuator whose
+   * torque target slews at 20 Nm/s (hostsim's reading of the 0x212 rate limiter abr_jaco2
+   * sends; the real rate is not public) needs 0.3 s for that, while the ramp to 0.1 m/s
+   * lasts 0.1 s: the arm overshoots, and brakes too late at the end of a stroke. At
+   * 0.25 m/s^2 (0.2 m/s in 0.8 s) and 1 rad/s^2 the torques move at a few Nm/s and the
+   * flange tracks within a few mm (docs/teleop.md, "The limits"). */
+  c->a_max_m_s2 = 0.25;
+  c->alpha_max_rad_s2 = 1.0;
   /* A box in front of the base that holds HOME (FK 0.21, -0.26, 0.51) with room on every
    * side and keeps the flange above the table the base stands on. */
   c->box_min_m[0] = -0.6;
@@ -33,8 +40,8 @@ void jc_tp_cfg_default(jc_tp_cfg *c) {
   c->box_max_m[0] = 0.6;
   c->box_max_m[1] = 0.7;
   c->box_max_m[2] = 0.9;
-  c->joint_margin_rad = 0.0873; /* 5 deg */
-  c->joint_speed_frac = 0.6;
+  c->joint_margin_rad = 5.0 * JC_DEG2RAD;
+  c->joint_speed_frac = 0.5;
   c->clik_gain_1_s = 20.0;
   c->dls_lambda = 0.01;
   c->input_max_age_ns = 250000000; /* 250 ms */

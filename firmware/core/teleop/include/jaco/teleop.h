@@ -105,15 +105,15 @@ typedef struct jc_tp_cfg {
   double dead_band;              /* |S_i| <= dead_band * S_m reads 0; above it the axis is
                                     rescaled so the output starts at 0 (no step): 0.05 */
   /* Acceleration limits of the reference (norm of the 3-vector change per cycle). */
-  double a_max_m_s2;             /* 1.0 m/s^2 */
-  double alpha_max_rad_s2;       /* 5.0 rad/s^2 */
+  double a_max_m_s2;             /* 0.25 m/s^2 (teleop_cfg.c says why) */
+  double alpha_max_rad_s2;       /* 1 rad/s^2 */
   /* Workspace box of the flange origin, base frame (m). */
   double box_min_m[3];
   double box_max_m[3];
   /* The joint reference stays this far inside the soft position limits (rad). */
   double joint_margin_rad;
   /* The joint reference's speed stays within this fraction of each joint's speed limit
-   * (jc_tp_set_joint_speed_limits; the no-load speeds until then): 0.6. At HOME a
+   * (jc_tp_set_joint_speed_limits; the no-load speeds until then): 0.5. At HOME a
    * full-deflection rotation asks joints 4 and 6 for ~166 deg/s against their 122 deg/s,
    * which the supervisor's VELOCITY_LIMIT would stop; the twist is scaled down instead,
    * direction kept, so the flange moves slower there rather than the arm stopping. */
