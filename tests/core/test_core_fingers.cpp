@@ -123,9 +123,10 @@ TEST(CoreFingers, CommandIsClampedToTheRangeWhateverTheReference) {
   const uint64_t w0 = start(h, true, true);
   h.cycles(6);
   jc_tp& tp = h.rt->ctl.tp;
-  // The generator learnt every finger's first position.
+  // The generator learnt every finger's first position, clamped into the range (its own
+  // reference never leaves it either).
   EXPECT_EQ(tp.finger_known, 0x7u);
-  EXPECT_DOUBLE_EQ(tp.finger_ref_deg[2], 124.0);
+  EXPECT_DOUBLE_EQ(tp.finger_ref_deg[2], 120.0);
   auto last_cmd = [&](unsigned k) {
     float c = kNaN;
     for (const auto& m : finger_msgs_after(h, w0))

@@ -75,6 +75,10 @@ class Teleop : public ::testing::Test {
     cm = {&model, &data};
     jc_model_robot_deg_to_dh_rad(&data, kHomeRobotDeg, q0);
     jc_tp_cfg_default(&cfg);
+    // The cycle counts of these tests were worked out at 1 m/s^2 and 5 rad/s^2 (the
+    // limits scale every ramp; the defaults are slower for what the actuators follow).
+    cfg.a_max_m_s2 = 1.0;
+    cfg.alpha_max_rad_s2 = 5.0;
     for (int j = 0; j < 6; ++j) {
       q_min[j] = -174.0;
       q_max[j] = 174.0;
@@ -1044,6 +1048,9 @@ TEST(TeleopRuntime, DrivesTheArmThroughTheRuntime) {
   // the arm and hostsim: the HIL runs those).
   std::strcpy(h.cfg.controller, "ct_joint_pd");
   std::strcpy(h.cfg.trajectory, "teleop");
+  // The push below was sized at 1 m/s^2 (the ramps' share of the 1 s push).
+  h.cfg.teleop.a_max_m_s2 = 1.0;
+  h.cfg.teleop.alpha_max_rad_s2 = 5.0;
   ASSERT_EQ(h.init(), JC_RT_OK);
   ASSERT_EQ(h.startup(), JC_STEP_READY);
   jc_tp_input in{};

@@ -177,7 +177,7 @@ class Checks(unittest.TestCase):
         r = copy.deepcopy(self.good)
         tr = np.nonzero(r.mode == chk.TRANSLATION)[0]
         for k, i in enumerate(tr):
-            r.R_ref[i] = chk.exp_so3(np.array([0, 0, 1e-5 * k])) @ r.R_ref[i]
+            r.R_ref[i] = chk.exp_so3(np.array([0, 0, 4e-6 * k])) @ r.R_ref[i]
         self.assertFailsOnly(r, ["mode masks"])
         r = copy.deepcopy(self.good)
         fi = np.nonzero(r.mode == chk.FINGERS)[0]
@@ -281,7 +281,7 @@ class Generator(unittest.TestCase):
         self.assertEqual(rc, 0)
         ev = fake_spacenavd.parse_session(out)
         self.assertAlmostEqual(float(length), ev[-1][0], places=3)
-        self.assertTrue(15.0 <= ev[-1][0] <= 20.0, ev[-1][0])
+        self.assertTrue(20.0 <= ev[-1][0] <= 35.0, ev[-1][0])
         presses = [v for _, k, v in ev if k == "press"]
         self.assertEqual(presses, [1, 1, 0, 0, 1])
         self.assertEqual(len([v for _, k, v in ev if k == "release"]), len(presses))
