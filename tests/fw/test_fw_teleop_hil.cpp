@@ -84,20 +84,27 @@ std::string push_session()
   return s;
 }
 
-TEST(FwTeleopHil, ReplayedPushMovesTheFlangeAlongBaseX)
+// jaco-fw replaying the push against hostsim (lockstep) for duration seconds of RUNNING.
+FwRun run_push(const TempDir &d, const char *duration)
 {
-  TempDir d;
   const std::string session = d.file("push.session");
   {
     std::ofstream f(session);
     f << push_session();
   }
   Hostsim hs(d, {});
-  ASSERT_TRUE(hs.up());
+  EXPECT_TRUE(hs.up());
   FwRun r = run_fw(d, hs.link(),
                    {"--config", JACO_HOSTSIM_INI, "--controller", "nullspace_dyn", "--trajectory", "teleop",
-                    "--teleop-source", "replay", "--teleop-replay", session, "--duration", "2.5"});
+                    "--teleop-source", "replay", "--teleop-replay", session, "--duration", duration});
   EXPECT_EQ(hs.finish(), 0);
+  return r;
+}
+
+TEST(FwTeleopHil, ReplayedPushMovesTheFlangeAlongBaseX)
+{
+  TempDir d;
+  FwRun r = run_push(d, "2.5");
   ASSERT_EQ(r.rc, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("teleop source          replay: 27 events, 27 replayed"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("final state            SAFE"), std::string::npos) << r.out;
@@ -168,17 +175,7 @@ TEST(FwTeleopHil, ReplayedPushMovesTheFlangeAlongBaseX)
 TEST(FwTeleopHil, SummaryToolRecomputesTheTeleopLines)
 {
   TempDir d;
-  const std::string session = d.file("push.session");
-  {
-    std::ofstream f(session);
-    f << push_session();
-  }
-  Hostsim hs(d, {});
-  ASSERT_TRUE(hs.up());
-  FwRun r = run_fw(d, hs.link(),
-                   {"--config", JACO_HOSTSIM_INI, "--controller", "nullspace_dyn", "--trajectory", "teleop",
-                    "--teleop-source", "replay", "--teleop-replay", session, "--duration", "1.5"});
-  EXPECT_EQ(hs.finish(), 0);
+  FwRun r = run_push(d, "1.5");
   ASSERT_EQ(r.rc, 0) << r.out << r.err;
   int rc = wait_exit(spawn({JACO_SUMMARY_EXE, r.log}, d.file("sum.out"), d.file("sum.err")), 120);
   ASSERT_EQ(rc, 0) << read_text(d.file("sum.err"));
