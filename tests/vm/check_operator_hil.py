@@ -154,7 +154,7 @@ def main():
     db = cantools.database.load_file(a.dbc)
     IDS.update(m.frame_id for m in db.messages)
     runs = {}
-    for name in ("release", "silent", "crc", "counter", "estop", "estoponly", "busoff", "idle"):
+    for name in ("release", "silent", "crc", "counter", "estop", "estoponly", "busoff", "idle", "teleop"):
         path = os.path.join(a.dir, name + ".candump")
         if not check(os.path.isfile(path), "no bus log of the %s run" % name):
             continue
@@ -164,6 +164,7 @@ def main():
         return 1
     print("reactions seen on the bus (the pendant's frame -> the first controller status after it):")
     stop_checks(runs["release"], "OP_ENABLE_RELEASED", lambda p: p["Enable"] == 0)
+    stop_checks(runs["teleop"], "OP_ENABLE_RELEASED", lambda p: p["Enable"] == 0)
     stop_checks(runs["estop"], "OP_ESTOP", lambda p: p["EStop"] == 1)
     r = runs["silent"]
     reason = next((s["OpReason"] for _, s in r.status if s["OpReason"]), 0)

@@ -213,6 +213,35 @@ wait $inj_pid
 exits busoff 0
 expect busoff "RUNNING -> STOPPING \(OP_BUS_OFF\)"
 
+# ---- teleoperation from the pendant's axes: motion only while enabled. The pendant
+# pushes x (base x, eq 6.2) while the switch is held, then releases it mid-push: the
+# reference moved, and the release is the operator's stop.
+cat >/tmp/work/teleop.txt <<'EOF'
+0.2 enable released
+0   wait op ARMED 60
+0   enable enabled
+0   wait state RUNNING 60
+0.3 axes 300 0 0 0 0 0
+1.5 enable released
+0   wait state SAFE 60
+0   axes 0 0 0 0 0 0
+0.1 end
+EOF
+run teleop /tmp/work/teleop.txt --operator-rearm=false --trajectory teleop --controller nullspace_dyn \
+  --teleop-source pendant --teleop-fingers off --operator-input-max-age-ms 500 --teleop-input-max-age-ms 1000
+exits teleop 0
+expect teleop "RUNNING -> STOPPING \(OP_ENABLE_RELEASED\)"
+expect teleop "STOPPING -> SAFE \(STOP_DONE\)"
+expect teleop "teleop source +pendant"
+# The reference moved at the pushed speed (eq 6.1 with the dead band: 300 -> 0.169 m/s),
+# at most the bound.
+vmax=$(sed -n 's/^teleop reference max *|v| \([0-9.]*\) m\/s.*/\1/p' /tmp/out/teleop.summary)
+echo "teleop: reference |v| max ${vmax:-none} m/s"
+case "$vmax" in
+  0.0[5-9]*|0.1[0-9]*) ;;
+  *) fail "teleop: reference |v| max '${vmax:-none}' m/s, expected 0.05 .. 0.2" ;;
+esac
+
 # ---- nobody enables: the run ends after the enable timeout, nothing sent to the arm
 cat >/tmp/work/idle.txt <<'EOF'
 0   enable released
