@@ -100,24 +100,38 @@ static bool box_clamp(const jc_tp_cfg *c, const double p[3], double v[3], double
   return box;
 }
 
-/* qd = J^T (J J^T + l^2 I)^-1 x for the two right-hand sides of x (6 x 2, row-major). */
-static bool dls_solve(const double J[36], double l2, double x[12], double qd[12]) {
-  double A[36], L[36];
+/* The damped least-squares inverse at q_ref: the Jacobian and the Cholesky factor of
+ * J J^T + l^2 I, made once a cycle for both of its uses (the target's joint speeds and the
+ * resolved rate); ok is false if J J^T + l^2 I is not positive definite. */
+typedef struct dls_inv {
+  double J[36], L[36];
+  bool ok;
+} dls_inv;
+
+static void dls_prepare(dls_inv *d, const jc_ctrl_model *m, const double q[JC_NJ], double l2) {
+  double A[36];
+  jc_model_jacobian(m->model, m->data, q, JCM_FRAME_BASE, d->J);
   for (unsigned r = 0; r < 6u; ++r)
     for (unsigned c = 0; c < 6u; ++c) {
       double s = 0.0;
-      for (unsigned k = 0; k < 6u; ++k) s += J[6 * r + k] * J[6 * c + k];
+      for (unsigned k = 0; k < 6u; ++k) s += d->J[6 * r + k] * d->J[6 * c + k];
       A[6 * r + c] = s;
     }
-  if (!jcu_chol_factor(L, A, 6u, l2)) return false;
-  jcu_chol_solve(x, L, 6u, 2u);
+  d->ok = jcu_chol_factor(d->L, A, 6u, l2);
+}
+
+/* qd = J^T (J J^T + l^2 I)^-1 x for nrhs (1 or 2) right-hand sides (x: 6 x nrhs, row-major,
+ * overwritten); false without a factor or with a non-finite result. */
+static bool dls_apply(const dls_inv *d, double *x, unsigned nrhs, double *qd) {
+  if (!d->ok) return false;
+  jcu_chol_solve(x, d->L, 6u, nrhs);
   for (unsigned j = 0; j < 6u; ++j)
-    for (unsigned h = 0; h < 2u; ++h) {
+    for (unsigned h = 0; h < nrhs; ++h) {
       double s = 0.0;
-      for (unsigned r = 0; r < 6u; ++r) s += J[6 * r + j] * x[2 * r + h];
-      qd[2 * j + h] = s;
+      for (unsigned r = 0; r < 6u; ++r) s += d->J[6 * r + j] * x[nrhs * r + h];
+      qd[nrhs * j + h] = s;
     }
-  return jcu_all_finite(qd, 12u);
+  return jcu_all_finite(qd, 6u * nrhs);
 }
 
 /* The largest s in [0, 1] such that q + (s a + b) dt stays out of every margin for the
@@ -191,17 +205,15 @@ void jc_tp_ref_advance(jc_tp *tp, const jc_ctrl_model *m, const double cmd[6], d
    * reference slows down within it): the target's joint velocity at q_ref, scaled so no
    * joint passes its cap. The backstop after the limits catches what the change of pose
    * within one cycle adds. */
+  dls_inv inv;
+  dls_prepare(&inv, m, tp->q_ref_rad, c->dls_lambda * c->dls_lambda);
   {
-    double Jt[36], xt[12], qt[12];
-    jc_model_jacobian(m->model, m->data, tp->q_ref_rad, JCM_FRAME_BASE, Jt);
-    for (unsigned r = 0; r < 6u; ++r) {
-      xt[2 * r] = r < 3u ? tv[r] : tw[r - 3u];
-      xt[2 * r + 1] = 0.0;
-    }
-    if (dls_solve(Jt, c->dls_lambda * c->dls_lambda, xt, qt)) {
+    double xt[6], qt[6];
+    for (unsigned r = 0; r < 6u; ++r) xt[r] = r < 3u ? tv[r] : tw[r - 3u];
+    if (dls_apply(&inv, xt, 1u, qt)) {
       double k = 1.0;
       for (unsigned j = 0; j < JC_NJ; ++j) {
-        const double cap = tp->qd_cap_rad_s[j], q = qt[2 * j] < 0.0 ? -qt[2 * j] : qt[2 * j];
+        const double cap = tp->qd_cap_rad_s[j], q = qt[j] < 0.0 ? -qt[j] : qt[j];
         /* 90 %: room for the pull toward the pose and the pose's change in a cycle, so
          * the backstop below (which may step the twist) stays a backstop. */
         if (cap > 0.0 && q > 0.9 * cap && 0.9 * cap / q < k) k = 0.9 * cap / q;
@@ -256,14 +268,13 @@ void jc_tp_ref_advance(jc_tp *tp, const jc_ctrl_model *m, const double cmd[6], d
   }
 
   /* 5c. Resolved rate: qd = J# (twist + K e). */
-  double J[36], x[12], qd2[12];
+  double x[12], qd2[12];
   for (unsigned r = 0; r < 6u; ++r) {
     x[2 * r] = r < 3u ? v[r] : w[r - 3u];
     x[2 * r + 1] = c->clik_gain_1_s * e[r];
   }
-  jc_model_jacobian(m->model, m->data, tp->q_ref_rad, JCM_FRAME_BASE, J);
   double a[JC_NJ], b[JC_NJ], s = 0.0;
-  if (dls_solve(J, c->dls_lambda * c->dls_lambda, x, qd2)) {
+  if (dls_apply(&inv, x, 2u, qd2)) {
     for (unsigned j = 0; j < JC_NJ; ++j) {
       a[j] = qd2[2 * j];
       b[j] = qd2[2 * j + 1];
