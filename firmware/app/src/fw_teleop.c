@@ -107,11 +107,8 @@ int fw_teleop_open(fw_teleop *t, const fw_options *o, const jc_config *cfg, char
 
 int fw_teleop_start(fw_teleop *t, const fw_operator *op, char *err, size_t err_cap)
 {
-  t->gate = op;
-  if (t->source == FW_TP_SOURCE_PENDANT) {
-    t->op = op;
-    return op ? 0 : FW_EXIT_SETUP;
-  }
+  t->op = op;
+  if (t->source == FW_TP_SOURCE_PENDANT) return op ? 0 : FW_EXIT_SETUP;
   if (t->source != FW_TP_SOURCE_SPNAV) return 0;
   if (port_spnav_start(&t->spnav, &t->spnav_cfg, err, err_cap) != PORT_OK) return FW_EXIT_SETUP;
   return 0;
@@ -213,7 +210,7 @@ void fw_teleop_input(fw_teleop *t, jc_runtime *rt, int64_t now_ns)
     break;
   }
   t->samples++;
-  if (t->gate != NULL && t->gate->op.state != JC_OP_STATE_ENABLED) {
+  if (t->op != NULL && t->op->op.state != JC_OP_STATE_ENABLED) {
     /* With an operator bus, motion only while its machine is ENABLED: whatever the
      * source says, the axes read zero (the presses still count, so the modes do not
      * jump when the permit returns). The machine's own stop acts besides. */

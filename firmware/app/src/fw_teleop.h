@@ -61,9 +61,9 @@ typedef struct fw_teleop {
   int64_t last_event_ns;            /* session time of the last applied event (-1: none) */
   uint32_t presses_dev[32];         /* per device button */
   uint32_t buttons_dev;
-  /* pendant */
+  /* the operator bus, if any: the pendant source reads its axes, and for every source the
+   * axes read zero unless its machine is ENABLED */
   const fw_operator *op;
-  const fw_operator *gate;          /* the operator bus, if any: axes read zero unless ENABLED */
   uint64_t gated;                   /* samples zeroed that way */
   uint16_t pendant_buttons;
 } fw_teleop;
