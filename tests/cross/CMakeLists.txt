@@ -73,6 +73,9 @@ foreach(cpu m4 m7 n2)
   if(TARGET jaco_telem_frame AND NOT cpu STREQUAL "n2")
     jaco_add_test(NAME cross_port_uart_${cpu} SOURCES test_cross_uart.cpp LIBS jaco::telem_frame
       LABELS cross port TIMEOUT 240)
+    # Alone: QEMU's clock is the host's, and the echo and the tick windows are
+    # timed by it (a loaded CI host once starved a run past a step's wait).
+    set_tests_properties(cross_port_uart_${cpu} PROPERTIES RUN_SERIAL TRUE)
     target_compile_definitions(test_cross_port_uart_${cpu} PRIVATE JCU_QEMU="${JACO_QEMU_ARM}"
       JCU_MACHINE="${_machine}" JCU_NM="${JACO_ARM_NM}" JCU_ELF="${_dir}/bin/jaco-port-uart-selftest.elf")
   endif()

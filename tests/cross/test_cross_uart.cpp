@@ -35,6 +35,12 @@ extern "C" {
 namespace {
 
 constexpr size_t kEchoBytes = 65536;
+// Bytes sent ahead of the echo. QEMU's UART takes bytes as fast as the
+// receive interrupt empties it, with no baud pacing and no flow control, so a
+// host further ahead than the ELF's receive ring (1024 B) overflows it
+// whenever the ELF's writes back wait; a bus client is never that far ahead
+// (a cycle's replies are 240 B).
+constexpr size_t kEchoLead = 512;
 constexpr int kStepMs = 60000;  // one step's wait, generous on a loaded host
 constexpr size_t kStopBadBytes = 40;
 
@@ -229,16 +235,22 @@ TEST_F(CrossUart, BusTelemetryAndStopOverBothUarts)
   size_t sent = 0;
   const auto t0 = std::chrono::steady_clock::now();
   while (echo.size() < kEchoBytes) {
-    pollfd p{bus_, static_cast<short>(POLLIN | (sent < kEchoBytes ? POLLOUT : 0)), 0};
+    const size_t room = kEchoLead - std::min(kEchoLead, sent - std::min(sent, echo.size()));
+    const bool can_send = sent < kEchoBytes && room > 0;
+    pollfd p{bus_, static_cast<short>(POLLIN | (can_send ? POLLOUT : 0)), 0};
     ASSERT_EQ(poll(&p, 1, kStepMs), 1) << "echo stalled at " << sent << " sent, " << echo.size() << " back";
-    if ((p.revents & POLLOUT) != 0) {
-      ssize_t w = send(bus_, data.data() + sent, std::min<size_t>(4096, kEchoBytes - sent), MSG_DONTWAIT | MSG_NOSIGNAL);
+    if (can_send && (p.revents & POLLOUT) != 0) {
+      ssize_t w = send(bus_, data.data() + sent, std::min(room, kEchoBytes - sent), MSG_DONTWAIT | MSG_NOSIGNAL);
       if (w > 0) sent += static_cast<size_t>(w);
     }
     if ((p.revents & POLLIN) != 0) {
       uint8_t buf[4096];
       ssize_t r = recv(bus_, buf, sizeof buf, MSG_DONTWAIT);
-      ASSERT_NE(r, 0) << "QEMU closed the bus";
+      if (r == 0) {
+        q.finish(kStepMs);
+        FAIL() << "QEMU closed the bus with " << sent << " bytes sent and " << echo.size() << " back; its console:\n"
+               << q.out;
+      }
       if (r > 0) echo.insert(echo.end(), buf, buf + r);
     }
   }
@@ -355,7 +367,7 @@ TEST_F(CrossUart, BusTelemetryAndStopOverBothUarts)
   EXPECT_EQ(sbad, 0);
   EXPECT_EQ(sgood, TELEM_FRAME_STOP);
   EXPECT_EQ(scount, 1);
-  EXPECT_NE(line_of(out, "uart tick waits 50"), "") << out;
+  EXPECT_NE(line_of(out, "uart tick windows"), "") << out;
   EXPECT_NE(line_of(out, "uart stack high_water"), "") << out;
 }
 

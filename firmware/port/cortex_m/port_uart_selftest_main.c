@@ -37,6 +37,11 @@
 #define FILL_PAYLOAD 1000u
 #define STOP_BAD_BYTES 40u
 #define MS 1000000LL
+/* How long a step waits for the host's next bytes. The port clock is QEMU's
+ * virtual clock, which runs on while a loaded host deschedules QEMU or the
+ * test: a step's wait is generous (the host's own is 60 s), and only the
+ * timeout step measures a deadline. */
+#define STEP_WAIT_NS (30000 * MS)
 
 static int g_failures;
 
@@ -115,7 +120,7 @@ static port_bus *g_bus;
 static void mark(uint8_t step)
 {
   size_t w = 0;
-  check(port_bus_write_until(g_bus, &step, 1, port_clock_now_ns() + 1000 * MS, &w) == PORT_OK && w == 1u,
+  check(port_bus_write_until(g_bus, &step, 1, port_clock_now_ns() + STEP_WAIT_NS, &w) == PORT_OK && w == 1u,
         "step mark written");
 }
 
@@ -127,7 +132,7 @@ static void step_echo(void)
   int timeouts = 0;
   while (got_total < ECHO_BYTES) {
     size_t got = 0;
-    const port_status_t st = port_bus_read_until(g_bus, buf, sizeof buf, 1, port_clock_now_ns() + 5000 * MS, &got);
+    const port_status_t st = port_bus_read_until(g_bus, buf, sizeof buf, 1, port_clock_now_ns() + STEP_WAIT_NS, &got);
     if (st != PORT_OK) {
       timeouts++;
       break;
@@ -138,7 +143,7 @@ static void step_echo(void)
       }
     }
     size_t w = 0;
-    if (port_bus_write_until(g_bus, buf, got, port_clock_now_ns() + 5000 * MS, &w) != PORT_OK || w != got) {
+    if (port_bus_write_until(g_bus, buf, got, port_clock_now_ns() + STEP_WAIT_NS, &w) != PORT_OK || w != got) {
       timeouts++;
       break;
     }
@@ -237,7 +242,7 @@ static void step_telem(void)
     }
     check(port_telem_service(t, 1) == 0u, "service by a past deadline hands nothing");
     (void)port_telem_service(t, 0);
-    check(port_telem_link_drain(port_clock_now_ns() + 5000 * MS) == PORT_OK, "the link drains");
+    check(port_telem_link_drain(port_clock_now_ns() + STEP_WAIT_NS) == PORT_OK, "the link drains");
   }
   const uint64_t published = port_telem_published(t), failures = port_telem_publish_failures(t);
   check(published == TELEM_RECORDS && failures == 0u, "every record published");
@@ -256,7 +261,7 @@ static void step_telem(void)
   check(published2 + failures2 == TELEM_RECORDS + 64u, "stop hands every record to the sink");
   check(port_telem_link_sent() - sent0 == published2 && port_telem_link_dropped() - dropped0 == failures2,
         "the link counts what it sent and dropped");
-  check(port_telem_link_drain(port_clock_now_ns() + 5000 * MS) == PORT_OK, "the link drains");
+  check(port_telem_link_drain(port_clock_now_ns() + STEP_WAIT_NS) == PORT_OK, "the link drains");
 
   /* The ring full: interrupts masked, nothing drains; frames fit until the
    * next would not, which is dropped whole. */
@@ -286,7 +291,7 @@ static void step_telem(void)
   check(port_telem_link_sent() == fsent0 + (uint64_t)fitted, "frames that fit are sent");
   check(port_telem_send_lcm(FILL_CHANNEL, fill, TELEM_FRAME_PAYLOAD_MAX + 1u) == PORT_ERR_ARG, "a payload over the maximum");
   check(port_telem_send_lcm(NULL, fill, 1) == PORT_ERR_ARG, "no channel");
-  check(port_telem_link_drain(port_clock_now_ns() + 5000 * MS) == PORT_OK, "the link drains");
+  check(port_telem_link_drain(port_clock_now_ns() + STEP_WAIT_NS) == PORT_OK, "the link drains");
   out_s("uart telem sent ");
   out_u(port_telem_link_sent());
   out_s(" dropped ");
@@ -304,7 +309,7 @@ static void step_telem(void)
  * host's two sockets are not ordered against each other), then a little more. */
 static int poll_stop(uint64_t rx0, uint64_t bytes, int64_t wait_ns)
 {
-  const int64_t end = port_clock_now_ns() + 5000 * MS;
+  const int64_t end = port_clock_now_ns() + STEP_WAIT_NS;
   int seen = 0;
   while (port_clock_now_ns() < end) {
     seen |= port_stop_requested();
@@ -339,33 +344,64 @@ static void step_stop(void)
   out_end();
 }
 
+/* One window of 50 tick waits: the mean period by the port clock, and the
+ * ticks the waits reported missed. */
+static int64_t tick_window(uint32_t *missed)
+{
+  (void)port_tick_wait();
+  const int64_t t0 = port_clock_now_ns();
+  *missed = 0;
+  for (int k = 0; k < 50; k++) {
+    *missed += port_tick_wait();
+  }
+  return (port_clock_now_ns() - t0) / (50 + (int64_t)*missed);
+}
+
 static void step_tick(void)
 {
   check(port_tick_start(0) == PORT_ERR_ARG, "tick period 0");
   check(port_tick_start(1000 * MS) == PORT_ERR_ARG, "tick period over the 24-bit reload");
   check(port_tick_start(2 * MS) == PORT_OK, "tick 2 ms");
-  (void)port_tick_wait();
-  const int64_t t0 = port_clock_now_ns();
-  uint32_t missed = 0;
-  for (int k = 0; k < 50; k++) {
-    missed += port_tick_wait();
-  }
-  const int64_t t1 = port_clock_now_ns();
-  /* Late on purpose: 20 ms of spinning is 9 or 10 ticks missed. QEMU runs
+  /* 2 ms apart, not 1 or 4 or 20 (a reload from the wrong clock). QEMU runs
    * SysTick's timer in its main loop and folds the ticks it is late for into
-   * one, so on a loaded host fewer may arrive: at least one is counted. */
-  while (port_clock_now_ns() < t1 + 20 * MS) {
+   * one, which only ever makes a window's mean longer: every window must be
+   * above 1.8 ms, and one of up to five windows (a loaded host's scheduling
+   * comes and goes) below 3.5 ms, short of the 4 ms of a reload from half the
+   * clock. A wrong reload fails either way. */
+  uint32_t missed = 0;
+  int64_t best = INT64_MAX, worst = 0;
+  int windows = 0;
+  while (windows < 5 && best >= 35 * MS / 10) {
+    uint32_t m = 0;
+    const int64_t per = tick_window(&m);
+    best = per < best ? per : best;
+    worst = per > worst ? per : worst;
+    missed += m;
+    windows++;
+    check(per > 18 * MS / 10, "ticks never less than 2 ms apart by the port clock");
   }
-  const uint32_t late = port_tick_wait();
+  check(best < 35 * MS / 10, "ticks 2 ms apart by the port clock");
+  /* Late on purpose: 20 ms of spinning is 9 or 10 ticks missed. Folded ticks
+   * may make it fewer on a loaded host, even none: never more than 10, and at
+   * least one counted in one of up to five tries. */
+  uint32_t late = 0;
+  for (int k = 0; k < 5 && late == 0u; k++) {
+    (void)port_tick_wait();
+    const int64_t t1 = port_clock_now_ns();
+    while (port_clock_now_ns() < t1 + 20 * MS) {
+    }
+    late = port_tick_wait();
+    check(late <= 10u, "no more ticks missed than elapsed");
+  }
   port_tick_stop();
-  /* 2 ms apart, not 1 or 20 (a reload from the wrong clock); ticks QEMU
-   * folded make the mean longer. */
-  const int64_t per = (t1 - t0) / (50 + (int64_t)missed);
-  check(per > 18 * MS / 10 && per < 3 * MS, "ticks 2 ms apart by the port clock");
-  check(late >= 1u && late <= 10u, "ticks missed are counted");
+  check(late >= 1u, "ticks missed are counted");
   check(port_tick_wait() == 0u, "no wait with the tick stopped");
-  out_s("uart tick waits 50 elapsed_ns ");
-  out_i(t1 - t0);
+  out_s("uart tick windows ");
+  out_i(windows);
+  out_s(" best_ns ");
+  out_i(best);
+  out_s(" worst_ns ");
+  out_i(worst);
   out_s(" missed ");
   out_u(missed);
   out_s(" late_missed ");
