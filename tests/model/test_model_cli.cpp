@@ -24,13 +24,16 @@ std::string slurp(const std::string& path) {
   return ss.str();
 }
 
-Result run(const std::string& args, const std::string& input) {
+// out_path: where stdout goes (default a temporary file read back into raw/out).
+Result run(const std::string& args, const std::string& input, const std::string& out_path = "") {
   const std::string base = "/tmp/jaco_model_cli_" + std::to_string(getpid());
   {
     std::ofstream f(base + ".in");
     f << input;
   }
-  const std::string cmd = std::string(JCM_CLI) + " " + args + " < " + base + ".in > " + base + ".out 2> " + base + ".err";
+  const std::string out_file = out_path.empty() ? base + ".out" : out_path;
+  const std::string cmd =
+      std::string(JCM_CLI) + " " + args + " < " + base + ".in > " + out_file + " 2> " + base + ".err";
   Result r;
   const int st = std::system(cmd.c_str());
   r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
@@ -78,12 +81,30 @@ TEST(ModelCli, AnswersReferenceStateInEachScalar) {
   }
 }
 
-TEST(ModelCli, BadLinesAreReportedWithLineNumbersAndTheRestAnswered) {
+TEST(ModelCli, EveryLineIsAnsweredInOrderBadOnesWithAnErrorObject) {
   const std::string in = std::string(kRefLine) + "{\"q\":[1,2]}\n" + "not json\n" + "\n" + kRefLine +
                          "{\"q\":[0,0,0,0,0,0],\"angles\":\"grad\"}\n";
   const Result r = run("", in);
   EXPECT_EQ(r.rc, 1);
-  EXPECT_EQ(r.out.size(), 2u);
+  // Output line N answers input line N: six lines, the blank one blank.
+  std::vector<std::string> lines;
+  std::istringstream ss(r.raw);
+  for (std::string l; std::getline(ss, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), 6u) << r.raw;
+  EXPECT_TRUE(lines[3].empty());
+  ASSERT_EQ(r.out.size(), 5u);
+  const int want_line[5] = {0, 2, 3, 0, 6};  // 0: a result
+  for (size_t i = 0; i < 5; ++i) {
+    const auto& o = r.out[i];
+    if (want_line[i] == 0) {
+      EXPECT_TRUE(o.contains("tau") && !o.contains("error")) << i;
+    } else {
+      ASSERT_TRUE(o.contains("error") && o["error"].is_string()) << o.dump();
+      EXPECT_EQ(o["line"].get<int>(), want_line[i]) << o.dump();
+      EXPECT_FALSE(o.contains("tau"));
+    }
+  }
+  EXPECT_NE(r.out[1]["error"].get<std::string>().find("\"q\""), std::string::npos) << r.out[1].dump();
   EXPECT_NE(r.err.find("line 2:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("line 3:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("line 6:"), std::string::npos) << r.err;
@@ -112,6 +133,8 @@ TEST(ModelCli, ArgumentsAndHelp) {
   const Result h = run("--help", "");
   EXPECT_EQ(h.rc, 0);
   EXPECT_NE(h.raw.find("usage: jaco-model"), std::string::npos);
+  EXPECT_NE(h.raw.find("Exit: 0"), std::string::npos);
+  EXPECT_NE(h.raw.find("3 stdout could not be written"), std::string::npos);
   EXPECT_EQ(run("--scalar quad", "").rc, 2);
   EXPECT_EQ(run("--payload heavy", "").rc, 2);
   EXPECT_EQ(run("--payload 9", "").rc, 2);  // above the rated payload
@@ -123,8 +146,30 @@ TEST(ModelCli, ArgumentsAndHelp) {
 TEST(ModelCli, FixedReportsOutOfRangeInput) {
   const Result r = run("--scalar fixed", R"({"q":[0,0,0,0,0,0],"qd":[3000,0,0,0,0,0]})" "\n");
   EXPECT_EQ(r.rc, 1);
-  EXPECT_TRUE(r.out.empty());
+  ASSERT_EQ(r.out.size(), 1u);
+  EXPECT_EQ(r.out[0]["line"].get<int>(), 1);
+  EXPECT_NE(r.out[0]["error"].get<std::string>().find("fixed-point"), std::string::npos);
   EXPECT_NE(r.err.find("line 1:"), std::string::npos);
+}
+
+TEST(ModelCli, AllGoodLinesExitZero) {
+  const Result r = run("", std::string(kRefLine) + kRefLine);
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.out.size(), 2u);
+}
+
+// A full device: the answers are lost, so the exit code must say so (3) with a message.
+TEST(ModelCli, WriteErrorOnAFullDeviceExitsThree) {
+  std::string in;
+  for (int i = 0; i < 200; ++i) in += kRefLine;  // more than one stdio buffer
+  const Result r = run("", in, "/dev/full");
+  EXPECT_EQ(r.rc, 3) << r.err;
+  EXPECT_NE(r.err.find("cannot write stdout"), std::string::npos) << r.err;
+  const Result one = run("", kRefLine, "/dev/full");  // caught at the final flush
+  EXPECT_EQ(one.rc, 3) << one.err;
+  const Result bad = run("", "nonsense\n", "/dev/full");  // error objects are output too
+  EXPECT_EQ(bad.rc, 3) << bad.err;
+  EXPECT_EQ(run("--help", "", "/dev/full").rc, 3);
 }
 
 }  // namespace

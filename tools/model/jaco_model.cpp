@@ -1,6 +1,8 @@
 // jaco-model: reads JSON lines {"q":[6],"qd":[6],"qdd":[6]} and answers each with one JSON line
 // holding T (base to flange, 4x4 row-major), J (6x6 row-major, rows vx vy vz wx wy wz, angular
 // part in the base frame), M (6x6 row-major), g, c (C(q,qd) qd) and tau (inverse dynamics).
+// Output line N always answers input line N (a bad line gets an error object), so a script can
+// zip the two files.
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -33,8 +35,11 @@ const char* kUsage =
     "  --scalar S        model build: double (default), float (float32), fixed (Q11.20)\n"
     "  --payload KG      point-mass payload at the flange, 0 .. 2.6 kg (default 0)\n"
     "  --payload-com X,Y,Z  payload COM in the flange frame, m (default 0,0,0)\n"
-    "A bad line gives an error on stderr with its line number; the other lines are still\n"
-    "answered and the exit code is 1. Bad arguments exit with 2.\n";
+    "Every input line gets one output line, in order: a bad line is answered with\n"
+    "  {\"line\":N,\"error\":\"...\"}   (N counts input lines from 1; also on stderr)\n"
+    "and a blank input line with a blank output line.\n"
+    "Exit: 0 every line answered with a result, 1 at least one line answered with an error\n"
+    "(or stdin unreadable), 2 bad arguments (nothing read), 3 stdout could not be written (e.g. a full disk).\n";
 
 struct Out {
   double T[16], J[36], M[36], g[6], c[6], tau[6];
@@ -120,6 +125,17 @@ bool read6(const json& j, const char* key, bool required, double v[6], std::stri
   return true;
 }
 
+// The error object of a bad line: the same JSON-lines stream as the answers.
+void put_error(std::string& s, long lineno, const std::string& err) {
+  s = "{\"line\":" + std::to_string(lineno) + ",\"error\":" + json(err).dump() + "}\n";
+}
+
+// stdout failed (ENOSPC, EIO, a closed pipe with SIGPIPE ignored): the answers are lost.
+int write_failed() {
+  std::fprintf(stderr, "jaco-model: cannot write stdout: %s\n", std::strerror(errno));
+  return 3;
+}
+
 void put(std::string& s, const char* key, const double* v, int n) {
   char buf[40];
   s += '"';
@@ -140,7 +156,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
+      if (std::fputs(kUsage, stdout) == EOF || std::fflush(stdout) != 0) return write_failed();
       return 0;
     } else if (a == "--scalar" && i + 1 < argc) {
       scalar = argv[++i];
@@ -179,7 +195,10 @@ int main(int argc, char** argv) {
   std::string line, out;
   while (std::getline(std::cin, line)) {
     ++lineno;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;  // blank
+    if (line.find_first_not_of(" \t\r") == std::string::npos) {  // blank: keeps the lines aligned
+      if (std::fputs("\n", stdout) == EOF) return write_failed();
+      continue;
+    }
     std::string err;
     double q[6], qd[6], qdd[6];
     json j = json::parse(line, nullptr, false);
@@ -214,6 +233,8 @@ int main(int argc, char** argv) {
     if (!ok) {
       std::fprintf(stderr, "jaco-model: line %ld: %s\n", lineno, err.c_str());
       ++bad;
+      put_error(out, lineno, err);
+      if (std::fputs(out.c_str(), stdout) == EOF) return write_failed();
       continue;
     }
     out.clear();
@@ -230,8 +251,13 @@ int main(int argc, char** argv) {
     out += ',';
     put(out, "tau", o.tau, 6);
     out += "}\n";
-    std::fputs(out.c_str(), stdout);
+    if (std::fputs(out.c_str(), stdout) == EOF) return write_failed();
   }
-  std::fflush(stdout);
+  if (std::cin.bad()) {
+    std::fprintf(stderr, "jaco-model: read error on stdin after line %ld\n", lineno);
+    return 1;
+  }
+  // Buffered answers reach the file only here: a full device shows up at the flush or close.
+  if (std::fflush(stdout) != 0 || std::ferror(stdout) || std::fclose(stdout) != 0) return write_failed();
   return bad == 0 ? 0 : 1;
 }
