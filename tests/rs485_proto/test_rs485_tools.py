@@ -135,9 +135,13 @@ def test_random_messages():
     cap = "\n".join(f.hex(" ") for f in frames).encode()
     rc, text, err = run("rs485-decode", ["--strict"], cap)
     check(rc == 0, "random messages decode strictly (%s)" % err)
-    rc, hexout, err = run("rs485-encode", [], text)
+    # Random words are no commands for an arm (NaN, 1e38 Nm): --raw writes them, with warnings.
+    rc, hexout, err = run("rs485-encode", ["--raw"], text)
     check(rc == 0 and bytes.fromhex(hexout.decode()) == b"".join(frames),
-          "random messages: text line -> encode gives the same bytes (%s)" % err)
+          "random messages: text line -> encode --raw gives the same bytes (%s)" % err[-300:])
+    check("warning:" in err and "(--raw)" in err, "random messages: --raw warns about the values it writes")
+    rc, _, err = run("rs485-encode", [], text)
+    check(rc == 2 and "use --raw" in err, "random messages without --raw: a value is refused (rc %d)" % rc)
     rc, out, _ = run("rs485-decode", ["--json"], cap)
     msgs = [json.loads(l)["msg"] for l in out.decode().splitlines() if '"msg"' in l]
     check(len(msgs) == len(frames), "random messages: one JSON line each")
@@ -189,15 +193,78 @@ def test_bad_lines():
     for data, want in cases:
         rc, _, err = run("rs485-encode", [], data)
         check(rc == 1 and want in err, "bad line -> exit 1 with '%s' (rc %d, %s)" % (want, rc, err.strip()))
-    rc, out, _ = run("rs485-encode", [], b"0015 10>00 f:inf f:-inf f:nan u:4294967295\n")
+    rc, out, err = run("rs485-encode", ["--raw"], b"0015 10>00 f:inf f:-inf f:nan u:4294967295\n")
     check(rc == 0 and out.decode().split() == "15 00 10 00 00 00 80 7f 00 00 80 ff 00 00 c0 7f ff ff ff ff".split(),
-          "f:inf / f:-inf / f:nan / u:max encode exactly (%r)" % out)
+          "--raw: f:inf / f:-inf / f:nan / u:max encode exactly (%r)" % out)
+    check("warning:" in err and "f:inf" in err, "--raw warns about f:inf (%s)" % err.strip())
     rc, out, _ = run("rs485-encode", ["--allow-implausible"], b"0014 00>00\n")
     check(rc == 0 and out.decode().startswith("14 00 00 00"), "--allow-implausible writes it")
     rc, _, err = run("rs485-decode", [], b"14 00 0")
     check(rc == 1 and "odd" in err, "odd hex digits -> exit 1")
     rc, _, err = run("rs485-decode", [], b"14 00\n00 zz")
     check(rc == 1 and "line 2" in err, "non-hex character -> exit 1 with line number")
+
+
+def test_value_checks():
+    """rs485-encode refuses what no actuator should be sent, naming the field; --raw writes it."""
+    refused = [
+        (b"0015 10>00 f:nan\n", "f:nan"),                              # NaN in any f: token, replies too
+        (b"0015 10>00 f:0 f:-inf\n", "f:-inf"),
+        (b"0014 00>10 f:inf u:0 f:0 u:0\n", "f:inf"),
+        (b"0014 00>10 00 00 c0 7f\n", "position_deg (word 0)"),       # NaN written as bytes
+        (b"0014 00>10 f:90 u:0 f:1000 u:0x06d60100\n", "torque_Nm (word 2) = 1000 Nm"),
+        (b"0014 00>12 f:90 u:0 f:-30.6 u:0\n", "joint 3's peak torque 30.5 Nm"),
+        (b"0014 00>13 f:90 u:0 f:6.81 u:0\n", "joint 4's peak torque 6.8 Nm"),
+        (b"0200 00>15 f:0 u:0 f:7 u:0\n", "joint 6's peak torque 6.8 Nm"),
+        (b"0010 00>11 f:9972.1 f:9972.1\n", "position_deg (word 0) = 9972.1"),
+        (b"0014 00>10 f:-10000 u:0 f:0 u:0\n", "+-9972 deg"),
+        (b"0208 00>13 f:nan f:1\n", "max_torque_Nm"),
+        (b"0214 00>13 f:50 f:1 f:inf f:200\n", "f:inf"),
+        (b"0214 00>13 00 00 48 42 00 00 80 3f 00 00 80 7f\n", "inactivity_time_ms"),
+    ]
+    for data, want in refused:
+        rc, out, err = run("rs485-encode", [], b"0001 00>10\n" + data)
+        check(rc == 2 and "line 2" in err and want in err and len(out.split(b"\n")) == 2,
+              "refused value -> exit 2 naming '%s', nothing written after it (rc %d, %s)" % (want, rc, err.strip()))
+        rc, out, err = run("rs485-encode", ["--raw"], data)
+        check(rc == 0 and len(bytes.fromhex(out.decode())) == 20 and "warning:" in err and want in err,
+              "--raw writes '%s' with a warning (rc %d, %s)" % (want, rc, err.strip()))
+    accepted = [
+        b"0014 00>10 f:9972 u:0 f:30.5 u:0x06d60100\n",              # the ends of both ranges
+        b"0014 00>13 f:-9972 u:1 f:-6.8 u:0\n",
+        b"0200 00>10 f:440.8 u:0xfffffffd f:-30.5 u:0\n",            # 0x200 word 1 is a raw integer
+        b"0010 00>16 f:20000 f:20000\n",                              # fingers: no range in jaco/arm.h
+        b"0208 00>13 f:20 f:1\n",                                     # a limit the actuator clamps
+        b"0015 10>00 f:0.5 f:20000 f:10 f:1000\n",                    # replies are measurements
+        b"0014 00>10 f:90 u:0 f:1.5 u:0xffffffff\n",                 # word 3 is Kp/mode/damping
+    ]
+    for data in accepted:
+        rc, out, err = run("rs485-encode", [], data)
+        check(rc == 0 and len(bytes.fromhex(out.decode())) == 20 and err == "",
+              "in range: %r encodes without a word (rc %d, %s)" % (data, rc, err.strip()))
+    rc, out, err = run("rs485-encode", ["--raw"], b"0014 00>00\n")
+    check(rc == 0 and out.decode().startswith("14 00 00 00") and "implausible" in err,
+          "--raw writes an implausible message with a warning")
+
+
+def test_write_errors():
+    """A full device: every tool exits 3 with a message instead of 0 (/dev/full)."""
+    hexcap = open(os.path.join(CAPS, "torque_cycle.hex"), "rb").read()
+    many = b"0014 00>10 f:90 u:0 f:1.5 u:0x06d60100\n" * 500  # more than one stdio buffer
+    cases = [
+        ("rs485-encode", [], many), ("rs485-encode", [], b"0001 00>10\n"), ("rs485-encode", ["--output", "bin"], many),
+        ("rs485-decode", [], hexcap), ("rs485-decode", ["--json"], hexcap), ("rs485-decode", [], b""),
+        ("rs485-budget", ["--baud", "3000000"], b""), ("rs485-roundtrip", ["--cycles", "2"], b""),
+    ]
+    for tool in ("rs485-decode", "rs485-encode", "rs485-budget", "rs485-roundtrip"):
+        cases.append((tool, ["--help"], b""))
+    for tool, args, stdin in cases:
+        with open("/dev/full", "wb") as full:
+            p = subprocess.run([os.path.join(BIN, tool)] + args, input=stdin, stdout=full,
+                               stderr=subprocess.PIPE, timeout=60)
+        err = p.stderr.decode(errors="replace")
+        check(p.returncode == 3 and "cannot write stdout" in err,
+              "%s %s > /dev/full -> exit 3 with a message (rc %d, %s)" % (tool, args, p.returncode, err.strip()))
 
 
 def test_bad_args():
@@ -223,6 +290,8 @@ def test_bad_args():
     for tool in ("rs485-decode", "rs485-encode", "rs485-budget", "rs485-roundtrip"):
         rc, out, _ = run(tool, ["--help"])
         check(rc == 0 and b"usage:" in out, "%s --help" % tool)
+        check(b"Exit: 0" in out and b"2 bad arguments" in out and b"3 stdout could" in out,
+              "%s --help lists its exit codes" % tool)
 
 
 def budget_block(text, plan):
@@ -303,7 +372,8 @@ def main():
     a = ap.parse_args()
     BIN, CAPS = a.bin, a.captures
     for t in (test_decode_json, test_decode_text_and_reencode, test_encode_golden, test_roundtrip_framings,
-              test_random_messages, test_nonfinite_json, test_bad_lines, test_bad_args, test_budget, test_roundtrip_tool):
+              test_random_messages, test_nonfinite_json, test_bad_lines, test_value_checks, test_write_errors,
+              test_bad_args, test_budget, test_roundtrip_tool):
         t()
     if FAILURES:
         print("%d check(s) failed" % len(FAILURES))

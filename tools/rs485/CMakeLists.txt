@@ -4,10 +4,11 @@ if(NOT TARGET jaco::rs485_proto)
   return()
 endif()
 
-add_library(jaco_rs485_tool STATIC rs_tool.c rs_tool_capture.c rs_tool_sniff.c)
+add_library(jaco_rs485_tool STATIC rs_tool.c rs_tool_capture.c rs_tool_sniff.c rs_tool_values.c)
 add_library(jaco::rs485_tool ALIAS jaco_rs485_tool)
 target_include_directories(jaco_rs485_tool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(jaco_rs485_tool PUBLIC jaco::rs485_proto)
+# jaco::arm: the actuators' ranges rs485-encode checks values against.
+target_link_libraries(jaco_rs485_tool PUBLIC jaco::rs485_proto jaco::arm)
 jaco_warnings(jaco_rs485_tool)
 
 foreach(tool rs485-decode rs485-encode rs485-budget rs485-roundtrip)

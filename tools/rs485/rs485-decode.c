@@ -23,8 +23,17 @@ static void usage(void) {
          "                  then {\"summary\":{...}}\n"
          "  --reply-flag-word W  0x14 reply-count flag word: none (default) or 1\n"
          "  --strict        exit 1 if any byte was skipped\n"
-         "Exit: 0 ok, 1 bad input (or skipped bytes with --strict), 2 bad arguments.\n",
+         "Exit: 0 ok, 1 bad input (or skipped bytes with --strict), 2 bad arguments,\n"
+         "3 stdout could not be written (the decode stops there).\n",
          kProg);
+}
+
+/* Exit code when emitting failed: the stdout write error, or 1 (a message that
+ * cannot be formatted, already reported). */
+static int emit_failed(void) {
+  if (!ferror(stdout)) return 1;
+  (void)rs_tool_close_stdout(kProg);
+  return RS_TOOL_EXIT_WRITE;
 }
 
 /* One message: its text line, or with --json the log line {"msg":<JSON object>}
@@ -42,7 +51,7 @@ static bool emit(const rs_msg_t *m, const rs_codec_cfg_t *cfg, bool json) {
   } else {
     puts(line);
   }
-  return true;
+  return !ferror(stdout);
 }
 
 static bool feed(rs_stream_t *s, const uint8_t *p, size_t n, const rs_codec_cfg_t *cfg, bool json) {
@@ -69,7 +78,7 @@ static bool emit_timed(const rs_msg_t *m, const rs_codec_cfg_t *cfg, bool json, 
   }
   if (json) printf("{\"t_us\":%" PRIu64 ",\"msg\":%s}\n", t_us, line);
   else printf("(%" PRIu64 ".%06" PRIu64 ") %s\n", t_us / 1000000u, t_us % 1000000u, line);
-  return true;
+  return !ferror(stdout);
 }
 
 /* --input capture: timed reads from rs485-sniff --capture. The same idle
@@ -120,7 +129,7 @@ static int decode_capture(rs_framing_t framing, bool framing_given, const rs_cod
       for (size_t i = 0; i < rec.n; ++i) {
         rs_msg_t m;
         if (!rs_stream_push(&s, rec.bytes[i], &m)) continue;
-        if (!emit_timed(&m, cfg, json, rec.t_us)) return 1;
+        if (!emit_timed(&m, cfg, json, rec.t_us)) return emit_failed();
         rs_sniff_msg(&z, &m, rec.t_us, chunk);
       }
     }
@@ -136,6 +145,7 @@ static int decode_capture(rs_framing_t framing, bool framing_given, const rs_cod
   rs_stream_finish(&s);
   rs_sniff_close(&z);
   rs_sniff_summary(stdout, rs_stream_get_stats(&s), &z, last, json);
+  if (!rs_tool_close_stdout(kProg)) return RS_TOOL_EXIT_WRITE;
   return strict && s.stats.bytes_skipped > 0 ? 1 : 0;
 }
 
@@ -150,7 +160,7 @@ int main(int argc, char **argv) {
     const char *v = i + 1 < argc ? argv[i + 1] : NULL;
     if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
       usage();
-      return 0;
+      return rs_tool_close_stdout(kProg) ? 0 : RS_TOOL_EXIT_WRITE;
     } else if (strcmp(a, "--input") == 0) {
       capture = v != NULL && strcmp(v, "capture") == 0;
       if (!capture && !rs_opt_hexbin(kProg, a, v, &hex)) return 2;
@@ -194,9 +204,9 @@ int main(int argc, char **argv) {
         fprintf(stderr, "%s: %s\n", kProg, err);
         return 1;
       }
-      if (!feed(&s, bytes, (size_t)nb, &cfg, json)) return 1;
+      if (!feed(&s, bytes, (size_t)nb, &cfg, json)) return emit_failed();
     } else if (!feed(&s, (const uint8_t *)in, n, &cfg, json)) {
-      return 1;
+      return emit_failed();
     }
   }
   if (ferror(stdin)) {
@@ -212,5 +222,6 @@ int main(int argc, char **argv) {
   }
   rs_stream_finish(&s);
   rs_tool_summary(stdout, rs_stream_get_stats(&s), json);
+  if (!rs_tool_close_stdout(kProg)) return RS_TOOL_EXIT_WRITE;
   return strict && s.stats.bytes_skipped > 0 ? 1 : 0;
 }

@@ -16,7 +16,8 @@ static void usage(void) {
          "their 0x15/0x16/0x17 replies), pushes it N times (default 100) through the\n"
          "streaming decoder in raw and framed framing split into odd-sized chunks,\n"
          "checks that every message comes back identical, and prints the bus budget.\n"
-         "Exit: 0 all identical, 1 any mismatch, 2 bad arguments.\n",
+         "Exit: 0 all identical, 1 any mismatch, 2 bad arguments, 3 stdout could not be\n"
+         "written.\n",
          kProg);
 }
 
@@ -140,7 +141,7 @@ int main(int argc, char **argv) {
     const char *v = i + 1 < argc ? argv[i + 1] : NULL;
     if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
       usage();
-      return 0;
+      return rs_tool_close_stdout(kProg) ? 0 : RS_TOOL_EXIT_WRITE;
     } else if (strcmp(a, "--cycles") == 0) {
       if (!rs_opt_u32(kProg, a, v, 1, 10000000u, &cycles)) return 2;
       ++i;
@@ -188,5 +189,6 @@ int main(int argc, char **argv) {
              rs_framing_name(framings[fi]), b8n1.bytes_per_cycle, b8n1.min_baud, b8e1.min_baud);
     }
   }
+  if (!rs_tool_close_stdout(kProg)) return RS_TOOL_EXIT_WRITE;
   return ok ? 0 : 1;
 }

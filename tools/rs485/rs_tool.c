@@ -27,6 +27,30 @@ void rs_tool_summary(FILE *f, const rs_stream_stats_t *st, bool json) {
   }
 }
 
+/* -------------------------------------------------------------- output */
+static bool stdout_failed(const char *prog) {
+  fprintf(stderr, "%s: cannot write stdout: %s\n", prog, errno != 0 ? strerror(errno) : "write error");
+  return false;
+}
+
+bool rs_tool_flush_stdout(const char *prog) {
+  errno = 0;
+  if (fflush(stdout) != 0 || ferror(stdout)) return stdout_failed(prog);
+  return true;
+}
+
+bool rs_tool_close_stdout(const char *prog) {
+  errno = 0;
+  /* Buffered lines reach the file only at the flush: a full device shows up here. */
+  const bool flushed = fflush(stdout) == 0 && !ferror(stdout);
+  const int saved = errno;
+  if (fclose(stdout) != 0 || !flushed) {
+    if (!flushed) errno = saved;
+    return stdout_failed(prog);
+  }
+  return true;
+}
+
 /* ------------------------------------------------------------- parsing */
 static void set_err(char *err, size_t cap, const char *fmt, ...) {
   if (err == NULL || cap == 0) return;
@@ -69,6 +93,15 @@ static size_t next_token(const char *line, size_t *pos, const char **tok) {
 }
 
 int rs_tool_parse_line(const char *line_in, rs_msg_t *msg, char *err, size_t errcap) {
+  return rs_tool_parse_line_info(line_in, msg, NULL, err, errcap);
+}
+
+int rs_tool_parse_line_info(const char *line_in, rs_msg_t *msg, rs_tool_parse_info_t *info, char *err,
+                            size_t errcap) {
+  if (info != NULL) {
+    info->nonfinite_byte = -1;
+    info->nonfinite_tok[0] = '\0';
+  }
   if (line_in == NULL || msg == NULL) {
     set_err(err, errcap, "internal: NULL argument");
     return -1;
@@ -156,6 +189,10 @@ int rs_tool_parse_line(const char *line_in, rs_msg_t *msg, char *err, size_t err
           /* 1e40 would silently become inf: say so (write f:inf or bytes). */
           set_err(err, errcap, "'%.*s' is out of float32 range", (int)n, tok);
           return -1;
+        }
+        if (!rs_f32_is_finite(f) && info != NULL && info->nonfinite_byte < 0) {
+          info->nonfinite_byte = (int)at;
+          snprintf(info->nonfinite_tok, sizeof info->nonfinite_tok, "%.*s", (int)n, tok);
         }
         const uint32_t u = rs_f32_to_bits(f);
         for (unsigned k = 0; k < 4; ++k) bytes[k] = (uint8_t)(u >> (8 * k));

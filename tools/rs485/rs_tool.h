@@ -30,6 +30,31 @@ extern "C" {
  * with *msg filled, 0 for a blank/comment line, -1 with a reason in err. No plausibility check (see rs_msg_validate). */
 int rs_tool_parse_line(const char *line, rs_msg_t *msg, char *err, size_t errcap);
 
+/* What the text said beyond the bytes: the first f: token whose value is NaN
+ * or +-inf (a float32 written as such is never a value the arm can use). */
+typedef struct rs_tool_parse_info {
+  int nonfinite_byte;    /* data byte offset of that token, -1 if none */
+  char nonfinite_tok[24]; /* the token as written, e.g. "f:nan" */
+} rs_tool_parse_info_t;
+/* rs_tool_parse_line that also fills *info (may be NULL). */
+int rs_tool_parse_line_info(const char *line, rs_msg_t *msg, rs_tool_parse_info_t *info, char *err, size_t errcap);
+
+/* ------------------------------------------------------ value checks
+ * rs_tool_values.c: the physical range of what a message asks of the arm,
+ * for rs485-encode (docs/text-format.md, "Value checks"):
+ *  - no NaN or inf: not in an f: token, nor in a float field of a command to
+ *    an actuator (0x10, 0x14, 0x200, 0x208, 0x209, 0x212 .. 0x215);
+ *  - joints (0x10 .. 0x15): position_deg within the actuators' range after
+ *    start-up, +-JC_ARM_TURN_LIMIT_DEG (positions are not wrapped), and a
+ *    torque command (0x14 / 0x200 word 2) within the joint's peak torque
+ *    JC_ARM_PEAK_TORQUE_NM (jaco/arm.h, docs/arm.md).
+ * Replies (actuator -> host) carry measurements and are checked for the f:
+ * tokens only; 0x208's max torque is a limit the actuator clamps to its own
+ * peak, so it is not range-checked. */
+/* True when m is within range; false with the field, its value and the
+ * limit in err. info may be NULL. */
+bool rs_tool_check_values(const rs_msg_t *m, const rs_tool_parse_info_t *info, char *err, size_t errcap);
+
 /* Streaming hex capture parser: hex digit pairs with any whitespace between
  * bytes; '#' starts a comment to the end of the line. */
 typedef struct rs_hexin {
@@ -52,6 +77,17 @@ bool rs_opt_framing(const char *prog, const char *opt, const char *val, rs_frami
 bool rs_opt_hexbin(const char *prog, const char *opt, const char *val, bool *hex);
 /* Print "<prog>: <msg>" and a hint to use --help; returns 2 (exit code). */
 int rs_usage_error(const char *prog, const char *msg, const char *opt);
+
+/* Exit code of rs485-encode, -decode, -budget and -roundtrip when stdout
+ * cannot be written (a full disk, /dev/full, an I/O error): their output is
+ * lost, which must not look like success. */
+#define RS_TOOL_EXIT_WRITE 3
+/* Flushes and closes stdout. False, with "<prog>: cannot write stdout: why"
+ * on stderr, when that or any earlier write to it failed. */
+bool rs_tool_close_stdout(const char *prog);
+/* Flushes stdout; false with the same message when a write failed so far
+ * (for tools that go on writing, to stop at the first failure). */
+bool rs_tool_flush_stdout(const char *prog);
 
 /* Stats summary line "# summary: bytes N messages N skipped N ...". */
 void rs_tool_summary(FILE *f, const rs_stream_stats_t *st, bool json);
