@@ -185,7 +185,7 @@ int main(int argc, char** argv) {
       if (rs_framing_from_name(v, &f) != RS_OK) return bad(std::string("unknown framing '") + v + "' (raw, framed)");
       o.framing = static_cast<int>(f);
     } else if (a == "--baud") {
-      if (!val(&v) || !num(v, &d) || d < 1200 || d > 50e6 || d != std::floor(d)) return bad("--baud needs an integer in [1200, 50000000]");
+      if (!val(&v) || !num(v, &d) || d < RS_BAUD_MIN || d > RS_BAUD_MAX || d != std::floor(d)) return bad("--baud needs an integer in [" + std::to_string(RS_BAUD_MIN) + ", " + std::to_string(RS_BAUD_MAX) + "]");
       o.baud = static_cast<uint32_t>(d);
     } else if (a == "--mode") {
       if (!val(&v)) return bad("--mode needs realtime or lockstep");

@@ -802,8 +802,8 @@ bool Sim::init(const SimOptions& opt, std::string* err) {
   Impl& I = *impl_;
   I.opt = opt;
   std::string e;
-  if (opt.baud < 1200 || opt.baud > 50000000) {
-    *err = "baud must be in [1200, 50000000]";
+  if (opt.baud < RS_BAUD_MIN || opt.baud > RS_BAUD_MAX) {
+    *err = "baud must be in [" + std::to_string(RS_BAUD_MIN) + ", " + std::to_string(RS_BAUD_MAX) + "] (rs_link.h)";
     return false;
   }
   if (!(opt.bus_period_s > 0)) {

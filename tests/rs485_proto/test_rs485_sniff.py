@@ -96,7 +96,7 @@ class Pty:
 def test_help_and_bad_args():
     rc, out, _ = run("rs485-sniff", ["--help"])
     check(rc == 0 and out.startswith("usage:"), "--help exits 0 with usage")
-    for want in ("latency timer", "125 us", "logic analyser", "Exit: 0 ok", "3 device error", "--baud-candidates"):
+    for want in ("latency timer", "125 us", "logic analyser", "Exit: 0 ok", "3 device error", "6 stdout could not be written", "--baud-candidates"):
         check(want in out, "--help mentions '%s'" % want)
     d = tempfile.mkdtemp(prefix="sniff-args-")
     missing = os.path.join(d, "no-such-tty")
@@ -262,6 +262,31 @@ class FakeDongle(threading.Thread):
             time.sleep(0.002)
 
 
+def test_live_full_stdout():
+    """stdout on a full device: the decoded lines are lost, so the sniffer stops with exit 6."""
+    with open("/dev/full", "wb") as full:
+        rc = subprocess.run([tool("rs485-sniff"), "--help"], stdout=full, stderr=subprocess.PIPE, timeout=30)
+    check(rc.returncode == 6 and b"cannot write stdout" in rc.stderr, "--help > /dev/full -> exit 6 (%s)" % rc)
+    pty = Pty()
+    full = open("/dev/full", "wb")
+    p = subprocess.Popen([tool("rs485-sniff"), "--device", pty.path, "--baud", str(TRUE_BAUD), "--duration", "20",
+                          "--summary-every", "0"], stdout=full, stderr=subprocess.PIPE)
+    full.close()
+    msgs = us.torque_cycles(20, seed=5)
+    deadline = time.time() + 15
+    while p.poll() is None and time.time() < deadline:
+        os.write(pty.master, b"".join(msgs))
+        time.sleep(0.05)
+    try:
+        _, err = p.communicate(timeout=10)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        _, err = p.communicate()
+    check(p.returncode == 6 and b"cannot write stdout" in err,
+          "live sniffer with stdout on /dev/full -> exit 6 long before --duration (rc %s, %s)" % (p.returncode, err))
+    pty.close()
+
+
 def test_live_auto():
     for framing in ("raw", "framed"):
         _, reads = synth_reads(framing, n_cycles=40)
@@ -303,7 +328,8 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--bin", required=True)
     BIN = ap.parse_args().bin
-    for t in (test_help_and_bad_args, test_synthesis_and_scores, test_live_fixed_baud, test_live_auto):
+    for t in (test_help_and_bad_args, test_synthesis_and_scores, test_live_fixed_baud, test_live_full_stdout,
+              test_live_auto):
         t()
     if FAILURES:
         print("%d check(s) failed" % len(FAILURES))

@@ -16,6 +16,15 @@ if(TARGET jaco-hostsim AND TARGET jaco-fw)
   set_tests_properties(campaign_ci PROPERTIES TIMEOUT 300 LABELS "tools;campaign" RUN_SERIAL TRUE)
 endif()
 
+# One bus baud range (rs485_proto's RS_BAUD_MIN/MAX): both ends and one beyond them for
+# jaco-fw, jaco-hostsim, rs485-budget, rs485-sniff and the capture file's baud line.
+if(TARGET jaco-fw AND TARGET jaco-hostsim AND TARGET rs485-budget AND TARGET rs485-sniff AND TARGET rs485-decode)
+  add_test(NAME baud_range
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_baud_range.py --bin ${CMAKE_BINARY_DIR}/bin
+      --header ${CMAKE_SOURCE_DIR}/rs485_proto/include/rs485/rs_link.h)
+  set_tests_properties(baud_range PROPERTIES TIMEOUT 60 LABELS "tools;rs485")
+endif()
+
 # jaco-uart-bridge against a fake MCU on a Unix socket and a pty (docs/mcu-telemetry.md).
 if(TARGET jaco-uart-bridge)
   add_test(NAME uart_bridge

@@ -348,6 +348,34 @@ class UartBridgeTest(unittest.TestCase):
                 self.assertIn("jaco-uart-bridge:", err)
                 self.assertEqual(out, "")
 
+    def test_baud_range_ends(self):
+        # One range for every tool (rs485_proto's RS_BAUD_MIN/MAX): the ends pass the option check
+        # (then the missing socket is a set-up error, 3), one beyond them is a bad argument (2).
+        sock = "unix:" + os.path.join(self.dir, "none.sock")
+        for baud, want in (("1199", 2), ("1200", 3), ("12000000", 3), ("12000001", 2)):
+            with self.subTest(baud=baud):
+                rc, _, err = self.run_bad(["--device", sock, "--baud", baud, "--connect-timeout", "0"])
+                self.assertEqual(rc, want, err)
+                if want == 2:
+                    self.assertIn("[1200, 12000000]", err)
+
+    def test_full_stdout_exits_4(self):
+        with open("/dev/full", "w") as full:
+            p = subprocess.run([os.path.join(BIN, "jaco-uart-bridge"), "--help"], stdout=full,
+                               stderr=subprocess.PIPE, text=True, timeout=20)
+        self.assertEqual(p.returncode, 4, p.stderr)
+        self.assertIn("cannot write stdout", p.stderr)
+        path, srv = self.listen()
+        with open("/dev/full", "w") as full:
+            b = subprocess.Popen([os.path.join(BIN, "jaco-uart-bridge"), "--device", "unix:" + path,
+                                  "--lcm-url", "none"], stdout=full, stderr=subprocess.PIPE, text=True)
+        conn, _ = srv.accept()
+        conn.close()  # the stream ends at once: the summary goes to the full device
+        srv.close()
+        _, err = b.communicate(timeout=20)
+        self.assertEqual(b.returncode, 4, err)
+        self.assertIn("cannot write stdout", err)
+
     def test_set_up_errors_exit_3_before_reading(self):
         path, srv = self.listen()  # a live socket: a set-up error must come before any read
         regular = os.path.join(self.dir, "plain")

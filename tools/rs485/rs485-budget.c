@@ -29,7 +29,8 @@ static void usage(void) {
          "Duplex (the arm's is not public): half = the commands back to back, one\n"
          "latency, then the replies back to back; full = each actuator answers right\n"
          "after its own message while the next one goes out.\n"
-         "  --baud N        bit rate (required)     --format   8N1 (default), 8E1, 8N2\n"
+         "  --baud N        bit rate, 1200 .. 12000000 (required)\n"
+         "  --format F      8N1 (default), 8E1, 8N2\n"
          "  --plan P        all (default)            --duplex   both (default), half, full\n"
          "  --replies R     3 (default) or 2 (0x14)  --framing  raw (default) or framed\n"
          "  --rate HZ       control rate (500)       --margin   idle share of the period, %% (20)\n"
@@ -38,7 +39,8 @@ static void usage(void) {
          "  --fingers       every plan plus the finger round robin (jaco-fw's fingers): one\n"
          "                  finger 0x16..0x18 a cycle, 0x10 after the joints, reply 0x11\n"
          "                  (+1 message each way, each finger every 3rd cycle)\n"
-         "Exit: 0 every plan shown fits, 1 one does not, 2 bad arguments.\n",
+         "Exit: 0 every plan shown fits, 1 one does not, 2 bad arguments, 3 stdout could\n"
+         "not be written.\n",
          kProg);
 }
 
@@ -93,9 +95,9 @@ int main(int argc, char **argv) {
     const char *v = i + 1 < argc ? argv[i + 1] : NULL;
     if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
       usage();
-      return 0;
+      return rs_tool_close_stdout(kProg) ? 0 : RS_TOOL_EXIT_WRITE;
     } else if (strcmp(a, "--baud") == 0) {
-      if (!rs_opt_u32(kProg, a, v, 1, RS_BUDGET_MAX_BAUD, &p.baud)) return 2;
+      if (!rs_opt_u32(kProg, a, v, RS_BAUD_MIN, RS_BAUD_MAX, &p.baud)) return 2;
       have_baud = true;
       ++i;
     } else if (strcmp(a, "--plan") == 0) {
@@ -195,5 +197,6 @@ int main(int argc, char **argv) {
       all_fit = all_fit && b.fits;
     }
   }
+  if (!rs_tool_close_stdout(kProg)) return RS_TOOL_EXIT_WRITE;
   return all_fit ? 0 : 1;
 }

@@ -23,7 +23,8 @@ enum {
   EXIT_USAGE = 2,     /* bad arguments */
   EXIT_DEVICE = 3,    /* the device could not be opened or set up */
   EXIT_CAPTURE = 4,   /* the capture file cannot be created or written */
-  EXIT_DETECT = 5     /* --baud/--framing auto: no candidate scored enough */
+  EXIT_DETECT = 5,    /* --baud/--framing auto: no candidate scored enough */
+  EXIT_OUTPUT = 6     /* stdout could not be written (the decoded lines are lost) */
 };
 
 #define MAX_CANDIDATES 32
@@ -54,7 +55,8 @@ static void usage(void) {
       "summary every --summary-every seconds and at exit (SIGINT/SIGTERM). It never writes to the\n"
       "line (listen-only; wiring in docs/protocol.md, \"Sniffing the bus\").\n"
       "  --device PATH        tty of the dongle (/dev/ttyUSB0); opened raw 8N1, exclusive\n"
-      "  --baud N|auto        bit/s through termios2/BOTHER (any integer rate the UART makes), or\n"
+      "  --baud N|auto        bit/s, 1200 .. 12000000, through termios2/BOTHER (any integer rate the\n"
+      "                       UART makes), or\n"
       "                       auto: listen --window-ms at each candidate and keep the best\n"
       "  --baud-candidates L  comma-separated rates for --baud auto (default 115200,230400,\n"
       "                       460800,500000,921600,1000000,1500000,2000000,2500000,3000000,\n"
@@ -77,7 +79,7 @@ static void usage(void) {
       "read with their command count as \"same read\". Exact bus timing needs a logic analyser.\n"
       "Exit: 0 ok, 1 device lost while listening, 2 bad arguments, 3 device error (missing, not\n"
       "a tty, rate rejected), 4 capture file cannot be created or written, 5 detection found no\n"
-      "candidate scoring --min-score.\n",
+      "candidate scoring --min-score, 6 stdout could not be written (listening stops there).\n",
       kProg);
 }
 
@@ -89,7 +91,7 @@ static bool parse_candidates(const char *v, opts_t *o) {
   o->n_cand = 0;
   for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
     if (o->n_cand == MAX_CANDIDATES) return false;
-    if (!rs_opt_u32(kProg, "--baud-candidates", tok, 50, 50000000, &o->cand[o->n_cand])) return false;
+    if (!rs_opt_u32(kProg, "--baud-candidates", tok, RS_BAUD_MIN, RS_BAUD_MAX, &o->cand[o->n_cand])) return false;
     o->n_cand++;
   }
   return o->n_cand > 0;
@@ -112,13 +114,13 @@ static int parse_args(int argc, char **argv, opts_t *o) {
     bool ok = true, takes = true;
     if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
       usage();
-      return 0;
+      return rs_tool_close_stdout(kProg) ? 0 : EXIT_OUTPUT;
     } else if (strcmp(a, "--device") == 0) {
       if (v == NULL || v[0] == '\0') return rs_usage_error(kProg, "missing path", a);
       o->device = v;
     } else if (strcmp(a, "--baud") == 0) {
       if (v != NULL && strcmp(v, "auto") == 0) o->baud_auto = true;
-      else ok = rs_opt_u32(kProg, a, v, 50, 50000000, &o->baud);
+      else ok = rs_opt_u32(kProg, a, v, RS_BAUD_MIN, RS_BAUD_MAX, &o->baud);
       have_baud = true;
     } else if (strcmp(a, "--baud-candidates") == 0) {
       if (!parse_candidates(v, o)) return rs_usage_error(kProg, "want a comma-separated list of 1..32 rates", a);
@@ -303,7 +305,10 @@ static int listen_bus(port_serial_t *ser, const opts_t *o, FILE *cap) {
         (void)emit(&m, &cfg, t, o->json);
         rs_sniff_msg(&z, &m, t, chunk);
       }
-      fflush(stdout);
+      if (!rs_tool_flush_stdout(kProg)) {
+        rc = EXIT_OUTPUT;
+        break;
+      }
     }
     if (st != PORT_OK && st != PORT_ERR_TIMEOUT) {
       fprintf(stderr, "%s: %s: %s\n", kProg, o->device, port_status_str(st));
@@ -312,14 +317,19 @@ static int listen_bus(port_serial_t *ser, const opts_t *o, FILE *cap) {
     }
     if (port_clock_now_ns() >= next_summary) {
       rs_sniff_summary(stdout, rs_stream_get_stats(&s), &z, now_us(), o->json);
-      fflush(stdout);
+      if (!rs_tool_flush_stdout(kProg)) {
+        rc = EXIT_OUTPUT;
+        break;
+      }
       next_summary += (int64_t)o->summary_s * 1000000000LL;
     }
   }
   rs_stream_finish(&s);
   rs_sniff_close(&z);
-  rs_sniff_summary(stdout, rs_stream_get_stats(&s), &z, now_us(), o->json);
-  fflush(stdout);
+  if (rc != EXIT_OUTPUT) {
+    rs_sniff_summary(stdout, rs_stream_get_stats(&s), &z, now_us(), o->json);
+    if (!rs_tool_close_stdout(kProg) && rc == 0) rc = EXIT_OUTPUT;
+  }
   return rc;
 }
 

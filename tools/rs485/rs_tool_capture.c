@@ -59,8 +59,8 @@ int rs_capture_parse_line(const char *line, size_t lineno, rs_capture_rec_t *rec
     char *end = NULL;
     errno = 0;
     const unsigned long long v = strtoull(buf, &end, 10);
-    if (buf[0] == '-' || *end != '\0' || errno != 0 || v == 0 || v > 0xFFFFFFFFull) {
-      cap_err(err, errcap, "line %zu: '%s' is not a baud rate", lineno, buf);
+    if (buf[0] == '-' || *end != '\0' || errno != 0 || v < RS_BAUD_MIN || v > RS_BAUD_MAX) {
+      cap_err(err, errcap, "line %zu: '%s' is not a baud rate in [%u, %u]", lineno, buf, RS_BAUD_MIN, RS_BAUD_MAX);
       return -1;
     }
     rec->kind = RS_CAPTURE_BAUD;

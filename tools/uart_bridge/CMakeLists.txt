@@ -13,6 +13,7 @@ jaco_warnings(jaco_uart_bridge)
 target_compile_options(jaco_uart_bridge PRIVATE -Wconversion -Wsign-conversion)
 
 add_executable(jaco-uart-bridge jaco-uart-bridge.c)
-target_link_libraries(jaco-uart-bridge PRIVATE jaco_uart_bridge m)
+# rs485_proto for the one baud range (RS_BAUD_MIN/MAX): the adapters are the bus dongles' chips.
+target_link_libraries(jaco-uart-bridge PRIVATE jaco_uart_bridge jaco::rs485_proto m)
 jaco_warnings(jaco-uart-bridge)
 target_compile_options(jaco-uart-bridge PRIVATE -Wconversion -Wsign-conversion)

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "rs485/rs_link.h"
 #include "uart_bridge.h"
 
 static const char *const kProg = "jaco-uart-bridge";
@@ -19,7 +20,8 @@ enum {
   EXIT_DONE = 0,   /* the stream ended, --duration or --stop-timeout passed, or a second signal */
   EXIT_LINE = 1,   /* the line failed while bridging */
   EXIT_USAGE = 2,  /* bad arguments */
-  EXIT_SETUP = 3   /* the device or the LCM output cannot be opened: nothing was read */
+  EXIT_SETUP = 3,  /* the device or the LCM output cannot be opened: nothing was read */
+  EXIT_OUTPUT = 4  /* the summary could not be written to stdout (a full disk) */
 };
 
 typedef struct {
@@ -48,7 +50,8 @@ static void usage(void)
          "  --device PATH          a tty (USB serial adapter, or the pty of qemu -serial pty), raw 8N1\n"
          "  --device unix:PATH     a Unix stream socket, as qemu's -chardev socket,path=PATH,server=on\n"
          "                         makes: connecting is retried until --connect-timeout\n"
-         "  --baud N               tty rate, bit/s (default 921600; not applicable to a pty or socket)\n"
+         "  --baud N               tty rate, bit/s, 1200 .. 12000000 (default 921600; not applicable to a\n"
+         "                         pty or socket)\n"
          "  --lcm-url URL          where to publish (default: LCM's default, $LCM_DEFAULT_URL or\n"
          "                         udpm); file://LOG?mode=w writes an LCM log; none: count only\n"
          "  --duration S           stop bridging after S seconds (default 0: until the stream ends)\n"
@@ -64,8 +67,22 @@ static void usage(void)
          "Exit: 0 the stream ended, --duration or --stop-timeout passed, or a second signal;\n"
          "1 the line failed while bridging; 2 bad arguments; 3 set-up: the device cannot be opened\n"
          "or connected, LCM cannot be created, or a file:// log's directory is missing or not\n"
-         "writable (checked before anything is read).\n",
+         "writable (checked before anything is read); 4 stdout could not be written (the summary is\n"
+         "lost; the bridging itself ran).\n",
          kProg);
+}
+
+/* Flushes and closes stdout; false with a message when a write to it failed. */
+static bool close_stdout(void)
+{
+  errno = 0;
+  const bool ok = fflush(stdout) == 0 && !ferror(stdout);
+  const int e = errno;
+  if (fclose(stdout) != 0 || !ok) {
+    fprintf(stderr, "%s: cannot write stdout: %s\n", kProg, strerror(ok ? errno : e));
+    return false;
+  }
+  return true;
 }
 
 static int usage_error(const char *opt, const char *msg)
@@ -97,7 +114,7 @@ static bool parse_baud(const char *v, uint32_t *out)
   char *end = NULL;
   errno = 0;
   const unsigned long long b = strtoull(v, &end, 10);
-  if (*end != '\0' || errno != 0 || b < 50 || b > 50000000ull) {
+  if (*end != '\0' || errno != 0 || b < RS_BAUD_MIN || b > RS_BAUD_MAX) {
     return false;
   }
   *out = (uint32_t)b;
@@ -118,13 +135,16 @@ static int parse_args(int argc, char **argv, opts_t *o)
     const char *v = i + 1 < argc ? argv[i + 1] : NULL;
     if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
       usage();
-      return EXIT_DONE;
+      return close_stdout() ? EXIT_DONE : EXIT_OUTPUT;
     }
     if (strcmp(a, "--device") == 0) {
       if (!v || !v[0]) return usage_error(a, "missing path");
       o->device = v;
     } else if (strcmp(a, "--baud") == 0) {
-      if (!parse_baud(v, &o->baud)) return usage_error(a, "not an integer rate in [50, 50000000]");
+      if (!parse_baud(v, &o->baud)) {
+        fprintf(stderr, "%s: %s: not an integer rate in [%u, %u] (see --help)\n", kProg, a, RS_BAUD_MIN, RS_BAUD_MAX);
+        return EXIT_USAGE;
+      }
     } else if (strcmp(a, "--lcm-url") == 0) {
       if (!v || !v[0]) return usage_error(a, "missing URL");
       o->lcm_url = v;
@@ -281,5 +301,8 @@ int main(int argc, char **argv)
   ub_bridge_summary(&b, stdout, ended, (double)(ub_now_ns() - t0) * 1e-9);
   ub_line_close(&line);
   ub_lcm_close(lcm);
+  if (!close_stdout() && rc == EXIT_DONE) {
+    return EXIT_OUTPUT;
+  }
   return rc;
 }

@@ -60,7 +60,7 @@
 
 FW_KEY(TEXT, "link", "device", "device", device, APP, -, 1, 256, "/dev/ttyUSB0",
        "serial device of the RS-485 adapter, hostsim's pty link, or sim:PATH (hostsim's simulation link: no tty; simsock:PATH its socket alone)")
-FW_KEY(U32, "link", "baud", "baud", baud, APP, -, 1200, 12000000, 3000000u,
+FW_KEY(U32, "link", "baud", "baud", baud, APP, -, RS_BAUD_MIN, RS_BAUD_MAX, 3000000u,
        "bus rate, bit/s (any integer: termios2/BOTHER)")
 FW_KEY(NAMES, "link", "framing", "framing", framing, SAME, framing, -, k_framing, -,
        "bytes on the wire: bare 20-byte messages or A5 5A framed with CRC")

@@ -51,6 +51,20 @@
 extern "C" {
 #endif
 
+/* The bus bit rates the whole project accepts, bit/s: jaco-fw's [link] baud,
+ * jaco-hostsim --baud, the rs485-* tools, capture files and jaco-uart-bridge
+ * (whose USB serial adapters are the same chips).
+ *  - RS_BAUD_MIN 1200: the lowest of the standard serial rates (1200 .. 115200)
+ *    RS-485 devices and USB dongles offer; one 20-byte message already takes
+ *    167 ms there, so a slower rate is of no use, not even for listening.
+ *  - RS_BAUD_MAX 12 Mbit/s: the highest rate a USB-RS485 dongle makes (FTDI's
+ *    high-speed FT232H / FT2232H / FT4232H; the full-speed FT232R stops at
+ *    3 Mbit/s) and the top of rs485-sniff's candidates. The arm's own rate is
+ *    not public (docs/bringup.md); the 0x14 torque plan needs 3 Mbit/s
+ *    (docs/protocol.md, "Bus budget"), well inside the range. */
+#define RS_BAUD_MIN 1200u
+#define RS_BAUD_MAX 12000000u
+
 typedef enum rs_framing {
   RS_FRAMING_RAW = 0,
   RS_FRAMING_FRAMED = 1
