@@ -69,7 +69,8 @@ class BadInput(Tmp):
     def test_help(self):
         rc, out, _ = pendant("--help")
         self.assertEqual(rc, 0)
-        for word in ("--script", "--keyboard", "--spacemouse", "--log", "Exit: 0", "4 a wait timed out"):
+        for word in ("--script", "--keyboard", "--spacemouse", "--log", "Exit: 0", "4 a wait timed out",
+                     "5 stdout or the --log file could not be written"):
             self.assertIn(word, out)
 
     def test_usage_errors(self):
@@ -135,6 +136,21 @@ class BadInput(Tmp):
                 self.assertEqual(frames(out), [])
         finally:
             os.chmod(self.dir, 0o700)
+
+    def test_full_device_stops_with_exit_5(self):
+        # stdout (the dry-run frames) or the --log on a full device: the frames are lost, so the
+        # pendant stops at the first failed write with exit 5 instead of playing on to exit 0.
+        s = self.script("0 enable enabled\n30 end\n")
+        for args, out, says in [(["--dry-run", "--script", s], "/dev/full", "cannot write stdout"),
+                                (["--dry-run", "--script", s, "--log", "/dev/full"], "/dev/null", "--log /dev/full"),
+                                (["--help"], "/dev/full", "cannot write stdout")]:
+            t0 = time.time()
+            with open(out, "w") as f:
+                p = subprocess.run([os.path.join(BIN, "jaco-pendant")] + args, stdin=subprocess.DEVNULL, stdout=f,
+                                   stderr=subprocess.PIPE, text=True, timeout=60)
+            self.assertEqual(p.returncode, 5, (args, p.stderr))
+            self.assertIn(says, p.stderr, args)
+            self.assertLess(time.time() - t0, 10, args)  # not the script's 30 s
 
     def test_no_can_is_setup_error(self):
         s = self.script("0 enable enabled\n1 end\n")

@@ -53,7 +53,9 @@ static void usage(void)
          "1 a signal stopped a script, or the CAN socket failed while running; 2 bad arguments or a bad\n"
          "script line (`FILE:LINE: what`), nothing sent; 3 set-up: no such interface, no AF_CAN in the\n"
          "kernel, the log not writable, spacenavd not reachable (nothing sent); 4 a wait timed out\n"
-         "(`FILE:LINE:` and what was last seen).\n",
+         "(`FILE:LINE:` and what was last seen); 5 stdout or the --log file could not be written (a\n"
+         "full disk): the pendant stops sending at once, which the controller sees as a lost\n"
+         "heartbeat.\n",
          kProg);
 }
 
@@ -95,6 +97,10 @@ static int parse_args(int argc, char **argv, pd_opts *o)
     int rc = -1;
     if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
       usage();
+      if (fflush(stdout) != 0 || ferror(stdout)) {
+        fprintf(stderr, "%s: cannot write stdout: %s\n", kProg, strerror(errno));
+        return PD_EXIT_OUTPUT;
+      }
       return PD_EXIT_DONE;
     } else if (strcmp(a, "--keyboard") == 0) {
       rc = set_mode(o, PD_MODE_KEYBOARD, a);

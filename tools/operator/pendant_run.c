@@ -339,14 +339,31 @@ static int setup(run *r, char *why, size_t n)
   return PD_EXIT_DONE;
 }
 
+/* A lost log or lost dry-run frames make the run worthless as a record: stop at the first
+ * failed write (stdio keeps the error flag until the stream is closed). */
+static bool outputs_ok(run *r)
+{
+  if (ferror(stdout)) {
+    fprintf(stderr, "%s: cannot write stdout: %s\n", kProg, strerror(errno));
+    r->rc = PD_EXIT_OUTPUT;
+    return false;
+  }
+  if (r->log && ferror(r->log)) {
+    fprintf(stderr, "%s: --log %s: write error: %s\n", kProg, r->o->log_path, strerror(errno));
+    r->rc = PD_EXIT_OUTPUT;
+    return false;
+  }
+  return true;
+}
+
 static void teardown(run *r)
 {
   pd_keys_restore();
   if (r->spnav_fd >= 0) pd_spnav_close();
   if (r->can_fd >= 0) close(r->can_fd);
   if (r->log && fclose(r->log) != 0) {
-    fprintf(stderr, "%s: --log %s: write error\n", kProg, r->o->log_path);
-    if (r->rc == PD_EXIT_DONE) r->rc = PD_EXIT_RUN;
+    fprintf(stderr, "%s: --log %s: write error: %s\n", kProg, r->o->log_path, strerror(errno));
+    if (r->rc == PD_EXIT_DONE) r->rc = PD_EXIT_OUTPUT;
   }
   r->log = NULL;
 }
@@ -427,6 +444,7 @@ int pd_run(const pd_opts *o, const pd_script *s)
       if (o->mode == PD_MODE_SCRIPT) script_step(&r, next_tick);
       if (r.done) break;
       send_period(&r);
+      if (!outputs_ok(&r)) break;
       next_tick += period;
       if (next_tick <= now) next_tick = now + period;  /* late (a stalled host): no burst to catch up */
       continue;
@@ -504,7 +522,10 @@ int pd_run(const pd_opts *o, const pd_script *s)
     printf("%s: %llu frames sent, %llu received (%llu bad), %llu send errors\n", kProg, (unsigned long long)r.sent,
            (unsigned long long)r.received, (unsigned long long)r.bad_rx, (unsigned long long)r.tx_errors);
   }
-  fflush(stdout);
+  if ((fflush(stdout) != 0 || ferror(stdout)) && r.rc != PD_EXIT_OUTPUT) {
+    fprintf(stderr, "%s: cannot write stdout: %s\n", kProg, strerror(errno));
+    if (r.rc == PD_EXIT_DONE) r.rc = PD_EXIT_OUTPUT;
+  }
   teardown(&r);
   return r.rc;
 }

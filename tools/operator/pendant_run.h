@@ -22,7 +22,8 @@ enum {
   PD_EXIT_RUN = 1,      /* a signal stopped a script before its end, or the CAN socket failed while running */
   PD_EXIT_USAGE = 2,    /* bad arguments or a bad script line: nothing was sent */
   PD_EXIT_SETUP = 3,    /* no interface, no AF_CAN, the log not writable, spacenavd not reachable */
-  PD_EXIT_TIMEOUT = 4   /* a script's wait timed out */
+  PD_EXIT_TIMEOUT = 4,  /* a script's wait timed out */
+  PD_EXIT_OUTPUT = 5    /* stdout or the --log file could not be written: the run stops there */
 };
 
 typedef enum pd_mode { PD_MODE_NONE = 0, PD_MODE_SCRIPT, PD_MODE_KEYBOARD, PD_MODE_SPACEMOUSE } pd_mode;
