@@ -8,15 +8,17 @@
 static const char *const kProg = "rs485-encode";
 
 static void usage(void) {
-  printf("usage: %s [--output hex|bin] [--framing raw|framed] [--allow-implausible] [--raw]\n"
+  printf("usage: %s [--output hex|bin] [--framing raw|framed] [--allow-implausible]\n"
+         "                    [--raw]\n"
          "Reads messages in the rs485 text format (docs/text-format.md) on stdin, one per\n"
          "line, and writes them as a capture: hex (one frame per line, default) or bin.\n"
          "  line: CMD SRC>DST [DATA...]   e.g. 0014 00>10 f:90 u:0 f:1.5 u:0x06d60100\n"
          "  DATA: 2 hex digits | f:<float32> | u:<uint32> | h:<int16>; '#' starts a comment\n"
-         "Each line's values are checked before it is written (docs/text-format.md, \"Value\n"
-         "checks\"): no f:nan or f:inf anywhere, no NaN/inf in a command's float fields, and for the\n"
-         "joints 0x10..0x15 positions within +-%.0f deg (+-%.1f turns) and torque commands\n"
-         "within the joint's peak (%.1f Nm joints 1-3, %.1f Nm joints 4-6; jaco/arm.h).\n"
+         "Each line's values are checked before it is written (docs/text-format.md,\n"
+         "\"Value checks\"): no f:nan or f:inf anywhere, no NaN/inf in a command's float\n"
+         "fields, and for the joints 0x10..0x15 positions within +-%.0f deg (+-%.1f turns)\n"
+         "and torque commands within the joint's peak (%.1f Nm joints 1-3, %.1f Nm joints\n"
+         "4-6; jaco/arm.h).\n"
          "  --allow-implausible  write messages that fail validation (for test captures)\n"
          "  --raw                write anything (bad values and implausible messages) with a\n"
          "                       warning on stderr for each\n"
