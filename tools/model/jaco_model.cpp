@@ -39,7 +39,8 @@ const char* kUsage =
     "  {\"line\":N,\"error\":\"...\"}   (N counts input lines from 1; also on stderr)\n"
     "and a blank input line with a blank output line.\n"
     "Exit: 0 every line answered with a result, 1 at least one line answered with an error\n"
-    "(or stdin unreadable), 2 bad arguments (nothing read), 3 stdout could not be written (e.g. a full disk).\n";
+    "(or stdin unreadable), 2 bad arguments (nothing read), 3 stdout could not be written\n"
+    "(e.g. a full disk).\n";
 
 struct Out {
   double T[16], J[36], M[36], g[6], c[6], tau[6];
@@ -132,7 +133,7 @@ void put_error(std::string& s, long lineno, const std::string& err) {
 
 // stdout failed (ENOSPC, EIO, a closed pipe with SIGPIPE ignored): the answers are lost.
 int write_failed() {
-  std::fprintf(stderr, "jaco-model: cannot write stdout: %s\n", std::strerror(errno));
+  std::fprintf(stderr, "jaco-model: cannot write stdout: %s\n", errno != 0 ? std::strerror(errno) : "write error");
   return 3;
 }
 
