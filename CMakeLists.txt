@@ -26,6 +26,8 @@ option(JACO_BUILD_TOOLS     "Build the command-line tools"               ${_jaco
 option(JACO_BUILD_HOSTSIM   "Build the ODE simulator"                    ${_jaco_host})
 option(JACO_BUILD_FIRMWARE_PORT "Build the Linux port and jaco-fw"       ${_jaco_host})
 option(JACO_BUILD_BENCH     "Build the benchmarks (not part of CI)"      ${_jaco_host})
+# With the tools: ON and roscpp missing is a configure error (scripts/deps.sh installs it).
+option(JACO_BUILD_ROS_BRIDGE "Build jaco-ros-bridge (ROS 1, docs/ros.md)" ON)
 option(JACO_BUILD_FUZZ      "Build libFuzzer targets (needs clang)"      OFF)
 option(JACO_WERROR          "Treat warnings as errors (CI)"              OFF)
 option(JACO_SANITIZE        "Build with ASan and UBSan"                  OFF)

@@ -1,5 +1,5 @@
 # Tests mirror modules: one folder per module, registered with jaco_add_test().
-foreach(d rs485_proto model core hostsim fw tools cross mcu conformance vm)
+foreach(d rs485_proto model core hostsim fw tools ros cross mcu conformance vm)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt)
     add_subdirectory(${d})
   endif()
