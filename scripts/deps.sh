@@ -2,7 +2,8 @@
 # Installs what the project needs on Debian 12, and nothing twice:
 # Debian packages (apt-get, only the missing ones) and a Python venv in .venv
 # (Debian's matplotlib/numpy plus PyPI's lcm and cantools, which Debian does not
-# package), and the kernel of the test VM (scripts/vm-kernel.sh).
+# package), and the kernel of the test VM (scripts/vm-kernel.sh). Debian packages ROS 1
+# (roscore, roscpp, the message types) for jaco-ros-bridge.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 
@@ -24,6 +25,8 @@ PKGS=(
   qemu-system-x86                  # the test VM with a CAN-capable kernel (tests/vm)
   busybox-static                   # the test VM's userland and its initramfs (cpio)
   can-utils                        # candump/cansend: the reference for the CAN log format
+  ros-core libroscpp-dev libsensor-msgs-dev libdiagnostic-msgs-dev   # jaco-ros-bridge (ROS 1),
+  python3-sensor-msgs python3-diagnostic-msgs                      # its roscore test (rospy)
 )
 
 missing=()
