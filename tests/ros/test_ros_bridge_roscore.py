@@ -27,6 +27,7 @@ SECONDS = 5.0
 N = int(RATE_HZ * SECONDS)
 OVERRUN_AT = 250    # deadline_misses grows from here
 FAULT_AT = 400      # state FAULT, fault COMM_LOSS (40) from here
+BAD_MESSAGES = 3
 # The stated map (docs/ros.md): q_urdf = s q_dh + o.
 SIGN = [-1, 1, 1, 1, 1, 1]
 OFFSET = [math.radians(d) for d in (0, 90, -90, 0, 180, -90)]
@@ -57,6 +58,9 @@ def expected(k):
 def write_log(path, jaco, lcm):
     log = lcm.EventLog(path, "w", overwrite=True)
     t0 = 1_000_000
+    # Messages that do not decode (another version of the type): counted, never published.
+    for i in range(BAD_MESSAGES):
+        log.write_event(t0 - 1000 + i, "JACO_FW_JOINTS", b"not a fw_joint_state_t")
     for k in range(N):
         t = t0 + int(k * 1e6 / RATE_HZ)
         q, qd, tau, fingers = joints_of(k)
@@ -182,6 +186,8 @@ def main():
         err_text = bridge_err.read()
         if rc != 0:
             fail(f"bridge exit {rc}: {err_text}")
+        if "a JACO_FW_JOINTS message does not decode" not in err_text:
+            errors.append(f"bridge did not name the message that does not decode: {err_text!r}")
         if "end of the LCM log" not in err_text:
             errors.append(f"bridge did not report the log's end: {err_text!r}")
 
@@ -237,6 +243,9 @@ def main():
             if s.level == 1 and int(kv.get("cycle_overruns", "0")) == 0:
                 errors.append(f"WARN status without overruns: {kv}")
         print(f"/diagnostics levels {levels}")
+        last = {v.key: v.value for v in ds[-1].status[0].values} if ds else {}
+        if last.get("decode_errors") != str(BAD_MESSAGES):
+            errors.append(f"decode_errors {last.get('decode_errors')}, {BAD_MESSAGES} sent")
         for lv in (0, 1, 2):
             if lv not in levels:
                 errors.append(f"no /diagnostics message of level {lv} in {levels}")

@@ -154,11 +154,19 @@ struct Bridge {
   int64_t decode_errors = 0;
 };
 
+// A message that does not decode is counted (in /diagnostics) and named once on stderr: a
+// log of another version of the types (their fingerprint) never decodes.
+void note_decode_error(Bridge* b, const char* channel) {
+  if (b->decode_errors++ == 0)
+    std::fprintf(stderr, "jaco-ros-bridge: a %s message does not decode (another version of lcmtypes/?); "
+                 "counted in /diagnostics decode_errors\n", channel);
+}
+
 void on_joints(const lcm_recv_buf_t* rbuf, const char*, void* user) {
   auto* b = static_cast<Bridge*>(user);
   jaco_fw_joint_state_t m;
   if (jaco_fw_joint_state_t_decode(rbuf->data, 0, static_cast<int>(rbuf->data_size), &m) < 0) {
-    ++b->decode_errors;
+    note_decode_error(b, "JACO_FW_JOINTS");
     return;
   }
   sensor_msgs::JointState js;
@@ -189,7 +197,7 @@ void on_status(const lcm_recv_buf_t* rbuf, const char*, void* user) {
   auto* b = static_cast<Bridge*>(user);
   jaco_fw_status_t m;
   if (jaco_fw_status_t_decode(rbuf->data, 0, static_cast<int>(rbuf->data_size), &m) < 0) {
-    ++b->decode_errors;
+    note_decode_error(b, "JACO_FW_STATUS");
     return;
   }
   b->status.last = m;
