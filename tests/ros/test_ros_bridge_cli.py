@@ -42,6 +42,11 @@ class Cli(unittest.TestCase):
                      "--master-wait", "j2n6s300"):
             self.assertIn(word, out)
 
+    def test_help_write_error(self):
+        with open("/dev/full", "w") as full:
+            p = subprocess.run([os.path.join(BIN, "jaco-ros-bridge"), "--help"], stdout=full, timeout=10)
+        self.assertEqual(p.returncode, 1)
+
     def test_bad_options(self):
         cases = [
             (["--bogus"], "unknown argument '--bogus'"),

@@ -254,6 +254,28 @@ def main():
         # 4 Hz over the 5 s log.
         if not 10 <= len(ds) <= 30:
             errors.append(f"{len(ds)} /diagnostics messages over {SECONDS} s at 4 Hz")
+
+        # No telemetry at all: STALE, and SIGTERM ends the bridge with 0.
+        with lock:
+            diags.clear()
+        idle = subprocess.Popen([os.path.join(a.bin, "jaco-ros-bridge"), "--lcm-url", "memq://", "--status-rate", "10"],
+                                env=env, stderr=subprocess.DEVNULL)
+        deadline = time.monotonic() + 20
+        stale = None
+        while time.monotonic() < deadline and stale is None:
+            time.sleep(0.1)
+            with lock:
+                stale = next((d.status[0] for d in diags), None)
+        idle.send_signal(signal.SIGTERM)
+        try:
+            rc = idle.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            idle.kill()
+            rc = "no exit within 5 s"
+        if rc != 0:
+            errors.append(f"bridge on SIGTERM: {rc}")
+        if stale is None or stale.level != 3 or stale.message != "no JACO_FW_STATUS received":
+            errors.append(f"without telemetry: {stale}")
         rospy.signal_shutdown("done")
     finally:
         if bridge and bridge.poll() is None:
