@@ -4,8 +4,9 @@ telemetry written here (JOINTS and STATUS at 100 Hz for 5 s, RUNNING, then cycle
 then a COMM_LOSS fault) is replayed through LCM's file:// provider at recorded speed; a rospy
 subscriber checks /joint_states (kinova-ros's names; positions, velocities and efforts equal
 the LCM values through the map stated in docs/ros.md, written again here; the rate close to the
-input's) and /diagnostics (OK, WARN, then ERROR naming the fault). roscore and its children
-are ended by their process ids. A missing roscore, rospy or LCM module fails the test.
+input's) and /diagnostics (OK, WARN, then ERROR naming the fault; the messages that do not
+decode counted). Then a bridge without telemetry: STALE, and SIGTERM ends it with 0. roscore
+and its children are ended by their process ids. A missing roscore, rospy or LCM module fails the test.
 
 usage: test_ros_bridge_roscore.py --bin BUILD/bin --lcmgen BUILD/lcmgen/python
 """
