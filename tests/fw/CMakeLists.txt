@@ -148,3 +148,12 @@ set_tests_properties(fw_bringup_doc PROPERTIES TIMEOUT 30 LABELS "fw;docs")
 add_test(NAME scalar_table_cli
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_scalar_table_cli.sh ${CMAKE_SOURCE_DIR}/scripts/scalar-table.sh)
 set_tests_properties(scalar_table_cli PROPERTIES LABELS fw TIMEOUT 60)
+
+# jaco-lcm-spy: --help, bad URLs and no display refused before Java starts (a stand-in java,
+# a fake X listener on loopback).
+if(JACO_BUILD_TOOLS)
+  add_test(NAME lcm_spy_cli
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lcm_spy_cli.sh ${CMAKE_BINARY_DIR}/bin/jaco-lcm-spy
+      ${CMAKE_SOURCE_DIR}/tools/fw/jaco-lcm-spy.sh ${Python3_EXECUTABLE})
+  set_tests_properties(lcm_spy_cli PROPERTIES LABELS "fw;tools" TIMEOUT 120)
+endif()
