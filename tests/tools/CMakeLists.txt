@@ -55,3 +55,11 @@ if(JACO_VM_MODULE AND TARGET jaco-pendant AND TARGET pendant_check)
   jaco_vm_test(NAME pendant SCRIPT ${CMAKE_SOURCE_DIR}/tests/vm/pendant_vm.sh
     EXES jaco-pendant pendant_check /usr/bin/candump /usr/bin/cansend TIMEOUT 240)
 endif()
+# jaco-plot's -o: every bad output path exits 2 before the log is read (the venv's lcm and
+# matplotlib: without them the test fails).
+if(JACO_BUILD_TOOLS AND TARGET jaco_lcmtypes)
+  add_test(NAME plot_cli
+    COMMAND ${JACO_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_plot_cli.py --plot ${CMAKE_BINARY_DIR}/bin/jaco-plot
+      --lcmtypes ${CMAKE_BINARY_DIR}/lcmgen/python)
+  set_tests_properties(plot_cli PROPERTIES TIMEOUT 180 LABELS "tools;plot")
+endif()

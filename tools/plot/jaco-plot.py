@@ -11,6 +11,14 @@ actuators report); time is cycles x period since the controller took over
 
 Record a log with jaco-fw --lcm-url 'file:///tmp/run.lcmlog?mode=w', or with
 lcm-logger on a live udpm:// bus.
+
+OUT's suffix picks the format (png, pdf, svg, ... what matplotlib writes); a
+name without one gets a PNG under exactly that name. OUT is checked before the
+log is read: a directory, a missing parent, a path that cannot be written or an
+unknown suffix exits 2.
+
+Exit codes: 0 written (the path printed), 1 the log unreadable or without
+messages to plot, 2 bad usage or output path.
 """
 import argparse
 import math
@@ -38,6 +46,37 @@ def find_types(explicit):
              "build the tree or pass --lcmtypes DIR")
 
 
+def usage_error(msg):
+    sys.stderr.write("jaco-plot: %s\n" % msg)
+    sys.exit(2)
+
+
+def check_output(out):
+    """The format for OUT, once OUT is known writable; exits 2 otherwise."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    if os.path.isdir(out):
+        usage_error("%s: is a directory (-o wants a file, e.g. %s)" % (out, os.path.join(out, "tracking.png")))
+    ext = os.path.splitext(out)[1][1:].lower()
+    fmt = ext or "png"
+    known = FigureCanvasAgg.get_supported_filetypes()
+    if fmt not in known:
+        usage_error("%s: cannot write '.%s' (one of: %s)" % (out, ext, ", ".join(sorted(known))))
+    parent = os.path.dirname(out) or "."
+    if not os.path.isdir(parent):
+        usage_error("%s: %s is not a directory" % (out, parent) if os.path.exists(parent)
+                    else "%s: no directory %s" % (out, parent))
+    existed = os.path.lexists(out)
+    try:
+        # Opened as the figure will be (append: an existing file is not touched yet).
+        with open(out, "ab"):
+            pass
+    except OSError as e:
+        usage_error("%s: cannot write: %s" % (out, e.strerror or e))
+    if not existed:
+        os.unlink(out)
+    return fmt
+
+
 def robot_deg(j, q_rad):
     return DH_SIGN[j] * (math.degrees(q_rad) - DH_OFFSET_DEG[j])
 
@@ -45,7 +84,7 @@ def robot_deg(j, q_rad):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("log", help="LCM log file written by jaco-fw or lcm-logger")
-    ap.add_argument("-o", "--output", help="PNG to write (default: LOG with .png)")
+    ap.add_argument("-o", "--output", help="figure to write, format from its suffix (default: LOG with .png)")
     ap.add_argument("--period-ms", type=float, default=2.0, help="cycle period for the time axis (default 2)")
     ap.add_argument("--all", action="store_true", help="plot every cycle, not only RUNNING")
     ap.add_argument("--title", default=None)
@@ -54,12 +93,14 @@ def main(argv=None):
     if not os.path.isfile(a.log):
         sys.exit("jaco-plot: %s: no such file" % a.log)
     if not (a.period_ms > 0 and math.isfinite(a.period_ms)):
-        sys.exit("jaco-plot: --period-ms must be a positive number")
+        usage_error("--period-ms must be a positive number")
+    import matplotlib
+    matplotlib.use("Agg")
+    out = a.output or os.path.splitext(a.log)[0] + ".png"
+    out_format = check_output(out)
     find_types(a.lcmtypes)
     import lcm
     from jaco import fw_joint_state_t
-    import matplotlib
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     cyc, ref, meas = [], [[] for _ in range(6)], [[] for _ in range(6)]
@@ -104,8 +145,8 @@ def main(argv=None):
         axes[3][col].set_xlabel("time (s)")
     fig.suptitle(a.title or "jaco-fw: %s (%d cycles)" % (os.path.basename(a.log), len(cyc)))
     fig.tight_layout()
-    out = a.output or os.path.splitext(a.log)[0] + ".png"
-    fig.savefig(out, dpi=90)
+    # The format given: matplotlib would otherwise append ".png" to a name without a suffix.
+    fig.savefig(out, dpi=90, format=out_format)
     print("jaco-plot: wrote %s (%d cycles, %.2f s)" % (out, len(cyc), t[-1]))
     return 0
 
