@@ -848,7 +848,7 @@ TEST(FwOptions, EveryCoreKeyChangesTheCoreConfiguration)
 {
   const std::set<std::string> program_only = {
       "link.device", "link.baud", "link.sim_spin_us", "design.zeta", "design.outer_bandwidth_rad_s",  // only with a bandwidth
-      "run.duration_s", "run.fault_dump", "lcm.url", "rt.priority", "rt.cpu", "rt.lock_memory",
+      "run.duration_s", "run.fault_dump", "lcm.url", "lcm.live_url", "rt.priority", "rt.cpu", "rt.lock_memory",
       "rt.allow_non_rt", "monitor.enabled", "monitor.rate_hz", "monitor.print_every",
       // the operator bus: read by jaco-fw's operator (fw_operator.c), not by the runtime
       "operator.can_interface", "operator.controller_node", "operator.pendant_node",

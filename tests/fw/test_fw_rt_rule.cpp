@@ -67,14 +67,15 @@ void expect_clean(const std::map<std::string, unsigned long> &m, bool realtime, 
 }
 
 // A 4 s lockstep sinusoid over the pty, or over the simulation link.
-void lockstep_run_is_clean(Link link)
+void lockstep_run_is_clean(Link link, const std::vector<std::string> &extra = {})
 {
   TempDir d;
   Hostsim hs(d, {"--no-friction", "--no-armature"}, "lockstep", link != Link::kPty);
   ASSERT_TRUE(hs.up());
   std::string probe = d.file("probe.txt");
-  FwRun r = run_fw(d, link == Link::kSocket ? hs.socket_link() : hs.link(),
-                   {"--trajectory", "sinusoid", "--duration", "4"},
+  std::vector<std::string> args = {"--trajectory", "sinusoid", "--duration", "4"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  FwRun r = run_fw(d, link == Link::kSocket ? hs.socket_link() : hs.link(), args,
                    {"LD_PRELOAD=" JACO_RT_PROBE, "JACO_RT_PROBE_OUT=" + probe});
   EXPECT_EQ(hs.finish(), 0);
   ASSERT_EQ(r.rc, 0) << r.out << r.err;
@@ -84,6 +85,13 @@ void lockstep_run_is_clean(Link link)
 }
 
 TEST(FwRtRule, LockstepCycleMakesNoForbiddenCalls) { lockstep_run_is_clean(Link::kPty); }
+
+// A second provider for watching ([lcm] live_url, here memq:// with its lock) is
+// published to by the telemetry thread too, never by the cycle.
+TEST(FwRtRule, LockstepCycleWithALiveProviderMakesNoForbiddenCalls)
+{
+  lockstep_run_is_clean(Link::kPty, {"--lcm-live-url", "memq://"});
+}
 
 // The same over the simulation link (--device sim:PATH): the shared-memory
 // ring's copies, its bounded spin and its futex waits on the ring's words,

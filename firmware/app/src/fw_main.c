@@ -127,6 +127,10 @@ static void shutdown_telemetry(lcm_t *lcm)
   if (lcm) {
     lcm_destroy(lcm);
   }
+  if (g_sink.live) {
+    lcm_destroy(g_sink.live);
+    g_sink.live = NULL;
+  }
 }
 
 int main(int argc, char **argv)
@@ -193,6 +197,16 @@ int main(int argc, char **argv)
     lcm = lcm_create(o.lcm_url);
     if (!lcm) {
       port_status_print("jaco-fw: cannot create LCM on '%s' (option --lcm-url)\n", o.lcm_url);
+      return FW_EXIT_SETUP;
+    }
+  }
+  if (strcmp(o.lcm_live_url, "none") != 0) {
+    g_sink.live = lcm_create(o.lcm_live_url);
+    if (!g_sink.live) {
+      port_status_print("jaco-fw: cannot create LCM on '%s' (option --lcm-live-url)\n", o.lcm_live_url);
+      if (lcm) {
+        lcm_destroy(lcm);
+      }
       return FW_EXIT_SETUP;
     }
   }
@@ -317,5 +331,9 @@ int main(int argc, char **argv)
   const port_bus_counters_t bus_counters = port_bus_counters(g_bus.bus);
   port_bus_close(g_bus.bus);
   shutdown_telemetry(lcm);
+  if (g_sink.live_errors) {
+    port_status_print("jaco-fw: %llu messages not published on '%s' (option --lcm-live-url; the log is not affected)\n",
+                      (unsigned long long)g_sink.live_errors, o.lcm_live_url);
+  }
   return fw_run_report(&run, &bus_counters, g_sink.publish_errors, o.fault_dump, stdout);
 }

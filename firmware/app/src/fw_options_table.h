@@ -354,6 +354,8 @@ FW_KEY(DBL, "trust", "frozen_ref_move_deg", NULL, trust_frozen_ref_move_deg, SAM
 
 FW_KEY(TEXT, "lcm", "url", "lcm-url", lcm_url, APP, -, 1, 512, "udpm://239.255.76.67:7667?ttl=0",
        "LCM provider for telemetry (udpm://..., file:///log?mode=w, memq://, none)")
+FW_KEY(TEXT, "lcm", "live_url", "lcm-live-url", lcm_live_url, APP, -, 1, 512, "none",
+       "a second LCM provider the same telemetry goes to, for watching while url logs (udpm://..., tcpq://HOST:PORT; none: off)")
 
 FW_KEY(TEXT, "operator", "can_interface", NULL, op_can_interface, APP, -, 1, 32, "none",
        "SocketCAN interface of the operator bus (can0, vcan0; none: no operator bus), docs/can-profile.md")

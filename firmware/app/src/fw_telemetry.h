@@ -22,9 +22,11 @@ extern "C" {
 
 typedef struct fw_telem_sink {
   lcm_t *lcm;                   /* NULL: no publishing (url "none"), events still printed */
+  lcm_t *live;                  /* NULL: none; else every message again, for watching ([lcm] live_url) */
   bool print_events;
   uint8_t buf[FW_TELEM_MSG_MAX];
-  uint64_t publish_errors;
+  uint64_t publish_errors;      /* on lcm: the log's losses, in the run's report */
+  uint64_t live_errors;         /* on live: a viewer's losses, never the log's */
 } fw_telem_sink;
 
 /* port_telem_sink_fn for fw_telem_rec. */
