@@ -157,3 +157,13 @@ if(JACO_BUILD_TOOLS)
       ${CMAKE_SOURCE_DIR}/tools/fw/jaco-lcm-spy.sh ${Python3_EXECUTABLE})
   set_tests_properties(lcm_spy_cli PROPERTIES LABELS "fw;tools" TIMEOUT 120)
 endif()
+
+# scripts/main-job.sh --live: bad inputs exit 2; over tcpq://127.0.0.1:PORT (Debian's LCM TCP
+# server) every logged JOINTS cycle arrives live while the log stays complete.
+if(TARGET jaco-fw AND TARGET jaco-hostsim AND JACO_BUILD_TOOLS)
+  add_test(NAME main_job_live
+    COMMAND ${JACO_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_main_job_live.py
+      --main-job ${CMAKE_SOURCE_DIR}/scripts/main-job.sh --build ${CMAKE_BINARY_DIR}
+      --lcmtypes ${CMAKE_BINARY_DIR}/lcmgen/python)
+  set_tests_properties(main_job_live PROPERTIES LABELS "fw;hil" TIMEOUT 300)
+endif()
