@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite, from a fresh Debian 12 machine: installs what is missing,
 # builds every tree the tests need, and runs one ctest over all of them.
-#   build/            host build, warnings as errors (unit, HIL, tool tests)
+#   build/            host build (scripts/build.sh, warnings as errors): unit, HIL, tool tests
 #   build-asan/       rs485_proto and the core under ASan+UBSan
 #   build-fuzz/       libFuzzer targets (clang-14)
 #   build-arm-m4/ m7/ freestanding Cortex-M builds (mps2 boards), run under qemu-system-arm
@@ -35,11 +35,12 @@ cmake -S . -B build-arm-n2 "${gen[@]}" -DCMAKE_BUILD_TYPE=Release \
   -DJACO_CORTEX_M_BOARD=netduinoplus2 -DJACO_RECORDER_LEN=128
 cmake --build build-arm-n2 -j"$jobs"
 
-cmake -S . -B build "${gen[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DJACO_WERROR=ON \
+# The host tree with scripts/build.sh's own options (a tree setup.sh built is
+# reused, not rebuilt); the other trees' directories only add their tests.
+"$here/scripts/build.sh" \
   -DJACO_ASAN_BUILD_DIR="$here/build-asan" -DJACO_FUZZ_BUILD_DIR="$here/build-fuzz" \
   -DJACO_ARM_M4_BUILD_DIR="$here/build-arm-m4" -DJACO_ARM_M7_BUILD_DIR="$here/build-arm-m7" \
   -DJACO_ARM_N2_BUILD_DIR="$here/build-arm-n2" \
   -DJACO_FUZZ_SECONDS="${JACO_FUZZ_SECONDS:-60}"
-cmake --build build -j"$jobs"
 
 ctest --test-dir build --output-on-failure -j"$jobs"
