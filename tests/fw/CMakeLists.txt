@@ -165,5 +165,6 @@ if(TARGET jaco-fw AND TARGET jaco-hostsim AND JACO_BUILD_TOOLS)
     COMMAND ${JACO_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_main_job_live.py
       --main-job ${CMAKE_SOURCE_DIR}/scripts/main-job.sh --build ${CMAKE_BINARY_DIR}
       --lcmtypes ${CMAKE_BINARY_DIR}/lcmgen/python)
-  set_tests_properties(main_job_live PROPERTIES LABELS "fw;hil" TIMEOUT 300)
+  # The main job's lockstep awaits replies against wall-clock deadlines (as fw_hil): run alone.
+  set_tests_properties(main_job_live PROPERTIES LABELS "fw;hil" TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
