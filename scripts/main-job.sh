@@ -16,7 +16,7 @@
 # --lcm-live-url): "udpm" (jaco-fw's default bus, udpm://239.255.76.67:7667?ttl=0),
 # udpm://ADDR:PORT[?...], or tcpq://HOST:PORT of a running LCM TCP server
 # (java -cp /usr/share/java/lcm.jar lcm.lcm.TCPService PORT). Start the viewer
-# first: in lockstep the 16 s run takes about a second of wall time.
+# first: in lockstep the 16 s simulated pass in one to a few seconds.
 # Exit code: jaco-fw's (0 = stopped in SAFE); 2 also for a bad option or live
 # URL (nothing run, no output touched).
 set -euo pipefail
