@@ -148,3 +148,23 @@ set_tests_properties(fw_bringup_doc PROPERTIES TIMEOUT 30 LABELS "fw;docs")
 add_test(NAME scalar_table_cli
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_scalar_table_cli.sh ${CMAKE_SOURCE_DIR}/scripts/scalar-table.sh)
 set_tests_properties(scalar_table_cli PROPERTIES LABELS fw TIMEOUT 60)
+
+# jaco-lcm-spy: --help, bad URLs and no display refused before Java starts (a stand-in java,
+# a fake X listener on loopback).
+if(JACO_BUILD_TOOLS)
+  add_test(NAME lcm_spy_cli
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lcm_spy_cli.sh ${CMAKE_BINARY_DIR}/bin/jaco-lcm-spy
+      ${CMAKE_SOURCE_DIR}/tools/fw/jaco-lcm-spy.sh ${Python3_EXECUTABLE})
+  set_tests_properties(lcm_spy_cli PROPERTIES LABELS "fw;tools" TIMEOUT 120)
+endif()
+
+# scripts/main-job.sh --live: bad inputs exit 2; over tcpq://127.0.0.1:PORT (Debian's LCM TCP
+# server) every logged JOINTS cycle arrives live while the log stays complete.
+if(TARGET jaco-fw AND TARGET jaco-hostsim AND JACO_BUILD_TOOLS)
+  add_test(NAME main_job_live
+    COMMAND ${JACO_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_main_job_live.py
+      --main-job ${CMAKE_SOURCE_DIR}/scripts/main-job.sh --build ${CMAKE_BINARY_DIR}
+      --lcmtypes ${CMAKE_BINARY_DIR}/lcmgen/python)
+  # The main job's lockstep awaits replies against wall-clock deadlines (as fw_hil): run alone.
+  set_tests_properties(main_job_live PROPERTIES LABELS "fw;hil" TIMEOUT 300 RUN_SERIAL TRUE)
+endif()
