@@ -1,5 +1,6 @@
 #define _POSIX_C_SOURCE 200809L
 #include "jaco/port/config.h"
+#include "jaco/port/posix/path.h"
 
 #include <errno.h>
 #include <ini.h>
@@ -92,8 +93,11 @@ static bool parse_integer(const char *v, long long *out)
   return true;
 }
 
-static bool parse_bool(const char *v, bool *out)
+bool port_cfg_parse_bool(const char *v, bool *out)
 {
+  if (!v) {
+    return false;
+  }
   static const char *const t[] = {"1", "true", "yes", "on"};
   static const char *const f[] = {"0", "false", "no", "off"};
   for (size_t i = 0; i < 4; i++) {
@@ -173,7 +177,7 @@ port_status_t port_cfg_set(port_cfg_t *c, const char *section, const char *key, 
   }
   case PORT_CFG_BOOL: {
     bool b;
-    if (!parse_bool(value, &b)) {
+    if (!port_cfg_parse_bool(value, &b)) {
       set_err(c, "%s: [%s] %s: '%s' is not a boolean (true/false)", origin, section, key, value);
       return PORT_ERR_CONFIG;
     }
@@ -210,9 +214,48 @@ port_status_t port_cfg_set(port_cfg_t *c, const char *section, const char *key, 
 typedef struct {
   port_cfg_t *c;
   const char *path;
-  int line;            /* inih does not pass line numbers: count calls instead */
-  bool failed;
+  FILE *f;
+  int line;            /* the line inih is on: counted by the reader (inih does not pass it) */
+  bool at_line_start;
+  bool failed;         /* a key was refused (c->err has it) ... */
+  int failed_line;     /* ... on this line */
+  int header_line;     /* a '[' line without ']' (its text in header) */
+  char header[96];
 } ini_ctx_t;
+
+/* inih's reader: counts lines, and stops at the first error. A section
+ * header without ']' is caught here, before inih would go on with the keys
+ * below it under the previous section and report those instead. */
+static char *ini_reader_fn(char *str, int num, void *stream)
+{
+  ini_ctx_t *x = (ini_ctx_t *)stream;
+  if (x->failed || x->header_line) {
+    return NULL;
+  }
+  if (!fgets(str, num, x->f)) {
+    return NULL;
+  }
+  const bool starts = x->at_line_start;
+  const size_t len = strlen(str);
+  x->at_line_start = len > 0 && str[len - 1] == '\n';
+  if (!starts) {
+    return str;  /* the rest of a line longer than inih's buffer */
+  }
+  x->line++;
+  const char *p = str;
+  if (x->line == 1 && strncmp(p, "\xEF\xBB\xBF", 3) == 0) {
+    p += 3;
+  }
+  while (*p == ' ' || *p == '\t') {
+    p++;
+  }
+  if (*p == '[' && !strchr(p, ']') && (x->at_line_start || feof(x->f))) {
+    x->header_line = x->line;
+    snprintf(x->header, sizeof x->header, "%.*s", (int)strcspn(p, "\r\n"), p);
+    return NULL;
+  }
+  return str;
+}
 
 static int ini_handler_fn(void *user, const char *section, const char *name, const char *value)
 {
@@ -220,8 +263,9 @@ static int ini_handler_fn(void *user, const char *section, const char *name, con
   if (x->failed) {
     return 0; /* keep the first error only */
   }
+  x->failed_line = x->line;
   char origin[300];
-  snprintf(origin, sizeof origin, "%s", x->path);
+  snprintf(origin, sizeof origin, "%s:%d", x->path, x->line);
   if (!section[0]) {
     set_err(x->c, "%s: key '%s' outside any [section]", origin, name);
     x->failed = true;
@@ -241,35 +285,82 @@ static int ini_handler_fn(void *user, const char *section, const char *name, con
   return 1;
 }
 
+/* The text of line n of path, for a syntax error's message. */
+static void line_text(const char *path, int n, char *out, size_t cap)
+{
+  out[0] = '\0';
+  FILE *f = fopen(path, "r");
+  if (!f) {
+    return;
+  }
+  char buf[256];
+  int at = 0;
+  bool start = true;
+  while (fgets(buf, sizeof buf, f)) {
+    if (start) {
+      at++;
+    }
+    if (at == n && start) {
+      const char *p = buf;
+      while (*p == ' ' || *p == '\t') {
+        p++;
+      }
+      snprintf(out, cap, "%.*s", (int)strcspn(p, "\r\n"), p);
+      break;
+    }
+    start = strchr(buf, '\n') != NULL;
+  }
+  fclose(f);
+}
+
 port_status_t port_cfg_load_ini(port_cfg_t *c, const char *path)
 {
   if (!c || !path) {
     return PORT_ERR_ARG;
   }
-  memset(c->seen_in_file, 0, sizeof c->seen_in_file);
-  ini_ctx_t x = {c, path, 0, false};
-  int r = ini_parse(path, ini_handler_fn, &x);
-  if (r == -1) {
+  /* A directory reads as an empty file and a FIFO blocks: only a readable
+   * regular file is a configuration. */
+  char why[256];
+  if (!port_path_check_input(path, why, sizeof why)) {
+    set_err(c, "%s: configuration file %s", path, why);
+    return PORT_ERR_CONFIG;
+  }
+  FILE *f = fopen(path, "r");
+  if (!f) {
     set_err(c, "%s: cannot open configuration file: %s", path, strerror(errno));
     return PORT_ERR_CONFIG;
   }
+  memset(c->seen_in_file, 0, sizeof c->seen_in_file);
+  ini_ctx_t x = {c, path, f, 0, true, false, 0, 0, ""};
+  int r = ini_parse_stream(ini_reader_fn, &x, ini_handler_fn, &x);
+  const bool read_error = ferror(f) != 0;
+  fclose(f);
   if (r == -2) {
     set_err(c, "%s: out of memory while parsing", path);
     return PORT_ERR_CONFIG;
   }
-  if (r > 0) {
-    /* inih returns the line of the first error: put it into the message. */
-    char msg[sizeof c->err + 400];
-    if (x.failed) {
-      size_t plen = strlen(path);
-      const char *rest = (strncmp(c->err, path, plen) == 0) ? c->err + plen : c->err;
-      snprintf(msg, sizeof msg, "%s:%d%s", path, r, rest);
+  /* The first error in the file wins: a syntax error inih found before the
+   * refused key, else the key, else an unterminated header (which stops the
+   * reading, so nothing after it was seen). */
+  if (r > 0 && !(x.failed && x.failed_line == r)) {
+    char text[96];
+    line_text(path, r, text, sizeof text);
+    if (text[0] == '[') {
+      set_err(c, "%s:%d: malformed section header '%s' (expected [section])", path, r, text);
     } else {
-      snprintf(msg, sizeof msg, "%s:%d: syntax error (expected [section] or key = value)", path, r);
+      set_err(c, "%s:%d: syntax error (expected [section] or key = value): '%s'", path, r, text);
     }
-    size_t len = strnlen(msg, sizeof c->err - 1u);
-    memcpy(c->err, msg, len);
-    c->err[len] = '\0';
+    return PORT_ERR_CONFIG;
+  }
+  if (x.failed) {
+    return PORT_ERR_CONFIG;
+  }
+  if (x.header_line) {
+    set_err(c, "%s:%d: malformed section header '%s' (expected [section])", path, x.header_line, x.header);
+    return PORT_ERR_CONFIG;
+  }
+  if (read_error) {
+    set_err(c, "%s: read error", path);
     return PORT_ERR_CONFIG;
   }
   return PORT_OK;
@@ -325,29 +416,47 @@ void port_cfg_format_value(const port_cfg_key_t *k, char *out, size_t cap)
   }
 }
 
-void port_cfg_print_help(const port_cfg_t *c, FILE *f)
+void port_cfg_print_key(const port_cfg_key_t *k, FILE *f)
+{
+  char opt[128], range[256], val[128];
+  port_cfg_option_name(k, opt, sizeof opt);
+  port_cfg_format_value(k, val, sizeof val);
+  switch (k->type) {
+  case PORT_CFG_DOUBLE: snprintf(range, sizeof range, "number in [%g, %g]", k->min, k->max); break;
+  case PORT_CFG_INT:
+  case PORT_CFG_UINT32: snprintf(range, sizeof range, "integer in [%.0f, %.0f]", k->min, k->max); break;
+  case PORT_CFG_BOOL: snprintf(range, sizeof range, "true|false"); break;
+  case PORT_CFG_STRING: snprintf(range, sizeof range, "text"); break;
+  case PORT_CFG_ENUM: names_list(k, range, sizeof range); break;
+  }
+  /* An alias spelled like the option itself (lcm-url) is one name, shown once. */
+  const bool alias = k->alias && strcmp(k->alias, opt) != 0;
+  fprintf(f, "  --%s%s%s  (%s = ..., %s; default %s)\n      %s\n", opt, alias ? ", --" : "", alias ? k->alias : "",
+          k->key, range, val, k->help ? k->help : "");
+}
+
+size_t port_cfg_print_help_section(const port_cfg_t *c, const char *section, FILE *f)
 {
   const char *last = "";
+  size_t n = 0;
   for (size_t i = 0; i < c->n_keys; i++) {
     const port_cfg_key_t *k = &c->keys[i];
+    if (section && strcmp(section, k->section) != 0) {
+      continue;
+    }
     if (strcmp(last, k->section) != 0) {
       fprintf(f, "\n  [%s]\n", k->section);
       last = k->section;
     }
-    char opt[128], range[256], val[128];
-    port_cfg_option_name(k, opt, sizeof opt);
-    port_cfg_format_value(k, val, sizeof val);
-    switch (k->type) {
-    case PORT_CFG_DOUBLE: snprintf(range, sizeof range, "number in [%g, %g]", k->min, k->max); break;
-    case PORT_CFG_INT:
-    case PORT_CFG_UINT32: snprintf(range, sizeof range, "integer in [%.0f, %.0f]", k->min, k->max); break;
-    case PORT_CFG_BOOL: snprintf(range, sizeof range, "true|false"); break;
-    case PORT_CFG_STRING: snprintf(range, sizeof range, "text"); break;
-    case PORT_CFG_ENUM: names_list(k, range, sizeof range); break;
-    }
-    fprintf(f, "  --%s%s%s  (%s = ..., %s; default %s)\n      %s\n", opt, k->alias ? ", --" : "",
-            k->alias ? k->alias : "", k->key, range, val, k->help ? k->help : "");
+    port_cfg_print_key(k, f);
+    n++;
   }
+  return n;
+}
+
+void port_cfg_print_help(const port_cfg_t *c, FILE *f)
+{
+  (void)port_cfg_print_help_section(c, NULL, f);
 }
 
 void port_cfg_print_ini(const port_cfg_t *c, FILE *f)

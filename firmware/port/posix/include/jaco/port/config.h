@@ -60,7 +60,14 @@ port_status_t port_cfg_init(port_cfg_t *c, const port_cfg_key_t *keys, size_t n_
 port_status_t port_cfg_set(port_cfg_t *c, const char *section, const char *key,
                            const char *value, const char *origin);
 
-/* Loads an INI file: every key must be in the table. */
+/* A boolean word as the INI file takes it: true/false, yes/no, on/off, 1/0
+ * (any case). Returns false, *out untouched, for anything else. */
+bool port_cfg_parse_bool(const char *v, bool *out);
+
+/* Loads an INI file: every key must be in the table. path must name a
+ * readable regular file (a directory or FIFO is refused, named); an error
+ * names the file line (FILE:LINE: ...): a refused key, a malformed section
+ * header ('[control' without ']'), any other syntax error. */
 port_status_t port_cfg_load_ini(port_cfg_t *c, const char *path);
 
 /* Finds the key for a long option name (without "--"): "section-key" with
@@ -73,8 +80,15 @@ void port_cfg_option_name(const port_cfg_key_t *k, char *out, size_t cap);
 /* Formats the current value of k into out (for the effective-config dump). */
 void port_cfg_format_value(const port_cfg_key_t *k, char *out, size_t cap);
 
-/* Prints one help line per key: option, alias, type/range/names, help. */
+/* Prints the help of one key: option, alias (unless spelled as the option),
+ * type/range/names, default, and its help line below. */
+void port_cfg_print_key(const port_cfg_key_t *k, FILE *f);
+
+/* Prints every key, one [section] heading per section, in table order. */
 void port_cfg_print_help(const port_cfg_t *c, FILE *f);
+
+/* The same for the keys of one section (NULL: all); returns how many. */
+size_t port_cfg_print_help_section(const port_cfg_t *c, const char *section, FILE *f);
 
 /* Prints the effective configuration as an INI file (reloadable). */
 void port_cfg_print_ini(const port_cfg_t *c, FILE *f);
