@@ -54,7 +54,7 @@ endif()
 # which fw_options.h includes for whoever links this).
 add_library(jaco_fw_options STATIC src/fw_options_cli.c)
 target_link_libraries(jaco_fw_options PUBLIC jaco_fw_options_core jaco::port_posix)
-target_compile_definitions(jaco_fw_options PUBLIC JACO_FW_OPTIONS_CLI)
+target_compile_definitions(jaco_fw_options PUBLIC JACO_FW_OPTIONS_CLI PRIVATE JACO_FW_VERSION="${PROJECT_VERSION}")
 jaco_warnings(jaco_fw_options)
 
 # The MCU's configuration as C, checked as jaco-fw checks it (needs no LCM).

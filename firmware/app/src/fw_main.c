@@ -10,6 +10,7 @@
  * thread names, LCM, the options and the flight-recorder file are Linux's.
  */
 #define _GNU_SOURCE
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -129,6 +130,17 @@ static void shutdown_telemetry(lcm_t *lcm)
   }
 }
 
+/* What --help, --version and --print-config printed, on its way out: a full
+ * disk or a closed pipe is an error, not a silent success. */
+static int finish_stdout(void)
+{
+  if (fflush(stdout) != 0 || ferror(stdout) || fclose(stdout) != 0) {
+    port_status_print("jaco-fw: cannot write the output to stdout: %s\n", strerror(errno));
+    return FW_EXIT_SETUP;
+  }
+  return FW_EXIT_OK;
+}
+
 int main(int argc, char **argv)
 {
   static fw_options o;
@@ -138,9 +150,22 @@ int main(int argc, char **argv)
     port_status_print("jaco-fw: %s\n(jaco-fw --help lists every option)\n", err);
     return FW_EXIT_USAGE;
   }
+  if (o.version) {
+    printf("jaco-fw %s\n", fw_options_version());
+    return finish_stdout();
+  }
   if (o.help) {
-    fw_options_print_help(stdout);
-    return FW_EXIT_OK;
+    if (o.help_all) {
+      fw_options_print_help_all(stdout);
+    } else if (o.help_section[0]) {
+      if (fw_options_print_help_section(o.help_section, stdout, err, sizeof err) != 0) {
+        port_status_print("jaco-fw: %s\n", err);
+        return FW_EXIT_USAGE;
+      }
+    } else {
+      fw_options_print_help(stdout);
+    }
+    return finish_stdout();
   }
   static jc_config cfg;
   if (fw_options_to_core(&o, &cfg, err, sizeof err) != 0) {
@@ -149,7 +174,13 @@ int main(int argc, char **argv)
   }
   if (o.print_config) {
     fw_options_print_ini(&o, stdout);
-    return FW_EXIT_OK;
+    return finish_stdout();
+  }
+  /* Every file the run reads or writes, before anything is opened: a bad
+   * output path found at its first write would come after the bus was driven. */
+  if (fw_options_check_paths(&o, err, sizeof err) != 0) {
+    port_status_print("jaco-fw: %s\n", err);
+    return FW_EXIT_USAGE;
   }
   if (o.monitor) {
     /* Read-only: its own loop, no torque mode, no real-time scheduling. */

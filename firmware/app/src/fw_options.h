@@ -51,8 +51,11 @@ typedef struct fw_options {
 #include "fw_options_table.h"
   /* program, not settings */
   char config_path[256];
-  bool help;
+  bool help;              /* --help, --help SECTION or --help-all */
+  bool help_all;
+  char help_section[32];  /* --help SECTION */
   bool print_config;
+  bool version;
 } fw_options;
 
 #undef FW_DECL_DBL
@@ -77,7 +80,8 @@ enum {
   FW_EXIT_OK = 0,        /* stopped on request (duration, signal) in SAFE */
   FW_EXIT_FAULT = 1,     /* ended in FAULT (the reason is printed) */
   FW_EXIT_USAGE = 2,     /* bad option, configuration or value: nothing opened or sent */
-  FW_EXIT_SETUP = 3      /* device, LCM or real-time set-up failed: nothing sent */
+  FW_EXIT_SETUP = 3      /* device, LCM or real-time set-up failed: nothing sent; or the
+                          * output of --help / --print-config could not be written */
 };
 
 /* Defaults: the core's (jc_config_default) in the units of the keys, and the
