@@ -2,7 +2,11 @@
 // command line over the file, and rejection before anything is opened.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <algorithm>
+#include <sstream>
 
 #include <cmath>
 #include <cstdio>
@@ -800,19 +804,27 @@ TEST(FwOptions, EveryKeyRoundTripsThroughPrintConfigAndTheIniFile)
   unlink(path.c_str());
 }
 
-TEST(FwOptions, EveryKeyIsAnOptionAndInTheHelp)
+std::string help_text(const std::function<void(FILE *)> &print)
 {
-  static Table t;
   char *buf = nullptr;
   size_t len = 0;
   FILE *f = open_memstream(&buf, &len);
-  fw_options_print_help(f);
+  print(f);
   fclose(f);
-  const std::string help(buf, len);
+  const std::string text(buf, len);
   free(buf);
+  return text;
+}
+
+TEST(FwOptions, EveryKeyIsAnOptionAndInTheHelp)
+{
+  static Table t;
+  const std::string help = help_text(fw_options_print_help_all);
   for (size_t i = 0; i < t.n; i++) {
     const port_cfg_key_t &k = t.keys[i];
-    const std::string line = "  --" + option_of(k) + (k.alias ? std::string(", --") + k.alias : "") + "  (" +
+    // An alias spelled as the option (lcm-url) is shown once.
+    const bool alias = k.alias && option_of(k) != k.alias;
+    const std::string line = "  --" + option_of(k) + (alias ? std::string(", --") + k.alias : "") + "  (" +
                              k.key + " = ..., ";
     EXPECT_NE(help.find(line), std::string::npos) << line;
     EXPECT_NE(help.find(std::string("      ") + k.help + "\n"), std::string::npos) << k.key;
@@ -840,6 +852,191 @@ TEST(FwOptions, EveryKeyIsAnOptionAndInTheHelp)
       }
     }
   }
+}
+
+// --help is short (the common options, the forms, the sections, the exit
+// status); --help-all names every option once; --help SECTION one section's.
+TEST(FwOptions, ShortHelpAndHelpAllAndHelpSection)
+{
+  static Table t;
+  const std::string brief = help_text(fw_options_print_help);
+  const std::string all = help_text(fw_options_print_help_all);
+  EXPECT_LT(std::count(brief.begin(), brief.end(), '\n'), 60) << brief;
+  for (const char *opt : {"--config FILE", "--device", "--controller", "--trajectory", "--clock", "--lcm-url",
+                          "--print-config", "--version", "--help-all", "--help SECTION"}) {
+    EXPECT_NE(brief.find(opt), std::string::npos) << opt;
+  }
+  for (const char *code : {"Exit status: 0 ", "; 1 ended in FAULT", "2 bad option", "; 3 device"}) {
+    EXPECT_NE(brief.find(code), std::string::npos) << code;
+  }
+  EXPECT_NE(brief.find("--KEY means true"), std::string::npos) << "the boolean rule";
+  // Every option name once in --help-all, as many entries as keys.
+  std::multiset<std::string> names;
+  size_t entries = 0;
+  std::istringstream lines(all);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("  --", 0) != 0 || line.find("  (") == std::string::npos) continue;
+    entries++;
+    const std::string head = line.substr(2, line.find("  (") - 2);
+    for (size_t at = 0; at < head.size();) {
+      const size_t end = head.find(", ", at);
+      names.insert(head.substr(at, end == std::string::npos ? std::string::npos : end - at));
+      at = end == std::string::npos ? head.size() : end + 2;
+    }
+  }
+  EXPECT_EQ(entries, t.n);
+  for (const std::string &n : names) EXPECT_EQ(names.count(n), 1u) << n << " repeated in --help-all";
+  // Each section's page has its keys, and only those.
+  std::set<std::string> sections;
+  for (size_t i = 0; i < t.n; i++) sections.insert(t.keys[i].section);
+  for (const std::string &sec : sections) {
+    char err[256] = "";
+    std::string page;
+    int rc = 0;
+    page = help_text([&](FILE *f) { rc = fw_options_print_help_section(sec.c_str(), f, err, sizeof err); });
+    ASSERT_EQ(rc, 0) << sec << ": " << err;
+    EXPECT_NE(brief.find(" " + sec), std::string::npos) << sec << " not listed in --help";
+    for (size_t i = 0; i < t.n; i++) {
+      const bool in = sec == t.keys[i].section;
+      const std::string entry = "  --" + option_of(t.keys[i]);
+      const bool shown = page.find(entry + "  (") != std::string::npos || page.find(entry + ", --") != std::string::npos;
+      EXPECT_EQ(shown, in) << sec << ": " << entry;
+    }
+  }
+  char err[256] = "";
+  int rc = 0;
+  const std::string none = help_text([&](FILE *f) { rc = fw_options_print_help_section("nosuchsection", f, err, sizeof err); });
+  EXPECT_EQ(rc, FW_EXIT_USAGE);
+  EXPECT_TRUE(none.empty()) << none;
+  EXPECT_NE(std::string(err).find("nosuchsection"), std::string::npos) << err;
+}
+
+// Booleans as the INI file takes them, in both option forms; a bare --KEY is
+// true and takes the next argument only when that is a boolean word.
+TEST(FwOptions, BooleanOptionsTakeBothForms)
+{
+  fw_options o;
+  std::string err;
+  for (const char *w : {"false", "0", "no", "off", "FALSE"}) {
+    ASSERT_EQ(parse(&o, {"--control-speed-limiter", w}, &err), 0) << w << ": " << err;
+    EXPECT_FALSE(o.speed_limiter) << w;
+    ASSERT_EQ(parse(&o, {std::string("--control-speed-limiter=") + w}, &err), 0) << w << ": " << err;
+    EXPECT_FALSE(o.speed_limiter) << w;
+  }
+  for (const char *w : {"true", "1", "yes", "on"}) {
+    ASSERT_EQ(parse(&o, {"--control-speed-limiter=false", "--control-speed-limiter", w}, &err), 0) << w << ": " << err;
+    EXPECT_TRUE(o.speed_limiter) << w;
+  }
+  // Bare: true, and the next option is read as an option.
+  ASSERT_EQ(parse(&o, {"--allow-non-rt", "--duration", "3"}, &err), 0) << err;
+  EXPECT_TRUE(o.allow_non_rt);
+  EXPECT_DOUBLE_EQ(o.duration_s, 3.0);
+  ASSERT_EQ(parse(&o, {"--allow-non-rt"}, &err), 0) << err;
+  EXPECT_TRUE(o.allow_non_rt);
+  // The value word after a bare boolean, in front of --config (pass 1 steps over it too).
+  char path[] = "/tmp/jaco-fwopt-XXXXXX";
+  int fd = mkstemp(path);
+  ASSERT_GE(fd, 0);
+  const char text[] = "[rt]\nallow_non_rt = true\n";
+  ASSERT_EQ(write(fd, text, sizeof text - 1), (ssize_t)(sizeof text - 1));
+  close(fd);
+  ASSERT_EQ(parse(&o, {"--allow-non-rt", "off", "--config", path}, &err), 0) << err;
+  EXPECT_FALSE(o.allow_non_rt) << "the option overrides the file";
+  unlink(path);
+  // Not a boolean word: not its value, so an unexpected argument.
+  EXPECT_EQ(parse(&o, {"--allow-non-rt", "maybe"}, &err), FW_EXIT_USAGE);
+  EXPECT_NE(err.find("'maybe'"), std::string::npos) << err;
+  EXPECT_EQ(parse(&o, {"--allow-non-rt=maybe"}, &err), FW_EXIT_USAGE);
+  EXPECT_NE(err.find("not a boolean"), std::string::npos) << err;
+}
+
+// --config takes a readable regular file only; every error of the file names
+// its line, a malformed section header by its own text.
+TEST(FwOptions, ConfigFileMustBeARegularFileAndErrorsNameTheLine)
+{
+  char dir[] = "/tmp/jaco-fwopt-XXXXXX";
+  ASSERT_NE(mkdtemp(dir), nullptr);
+  const std::string d = dir;
+  fw_options o;
+  std::string err;
+  EXPECT_EQ(parse(&o, {"--config", d}, &err), FW_EXIT_USAGE);
+  EXPECT_NE(err.find(d + ": configuration file is a directory"), std::string::npos) << err;
+  const std::string fifo = d + "/fifo";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_EQ(parse(&o, {"--config", fifo}, &err), FW_EXIT_USAGE);  // at once: no writer is awaited
+  EXPECT_NE(err.find(fifo + ": configuration file is a FIFO"), std::string::npos) << err;
+  EXPECT_EQ(parse(&o, {"--config", d + "/missing.ini"}, &err), FW_EXIT_USAGE);
+  EXPECT_NE(err.find("missing.ini"), std::string::npos) << err;
+  const std::string ini = d + "/x.ini";
+  struct Case {
+    const char *text, *want;
+  };
+  for (const Case &c : std::vector<Case>{
+           {"[link]\nbaud = 3000000\n[control\ncontroller = hold\n", ":3: malformed section header '[control'"},
+           {"[link]\n  [joint1 ; no bracket\nkp = 1\n", ":2: malformed section header '[joint1 ; no bracket'"},
+           {"[link]\nbaud 3000000\n", ":2: syntax error (expected [section] or key = value): 'baud 3000000'"},
+           {"baud = 3000000\n", ":1: key 'baud' outside any [section]"},
+           {"[link]\nbaud = 1\nbuad = 2\n", ":2: [link] baud: 1 is out of range"},
+           {"[link]\nbaud = 9600\n[control]\ncontroller = hold\n[link]\nbaud = 9600\n", ":6: [link] baud given twice"},
+           {"[link]\nframing = raw\nx y\nbuad = 1\n", ":3: syntax error"},
+       }) {
+    FILE *f = fopen(ini.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    fputs(c.text, f);
+    fclose(f);
+    EXPECT_EQ(parse(&o, {"--config", ini}, &err), FW_EXIT_USAGE) << c.text;
+    EXPECT_NE(err.find(ini + c.want), std::string::npos) << c.text << "\n" << err;
+  }
+  // A section given twice is allowed (its keys once).
+  FILE *f = fopen(ini.c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  fputs("[link]\nbaud = 9600\n[control]\ncontroller = hold\n[link]\nframing = framed\n", f);
+  fclose(f);
+  ASSERT_EQ(parse(&o, {"--config", ini}, &err), 0) << err;
+  EXPECT_EQ(o.baud, 9600u);
+  unlink(ini.c_str());
+  unlink(fifo.c_str());
+  rmdir(dir);
+}
+
+// Every path the run reads or writes is checked before anything is opened.
+TEST(FwOptions, PathsAreCheckedBeforeTheRun)
+{
+  char dir[] = "/tmp/jaco-fwopt-XXXXXX";
+  ASSERT_NE(mkdtemp(dir), nullptr);
+  const std::string d = dir;
+  fw_options o;
+  std::string err;
+  char buf[1024];
+  auto check = [&](std::vector<std::string> args) {
+    EXPECT_EQ(parse(&o, std::move(args), &err), 0) << err;
+    buf[0] = '\0';
+    const int rc = fw_options_check_paths(&o, buf, sizeof buf);
+    err = buf;
+    return rc;
+  };
+  EXPECT_EQ(check({"--lcm-url", "none"}), 0) << err;
+  EXPECT_EQ(check({"--fault-dump", d + "/no/x.csv"}), FW_EXIT_USAGE);
+  EXPECT_NE(err.find("run.fault_dump (--fault-dump) '" + d + "/no/x.csv': directory '" + d + "/no' does not exist"),
+            std::string::npos) << err;
+  EXPECT_EQ(check({"--fault-dump", d}), FW_EXIT_USAGE);
+  EXPECT_NE(err.find("'" + d + "': is a directory"), std::string::npos) << err;
+  // A new fault dump is created and removed (written only on a fault); an LCM log kept.
+  EXPECT_EQ(check({"--fault-dump", d + "/f.csv", "--lcm-url", "file://" + d + "/t.log?mode=w"}), 0) << err;
+  EXPECT_NE(access((d + "/f.csv").c_str(), F_OK), 0) << "the check left the fault dump behind";
+  EXPECT_EQ(access((d + "/t.log").c_str(), F_OK), 0) << "LCM's log is created at start: kept";
+  EXPECT_EQ(check({"--lcm-url", "file://" + d + "?mode=w"}), FW_EXIT_USAGE);
+  EXPECT_NE(err.find("lcm.url (--lcm-url) '" + d + "': is a directory"), std::string::npos) << err;
+  EXPECT_EQ(check({"--lcm-url", "file://" + d + "/no/t.log?mode=w"}), FW_EXIT_USAGE);
+  EXPECT_NE(err.find("does not exist"), std::string::npos) << err;
+  EXPECT_EQ(check({"--lcm-url", "file://" + d + "/t.log"}), FW_EXIT_USAGE);
+  EXPECT_NE(err.find("mode=w"), std::string::npos) << "read mode publishes nothing: " << err;
+  EXPECT_EQ(check({"--operator-can-interface", "vcan0", "--operator-log", d + "/no/c.log"}), FW_EXIT_USAGE);
+  EXPECT_NE(err.find("operator.log (--operator-log)"), std::string::npos) << err;
+  EXPECT_EQ(check({"--trajectory", "teleop", "--teleop-source", "replay", "--teleop-replay", d}), FW_EXIT_USAGE);
+  EXPECT_NE(err.find("teleop.replay (--teleop-replay) '" + d + "': is a directory"), std::string::npos) << err;
+  unlink((d + "/t.log").c_str());
+  rmdir(dir);
 }
 
 // Every key but the program's own reaches jc_config: moved from its default,

@@ -161,6 +161,11 @@ int main(int argc, char **argv)
     fprintf(stderr, PROG ": %s\n(jaco-fw --help lists every option)\n", err);
     return GEN_EXIT_USAGE;
   }
+  if (o.help || o.version) {
+    fprintf(stderr, PROG ": --help SECTION, --help-all and --version are jaco-fw's (jaco-fw %s)\n",
+            o.version ? "--version" : "--help-all");
+    return GEN_EXIT_USAGE;
+  }
   if (o.print_config) {
     fprintf(stderr, PROG ": option --print-config: the output holds that text (fw_config_builtin_ini)\n");
     return GEN_EXIT_USAGE;

@@ -219,41 +219,22 @@ typedef struct {
   bool at_line_start;
   bool failed;         /* a key was refused (c->err has it) ... */
   int failed_line;     /* ... on this line */
-  int header_line;     /* a '[' line without ']' (its text in header) */
-  char header[96];
 } ini_ctx_t;
 
-/* inih's reader: counts lines, and stops at the first error. A section
- * header without ']' is caught here, before inih would go on with the keys
- * below it under the previous section and report those instead. */
+/* inih's reader: counts lines (the handler's messages name them), and stops
+ * at the first refused key. */
 static char *ini_reader_fn(char *str, int num, void *stream)
 {
   ini_ctx_t *x = (ini_ctx_t *)stream;
-  if (x->failed || x->header_line) {
+  if (x->failed || !fgets(str, num, x->f)) {
     return NULL;
   }
-  if (!fgets(str, num, x->f)) {
-    return NULL;
+  if (x->at_line_start) {
+    x->line++;
   }
-  const bool starts = x->at_line_start;
   const size_t len = strlen(str);
+  /* A line longer than inih's buffer comes in pieces: one line still. */
   x->at_line_start = len > 0 && str[len - 1] == '\n';
-  if (!starts) {
-    return str;  /* the rest of a line longer than inih's buffer */
-  }
-  x->line++;
-  const char *p = str;
-  if (x->line == 1 && strncmp(p, "\xEF\xBB\xBF", 3) == 0) {
-    p += 3;
-  }
-  while (*p == ' ' || *p == '\t') {
-    p++;
-  }
-  if (*p == '[' && !strchr(p, ']') && (x->at_line_start || feof(x->f))) {
-    x->header_line = x->line;
-    snprintf(x->header, sizeof x->header, "%.*s", (int)strcspn(p, "\r\n"), p);
-    return NULL;
-  }
   return str;
 }
 
@@ -331,7 +312,7 @@ port_status_t port_cfg_load_ini(port_cfg_t *c, const char *path)
     return PORT_ERR_CONFIG;
   }
   memset(c->seen_in_file, 0, sizeof c->seen_in_file);
-  ini_ctx_t x = {c, path, f, 0, true, false, 0, 0, ""};
+  ini_ctx_t x = {c, path, f, 0, true, false, 0};
   int r = ini_parse_stream(ini_reader_fn, &x, ini_handler_fn, &x);
   const bool read_error = ferror(f) != 0;
   fclose(f);
@@ -340,8 +321,8 @@ port_status_t port_cfg_load_ini(port_cfg_t *c, const char *path)
     return PORT_ERR_CONFIG;
   }
   /* The first error in the file wins: a syntax error inih found before the
-   * refused key, else the key, else an unterminated header (which stops the
-   * reading, so nothing after it was seen). */
+   * refused key (a header without ']' is one: the keys below it would be
+   * read into the section before and refused there), else the key. */
   if (r > 0 && !(x.failed && x.failed_line == r)) {
     char text[96];
     line_text(path, r, text, sizeof text);
@@ -353,10 +334,6 @@ port_status_t port_cfg_load_ini(port_cfg_t *c, const char *path)
     return PORT_ERR_CONFIG;
   }
   if (x.failed) {
-    return PORT_ERR_CONFIG;
-  }
-  if (x.header_line) {
-    set_err(c, "%s:%d: malformed section header '%s' (expected [section])", path, x.header_line, x.header);
     return PORT_ERR_CONFIG;
   }
   if (read_error) {
