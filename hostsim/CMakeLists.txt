@@ -25,6 +25,8 @@ add_library(hostsim_lib STATIC
 add_library(jaco::hostsim_lib ALIAS hostsim_lib)
 # The simulation link's shared-memory rings, the same code as jaco-fw's port.
 include(${CMAKE_SOURCE_DIR}/firmware/port/posix/simring.cmake)
+# The output and input paths' checks before the link opens, the same code as jaco-fw's.
+include(${CMAKE_SOURCE_DIR}/firmware/port/posix/path.cmake)
 target_include_directories(hostsim_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # -lOSMesa must come before -lGL (docs/ode-osmesa.md): OSMesa is listed first, GLU pulls GL.
 target_link_libraries(hostsim_lib
@@ -36,5 +38,5 @@ target_compile_definitions(hostsim_lib PUBLIC
 jaco_warnings(hostsim_lib)
 
 add_executable(jaco-hostsim src/main.cpp)
-target_link_libraries(jaco-hostsim PRIVATE jaco::hostsim_lib jaco::rs485_proto jaco::arm)
+target_link_libraries(jaco-hostsim PRIVATE jaco::hostsim_lib jaco::port_path jaco::rs485_proto jaco::arm)
 jaco_warnings(jaco-hostsim)

@@ -1,8 +1,10 @@
 // jaco-hostsim: the JACO2 in ODE behind a virtual serial port (docs/hostsim.md).
 #include <limits.h>
+#include <strings.h>
 #include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -16,6 +18,8 @@
 #include "hostsim/sim.hpp"
 
 #include "hostsim/proto.hpp"
+
+#include "jaco/port/posix/path.h"
 
 namespace {
 
@@ -106,8 +110,17 @@ const char kUsage[] =
     "  --verbose                counters at exit on stderr\n"
     "  --help                   this text\n"
     "\n"
-    "Exit status: 0 done, 1 set-up failed (model, link, outputs; a sim: PATH that exists or\n"
-    "whose directory is missing), 2 bad arguments.\n"
+    "Switches (--require-validation, --no-friction, --no-armature, --verbose) take an\n"
+    "optional true|false|yes|no|on|off|1|0, as the next argument or after '=': a bare\n"
+    "switch is true, and the next argument is its value only if it is such a word.\n"
+    "Every path is checked before the link is opened: --model a readable regular file;\n"
+    "--record and an --lcm-url file://LOG?mode=w log created and kept (written from the\n"
+    "start), --snapshot created and removed again (written at exit), --frames a\n"
+    "directory or one that can be made; an existing file is not truncated by the check.\n"
+    "\n"
+    "Exit status: 0 done, 1 set-up failed (link, model contents, LCM; a sim: PATH that\n"
+    "exists or whose directory is missing; a snapshot at exit; --help not written),\n"
+    "2 bad arguments (values, and any path above that cannot be read or written).\n"
     "The bus contract (replies, lockstep cycle, faults, outputs) is in docs/hostsim.md.\n";
 
 int bad(const std::string& msg) {
@@ -132,6 +145,49 @@ bool num_list(const std::string& s, std::vector<double>* out) {
     out->push_back(v);
   }
   return !out->empty();
+}
+
+// A switch's value word, as jaco-fw's booleans take it.
+bool bool_word(const char* s, bool* out) {
+  static const char* const t[] = {"1", "true", "yes", "on"};
+  static const char* const f[] = {"0", "false", "no", "off"};
+  for (int i = 0; i < 4; ++i) {
+    if (strcasecmp(s, t[i]) == 0) return *out = true, true;
+    if (strcasecmp(s, f[i]) == 0) return *out = false, true;
+  }
+  return false;
+}
+
+// Every path, before anything is opened: "" if fine, else the message (naming the path).
+// The outputs written from the start (--record, the LCM log) are created and kept, and
+// removed again when a later check refuses the run; --snapshot is created and removed.
+std::string check_paths(const hostsim::SimOptions& o) {
+  char why[512];
+  std::vector<std::string> made;
+  auto out = [&](const char* opt, const std::string& path, port_path_new_t keep) -> std::string {
+    bool created = false;
+    const bool ok = port_path_check_output(path.c_str(), keep, &created, why, sizeof why);
+    if (created) made.push_back(path);
+    return ok ? "" : std::string(opt) + " '" + path + "': " + why;
+  };
+  auto refuse = [&](const std::string& msg) {
+    for (const std::string& m : made) std::remove(m.c_str());
+    return msg;
+  };
+  std::string e;
+  if (!port_path_check_input(o.model_path.c_str(), why, sizeof why))
+    return refuse("--model '" + o.model_path + "': " + why);
+  if (!o.frames_dir.empty() && !port_path_check_output_dir(o.frames_dir.c_str(), why, sizeof why))
+    return refuse("--frames '" + o.frames_dir + "': " + why);
+  if (!o.snapshot_png.empty() && !(e = out("--snapshot", o.snapshot_png, PORT_PATH_REMOVE)).empty()) return refuse(e);
+  if (!o.record_path.empty() && !(e = out("--record", o.record_path, PORT_PATH_KEEP)).empty()) return refuse(e);
+  char log[4096];
+  bool writes = false;
+  if (port_path_lcm_file(o.lcm_url.c_str(), log, sizeof log, &writes)) {
+    if (!writes) return refuse("--lcm-url '" + o.lcm_url + "': LCM's file provider reads unless told to write: add ?mode=w");
+    if (!(e = out("--lcm-url", log, PORT_PATH_KEEP)).empty()) return refuse(e);
+  }
+  return "";
 }
 
 std::string default_model(const char* argv0) {
@@ -161,7 +217,38 @@ int main(int argc, char** argv) {
   double physics_hz = 2000;
   bool have_link = false;
   for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
+    std::string a = argv[i];
+    // A switch: --NAME, --NAME WORD or --NAME=WORD (WORD a boolean word).
+    auto flag = [&](const char* name, bool* out) {
+      const size_t n = std::strlen(name);
+      if (a.compare(0, n, name) != 0 || (a.size() > n && a[n] != '=')) return 0;
+      *out = true;
+      if (a.size() > n) return bool_word(a.c_str() + n + 1, out) ? 1 : -1;
+      if (i + 1 < argc && bool_word(argv[i + 1], out)) ++i;
+      return 1;
+    };
+    bool sw = false;
+    int got = 0;
+    if ((got = flag("--require-validation", &sw)) != 0) {
+      if (got < 0) return bad("--require-validation=VALUE takes true|false|yes|no|on|off|1|0");
+      o.require_validation = sw;
+      continue;
+    }
+    if ((got = flag("--no-friction", &sw)) != 0) {
+      if (got < 0) return bad("--no-friction=VALUE takes true|false|yes|no|on|off|1|0");
+      o.arm.friction = !sw;
+      continue;
+    }
+    if ((got = flag("--no-armature", &sw)) != 0) {
+      if (got < 0) return bad("--no-armature=VALUE takes true|false|yes|no|on|off|1|0");
+      o.arm.armature = !sw;
+      continue;
+    }
+    if ((got = flag("--verbose", &sw)) != 0) {
+      if (got < 0) return bad("--verbose=VALUE takes true|false|yes|no|on|off|1|0");
+      o.verbose = sw;
+      continue;
+    }
     auto val = [&](const char** out) {
       if (i + 1 >= argc) return false;
       *out = argv[++i];
@@ -172,6 +259,10 @@ int main(int argc, char** argv) {
     std::vector<double> list;
     if (a == "--help" || a == "-h") {
       std::fputs(kUsage, stdout);
+      if (std::fflush(stdout) != 0 || std::ferror(stdout) || std::fclose(stdout) != 0) {
+        std::fprintf(stderr, "jaco-hostsim: cannot write the help to stdout: %s\n", std::strerror(errno));
+        return 1;
+      }
       return 0;
     } else if (a == "--link") {
       if (!val(&v) || !*v) return bad("--link needs a path");
@@ -240,8 +331,6 @@ int main(int argc, char** argv) {
         if (j != std::floor(j) || j < 1 || j > 6) return bad("--torque-sign-flip joints are 1..6");
         o.torque_sign_flip = static_cast<uint16_t>(o.torque_sign_flip | (1u << (static_cast<int>(j) - 1)));
       }
-    } else if (a == "--require-validation") {
-      o.require_validation = true;
     } else if (a == "--switch-refusal-answer") {
       if (!val(&v) || !num(v, &d) || d < 0 || d > 4294967295.0 || d != std::floor(d))
         return bad("--switch-refusal-answer needs an integer in [0, 4294967295]");
@@ -273,10 +362,6 @@ int main(int argc, char** argv) {
         o.arm.coulomb_Nm[k] *= d;
         o.arm.viscous_Nms[k] *= d;
       }
-    } else if (a == "--no-friction") {
-      o.arm.friction = false;
-    } else if (a == "--no-armature") {
-      o.arm.armature = false;
     } else if (a == "--armature-scale") {
       if (!val(&v) || !num(v, &d) || d < 0 || d > 100) return bad("--armature-scale needs a value in [0, 100]");
       o.arm.armature_scale = d;
@@ -322,8 +407,6 @@ int main(int argc, char** argv) {
         return bad("--image needs WxH, 16..8192");
       o.image_w = w;
       o.image_h = h;
-    } else if (a == "--verbose") {
-      o.verbose = true;
     } else {
       return bad("unknown argument '" + a + "'");
     }
@@ -331,6 +414,8 @@ int main(int argc, char** argv) {
   if (!have_link) return bad("--link PATH is required");
   o.arm.dt_s = 1.0 / physics_hz;
   if (o.model_path.empty()) o.model_path = default_model(argv[0]);
+  const std::string path_err = check_paths(o);
+  if (!path_err.empty()) return bad(path_err);
 
   hostsim::Sim sim;
   std::string err;

@@ -118,9 +118,96 @@ TEST(HostsimCli, HelpListsTheOptionsAndBadArgumentsExitTwo) {
     EXPECT_EQ(run(args, &out, &err), 2) << (args.empty() ? "(none)" : args.back());
     EXPECT_NE(err.find("jaco-hostsim:"), std::string::npos);
   }
-  // A missing model is not a usage error but a set-up failure: exit 1 with the reason.
-  EXPECT_EQ(run({"--link", tmp_path("nomodel"), "--model", "/nonexistent.urdf"}, &out, &err), 1);
-  EXPECT_NE(err.find("nonexistent"), std::string::npos);
+  // A model that cannot be read is refused with the arguments, before the link: exit 2.
+  EXPECT_EQ(run({"--link", tmp_path("nomodel"), "--model", "/nonexistent.urdf"}, &out, &err), 2);
+  EXPECT_NE(err.find("--model '/nonexistent.urdf': cannot be read"), std::string::npos) << err;
+  EXPECT_FALSE(exists(tmp_path("nomodel")));
+  // Help that cannot be written (stdout on /dev/full) is an error, exit 1, not a silent 0.
+  {
+    std::string all[] = {JACO_HOSTSIM_EXE, "--help"};
+    char* argv[] = {&all[0][0], &all[1][0], nullptr};
+    const std::string errf = tmp_path("cli_full_err");
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/full", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 2, errf.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    Proc p;
+    ASSERT_EQ(posix_spawn(&p.pid, argv[0], &fa, nullptr, argv, environ), 0);
+    posix_spawn_file_actions_destroy(&fa);
+    EXPECT_EQ(wait_exit(p), 1);
+    EXPECT_NE(slurp(errf).find("cannot write the help to stdout: No space left on device"), std::string::npos)
+        << slurp(errf);
+    std::remove(errf.c_str());
+  }
+}
+
+// Every path is checked before the link is opened: refused with exit 2 and the path named,
+// no pty made (the client could not have sent a byte), no output left behind.
+TEST(HostsimCli, PathsAreCheckedBeforeTheLinkIsOpened) {
+  const std::string dir = tmp_path("cli_paths");
+  mkdir(dir.c_str(), 0755);
+  const std::string fifo = dir + "/fifo", file = dir + "/file";
+  mkfifo(fifo.c_str(), 0600);
+  std::ofstream(file) << "x";
+  struct Case {
+    std::vector<std::string> args;
+    std::string says;
+  };
+  const std::vector<Case> cases = {
+      {{"--snapshot", dir + "/no/x.png"}, "--snapshot '" + dir + "/no/x.png': directory '" + dir + "/no' does not exist"},
+      {{"--snapshot", dir}, "--snapshot '" + dir + "': is a directory"},
+      {{"--record", dir + "/no/r.jsonl"}, "--record '" + dir + "/no/r.jsonl': directory"},
+      {{"--record", dir}, "--record '" + dir + "': is a directory"},
+      {{"--record", fifo}, "--record '" + fifo + "': is a FIFO"},
+      {{"--lcm-url", "file://" + dir + "?mode=w"}, "--lcm-url '" + dir + "': is a directory"},
+      {{"--lcm-url", "file://" + dir + "/no/t.log?mode=w"}, "--lcm-url '" + dir + "/no/t.log': directory"},
+      {{"--lcm-url", "file://" + dir + "/t.log"}, "add ?mode=w"},
+      {{"--frames", file}, "--frames '" + file + "': is a regular file, not a directory"},
+      {{"--frames", dir + "/no/frames"}, "--frames '" + dir + "/no/frames': directory"},
+      {{"--model", dir}, "--model '" + dir + "': is a directory"},
+      {{"--model", fifo}, "--model '" + fifo + "': is a FIFO"},
+      // A bad path after good ones: the outputs those checks made are removed again.
+      {{"--record", dir + "/r.jsonl", "--lcm-url", "file://" + dir + "/no/t.log?mode=w"}, "--lcm-url"},
+      {{"--snapshot", dir + "/s.png", "--record", dir}, "--record"},
+  };
+  const std::string link = dir + "/tty";
+  std::string out, err;
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {"--link", link, "--mode", "lockstep"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    EXPECT_EQ(run(args, &out, &err), 2) << c.says;
+    EXPECT_NE(err.find(c.says), std::string::npos) << err;
+    EXPECT_FALSE(exists(link)) << c.says << ": the link was opened";
+  }
+  for (const char* left : {"/r.jsonl", "/s.png", "/t.log"}) EXPECT_FALSE(exists(dir + left)) << left << " left behind";
+  std::remove(fifo.c_str());
+  std::remove(file.c_str());
+  rmdir(dir.c_str());
+}
+
+// A switch takes a boolean word like jaco-fw's booleans: bare, --NAME WORD, --NAME=WORD.
+TEST(HostsimCli, SwitchesTakeABooleanWord) {
+  std::string out, err;
+  EXPECT_EQ(run({"--help"}, &out, &err), 0);
+  EXPECT_NE(out.find("a bare\nswitch is true"), std::string::npos) << out;
+  // Realtime for 50 ms with no client: --verbose prints its counters at exit.
+  auto verbose = [&](const std::vector<std::string>& forms) {
+    std::vector<std::string> args = {"--link", tmp_path("cli_sw"), "--duration", "0.05"};
+    args.insert(args.end(), forms.begin(), forms.end());
+    EXPECT_EQ(run(args, &out, &err), 0) << err;
+    return err.find("cycles=") != std::string::npos;
+  };
+  for (const std::vector<std::string>& on :
+       {std::vector<std::string>{"--verbose"}, {"--verbose", "yes"}, {"--verbose=on"}, {"--verbose", "0", "--verbose"}})
+    EXPECT_TRUE(verbose(on)) << on.back();
+  for (const std::vector<std::string>& off :
+       {std::vector<std::string>{"--verbose", "false"}, {"--verbose=off"}, {"--verbose", "--verbose=no"}, {}})
+    EXPECT_FALSE(verbose(off)) << (off.empty() ? "(none)" : off.back());
+  // Not a boolean word: the next argument is not taken (an unknown argument), or refused after '='.
+  EXPECT_EQ(run({"--link", tmp_path("cli_sw"), "--no-friction", "maybe"}, &out, &err), 2);
+  EXPECT_NE(err.find("unknown argument 'maybe'"), std::string::npos) << err;
+  EXPECT_EQ(run({"--link", tmp_path("cli_sw"), "--no-armature=maybe"}, &out, &err), 2);
+  EXPECT_NE(err.find("--no-armature=VALUE takes"), std::string::npos) << err;
 }
 
 TEST(HostsimCli, SwitchOptionsRefuseBadValuesAndReachTheActuators) {
@@ -139,7 +226,7 @@ TEST(HostsimCli, SwitchOptionsRefuseBadValuesAndReachTheActuators) {
       {{"--switch-refusal-answer", "one"}, "--switch-refusal-answer needs an integer in [0, 4294967295]"},
       {{"--switch-refusal-answer", "4294967296"}, "--switch-refusal-answer needs an integer in [0, 4294967295]"},
       {{"--switch-refusal-answer", "257"}, "would report the refused switch as torque mode"},
-      {{"--require-validation=yes"}, "unknown argument '--require-validation=yes'"},
+      {{"--require-validation=maybe"}, "--require-validation=VALUE takes true|false"},
   };
   for (const Bad& b : bad) {
     std::vector<std::string> args = {"--link", tmp_path("cli_bad_switch")};

@@ -5,6 +5,7 @@
 
 #include <getopt.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "jaco/port/posix/path.h"
 #include "jaco/port/posix/simlink.h"
@@ -230,12 +231,20 @@ int fw_options_parse(fw_options *o, int argc, char **argv, char *err, size_t err
   return 0;
 }
 
-/* One path option: checked with the port's rules, the key and the path named. */
-static int check_path(const char *key, const char *opt, const char *path, int kind, char *err, size_t err_cap)
+/* One path option: checked with the port's rules, the key and the path named.
+ * A kept output made here is listed in made[] (removed if the run is refused). */
+enum { PATH_IN = 0, PATH_OUT_KEEP = 1, PATH_OUT_REMOVE = 2 };
+static int check_path(const char *key, const char *opt, const char *path, int kind, const char **made, size_t *n_made,
+                      char *err, size_t err_cap)
 {
   char why[320];
-  bool ok = kind == 0 ? port_path_check_input(path, why, sizeof why)
-            : port_path_check_output(path, kind == 1 ? PORT_PATH_KEEP : PORT_PATH_REMOVE, why, sizeof why);
+  bool created = false;
+  bool ok = kind == PATH_IN ? port_path_check_input(path, why, sizeof why)
+            : port_path_check_output(path, kind == PATH_OUT_KEEP ? PORT_PATH_KEEP : PORT_PATH_REMOVE, &created, why,
+                                     sizeof why);
+  if (created) {
+    made[(*n_made)++] = path;
+  }
   if (!ok) {
     char msg[1200];
     snprintf(msg, sizeof msg, "%s (--%s) '%s': %s", key, opt, path, why);
@@ -247,31 +256,36 @@ static int check_path(const char *key, const char *opt, const char *path, int ki
 
 int fw_options_check_paths(const fw_options *o, char *err, size_t err_cap)
 {
-  enum { IN = 0, OUT_KEEP = 1, OUT_REMOVE = 2 };
   int rc = 0;
-  char lcm_path[512];
+  static char lcm_path[512];
   bool lcm_writes = false;
-  if (port_path_lcm_file(o->lcm_url, lcm_path, sizeof lcm_path, &lcm_writes)) {
+  const char *made[2];
+  size_t n_made = 0;
+  if (o->tp_replay[0]) {
+    rc = check_path("teleop.replay", "teleop-replay", o->tp_replay, PATH_IN, made, &n_made, err, err_cap);
+  }
+  /* Written only at the end of a run with a fault: a new file is removed again. */
+  if (rc == 0 && o->fault_dump[0]) {
+    rc = check_path("run.fault_dump", "fault-dump", o->fault_dump, PATH_OUT_REMOVE, made, &n_made, err, err_cap);
+  }
+  if (rc == 0 && port_path_lcm_file(o->lcm_url, lcm_path, sizeof lcm_path, &lcm_writes)) {
     if (!lcm_writes) {
       char msg[768];
       snprintf(msg, sizeof msg, "lcm.url (--lcm-url) '%s': LCM's file provider reads unless told to write: "
                "add ?mode=w (or ?mode=a)", o->lcm_url);
       set_err(err, err_cap, msg);
-      return FW_EXIT_USAGE;
+      rc = FW_EXIT_USAGE;
+    } else {
+      /* LCM creates the log at start anyway: kept. */
+      rc = check_path("lcm.url", "lcm-url", lcm_path, PATH_OUT_KEEP, made, &n_made, err, err_cap);
     }
-    /* LCM creates the log at start anyway: kept. */
-    rc = check_path("lcm.url", "lcm-url", lcm_path, OUT_KEEP, err, err_cap);
-  }
-  /* Written only at the end of a run with a fault: a new file is removed again. */
-  if (rc == 0 && o->fault_dump[0]) {
-    rc = check_path("run.fault_dump", "fault-dump", o->fault_dump, OUT_REMOVE, err, err_cap);
   }
   /* The operator bus opens its log at once: kept. */
   if (rc == 0 && o->op_log[0] && strcmp(o->op_can_interface, "none") != 0) {
-    rc = check_path("operator.log", "operator-log", o->op_log, OUT_KEEP, err, err_cap);
+    rc = check_path("operator.log", "operator-log", o->op_log, PATH_OUT_KEEP, made, &n_made, err, err_cap);
   }
-  if (rc == 0 && o->tp_replay[0]) {
-    rc = check_path("teleop.replay", "teleop-replay", o->tp_replay, IN, err, err_cap);
+  for (size_t i = 0; rc != 0 && i < n_made; i++) {
+    (void)unlink(made[i]);
   }
   return rc;
 }

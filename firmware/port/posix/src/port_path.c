@@ -19,7 +19,7 @@ static bool fail(char *why, size_t cap, const char *fmt, const char *arg)
 static const char *kind(mode_t m)
 {
   return S_ISDIR(m) ? "a directory" : S_ISFIFO(m) ? "a FIFO" : S_ISSOCK(m) ? "a socket"
-         : S_ISCHR(m) ? "a character device" : S_ISBLK(m) ? "a block device" : "not a regular file";
+         : S_ISCHR(m) ? "a character device" : S_ISBLK(m) ? "a block device" : S_ISREG(m) ? "a regular file" : "not a regular file";
 }
 
 bool port_path_check_input(const char *path, char *why, size_t why_cap)
@@ -70,8 +70,11 @@ static bool dir_usable(const char *dir, char *why, size_t why_cap)
   return true;
 }
 
-bool port_path_check_output(const char *path, port_path_new_t new_file, char *why, size_t why_cap)
+bool port_path_check_output(const char *path, port_path_new_t new_file, bool *created, char *why, size_t why_cap)
 {
+  if (created) {
+    *created = false;
+  }
   if (!path || !path[0]) {
     return fail(why, why_cap, "%s", "empty path");
   }
@@ -108,6 +111,8 @@ bool port_path_check_output(const char *path, port_path_new_t new_file, char *wh
   close(fd);
   if (new_file == PORT_PATH_REMOVE) {
     (void)unlink(path);
+  } else if (created) {
+    *created = true;
   }
   return true;
 }

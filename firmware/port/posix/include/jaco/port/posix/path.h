@@ -33,8 +33,10 @@ typedef enum {
  * program writes it); a character device (/dev/null) is taken as is; a
  * directory, FIFO or socket is refused; a file that does not exist is
  * created in its directory (which must exist) and kept or removed by
- * new_file. Returns true, or false with the reason in why. */
-bool port_path_check_output(const char *path, port_path_new_t new_file, char *why, size_t why_cap);
+ * new_file; *created (if not NULL) says whether a kept file was made here,
+ * so a caller refusing the run for another reason can remove it again.
+ * Returns true, or false with the reason in why. */
+bool port_path_check_output(const char *path, port_path_new_t new_file, bool *created, char *why, size_t why_cap);
 
 /* An output directory (files are written into it): it exists and is a
  * writable directory, or its parent is (the program creates it). */
