@@ -575,7 +575,8 @@ TEST(FwHil, SigintDuringMotionStopsInPositionMode)
 
 // ---------------------------------------------------------------- bad input
 
-// Bad values on the command line or in the file: exit 2 with the option named,
+// Bad values on the command line or in the file, files of the wrong kind and
+// output paths that cannot be written: exit 2 with the option (and path) named,
 // and hostsim hears nothing.
 TEST(FwHil, BadArgumentsExit2AndSendNothing)
 {
@@ -583,6 +584,8 @@ TEST(FwHil, BadArgumentsExit2AndSendNothing)
   Hostsim hs(d, kIdealArm);
   ASSERT_TRUE(hs.up());
   std::string ini = d.file("bad.ini");
+  const std::string fifo = d.file("fifo.ini");
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
   struct Case {
     std::vector<std::string> args;
     std::string file;   // written to bad.ini when non-empty
@@ -612,6 +615,18 @@ TEST(FwHil, BadArgumentsExit2AndSendNothing)
       {{"--operator-heartbeat-timeout-ms", "0"}, "", "heartbeat_timeout_ms"},
       {{"--operator-require-enable=maybe", "--duration", "1"}, "", "require-enable"},
       {{"--config", ini}, "[operator]\ncan_interface = vcan0\nmax_counter_step = 0\n", "max_counter_step"},
+      // Files of the wrong kind, a bad header, every output path: refused before the bus.
+      {{"--config", d.path}, "", d.path + ": configuration file is a directory"},
+      {{"--config", fifo}, "", fifo + ": configuration file is a FIFO"},
+      {{"--config", ini}, "[link]\nbaud = 3000000\n[control\ncontroller = hold\n", ini + ":3: malformed section header '[control'"},
+      {{"--control-speed-limiter", "maybe"}, "", "unexpected argument 'maybe'"},
+      {{"--fault-dump", d.file("no/dump.csv")}, "", "run.fault_dump (--fault-dump) '" + d.file("no/dump.csv") + "': directory"},
+      {{"--fault-dump", d.path}, "", "run.fault_dump (--fault-dump) '" + d.path + "': is a directory"},
+      {{"--lcm-url", "file://" + d.file("no/fw.lcmlog") + "?mode=w"}, "", "lcm.url (--lcm-url) '" + d.file("no/fw.lcmlog") + "'"},
+      {{"--lcm-url", "file://" + d.path + "?mode=w"}, "", "lcm.url (--lcm-url) '" + d.path + "': is a directory"},
+      {{"--lcm-url", "file://" + d.file("read.lcmlog")}, "", "add ?mode=w"},
+      {{"--trajectory", "teleop", "--teleop-source", "replay", "--teleop-replay", d.path}, "", "teleop.replay (--teleop-replay)"},
+      {{"--help", "nosuchsection"}, "", "--help nosuchsection: no such section"},
   };
   for (const auto &c : cases) {
     if (!c.file.empty()) {
