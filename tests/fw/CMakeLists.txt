@@ -137,6 +137,13 @@ if(TARGET jaco_fw_app)
   jaco_add_test(NAME fw_stats SOURCES test_fw_stats.cpp LIBS jaco_fw_app LABELS fw TIMEOUT 60)
 endif()
 
+# jaco-fw's command line as an executable: help, --version, /dev/full, boolean forms, files.
+if(TARGET jaco-fw)
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+  add_test(NAME fw_cli COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_fw_cli.py $<TARGET_FILE:jaco-fw>)
+  set_tests_properties(fw_cli PROPERTIES LABELS fw TIMEOUT 60)
+endif()
+
 # docs/bringup.md's troubleshooting table covers every reason name.
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME fw_bringup_doc
