@@ -285,17 +285,18 @@ TEST(PortSpnav, RecordIntoAMissingDirectoryFailsAtStart)
 }
 
 // Held without repeats: one stall once the age limit passed, not one per poll; a
-// new event ends it, the next hold is another.
+// new event ends it, the next hold is another. The limit (200 ms) is ten repeat
+// intervals, so a loaded host's late wake-ups cannot pass for a stall.
 TEST(PortSpnav, HeldInputWithoutRepeatsIsAStall)
 {
   TempDir d;
   Daemon dm(d.file("spnav.sock"));
   ASSERT_TRUE(dm.ok());
-  Reader r(d.file("spnav.sock"), nullptr, 50000000);
+  Reader r(d.file("spnav.sock"), nullptr, 200000000);
   ASSERT_EQ(r.st, PORT_OK) << r.why;
   ASSERT_TRUE(dm.accept_client());
   ASSERT_TRUE(dm.motion(0, 0, 200, 0, 0, 0));
-  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
   EXPECT_EQ(port_spnav_counters_get(r.s).stalls, 1u);
   // Back at rest: zero axes are never stale news.
   ASSERT_TRUE(dm.motion(0, 0, 0, 0, 0, 0));
@@ -307,7 +308,7 @@ TEST(PortSpnav, HeldInputWithoutRepeatsIsAStall)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   EXPECT_EQ(port_spnav_counters_get(r.s).stalls, 1u);
-  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
   EXPECT_EQ(port_spnav_counters_get(r.s).stalls, 2u) << "the second hold without repeats";
 }
 
