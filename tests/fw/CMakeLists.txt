@@ -124,8 +124,16 @@ endif()
 if(TARGET fw_hil_util)
   jaco_add_test(NAME fw_tools SOURCES test_fw_tools.cpp LIBS fw_hil_util LABELS fw hil TIMEOUT 300)
   target_compile_definitions(test_fw_tools PRIVATE JACO_PLOT_EXE="${CMAKE_BINARY_DIR}/bin/jaco-plot"
-    JACO_SUMMARY_EXE="${CMAKE_BINARY_DIR}/bin/jaco-fw-summary")
-  add_dependencies(test_fw_tools jaco-fw jaco-hostsim)
+    JACO_SUMMARY_EXE="${CMAKE_BINARY_DIR}/bin/jaco-fw-summary"
+    JACO_PLOT_TASK_EXE="${CMAKE_BINARY_DIR}/bin/jaco-plot-task"
+    JACO_PYTHON="${JACO_PYTHON}" JACO_LCMTYPES_PY="${CMAKE_BINARY_DIR}/lcmgen/python"
+    JACO_LCMLOG_EDIT="${CMAKE_CURRENT_SOURCE_DIR}/lcmlog_edit.py")
+  add_dependencies(test_fw_tools jaco-fw jaco-hostsim jaco-model)
+endif()
+if(TARGET fw_hil_util AND TARGET jaco_fw_app)
+  # Telemetry: the clocks of utime / wall_utime, the start-up steps with their phase.
+  jaco_add_test(NAME fw_telemetry SOURCES test_fw_telemetry.cpp LIBS fw_hil_util jaco_fw_app LABELS fw hil TIMEOUT 300)
+  add_dependencies(test_fw_telemetry jaco-fw jaco-hostsim)
 endif()
 if(TARGET jaco_fw_app)
   # Teleoperation: the session file, the replay and pendant sources, the cross-key checks;

@@ -309,13 +309,15 @@ FwLog read_fw_log(const std::string &path)
       jaco_fw_status_t m;
       if (jaco_fw_status_t_decode(ev->data, 0, (int)ev->datalen, &m) >= 0) {
         L.status.push_back({(long)m.cycle, m.state, (int)(uint8_t)m.replied_mask, m.fault, m.task_valid,
-                            m.task_pos_err_m, m.task_rot_err_rad});
+                            m.task_pos_err_m, m.task_rot_err_rad, (long long)m.utime, (long long)m.wall_utime,
+                            m.time_base, m.phase});
         jaco_fw_status_t_decode_cleanup(&m);
       }
     } else if (std::strcmp(ev->channel, "JACO_FW_EVENT") == 0) {
       jaco_fw_event_t m;
       if (jaco_fw_event_t_decode(ev->data, 0, (int)ev->datalen, &m) >= 0) {
-        L.events.push_back({(long)m.cycle, m.from_state, m.to_state, m.reason, m.joint});
+        L.events.push_back({(long)m.cycle, m.from_state, m.to_state, m.reason, m.joint, (long long)m.utime,
+                            (long long)m.wall_utime});
         jaco_fw_event_t_decode_cleanup(&m);
       }
     } else if (std::strcmp(ev->channel, "JACO_FW_JOINTS") == 0) {
@@ -325,6 +327,7 @@ FwLog read_fw_log(const std::string &path)
         double mx = 0;
         for (int j = 0; j < 6; j++) mx = std::max(mx, std::fabs(m.qd_rad_s[j]) * 180.0 / M_PI);
         L.qd_max_deg_s.emplace_back((long)m.cycle, mx);
+        L.joints.push_back({(long)m.cycle, m.state, (long long)m.utime, (long long)m.wall_utime});
         FwLog::Temps t{(long)m.cycle, m.state, {}, {}};
         for (int j = 0; j < 6; j++) {
           t.temp_cycle[j] = (long)m.temperature_cycle[j];

@@ -103,8 +103,12 @@ struct FwLog {
   struct Status {
     long cycle; int state; int replied_mask; int fault;
     int task_valid; double task_pos_err_m, task_rot_err_rad;  // flange tracking error
+    long long utime, wall_utime; int time_base, phase;          // the clocks, the phase
   };
-  struct Event { long cycle; int from, to, reason, joint; };
+  struct Event { long cycle; int from, to, reason, joint; long long utime, wall_utime; };
+  // Per JACO_FW_JOINTS message, in log order: its cycle, state and both clocks.
+  struct Joint { long cycle; int state; long long utime, wall_utime; };
+  std::vector<Joint> joints;
   std::vector<Status> status;
   std::vector<Event> events;
   long joint_msgs = 0;

@@ -37,7 +37,8 @@ typedef struct fw_mon_totals {
 
 static void push_events(port_telem *t, fw_mon_totals *T)
 {
-  fw_telem_push_events(t, jc_runtime_supervisor(&g_mrt), &T->events_sent);
+  /* The monitor's polls are stamped on the port's clock in both clocks. */
+  fw_telem_push_events(t, jc_runtime_supervisor(&g_mrt), &T->events_sent, FW_TIME_MONOTONIC, 0);
 }
 
 static void push_record(port_telem *t, const jc_cycle_record *rec)

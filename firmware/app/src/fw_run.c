@@ -11,21 +11,41 @@
 #include "jaco/port/status.h"
 #include "jaco/port/stop.h"
 
+/* The messages' clock: realtime stamps the port's clock; lockstep runs the cycles back to
+ * back, each one period of the simulator's physics, so its time is cycle x period (the
+ * time RUN and the stop already count in). */
+static uint8_t time_base(const fw_run *r)
+{
+  return r->realtime ? (uint8_t)FW_TIME_MONOTONIC : (uint8_t)FW_TIME_SIMULATED;
+}
+
+static int32_t period_ns(const fw_run *r)
+{
+  return (int32_t)r->cfg->period_ns;
+}
+
 /* Cycle thread: hand new supervisor transitions to the publisher. */
 static void push_events(fw_run *r)
 {
   if (r->telem) {
-    fw_telem_push_events(r->telem, jc_runtime_supervisor(r->rt), &r->events_sent);
+    fw_telem_push_events(r->telem, jc_runtime_supervisor(r->rt), &r->events_sent, time_base(r), period_ns(r));
   }
 }
 
-static void push_cycle(fw_run *r, const jc_cycle_record *rec)
+/* Cycle thread (start-up steps and cycles): one record and the phase it ran in, copied
+ * into the ring. */
+static void push_cycle(fw_run *r, const jc_cycle_record *rec, jc_phase phase)
 {
-  if (!r->telem) {
+  /* A step that did not step (and DONE) hands back the last record again: publish it once. */
+  if (!r->telem || rec->cycle == r->last_pushed_cycle) {
     return;
   }
+  r->last_pushed_cycle = rec->cycle;
   fw_telem_rec t;
   t.kind = FW_REC_CYCLE;
+  t.time_base = time_base(r);
+  t.phase = (uint8_t)phase;
+  t.period_ns = period_ns(r);
   t.deadline_misses = r->deadline_misses;
   t.drops = port_telem_dropped(r->telem);
   t.cyc = *rec;
@@ -111,6 +131,7 @@ void fw_run_begin(fw_run *r, jc_runtime *rt, const jc_config *cfg, fw_stats *sta
   r->have_snapshot = false;
   r->deadline_misses = 0;
   r->events_sent = 0;
+  r->last_pushed_cycle = UINT64_MAX;
   fw_stats_reset(r->stats);
 }
 
@@ -124,7 +145,16 @@ void fw_run_startup(fw_run *r, const fw_run_platform *p)
   r->starts++;
   for (;;) {
     operator_step(r, p);
-    if ((st = jc_runtime_step_startup(r->rt)) != JC_STEP_BUSY) {
+    /* The phase the step runs in; IDLE's step is the discovery. */
+    jc_phase phase = jc_runtime_phase(r->rt);
+    if (phase == JC_PHASE_IDLE) {
+      phase = JC_PHASE_DISCOVER;
+    }
+    st = jc_runtime_step_startup(r->rt);
+    /* Every start-up step is published like a cycle (its state and phase): the
+     * discovery and the gravity torques of torque entry are in the log. */
+    push_cycle(r, jc_runtime_last_record(r->rt), phase);
+    if (st != JC_STEP_BUSY) {
       break;
     }
     push_events(r);
@@ -189,6 +219,7 @@ void fw_run_cycles(fw_run *r, const fw_run_platform *p)
     }
     operator_step(r, p);
     teleop_input(r, p);
+    const jc_phase phase = jc_runtime_phase(r->rt);
     jc_step st = jc_runtime_cycle(r->rt, &rec);
     if (r->realtime) {
       int64_t end = port_clock_now_ns();
@@ -201,7 +232,7 @@ void fw_run_cycles(fw_run *r, const fw_run_platform *p)
     /* DONE hands back the last cycle's record again: count it once. */
     if (rec.cycle != last_cycle) {
       fw_stats_add_record(r->stats, &rec);
-      push_cycle(r, &rec);
+      push_cycle(r, &rec, phase);
       last_cycle = rec.cycle;
     }
     push_events(r);

@@ -76,6 +76,7 @@ typedef struct fw_run {
   bool have_snapshot;
   int64_t deadline_misses;
   uint32_t events_sent;
+  uint64_t last_pushed_cycle;   /* cycle of the last record handed to telemetry */
 } fw_run;
 
 /* Over the port's bus link (not open yet: the seam fails every call until it

@@ -14,10 +14,12 @@
 static int encode_cycle(const fw_telem_rec *r, uint8_t *buf, size_t cap, fw_telem_emit_fn emit, void *ctx)
 {
   const jc_cycle_record *c = &r->cyc;
-  int64_t utime = c->t_ns / 1000;
+  const int64_t utime = fw_telem_utime(r->time_base, r->period_ns, c->cycle, c->t_ns);
+  const int64_t wall_utime = c->t_ns / 1000;
   jaco_fw_joint_state_t js;
   memset(&js, 0, sizeof js);
   js.utime = utime;
+  js.wall_utime = wall_utime;
   js.cycle = (int64_t)c->cycle;
   js.state = (int8_t)c->state;
   for (int j = 0; j < 6; j++) {
@@ -40,8 +42,11 @@ static int encode_cycle(const fw_telem_rec *r, uint8_t *buf, size_t cap, fw_tele
   jaco_fw_status_t st;
   memset(&st, 0, sizeof st);
   st.utime = utime;
+  st.wall_utime = wall_utime;
+  st.time_base = (int8_t)r->time_base;
   st.cycle = (int64_t)c->cycle;
   st.state = (int8_t)c->state;
+  st.phase = (int8_t)r->phase;
   st.fault = (int16_t)c->fault;
   st.period_ns = c->period_ns;
   st.compute_ns = c->compute_ns;
@@ -79,6 +84,7 @@ static int encode_cycle(const fw_telem_rec *r, uint8_t *buf, size_t cap, fw_tele
     jaco_fw_teleop_t tp;
     memset(&tp, 0, sizeof tp);
     tp.utime = utime;
+    tp.wall_utime = wall_utime;
     tp.cycle = (int64_t)c->cycle;
     tp.mode = (int8_t)c->tp_mode;
     tp.flags = (int16_t)c->tp_flags;
@@ -118,7 +124,8 @@ static int encode_event(const fw_telem_rec *r, uint8_t *buf, size_t cap, fw_tele
   const char *why = jc_reason_name((jc_reason)t->reason);
   jaco_fw_event_t ev;
   memset(&ev, 0, sizeof ev);
-  ev.utime = r->ev_t_ns / 1000;
+  ev.utime = fw_telem_utime(r->time_base, r->period_ns, t->cycle, r->ev_t_ns);
+  ev.wall_utime = r->ev_t_ns / 1000;
   ev.cycle = (int64_t)t->cycle;
   ev.from_state = (int8_t)t->from;
   ev.to_state = (int8_t)t->to;
@@ -145,12 +152,23 @@ int fw_telem_encode(const fw_telem_rec *r, uint8_t *buf, size_t cap, fw_telem_em
   return -1;
 }
 
-void fw_telem_push_events(port_telem *t, const jc_supervisor *sv, uint32_t *sent)
+int64_t fw_telem_utime(uint8_t time_base, int32_t period_ns, uint64_t cycle, int64_t t_ns)
+{
+  if (time_base == FW_TIME_SIMULATED) {
+    return (int64_t)cycle * (int64_t)period_ns / 1000;
+  }
+  return t_ns / 1000;
+}
+
+void fw_telem_push_events(port_telem *t, const jc_supervisor *sv, uint32_t *sent, uint8_t time_base,
+                          int32_t period_ns)
 {
   while (*sent < sv->n_transitions) {
     fw_telem_rec r;
     memset(&r, 0, sizeof r);
     r.kind = FW_REC_EVENT;
+    r.time_base = time_base;
+    r.period_ns = period_ns;
     r.ev_t_ns = port_clock_now_ns();
     if (jc_supervisor_transition(sv, *sent, &r.ev)) (void)port_telem_push(t, &r);
     (*sent)++;

@@ -28,8 +28,18 @@ extern "C" {
 
 typedef enum { FW_REC_CYCLE = 1, FW_REC_EVENT = 2 } fw_rec_kind;
 
+/* The clock of the messages' utime (jaco.fw_status_t.time_base). */
+typedef enum {
+  FW_TIME_MONOTONIC = 0, /* port clock (CLOCK_MONOTONIC): realtime runs, the monitor */
+  FW_TIME_SIMULATED = 1  /* cycle x period: lockstep, where cycles run back to back */
+} fw_time_base;
+
 typedef struct fw_telem_rec {
   uint8_t kind;                 /* fw_rec_kind */
+  uint8_t time_base;            /* fw_time_base of utime; wall_utime is always the port clock */
+  uint8_t phase;                /* FW_REC_CYCLE: jc_phase the step or cycle ran in */
+  int32_t period_ns;            /* FW_TIME_SIMULATED: the cycle period (utime = cycle x it); the
+                                   runtime bounds it to 1 s, so 32 bits keep the record's size */
   int64_t deadline_misses;      /* FW_REC_CYCLE: cumulative */
   uint64_t drops;               /* telemetry drops so far, as the cycle saw them */
   jc_cycle_record cyc;          /* FW_REC_CYCLE */
@@ -51,9 +61,13 @@ int fw_telem_encode(const fw_telem_rec *r, uint8_t *buf, size_t cap, fw_telem_em
 void fw_telem_print_event(const fw_telem_rec *r);
 
 /* Cycle thread: hands the supervisor's transitions from *sent on to the publisher (one
- * FW_REC_EVENT each, stamped now), advancing *sent. No allocation, no system call but the
- * port's clock. */
-void fw_telem_push_events(port_telem *t, const jc_supervisor *sv, uint32_t *sent);
+ * FW_REC_EVENT each, stamped now, on the clock time_base / period_ns name as in
+ * fw_telem_rec), advancing *sent. No allocation, no system call but the port's clock. */
+void fw_telem_push_events(port_telem *t, const jc_supervisor *sv, uint32_t *sent, uint8_t time_base,
+                          int32_t period_ns);
+
+/* utime of a record, us: its cycle x period_ns / 1000 (FW_TIME_SIMULATED) or t_ns / 1000. */
+int64_t fw_telem_utime(uint8_t time_base, int32_t period_ns, uint64_t cycle, int64_t t_ns);
 
 #ifdef __cplusplus
 }
