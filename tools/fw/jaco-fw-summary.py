@@ -7,12 +7,24 @@ quantiles and the bus counters (JACO_FW_STATUS), and for --trajectory teleop the
 time per mode, the limited cycles and the largest reference speeds
 (JACO_FW_TELEOP), as jaco-fw prints them at the end of a run. Useful for logs recorded with lcm-logger from a live arm.
 
+It also checks that the log is complete: every JACO_FW_JOINTS and JACO_FW_STATUS message
+carries the runtime's cycle counter, which steps by one from the first start-up step on, so a
+jump is cycles the log lost (a logger that fell behind, a lossy network, the firmware's own
+ring: telemetry_drops). The "telemetry gaps" line counts them: the gaps, the cycles lost,
+the largest gap and where it is.
+
   jaco-fw-summary LOG [--lcmtypes DIR] [--period-ms MS]
+
+Exit codes: 0 the summary of a complete log; 2 bad input (usage, no such file, not an LCM
+log, no JACO_FW_STATUS messages); 3 the summary of a lossy log (cycle gaps in JOINTS or
+STATUS, or telemetry drops counted by jaco-fw).
 """
 import argparse
 import math
 import os
 import sys
+
+EXIT_OK, EXIT_USAGE, EXIT_LOSSY = 0, 2, 3
 
 STATE_RUNNING = 4
 TP_MODES = ("FREE", "TRANSLATION", "ROTATION", "FINGERS")
@@ -29,7 +41,47 @@ def find_types(explicit):
         if c and not c.startswith("@") and os.path.isfile(os.path.join(c, "jaco", "fw_status_t.py")):
             sys.path.insert(0, c)
             return
-    sys.exit("jaco-fw-summary: cannot find the generated LCM types; pass --lcmtypes DIR")
+    fail("cannot find the generated LCM types; pass --lcmtypes DIR")
+
+
+def fail(msg):
+    print("jaco-fw-summary: " + msg, file=sys.stderr)
+    sys.exit(EXIT_USAGE)
+
+
+class CycleGaps:
+    """Jumps of a cycle counter that should step by one: gaps, cycles lost, the largest."""
+
+    def __init__(self):
+        self.first = self.last = None
+        self.n = 0          # messages seen
+        self.gaps = 0
+        self.lost = 0
+        self.largest = 0
+        self.largest_after = None   # the cycle before the largest gap
+
+    def add(self, cycle):
+        if self.last is not None and cycle > self.last + 1:
+            missing = cycle - self.last - 1
+            self.gaps += 1
+            self.lost += missing
+            if missing > self.largest:
+                self.largest, self.largest_after = missing, self.last
+        if self.first is None:
+            self.first = cycle
+        if self.last is None or cycle > self.last:
+            self.last = cycle
+        self.n += 1
+
+    def text(self, period_ms):
+        if self.n == 0:
+            return "no messages"
+        if not self.gaps:
+            return "none (%d messages, cycles %d..%d)" % (self.n, self.first, self.last)
+        span = self.n + self.lost
+        return "%d gaps, %d of %d cycles lost (%.1f %%), largest %d cycles after cycle %d (t %.3f s)" % (
+            self.gaps, self.lost, span, 100.0 * self.lost / span, self.largest, self.largest_after,
+            (self.largest_after - self.first) * period_ms * 1e-3)
 
 
 def quantile(sorted_v, q):
@@ -41,16 +93,17 @@ def quantile(sorted_v, q):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], epilog=__doc__.split("\n\n", 1)[1],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("log")
     ap.add_argument("--lcmtypes", default=None)
     ap.add_argument("--period-ms", type=float, default=2.0,
                     help="the run's [run] period_ms, for the time per teleop mode (default 2)")
     a = ap.parse_args(argv)
     if not (a.period_ms > 0.0 and math.isfinite(a.period_ms)):
-        sys.exit("jaco-fw-summary: --period-ms must be a positive number of milliseconds")
+        fail("--period-ms must be a positive number of milliseconds")
     if not os.path.isfile(a.log):
-        sys.exit("jaco-fw-summary: %s: no such file" % a.log)
+        fail("%s: no such file" % a.log)
     find_types(a.lcmtypes)
     import lcm
     from jaco import fw_event_t, fw_joint_state_t, fw_status_t, fw_teleop_t
@@ -65,7 +118,13 @@ def main(argv=None):
     tp_flag_n = [0] * len(TP_FLAGS)
     tp_mode, tp_period_s = None, None
     v_max = w_max = 0.0
-    for ev in lcm.EventLog(a.log, "r"):
+    gaps = {"JACO_FW_JOINTS": CycleGaps(), "JACO_FW_STATUS": CycleGaps()}
+    try:
+        log = lcm.EventLog(a.log, "r")
+        events_in = list(log)
+    except (IOError, ValueError) as e:
+        fail("%s: not a readable LCM log (%s)" % (a.log, e))
+    for ev in events_in:
         if ev.channel == "JACO_FW_TELEOP":
             m = fw_teleop_t.decode(ev.data)
             mode = m.mode if 0 <= m.mode < 4 else 0
@@ -81,6 +140,7 @@ def main(argv=None):
             continue
         if ev.channel == "JACO_FW_JOINTS":
             m = fw_joint_state_t.decode(ev.data)
+            gaps[ev.channel].add(m.cycle)
             if m.state != STATE_RUNNING:
                 continue
             n_run += 1
@@ -90,6 +150,7 @@ def main(argv=None):
                 mx[j] = max(mx[j], abs(e))
         elif ev.channel == "JACO_FW_STATUS":
             m = fw_status_t.decode(ev.data)
+            gaps[ev.channel].add(m.cycle)
             last = m
             if m.state == STATE_RUNNING:
                 if m.period_ns > 0:
@@ -100,7 +161,7 @@ def main(argv=None):
             joint = "" if m.joint < 0 else ", joint %d" % (m.joint + 1)
             events.append("cycle %d: %s -> %s (%s%s)" % (m.cycle, m.from_name, m.to_name, m.reason_name, joint))
     if last is None:
-        sys.exit("jaco-fw-summary: %s holds no JACO_FW_STATUS messages" % a.log)
+        fail("%s holds no JACO_FW_STATUS messages" % a.log)
     print("transitions:")
     for e in events:
         print("  " + e)
@@ -127,8 +188,15 @@ def main(argv=None):
                                                    for i, (name, _) in enumerate(TP_FLAGS)))
         print("teleop reference max   |v| %.4f m/s, |w| %.4f rad/s" % (v_max, w_max))
     print("telemetry drops        %d" % last.telemetry_drops)
+    print("telemetry gaps JOINTS  %s" % gaps["JACO_FW_JOINTS"].text(a.period_ms))
+    print("telemetry gaps STATUS  %s" % gaps["JACO_FW_STATUS"].text(a.period_ms))
     print("last state             %d, fault %d" % (last.state, last.fault))
-    return 0
+    lost = gaps["JACO_FW_JOINTS"].lost + gaps["JACO_FW_STATUS"].lost
+    if lost or last.telemetry_drops:
+        print("LOSSY LOG              %d cycles missing from the log, %d dropped by jaco-fw: the figures "
+              "above are over what is left" % (lost, last.telemetry_drops))
+        return EXIT_LOSSY
+    return EXIT_OK
 
 
 if __name__ == "__main__":

@@ -8,9 +8,24 @@ actuators report); time is cycles x period since the controller took over
 (simulated time in lockstep, wall time in realtime).
 
   jaco-plot LOG [-o OUT.png] [--period-ms 2] [--all] [--title TEXT]
+  jaco-plot --truth TRUTH.lcmlog LOG -o OUT.png
 
 Record a log with jaco-fw --lcm-url 'file:///tmp/run.lcmlog?mode=w', or with
 lcm-logger on a live udpm:// bus.
+
+Gaps: the cycle counter of JACO_FW_JOINTS steps by one from the first start-up step on,
+so a jump is cycles the log lost; their count, the cycles lost and the largest gap are
+printed and shown in the title, each gap a grey band on the plots.
+
+--truth: jaco-hostsim's ground truth (jaco.sim_truth_t, its --lcm-url log) against what
+jaco-fw measured, per joint the true and the measured angle and their difference. Both
+logs must be of one lockstep run (JACO_FW_STATUS.time_base 1, simulated time): the
+firmware's cycles x period and the simulator's completed cycles differ by the start-up
+exchanges that carry no motion command, a constant found as the shift of the truth (in
+whole periods) that matches the measured angles best; it is printed and in the title.
+
+Exit codes: 0 written; 1 the plot could not be written; 2 bad input (usage, a missing or
+unreadable log, no JOINTS messages, a truth log that does not match the run).
 """
 import argparse
 import math
@@ -42,20 +57,154 @@ def robot_deg(j, q_rad):
     return DH_SIGN[j] * (math.degrees(q_rad) - DH_OFFSET_DEG[j])
 
 
+def fail(msg):
+    print("jaco-plot: " + msg, file=sys.stderr)
+    sys.exit(2)
+
+
+def find_gaps(cycles):
+    """(after, missing) for every jump of a cycle counter that steps by one."""
+    return [(a, b - a - 1) for a, b in zip(cycles, cycles[1:]) if b > a + 1]
+
+
+def gap_text(gaps, n_msgs, period_ms, cycle0):
+    if not gaps:
+        return "no gaps"
+    lost = sum(g[1] for g in gaps)
+    big = max(gaps, key=lambda g: g[1])
+    return "%d gaps, %d of %d cycles lost (%.1f %%), largest %d after cycle %d (t %.3f s)" % (
+        len(gaps), lost, n_msgs + lost, 100.0 * lost / (n_msgs + lost), big[1], big[0],
+        (big[0] - cycle0) * period_ms / 1000.0)
+
+
+def mark_gaps(axes, gaps, cycle0, period_ms):
+    """A grey band over every gap on every axis (time as the plot's)."""
+    for a, n in gaps:
+        t0, t1 = (a - cycle0) * period_ms / 1000.0, (a + n + 1 - cycle0) * period_ms / 1000.0
+        for ax in axes:
+            ax.axvspan(t0, t1, color="0.6", alpha=0.35, lw=0)
+
+
+def read_log(path):
+    import lcm
+    try:
+        return list(lcm.EventLog(path, "r"))
+    except (IOError, ValueError) as e:
+        fail("%s: not a readable LCM log (%s)" % (path, e))
+
+
+def truth_main(a):
+    """--truth: true (hostsim) against measured (jaco-fw) joint angles, one PNG."""
+    from jaco import fw_joint_state_t, fw_status_t, sim_truth_t
+    if not os.path.isfile(a.truth):
+        fail("%s: no such file (--truth)" % a.truth)
+    out = a.output or os.path.splitext(a.log)[0] + "-truth.png"
+    out_dir = os.path.dirname(os.path.abspath(out))
+    if not os.path.isdir(out_dir) or not os.access(out_dir, os.W_OK):
+        fail("%s: directory %s does not exist or is not writable" % (out, out_dir))
+    fw_ev, tr_ev = read_log(a.log), read_log(a.truth)
+    meas, time_bases = {}, set()
+    for ev in fw_ev:
+        if ev.channel == "JACO_FW_JOINTS":
+            m = fw_joint_state_t.decode(ev.data)
+            meas[m.cycle] = (m.state, m.q_rad)
+        elif ev.channel == "JACO_FW_STATUS":
+            time_bases.add(fw_status_t.decode(ev.data).time_base)
+    truth = {}
+    for ev in tr_ev:
+        if ev.channel == a.truth_channel:
+            m = sim_truth_t.decode(ev.data)
+            truth[m.cycles] = m.q_dh_rad
+    if not meas:
+        fail("%s holds no JACO_FW_JOINTS messages%s" % (
+            a.log, " (it is a truth log: pass it with --truth)" if any(e.channel == a.truth_channel for e in fw_ev)
+            else ""))
+    if not truth:
+        fail("%s holds no %s messages (a jaco-hostsim --lcm-url log)" % (a.truth, a.truth_channel))
+    if time_bases != {1}:
+        fail("%s is not a lockstep run (JACO_FW_STATUS.time_base %s, 1 = simulated time): its time "
+             "cannot be aligned with the simulator's" % (a.log, sorted(time_bases) or "missing"))
+    run = sorted(c for c, (st, _) in meas.items() if st == STATE_RUNNING) or sorted(meas)
+    # The shift (whole periods) between the firmware's cycle and the simulator's: the one
+    # whose true angles match the measured ones best over the RUNNING cycles.
+    best = None
+    for shift in range(-a.max_shift, a.max_shift + 1):
+        se, n = 0.0, 0
+        for c in run[::max(1, len(run) // 400)]:
+            q = truth.get(c - shift)
+            if q is None:
+                continue
+            se += sum((q[j] - meas[c][1][j]) ** 2 for j in range(6))
+            n += 1
+        if n >= max(10, len(run[::max(1, len(run) // 400)]) // 2) and (best is None or se / n < best[0]):
+            best = (se / n, shift)
+    if best is None:
+        fail("%s and %s do not overlap in simulated time (cycles %d..%d against %d..%d)" % (
+            a.log, a.truth, min(meas), max(meas), min(truth), max(truth)))
+    rms_deg = math.degrees(math.sqrt(best[0] / 6.0))
+    if rms_deg > a.max_rms_deg:
+        fail("%s does not match %s: the measured angles differ from the truth by %.3f deg RMS at the "
+             "best shift (%+d cycles; limit --max-rms-deg %g): logs of different runs?" % (
+                 a.truth, a.log, rms_deg, best[1], a.max_rms_deg))
+    shift = best[1]
+    cyc = [c for c in (sorted(meas) if a.all else run) if c - shift in truth]
+    t = [c * a.period_ms / 1000.0 for c in cyc]
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(4, 3, figsize=(15, 11), sharex=True, gridspec_kw={"height_ratios": [2, 1, 2, 1]})
+    for j in range(6):
+        row, col = (j // 3) * 2, j % 3
+        ax, ae = axes[row][col], axes[row + 1][col]
+        qt = [robot_deg(j, truth[c - shift][j]) for c in cyc]
+        qm = [robot_deg(j, meas[c][1][j]) for c in cyc]
+        ax.plot(t, qt, "k--", lw=1.2, label="true (hostsim)")
+        ax.plot(t, qm, "C0", lw=1.0, label="measured (jaco-fw)")
+        ax.set_title("joint %d" % (j + 1))
+        ax.set_ylabel("angle (deg)")
+        ax.grid(True, alpha=0.3)
+        d = [m - q for m, q in zip(qm, qt)]
+        ae.plot(t, d, "C3", lw=0.8)
+        ae.set_ylabel("measured - true (deg)")
+        ae.grid(True, alpha=0.3)
+        ae.text(0.01, 0.95, "RMS %.5f  max %.5f deg" % (math.sqrt(sum(x * x for x in d) / len(d)),
+                                                       max(abs(x) for x in d)),
+                transform=ae.transAxes, va="top", fontsize=8)
+        if j == 0:
+            ax.legend(loc="best", fontsize=8)
+    for col in range(3):
+        axes[3][col].set_xlabel("simulated time (s)")
+    fig.suptitle(a.title or "truth %s vs jaco-fw %s (%d cycles, truth shifted %+d cycles)" % (
+        os.path.basename(a.truth), os.path.basename(a.log), len(cyc), shift))
+    fig.tight_layout()
+    try:
+        fig.savefig(out, dpi=90)
+    except OSError as e:
+        print("jaco-plot: cannot write %s: %s" % (out, e), file=sys.stderr)
+        return 1
+    print("jaco-plot: wrote %s (%d cycles, truth shifted %+d cycles, %.5f deg RMS measured - true)" % (
+        out, len(cyc), shift, rms_deg))
+    return 0
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], epilog=__doc__.split("\n\n", 1)[1],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("log", help="LCM log file written by jaco-fw or lcm-logger")
     ap.add_argument("-o", "--output", help="PNG to write (default: LOG with .png)")
     ap.add_argument("--period-ms", type=float, default=2.0, help="cycle period for the time axis (default 2)")
     ap.add_argument("--all", action="store_true", help="plot every cycle, not only RUNNING")
     ap.add_argument("--title", default=None)
     ap.add_argument("--lcmtypes", default=None, help="directory holding the generated python package 'jaco'")
+    add_truth_args(ap)
     a = ap.parse_args(argv)
     if not os.path.isfile(a.log):
-        sys.exit("jaco-plot: %s: no such file" % a.log)
+        fail("%s: no such file" % a.log)
     if not (a.period_ms > 0 and math.isfinite(a.period_ms)):
-        sys.exit("jaco-plot: --period-ms must be a positive number")
+        fail("--period-ms must be a positive number")
     find_types(a.lcmtypes)
+    if a.truth is not None:
+        return truth_main(a)
     import lcm
     from jaco import fw_joint_state_t
     import matplotlib
@@ -66,11 +215,13 @@ def main(argv=None):
     try:
         log = lcm.EventLog(a.log, "r")
     except IOError as e:
-        sys.exit("jaco-plot: %s: %s" % (a.log, e))
+        fail("%s: %s" % (a.log, e))
+    all_cycles = []
     for ev in log:
         if ev.channel != "JACO_FW_JOINTS":
             continue
         m = fw_joint_state_t.decode(ev.data)
+        all_cycles.append(m.cycle)
         if not a.all and m.state != STATE_RUNNING:
             continue
         cyc.append(m.cycle)
@@ -78,8 +229,11 @@ def main(argv=None):
             ref[j].append(robot_deg(j, m.q_ref_rad[j]))
             meas[j].append(robot_deg(j, m.q_rad[j]))
     if not cyc:
-        sys.exit("jaco-plot: %s holds no %sJACO_FW_JOINTS messages" % (a.log, "" if a.all else "RUNNING "))
+        fail("%s holds no %sJACO_FW_JOINTS messages" % (a.log, "" if a.all else "RUNNING "))
     t = [(c - cyc[0]) * a.period_ms / 1000.0 for c in cyc]
+    gaps = find_gaps(all_cycles)
+    gaps_line = gap_text(gaps, len(all_cycles), a.period_ms, cyc[0])
+    print("jaco-plot: telemetry gaps: %s" % gaps_line)
 
     fig, axes = plt.subplots(4, 3, figsize=(15, 11), sharex=True,
                              gridspec_kw={"height_ratios": [2, 1, 2, 1]})
@@ -102,12 +256,24 @@ def main(argv=None):
             ax.legend(loc="best", fontsize=8)
     for col in range(3):
         axes[3][col].set_xlabel("time (s)")
-    fig.suptitle(a.title or "jaco-fw: %s (%d cycles)" % (os.path.basename(a.log), len(cyc)))
+    mark_gaps([ax for row in axes for ax in row], gaps, cyc[0], a.period_ms)
+    title = a.title or "jaco-fw: %s (%d cycles)" % (os.path.basename(a.log), len(cyc))
+    fig.suptitle(title + ("\nLOSSY LOG: " + gaps_line if gaps else ""), color="C3" if gaps else "k")
     fig.tight_layout()
     out = a.output or os.path.splitext(a.log)[0] + ".png"
     fig.savefig(out, dpi=90)
     print("jaco-plot: wrote %s (%d cycles, %.2f s)" % (out, len(cyc), t[-1]))
     return 0
+
+
+def add_truth_args(ap):
+    ap.add_argument("--truth", default=None, metavar="TRUTH.lcmlog",
+                    help="jaco-hostsim's truth log: plot true against measured angles instead")
+    ap.add_argument("--truth-channel", default="JACO_SIM_TRUTH", help="its channel (default JACO_SIM_TRUTH)")
+    ap.add_argument("--max-shift", type=int, default=1000,
+                    help="--truth: largest shift searched, cycles (default 1000)")
+    ap.add_argument("--max-rms-deg", type=float, default=1.0,
+                    help="--truth: refuse logs whose best match differs more, deg RMS (default 1)")
 
 
 if __name__ == "__main__":

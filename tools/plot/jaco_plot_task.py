@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""jaco_plot_task: task-space plots and metrics of a jaco-fw LCM log (like thesis Figs 5.1-5.5).
+"""jaco-plot-task: task-space plots and metrics of a jaco-fw LCM log (like thesis Figs 5.1-5.5).
 
 Reads JACO_FW_JOINTS (jaco.fw_joint_state_t) and JACO_FW_STATUS (jaco.fw_status_t)
 of the RUNNING cycles, computes the flange pose of the measured q and of the
@@ -19,12 +19,17 @@ leaves the reach). --task-ref cubic|quintic uses the task path itself instead: e
 on [p; XYZ Euler] from X_0 = FK(first RUNNING q) to X_f (default eq 5.2) in --tf s,
 as the task_cubic / task_quintic trajectories with start_from_fk compute it.
 
-  jaco_plot_task.py LOG -o PREFIX [--metrics M.json] [--title T] [--jaco-model BIN]
-                    [--period-ms 2] [--lcmtypes DIR] [--task-ref cubic|quintic]
-                    [--tf 16] [--xf X,Y,Z,A,B,C]
+  jaco-plot-task LOG -o PREFIX [--metrics M.json] [--title T] [--jaco-model BIN]
+                [--period-ms 2] [--lcmtypes DIR] [--task-ref cubic|quintic]
+                [--tf 16] [--xf X,Y,Z,A,B,C]
 
-Run with the project's venv python (.venv/bin/python: matplotlib + PyPI lcm); the
-generated types are found in build*/lcmgen/python.
+Installed as build*/bin/jaco-plot-task, which runs it with the project's venv python
+(.venv/bin/python: matplotlib + PyPI lcm); the generated types are found in
+build*/lcmgen/python, jaco-model next to it in build*/bin.
+
+Exit codes: 0 written; 1 jaco-model failed or an output could not be written; 2 bad input
+(usage, a missing or unreadable log, no RUNNING JACO_FW_JOINTS messages, an output
+directory that does not exist or is not writable: checked before anything is computed).
 """
 import argparse
 import json
@@ -35,19 +40,36 @@ import subprocess
 import sys
 
 STATE_RUNNING = 4
+PROG = "jaco-plot-task"
+
+
+def fail(msg, code=2):
+    print("%s: %s" % (PROG, msg), file=sys.stderr)
+    sys.exit(code)
+
+
+def check_output(path, what):
+    """The directory path is written into exists and is writable (before any work)."""
+    d = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(d):
+        fail("%s %s: directory %s does not exist" % (what, path, d))
+    if not os.access(d, os.W_OK):
+        fail("%s %s: directory %s is not writable" % (what, path, d))
+    if os.path.isdir(path):
+        fail("%s %s is a directory" % (what, path))
 
 
 def find_types(explicit):
     here = os.path.dirname(os.path.abspath(__file__))
     cands = ([explicit] if explicit else []) + [
+        "@JACO_LCMGEN_PYTHON@",
         os.path.join(here, "..", "lcmgen", "python"),
         os.path.join(here, "..", "..", "build", "lcmgen", "python")]
     for c in cands:
-        if c and os.path.isfile(os.path.join(c, "jaco", "fw_joint_state_t.py")):
+        if c and not c.startswith("@") and os.path.isfile(os.path.join(c, "jaco", "fw_joint_state_t.py")):
             sys.path.insert(0, c)
             return
-    sys.exit("jaco_plot_task: cannot find the generated LCM types (jaco/fw_joint_state_t.py); "
-             "build the tree or pass --lcmtypes DIR")
+    fail("cannot find the generated LCM types (jaco/fw_joint_state_t.py); build the tree or pass --lcmtypes DIR")
 
 
 def find_model(explicit):
@@ -59,7 +81,7 @@ def find_model(explicit):
     for c in cands:
         if c and os.path.isfile(c) and os.access(c, os.X_OK):
             return c
-    sys.exit("jaco_plot_task: cannot find jaco-model (build it or pass --jaco-model BIN)")
+    fail("cannot find jaco-model (build it or pass --jaco-model BIN)")
 
 
 def fk_all(model_bin, qs):
@@ -67,7 +89,7 @@ def fk_all(model_bin, qs):
     inp = "".join(json.dumps({"q": list(q)}) + "\n" for q in qs)
     r = subprocess.run([model_bin], input=inp, capture_output=True, text=True)
     if r.returncode != 0:
-        sys.exit("jaco_plot_task: jaco-model failed: %s" % r.stderr.strip()[:400])
+        fail("jaco-model failed: %s" % r.stderr.strip()[:400], 1)
     out = []
     for line in r.stdout.splitlines():
         if not line.strip():
@@ -75,7 +97,7 @@ def fk_all(model_bin, qs):
         T = json.loads(line)["T"]
         out.append(((T[3], T[7], T[11]), (T[0], T[1], T[2], T[4], T[5], T[6], T[8], T[9], T[10])))
     if len(out) != len(qs):
-        sys.exit("jaco_plot_task: jaco-model answered %d of %d poses" % (len(out), len(qs)))
+        fail("jaco-model answered %d of %d poses" % (len(out), len(qs)), 1)
     return out
 
 
@@ -136,8 +158,16 @@ def unwrap(v):
     return out
 
 
+def save(fig, path):
+    try:
+        fig.savefig(path, dpi=90)
+    except OSError as e:
+        fail("cannot write %s: %s" % (path, e), 1)
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], epilog=__doc__.split("\n\n", 1)[1],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("log")
     ap.add_argument("-o", "--output", required=True, help="output prefix (PREFIX_task.png, PREFIX_error.png)")
     ap.add_argument("--metrics", help="write the metrics as JSON here")
@@ -157,13 +187,16 @@ def main(argv=None):
         except ValueError:
             xf = ()
         if len(xf) != 6 or not all(math.isfinite(v) for v in xf):
-            sys.exit("jaco_plot_task: --xf needs six numbers x,y,z,a,b,c")
+            fail("--xf needs six numbers x,y,z,a,b,c")
     if not (a.tf > 0 and math.isfinite(a.tf)):
-        sys.exit("jaco_plot_task: --tf must be a positive number")
+        fail("--tf must be a positive number")
     if not os.path.isfile(a.log):
-        sys.exit("jaco_plot_task: %s: no such file" % a.log)
+        fail("%s: no such file" % a.log)
     if not (a.period_ms > 0 and math.isfinite(a.period_ms)):
-        sys.exit("jaco_plot_task: --period-ms must be a positive number")
+        fail("--period-ms must be a positive number")
+    check_output(a.output + "_task.png", "-o")
+    if a.metrics:
+        check_output(a.metrics, "--metrics")
     find_types(a.lcmtypes)
     model_bin = find_model(a.jaco_model)
     import lcm
@@ -172,10 +205,10 @@ def main(argv=None):
     cyc, q, qr, tau = [], [], [], []
     misses, fault, last_state = 0, 0, None
     try:
-        log = lcm.EventLog(a.log, "r")
-    except IOError as e:
-        sys.exit("jaco_plot_task: %s: %s" % (a.log, e))
-    for ev in log:
+        events = list(lcm.EventLog(a.log, "r"))
+    except (IOError, ValueError) as e:
+        fail("%s: not a readable LCM log (%s)" % (a.log, e))
+    for ev in events:
         if ev.channel == "JACO_FW_JOINTS":
             m = fw_joint_state_t.decode(ev.data)
             last_state = m.state
@@ -191,7 +224,7 @@ def main(argv=None):
             if s.fault:
                 fault = s.fault
     if not cyc:
-        sys.exit("jaco_plot_task: %s holds no RUNNING JACO_FW_JOINTS messages" % a.log)
+        fail("%s holds no RUNNING JACO_FW_JOINTS messages" % a.log)
     t = [(c - cyc[0]) * a.period_ms / 1000.0 for c in cyc]
     poses = fk_all(model_bin, q + qr)
     meas, ref = poses[:len(q)], poses[len(q):]
@@ -209,8 +242,11 @@ def main(argv=None):
         "reference": ("task path (%s, t_f %g s)" % (a.task_ref, a.tf)) if a.task_ref else "FK(q_ref)",
     }
     if a.metrics:
-        with open(a.metrics, "w") as f:
-            json.dump(metrics, f, indent=1)
+        try:
+            with open(a.metrics, "w") as f:
+                json.dump(metrics, f, indent=1)
+        except OSError as e:
+            fail("cannot write %s: %s" % (a.metrics, e), 1)
 
     import matplotlib
     matplotlib.use("Agg")
@@ -236,7 +272,7 @@ def main(argv=None):
             ax.set_xlabel("time (s)")
     fig.suptitle("%s: flange pose, XYZ Euler angles (eq 4.4)" % title)
     fig.tight_layout()
-    fig.savefig(a.output + "_task.png", dpi=90)
+    save(fig, a.output + "_task.png")
 
     fig, axes = plt.subplots(3, 1, figsize=(12, 9), sharex=True)
     axes[0].plot(t, ep, "C3")
@@ -256,8 +292,8 @@ def main(argv=None):
         ax.grid(True, alpha=0.3)
     fig.suptitle("%s: errors and torques" % title)
     fig.tight_layout()
-    fig.savefig(a.output + "_error.png", dpi=90)
-    print("jaco_plot_task: wrote %s_task.png, %s_error.png (%d cycles, %.2f s); pos RMS %.2f mm, ori RMS %.2f deg"
+    save(fig, a.output + "_error.png")
+    print("jaco-plot-task: wrote %s_task.png, %s_error.png (%d cycles, %.2f s); pos RMS %.2f mm, ori RMS %.2f deg"
           % (a.output, a.output, len(cyc), t[-1], metrics["rms_pos_mm"], metrics["rms_ori_deg"]))
     return 0
 
