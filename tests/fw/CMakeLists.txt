@@ -125,7 +125,7 @@ if(TARGET fw_hil_util)
   jaco_add_test(NAME fw_tools SOURCES test_fw_tools.cpp LIBS fw_hil_util LABELS fw hil TIMEOUT 300)
   target_compile_definitions(test_fw_tools PRIVATE JACO_PLOT_EXE="${CMAKE_BINARY_DIR}/bin/jaco-plot"
     JACO_SUMMARY_EXE="${CMAKE_BINARY_DIR}/bin/jaco-fw-summary"
-    JACO_PLOT_TASK_EXE="${CMAKE_BINARY_DIR}/bin/jaco-plot-task"
+    JACO_PLOT_TASK_EXE="${CMAKE_BINARY_DIR}/bin/jaco-plot-task" JACO_RETIME_EXE="${CMAKE_BINARY_DIR}/bin/jaco-log-retime"
     JACO_PYTHON="${JACO_PYTHON}" JACO_LCMTYPES_PY="${CMAKE_BINARY_DIR}/lcmgen/python"
     JACO_LCMLOG_EDIT="${CMAKE_CURRENT_SOURCE_DIR}/lcmlog_edit.py")
   add_dependencies(test_fw_tools jaco-fw jaco-hostsim jaco-model)

@@ -3,6 +3,8 @@
 // gaps of a log thinned here; jaco-plot --truth against hostsim's truth log; jaco-plot-task.
 #include <gtest/gtest.h>
 
+#include <lcm/eventlog.h>
+
 #include <fstream>
 #include <string>
 #include <vector>
@@ -224,6 +226,50 @@ TEST_F(FwLogTools, PlotTaskRunsUnderItsLauncherAndRefusesBadInput)
         << b.name << ": " << read_text(d.file(std::string(b.name) + ".err"));
   }
   EXPECT_FALSE(std::ifstream(d.file("x_task.png")).good()) << "written although refused";
+}
+
+// Event stamps of a log, first to last, microseconds (the lcm file format's own header).
+long long stamp_span_us(const std::string &path)
+{
+  lcm_eventlog_t *log = lcm_eventlog_create(path.c_str(), "r");
+  if (!log) return -1;
+  long long first = -1, last = -1;
+  bool decreasing = false;  // a player cannot replay that
+  for (lcm_eventlog_event_t *ev; (ev = lcm_eventlog_read_next_event(log)) != nullptr;) {
+    if (first < 0) first = ev->timestamp;
+    decreasing = decreasing || ev->timestamp < last;
+    last = ev->timestamp;
+    lcm_eventlog_free_event(ev);
+  }
+  lcm_eventlog_destroy(log);
+  return first < 0 || decreasing ? -1 : last - first;
+}
+
+TEST_F(FwLogTools, RetimedLogReplaysOnSimulatedTime)
+{
+  const TempDir &d = *d_;
+  const std::string out = d.file("replay.lcmlog");
+  ASSERT_EQ(tool(d, "rt", {JACO_RETIME_EXE, log_, out}), 0) << read_text(d.file("rt.err"));
+  const FwLog L = read_fw_log(out);
+  ASSERT_FALSE(L.joints.empty());
+  // lcm-logplayer paces by the stamps: now the run's simulated span, not the wall time it took.
+  const long long sim_us = L.joints.back().utime - L.joints.front().utime;
+  EXPECT_EQ(stamp_span_us(out), sim_us);
+  EXPECT_EQ(L.joints.size(), read_fw_log(log_).joints.size()) << "every message copied";
+  // Bad input: exit 2, nothing written.
+  EXPECT_EQ(tool(d, "rt1", {JACO_RETIME_EXE, log_, out}), 2);  // exists, no --force
+  EXPECT_NE(read_text(d.file("rt1.err")).find("--force"), std::string::npos);
+  EXPECT_EQ(tool(d, "rt2", {JACO_RETIME_EXE, log_, out, "--force"}), 0) << read_text(d.file("rt2.err"));
+  EXPECT_EQ(tool(d, "rt3", {JACO_RETIME_EXE, d.file("nope.lcmlog"), d.file("r3.lcmlog")}), 2);
+  EXPECT_EQ(tool(d, "rt4", {JACO_RETIME_EXE, log_, d.file("missing/r4.lcmlog")}), 2);
+  EXPECT_EQ(tool(d, "rt5", {JACO_RETIME_EXE, log_, log_, "--force"}), 2);
+  EXPECT_NE(read_text(d.file("rt5.err")).find("OUT is IN"), std::string::npos);
+  std::ofstream(d.file("text.lcmlog")) << "not a log\n";
+  EXPECT_EQ(tool(d, "rt6", {JACO_RETIME_EXE, d.file("text.lcmlog"), d.file("r6.lcmlog")}), 2);
+  EXPECT_EQ(tool(d, "rt7", {JACO_RETIME_EXE, log_}), 2);
+  for (const char *p : {"r3.lcmlog", "r6.lcmlog"}) EXPECT_FALSE(std::ifstream(d.file(p)).good()) << p;
+  EXPECT_EQ(tool(d, "rt8", {JACO_RETIME_EXE, "--help"}), 0);
+  EXPECT_NE(read_text(d.file("rt8.out")).find("Exit codes"), std::string::npos);
 }
 
 }  // namespace
