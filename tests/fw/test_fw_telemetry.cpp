@@ -153,10 +153,9 @@ TEST_F(FwTelemetryRun, JointsUtimeStepsByThePeriodAndSpansTheSimulatedRun)
     }
     running += J[i].state == kRunning;
   }
-  // 2 s of RUNNING: 1000 cycles of 2 ms simulated, the span covers them and the start-up
-  // and the stop around them.
-  EXPECT_GE(running, 1000);
-  EXPECT_LE(running, 1002);
+  // 2 s of RUNNING: 1000 cycles of 2 ms simulated (jaco-fw stops after the duration's
+  // last), the span covers them and the start-up and the stop around them.
+  EXPECT_EQ(running, 1000);
   EXPECT_GE(J.back().utime - J.front().utime, 2000000LL);
   EXPECT_EQ(J.back().utime - J.front().utime, (long long)(J.size() - 1) * 2000LL);
   for (const auto &s : log_->status) {
@@ -187,16 +186,19 @@ TEST_F(FwTelemetryRun, StartupStepsArePublishedWithTheirPhaseNoneMissing)
     entry += S[i].state == kTorqueEntry;
   }
   EXPECT_GT(entry, 10u) << "the torque entry's steps (gravity / test torques) are published";
-  // The step that entered RUN is the last start-up record; RUN's first cycle follows.
+  // The step that entered RUN is the last start-up record, published as TORQUE_ENTRY (the
+  // RUNNING messages are the control cycles); RUN's first cycle follows.
   long to_running = -1;
   for (const auto &e : log_->events)
     if (e.to == kRunning) to_running = e.cycle;
-  EXPECT_EQ(to_running, S[first_run].cycle);
-  // As many start-up records as jaco-fw counted start-up steps.
+  EXPECT_EQ(to_running, S[first_run - 1].cycle);
+  EXPECT_EQ(S[first_run - 1].state, kTorqueEntry);
+  EXPECT_EQ(S[first_run].phase, kPhaseRun);
+  // As many start-up records as jaco-fw counted start-up steps, as many RUNNING ones as cycles.
   const std::string key = "torque mode on all joints after ";
   const size_t at = run_->err.find(key);
   ASSERT_NE(at, std::string::npos) << run_->err;
-  EXPECT_EQ(std::stol(run_->err.substr(at + key.size())), (long)first_run + 1);
+  EXPECT_EQ(std::stol(run_->err.substr(at + key.size())), (long)first_run);
 }
 
 }  // namespace

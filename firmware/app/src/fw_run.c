@@ -52,6 +52,20 @@ static void push_cycle(fw_run *r, const jc_cycle_record *rec, jc_phase phase)
   (void)port_telem_push(r->telem, &t);
 }
 
+/* Every start-up step is published like a cycle (its state and phase): the discovery and
+ * the gravity torques of torque entry are in the log. The step that enters RUNNING is torque
+ * entry's last exchange and goes out as TORQUE_ENTRY, without a teleop reference, so the
+ * RUNNING messages are the control cycles jaco-fw counts. A copy on the stack, as a cycle's. */
+static void push_startup_step(fw_run *r, jc_phase phase)
+{
+  jc_cycle_record rec = *jc_runtime_last_record(r->rt);
+  if (rec.state == (uint8_t)JC_STATE_RUNNING) {
+    rec.state = (uint8_t)JC_STATE_TORQUE_ENTRY;
+    rec.tp_active = 0u;
+  }
+  push_cycle(r, &rec, phase);
+}
+
 static void wait_slot(const fw_run_platform *p, int64_t slot)
 {
   if (p && p->wait_slot) {
@@ -151,9 +165,7 @@ void fw_run_startup(fw_run *r, const fw_run_platform *p)
       phase = JC_PHASE_DISCOVER;
     }
     st = jc_runtime_step_startup(r->rt);
-    /* Every start-up step is published like a cycle (its state and phase): the
-     * discovery and the gravity torques of torque entry are in the log. */
-    push_cycle(r, jc_runtime_last_record(r->rt), phase);
+    push_startup_step(r, phase);
     if (st != JC_STEP_BUSY) {
       break;
     }
