@@ -7,12 +7,6 @@ the tracking error. Angles are robot degrees (thesis Table 3.4, what the
 actuators report); time is cycles x period since the controller took over
 (simulated time in lockstep, wall time in realtime).
 
-  jaco-plot LOG [-o OUT.png] [--period-ms 2] [--all] [--title TEXT]
-  jaco-plot --truth TRUTH.lcmlog LOG -o OUT.png
-
-Record a log with jaco-fw --lcm-url 'file:///tmp/run.lcmlog?mode=w', or with
-lcm-logger on a live udpm:// bus.
-
 Gaps: the cycle counter of JACO_FW_JOINTS steps by one from the first start-up step on,
 so a jump is cycles the log lost; their count, the cycles lost and the largest gap are
 printed and shown in the title, each gap a grey band on the plots.
@@ -23,9 +17,15 @@ logs must be of one lockstep run (JACO_FW_STATUS.time_base 1, simulated time): t
 firmware's cycles x period and the simulator's completed cycles differ by the start-up
 exchanges that carry no motion command, a constant found as the shift of the truth (in
 whole periods) that matches the measured angles best; it is printed and in the title.
+  jaco-plot --truth TRUTH.lcmlog LOG -o OUT.png
+Every refusal of --truth exits 2 (a missing log, one without its messages, a realtime run,
+logs that do not overlap or do not match: --max-rms-deg; OUT's directory missing or not
+writable); a failed write exits 1.
 
-Exit codes: 0 written; 1 the plot could not be written; 2 bad input (usage, a missing or
-unreadable log, no JOINTS messages, a truth log that does not match the run).
+  jaco-plot LOG [-o OUT.png] [--period-ms 2] [--all] [--title TEXT]
+
+Record a log with jaco-fw --lcm-url 'file:///tmp/run.lcmlog?mode=w', or with
+lcm-logger on a live udpm:// bus.
 """
 import argparse
 import math
@@ -94,10 +94,15 @@ def read_log(path):
 
 
 def truth_main(a):
-    """--truth: true (hostsim) against measured (jaco-fw) joint angles, one PNG."""
+    """--truth: true (hostsim) against measured (jaco-fw) joint angles, one PNG. Every
+    refusal exits 2, before anything is written."""
+    for path, what in ((a.truth, "--truth"), (a.log, "LOG")):
+        if not os.path.isfile(path):
+            fail("%s: no such file (%s)" % (path, what))
+    if not (a.period_ms > 0 and math.isfinite(a.period_ms)):
+        fail("--period-ms must be a positive number")
+    find_types(a.lcmtypes)
     from jaco import fw_joint_state_t, fw_status_t, sim_truth_t
-    if not os.path.isfile(a.truth):
-        fail("%s: no such file (--truth)" % a.truth)
     out = a.output or os.path.splitext(a.log)[0] + "-truth.png"
     out_dir = os.path.dirname(os.path.abspath(out))
     if not os.path.isdir(out_dir) or not os.access(out_dir, os.W_OK):
@@ -198,13 +203,13 @@ def main(argv=None):
     ap.add_argument("--lcmtypes", default=None, help="directory holding the generated python package 'jaco'")
     add_truth_args(ap)
     a = ap.parse_args(argv)
-    if not os.path.isfile(a.log):
-        fail("%s: no such file" % a.log)
-    if not (a.period_ms > 0 and math.isfinite(a.period_ms)):
-        fail("--period-ms must be a positive number")
-    find_types(a.lcmtypes)
     if a.truth is not None:
         return truth_main(a)
+    if not os.path.isfile(a.log):
+        sys.exit("jaco-plot: %s: no such file" % a.log)
+    if not (a.period_ms > 0 and math.isfinite(a.period_ms)):
+        sys.exit("jaco-plot: --period-ms must be a positive number")
+    find_types(a.lcmtypes)
     import lcm
     from jaco import fw_joint_state_t
     import matplotlib
@@ -215,7 +220,7 @@ def main(argv=None):
     try:
         log = lcm.EventLog(a.log, "r")
     except IOError as e:
-        fail("%s: %s" % (a.log, e))
+        sys.exit("jaco-plot: %s: %s" % (a.log, e))
     all_cycles = []
     for ev in log:
         if ev.channel != "JACO_FW_JOINTS":
@@ -229,7 +234,7 @@ def main(argv=None):
             ref[j].append(robot_deg(j, m.q_ref_rad[j]))
             meas[j].append(robot_deg(j, m.q_rad[j]))
     if not cyc:
-        fail("%s holds no %sJACO_FW_JOINTS messages" % (a.log, "" if a.all else "RUNNING "))
+        sys.exit("jaco-plot: %s holds no %sJACO_FW_JOINTS messages" % (a.log, "" if a.all else "RUNNING "))
     t = [(c - cyc[0]) * a.period_ms / 1000.0 for c in cyc]
     gaps = find_gaps(all_cycles)
     gaps_line = gap_text(gaps, len(all_cycles), a.period_ms, cyc[0])
