@@ -342,7 +342,7 @@ TEST(FwMonitor, BadOptionsAreUsageErrors)
   }
   // The options are listed, and a monitor run that cannot open its device is a set-up failure.
   TempDir d;
-  FwRun h = run_fw(d, "/dev/null", {"--help"});
+  FwRun h = run_fw(d, "/dev/null", {"--help", "monitor"});
   EXPECT_EQ(h.rc, 0);
   EXPECT_NE(h.out.find("--monitor-enabled, --monitor"), std::string::npos) << h.out;
   EXPECT_NE(h.out.find("--monitor-rate-hz, --monitor-rate"), std::string::npos) << h.out;

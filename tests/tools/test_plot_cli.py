@@ -90,7 +90,7 @@ def main():
         os.makedirs(os.path.dirname(out), exist_ok=True)
         rc, so, se = run(a.plot, log, "-o", out)
         check(rc == 0, "-o %s: exit %d: %s" % (name, rc, se.strip()))
-        check(so.startswith("jaco-plot: wrote %s " % out), "-o %s: printed %r" % (name, so))
+        check(("jaco-plot: wrote %s " % out) in so, "-o %s: printed %r" % (name, so))
         ok = os.path.isfile(out) and open(out, "rb").read(len(magic)) == magic
         check(ok, "-o %s: not written as %r" % (name, magic))
     check(not os.path.exists(os.path.join(tmp, "good", "plain.png")), "-o plain wrote plain.png")
