@@ -59,7 +59,12 @@ TEST(FwTeleopSessionHil, ReplayedSessionDrawsTheSquareRotatesAndClosesTheHand)
 
   char dur[32];
   std::snprintf(dur, sizeof dur, "%.3f", length_s + 1.0);
-  std::vector<std::string> args = {"--clock", "realtime", "--config", JACO_HOSTSIM_INI, "--duration", dur};
+  // 25 missing reply sets in a row (50 ms) stop the arm here, not the default 5: jaco-fw and
+  // hostsim run without real-time priority on a kernel that is not PREEMPT_RT, beside the
+  // suite's other processes, and a 10 ms scheduling gap would end the session in COMM_LOSS.
+  // fw_hil proves the default's COMM_LOSS; this run measures the teleoperation.
+  std::vector<std::string> args = {"--clock", "realtime", "--config", JACO_HOSTSIM_INI, "--duration", dur,
+                                   "--limits-max-consecutive-misses", "25"};
   args.insert(args.end(), kTeleopArgs.begin(), kTeleopArgs.end());
   FwRun r = run_fw(d, hs.link(), args, {"SPNAV_SOCKET=" + sock}, length_s + 120.0);
   hs.terminate();

@@ -35,7 +35,9 @@ if(TARGET jaco-fw AND TARGET jaco-hostsim AND TARGET jaco-pendant AND TARGET fw_
     TREES ${PROJECT_SOURCE_DIR}/hostsim/models
     ENV HOSTSIM_INI=${PROJECT_SOURCE_DIR}/config/jaco-fw-hostsim.ini RT_PROBE=$<TARGET_FILE:fw_rt_probe>
     TIMEOUT 900)
-  set_tests_properties(vm_operator_hil PROPERTIES FIXTURES_SETUP operator_hil)
+  # Alone: its runs are timed by the VM's clock (the pendant script's pushes and waits, the
+  # teleop run's reference speed), and the VM is emulated, so other tests' load starves it.
+  set_tests_properties(vm_operator_hil PROPERTIES FIXTURES_SETUP operator_hil RUN_SERIAL TRUE)
 endif()
 if(TARGET jaco-fw AND TARGET jaco-hostsim AND TARGET jaco-pendant)
   # cantools and lcm come from the venv (JACO_PYTHON); without them the check fails.
