@@ -70,6 +70,17 @@ static bool dir_usable(const char *dir, char *why, size_t why_cap)
   return true;
 }
 
+/* After a stat of path failed: true when it failed only because path does not exist
+ * and its directory (into dir) is one to create it in. Called with stat's errno. */
+static bool absent_in_usable_dir(const char *path, char *dir, size_t cap, char *why, size_t why_cap)
+{
+  if (errno != ENOENT) {
+    return fail(why, why_cap, "cannot be used: %s", strerror(errno));
+  }
+  dir_of(path, dir, cap);
+  return dir_usable(dir, why, why_cap);
+}
+
 bool port_path_check_output(const char *path, port_path_new_t new_file, bool *created, char *why, size_t why_cap)
 {
   if (created) {
@@ -94,12 +105,8 @@ bool port_path_check_output(const char *path, port_path_new_t new_file, bool *cr
     close(fd);
     return true;
   }
-  if (errno != ENOENT) {
-    return fail(why, why_cap, "cannot be used: %s", strerror(errno));
-  }
   char dir[4096];
-  dir_of(path, dir, sizeof dir);
-  if (!dir_usable(dir, why, why_cap)) {
+  if (!absent_in_usable_dir(path, dir, sizeof dir, why, why_cap)) {
     return false;
   }
   /* Creating it is the only test that holds for every user (root included)
@@ -132,12 +139,8 @@ bool port_path_check_output_dir(const char *path, char *why, size_t why_cap)
     }
     return true;
   }
-  if (errno != ENOENT) {
-    return fail(why, why_cap, "cannot be used: %s", strerror(errno));
-  }
   char dir[4096];
-  dir_of(path, dir, sizeof dir);
-  if (!dir_usable(dir, why, why_cap)) {
+  if (!absent_in_usable_dir(path, dir, sizeof dir, why, why_cap)) {
     return false;
   }
   if (access(dir, W_OK | X_OK) != 0) {
